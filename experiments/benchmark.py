@@ -1,0 +1,170 @@
+"""Speed and memory benchmark of ``TiltedHexarotor-v0`` against a bare PyBullet loop.
+
+Usage::
+
+    python experiments/benchmark.py            # full run (about a minute)
+    python experiments/benchmark.py --steps 20000 --rss-steps 20000
+
+It measures, in one process:
+
+* the *floor*: a bare PyBullet loop on the same URDF and rates (six rotor forces, one step, one state
+  read per physics step), with no env around it;
+* ``env.step`` at 240 Hz physics with 240 Hz control, and at the default 1000 / 250 Hz;
+* ``env.reset``;
+* the RSS growth over ``--rss-steps`` env steps (default 1e5).
+
+It prints median microseconds per step, their ratio, simulated seconds per wall second, reset time and
+RSS growth, and ends with one JSON line holding ``env_step_us``, ``floor_step_us``, ``ratio``,
+``reset_ms``, ``rss_growth_mb`` (and more). Targets (issue 2): ratio <= 1.5 at 240/240 Hz, reset <= 2 ms,
+RSS growth < 1 MB over 1e5 steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import time
+
+import numpy as np
+import pybullet as p
+
+from hexa_gym.allocation import geometry_from_params
+from hexa_gym.envs.tilted_hexarotor import URDF_PATH, TiltedHexarotorEnv
+from hexa_gym.params import HexarotorParams
+
+
+def _rss_mb() -> float:
+    with open(f"/proc/{os.getpid()}/statm") as fh:
+        pages = int(fh.read().split()[1])
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def _median_us(samples: list[float], per: int) -> float:
+    return float(np.median(samples)) / per * 1e6
+
+
+def bare_floor(hz: int, steps: int, repeats: int = 5) -> float:
+    """Median us per physics step of a bare loop: 6 forces + stepSimulation + state read."""
+    params = HexarotorParams()
+    geom = geometry_from_params(params)
+    cid = p.connect(p.DIRECT)
+    p.setGravity(0, 0, -params.g, physicsClientId=cid)
+    p.setTimeStep(1.0 / hz, physicsClientId=cid)
+    p.createMultiBody(0.0, p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid), physicsClientId=cid)
+    body = p.loadURDF(URDF_PATH, [0, 0, 1], physicsClientId=cid)
+    p.changeDynamics(body, -1, mass=params.mass, localInertiaDiagonal=list(params.inertia), linearDamping=0,
+                     angularDamping=0, physicsClientId=cid)
+    f = params.hover_thrust
+    forces = [tuple((f * a).tolist()) for a in geom.axes]
+    points = [tuple(x.tolist()) for x in geom.positions]
+    chunk = max(1, steps // repeats)
+    samples = []
+    for _ in range(repeats):
+        p.resetBasePositionAndOrientation(body, [0, 0, 1], [0, 0, 0, 1], physicsClientId=cid)
+        p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=cid)
+        t0 = time.perf_counter()
+        for _ in range(chunk):
+            for k in range(6):
+                p.applyExternalForce(body, -1, forces[k], points[k], p.LINK_FRAME, physicsClientId=cid)
+            p.stepSimulation(physicsClientId=cid)
+            p.getBasePositionAndOrientation(body, physicsClientId=cid)
+            p.getBaseVelocity(body, physicsClientId=cid)
+        samples.append(time.perf_counter() - t0)
+    p.disconnect(cid)
+    return _median_us(samples, chunk)
+
+
+def env_step(physics_hz: int, control_hz: int, steps: int, repeats: int = 5) -> tuple[float, float]:
+    """Median us per env.step and simulated seconds per wall second."""
+    env = TiltedHexarotorEnv(physics_hz=physics_hz, control_hz=control_hz, duration=1e6)
+    action = np.full(6, env.params.hover_speed, dtype=np.float32)
+    chunk = max(1, steps // repeats)
+    samples = []
+    for _ in range(repeats):
+        env.reset(seed=0)
+        t0 = time.perf_counter()
+        for _ in range(chunk):
+            env.step(action)
+        samples.append(time.perf_counter() - t0)
+    env.close()
+    us = _median_us(samples, chunk)
+    return us, (1.0 / control_hz) / (us * 1e-6)
+
+
+def reset_ms(n: int = 200) -> float:
+    env = TiltedHexarotorEnv()
+    env.reset(seed=0)
+    action = np.full(6, env.params.hover_speed)
+    samples = []
+    for i in range(n):
+        env.step(action)
+        t0 = time.perf_counter()
+        env.reset(seed=i)
+        samples.append(time.perf_counter() - t0)
+    env.close()
+    return float(np.median(samples)) * 1e3
+
+
+def rss_growth(steps: int) -> float:
+    env = TiltedHexarotorEnv(duration=10.0)
+    action = np.full(6, env.params.hover_speed)
+    env.reset(seed=0)
+    for _ in range(5000):  # warm up allocators before the first reading
+        _, _, term, trunc, _ = env.step(action)
+        if term or trunc:
+            env.reset()
+    before = _rss_mb()
+    for _ in range(steps):
+        _, _, term, trunc, _ = env.step(action)
+        if term or trunc:
+            env.reset()
+    after = _rss_mb()
+    env.close()
+    return after - before
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--steps", type=int, default=50_000, help="steps per timing (default 5e4)")
+    parser.add_argument("--rss-steps", type=int, default=100_000, help="steps for the RSS check (default 1e5)")
+    args = parser.parse_args()
+
+    floor_240 = bare_floor(240, args.steps)
+    env_240, rtf_240 = env_step(240, 240, args.steps)
+    floor_1000 = bare_floor(1000, args.steps)
+    env_default, rtf_default = env_step(1000, 250, args.steps // 4)
+    floor_default = 4 * floor_1000
+    r_ms = reset_ms()
+    rss = rss_growth(args.rss_steps)
+
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}")
+    print("240 Hz physics / 240 Hz control")
+    print(f"  bare PyBullet floor   {floor_240:8.2f} us/step")
+    print(f"  env.step              {env_240:8.2f} us/step   ratio {env_240 / floor_240:5.2f} (target <= 1.5)")
+    print(f"  sim speed             {rtf_240:8.0f} sim s / wall s")
+    print("1000 Hz physics / 250 Hz control (defaults, 4 sub-steps)")
+    print(f"  bare floor x 4        {floor_default:8.2f} us/control step")
+    print(f"  env.step              {env_default:8.2f} us/step   ratio {env_default / floor_default:5.2f}")
+    print(f"  sim speed             {rtf_default:8.0f} sim s / wall s")
+    print(f"reset                   {r_ms:8.3f} ms (target <= 2)")
+    print(f"RSS growth              {rss:8.3f} MB over {args.rss_steps} steps (target < 1)")
+    print(json.dumps({
+        "env_step_us": round(env_240, 3),
+        "floor_step_us": round(floor_240, 3),
+        "ratio": round(env_240 / floor_240, 3),
+        "env_step_default_us": round(env_default, 3),
+        "floor_step_default_us": round(floor_default, 3),
+        "ratio_default": round(env_default / floor_default, 3),
+        "sim_s_per_wall_s_default": round(rtf_default, 1),
+        "reset_ms": round(r_ms, 4),
+        "rss_growth_mb": round(rss, 4),
+        "rss_steps": args.rss_steps,
+        "targets_met": bool(env_240 / floor_240 <= 1.5 and r_ms <= 2.0 and rss < 1.0 and math.isfinite(rss)),
+    }))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,22 @@
+"""hexa_gym: a Gymnasium + PyBullet testbed for a passively tilted, fully actuated hexarotor.
+
+Importing the package registers ``TiltedHexarotor-v0``::
+
+    import gymnasium as gym
+    import hexa_gym  # noqa: F401
+
+    env = gym.make("TiltedHexarotor-v0")
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from hexa_gym.params import GRAVITY, HexarotorParams
+
+__version__ = "0.1.0"
+
+ENV_ID = "TiltedHexarotor-v0"
+
+if ENV_ID not in registry:
+    register(id=ENV_ID, entry_point="hexa_gym.envs.tilted_hexarotor:TiltedHexarotorEnv")
+
+__all__ = ["ENV_ID", "GRAVITY", "HexarotorParams", "__version__"]

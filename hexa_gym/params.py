@@ -1,0 +1,132 @@
+"""Physical parameters of a passively tilted multirotor.
+
+:class:`HexarotorParams` holds the airframe, rotor and motor constants in SI units.
+Its defaults are the paper's Table 1, corrected as described in ``shared/paper/NOTES.md``:
+
+* rotor speeds are rad/s and ``omega_max`` is 1500 rad/s (NOTES E2);
+* ``sigma`` is the drag-torque-to-thrust ratio in metres, 0.01 m (NOTES E3);
+* the motor time constants are RotorS' (0.0125 s up, 0.025 s down).
+
+The dataclass is frozen: build a new one with :func:`dataclasses.replace` (for example
+``replace(params, mass=2.5)``), which re-runs validation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+GRAVITY = 9.81
+"""Gravitational acceleration in m/s^2 (world frame ENU: gravity is ``-GRAVITY`` along z)."""
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class HexarotorParams:
+    """Airframe, rotor and motor constants (SI units).
+
+    Attributes
+    ----------
+    mass:
+        Total mass in kg. Must be > 0.
+    inertia:
+        Diagonal of the body inertia tensor ``I_b`` about the centre of mass, in kg m^2,
+        ordered (I_xx, I_yy, I_zz). Each entry must be > 0.
+    arm_length:
+        Distance ``L`` from the centre of mass to each rotor hub, in m.
+    alpha_deg:
+        Passive tilt angle ``alpha`` of each rotor about its radial arm, in degrees.
+        Must be in (0, 90): at 0 deg the rotors are coplanar and the allocation is singular.
+    k_f:
+        Thrust constant in N/(rad/s)^2: one rotor's thrust is ``k_f * omega**2``.
+    sigma:
+        Drag-torque-to-thrust ratio in m (NOTES E3): one rotor's reaction torque is
+        ``sigma * thrust`` about its own axis.
+    omega_max:
+        Largest rotor speed in rad/s (NOTES E2). Must exceed the hover speed.
+    tau_up, tau_down:
+        First-order motor time constants in s, for a speed that rises and falls.
+    n_rotors:
+        Number of rotors, evenly spaced at angles ``k * 2 pi / n_rotors`` (6 for the hexarotor).
+    """
+
+    mass: float = 2.1  # kg
+    inertia: tuple[float, float, float] = (0.0347563, 0.0458929, 0.0977)  # kg m^2
+    arm_length: float = 0.215  # m
+    alpha_deg: float = 20.0  # deg
+    k_f: float = 8.54858e-6  # N/(rad/s)^2
+    sigma: float = 0.01  # m
+    omega_max: float = 1500.0  # rad/s
+    tau_up: float = 0.0125  # s
+    tau_down: float = 0.025  # s
+    n_rotors: int = 6
+    g: float = field(default=GRAVITY, repr=False)  # m/s^2
+
+    def __post_init__(self) -> None:
+        _check_positive("mass", self.mass)
+        inertia = tuple(float(v) for v in self.inertia)
+        if len(inertia) != 3:
+            raise ValueError(
+                f"inertia must hold the 3 diagonal entries (I_xx, I_yy, I_zz) in kg m^2, got {self.inertia!r}"
+            )
+        for axis, value in zip("xyz", inertia):
+            _check_positive(f"inertia[I_{axis}{axis}]", value)
+        object.__setattr__(self, "inertia", inertia)
+        _check_positive("arm_length", self.arm_length)
+        if not (math.isfinite(self.alpha_deg) and 0.0 < self.alpha_deg < 90.0):
+            raise ValueError(
+                f"alpha_deg must be in (0, 90) deg, got {self.alpha_deg!r} "
+                "(0 deg makes the rotors coplanar and the allocation singular)"
+            )
+        _check_positive("k_f", self.k_f)
+        if not (math.isfinite(self.sigma) and self.sigma >= 0.0):
+            raise ValueError(f"sigma must be a finite number >= 0 m, got {self.sigma!r}")
+        _check_positive("tau_up", self.tau_up)
+        _check_positive("tau_down", self.tau_down)
+        _check_positive("g", self.g)
+        if not (isinstance(self.n_rotors, (int, np.integer)) and self.n_rotors >= 6):
+            raise ValueError(
+                f"n_rotors must be an integer >= 6 (full actuation needs 6), got {self.n_rotors!r}"
+            )
+        _check_positive("omega_max", self.omega_max)
+        if self.omega_max <= self.hover_speed:
+            raise ValueError(
+                f"omega_max must exceed the hover speed {self.hover_speed:.1f} rad/s, "
+                f"got {self.omega_max!r} rad/s (NOTES E2: speeds are rad/s, not rpm)"
+            )
+
+    @property
+    def alpha(self) -> float:
+        """Tilt angle in rad."""
+        return math.radians(self.alpha_deg)
+
+    @property
+    def inertia_matrix(self) -> np.ndarray:
+        """Body inertia tensor ``I_b`` in kg m^2, shape (3, 3)."""
+        return np.diag(self.inertia)
+
+    @property
+    def weight(self) -> float:
+        """Weight ``m g`` in N."""
+        return self.mass * self.g
+
+    @property
+    def hover_thrust(self) -> float:
+        """Thrust per rotor in N that holds a level hover: ``m g / (n cos alpha)``."""
+        return self.weight / (self.n_rotors * math.cos(self.alpha))
+
+    @property
+    def hover_speed(self) -> float:
+        """Rotor speed in rad/s that holds a level hover."""
+        return math.sqrt(self.hover_thrust / self.k_f)
+
+    @property
+    def max_thrust(self) -> float:
+        """Thrust of one rotor at ``omega_max``, in N."""
+        return self.k_f * self.omega_max**2

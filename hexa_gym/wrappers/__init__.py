@@ -1,0 +1,51 @@
+"""Composable disturbance wrappers that work on any env implementing :mod:`hexa_gym.protocol`.
+
+Stack them like any Gymnasium wrapper; external forces of stacked wrappers add up, and each
+wrapper adds what it applied to ``info["disturbance"]`` (see :mod:`hexa_gym.wrappers.base`)::
+
+    import gymnasium as gym
+    import hexa_gym
+    from hexa_gym.wrappers import DrydenWind, MotorFault, SensorNoise, WindShear
+
+    env = gym.make("TiltedHexarotor-v0")
+    env = WindShear(env)                       # eq. 41, 31-45 s
+    env = DrydenWind(env, w20=7.7)             # light turbulence
+    env = MotorFault(env, rotor=0, fraction=0.2, start=10.0)
+    env = SensorNoise(env)                     # outermost: noise on what the policy sees
+"""
+
+from hexa_gym.wrappers.base import DisturbanceWrapper, WrenchWrapper, add_disturbance_info
+from hexa_gym.wrappers.dryden import DrydenGust, DrydenWind, dryden_low_altitude
+from hexa_gym.wrappers.faults import MotorFault
+from hexa_gym.wrappers.payload import PayloadMass
+from hexa_gym.wrappers.randomization import ParameterRandomization
+from hexa_gym.wrappers.schedules import (
+    Payload,
+    WindBlow,
+    WindShear,
+    WrenchSchedule,
+    payload_force,
+    wind_blow_force,
+    wind_shear_force,
+)
+from hexa_gym.wrappers.sensing import SensorNoise
+
+__all__ = [
+    "DisturbanceWrapper",
+    "DrydenGust",
+    "DrydenWind",
+    "MotorFault",
+    "ParameterRandomization",
+    "Payload",
+    "PayloadMass",
+    "SensorNoise",
+    "WindBlow",
+    "WindShear",
+    "WrenchSchedule",
+    "WrenchWrapper",
+    "add_disturbance_info",
+    "dryden_low_altitude",
+    "payload_force",
+    "wind_blow_force",
+    "wind_shear_force",
+]

@@ -1,0 +1,204 @@
+"""Shared machinery of the disturbance wrappers.
+
+Every disturbance wrapper talks to the env only through the protocol of
+:mod:`hexa_gym.protocol` on ``env.unwrapped``, so it runs on ``TiltedHexarotor-v0`` and on any
+env of one's own that provides those few members.
+
+What a wrapper applied is reported in ``info["disturbance"]``:
+
+``force_world`` (3,), N
+    sum over every disturbance wrapper in the stack of the external force it set, world frame;
+``torque_body`` (3,), N m
+    the same for the external torque, body frame;
+``sources`` dict
+    per-wrapper detail, keyed by each wrapper's ``source`` name (its own ``force_world`` and
+    ``torque_body``, plus wrapper-specific entries such as a gust velocity or a fault state).
+
+An outer wrapper adds its contribution to what inner wrappers already put there, so stacked
+wrappers sum rather than overwrite; with only hexa_gym wrappers setting external wrenches,
+``info["disturbance"]["force_world"]`` equals the env's own summed external force.
+
+Timing: a wrench wrapper evaluates its wrench at ``sim_time`` at the *start* of each control
+step and holds it for that step (zero-order hold at the control rate).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from hexa_gym.protocol import State, check_protocol
+
+Array = NDArray[np.float64]
+ZERO3: Array = np.zeros(3)
+ZERO3.setflags(write=False)
+
+
+def check_finite(name: str, value: float) -> float:
+    """Return ``value`` as a float, or raise ``ValueError`` if it is not a finite number."""
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    return v
+
+
+def check_nonnegative(name: str, value: float, unit: str = "s", allow_inf: bool = False) -> float:
+    """Return ``value`` as a float if it is >= 0 (and finite unless ``allow_inf``), else ``ValueError``."""
+    v = float(value)
+    ok = v >= 0.0 and (math.isfinite(v) or (allow_inf and v == math.inf))
+    if not ok:
+        upper = "inf]" if allow_inf else "inf)"
+        raise ValueError(f"{name} must be in [0, {upper} {unit}, got {value!r}")
+    return v
+
+
+def check_vector3(name: str, value: ArrayLike, unit: str) -> Array:
+    """Return ``value`` as a finite float array of shape (3,), else raise ``ValueError``."""
+    v = np.asarray(value, dtype=float)
+    if v.shape != (3,):
+        raise ValueError(f"{name} must have shape (3,) in {unit}, got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite (in {unit}), got {v.tolist()}")
+    return v
+
+
+def add_disturbance_info(
+    info: dict[str, Any],
+    source: str,
+    force_world: ArrayLike = ZERO3,
+    torque_body: ArrayLike = ZERO3,
+    **detail: Any,
+) -> dict[str, Any]:
+    """Return a copy of ``info`` with one wrapper's contribution added to ``info["disturbance"]``.
+
+    Parameters
+    ----------
+    info:
+        The info dict returned by the inner env; it is not modified.
+    source:
+        The wrapper's source name (key in ``info["disturbance"]["sources"]``).
+    force_world:
+        External force this wrapper set for the step, N, world frame, shape (3,).
+    torque_body:
+        External torque this wrapper set for the step, N m, body frame, shape (3,).
+    **detail:
+        Wrapper-specific entries stored under ``sources[source]``.
+    """
+    force = np.array(force_world, dtype=float)
+    torque = np.array(torque_body, dtype=float)
+    old = info.get("disturbance", {})
+    sources = dict(old.get("sources", {}))
+    sources[source] = {"force_world": force, "torque_body": torque, **detail}
+    new = dict(old)
+    new["force_world"] = np.asarray(old.get("force_world", ZERO3), dtype=float) + force
+    new["torque_body"] = np.asarray(old.get("torque_body", ZERO3), dtype=float) + torque
+    new["sources"] = sources
+    out = dict(info)
+    out["disturbance"] = new
+    return out
+
+
+def _unique_source(env: gym.Env, wanted: str) -> str:
+    """Return ``wanted``, or ``wanted#2``, ``wanted#3``... if an inner wrapper already uses it."""
+    taken: set[str] = set()
+    e: Any = env
+    while isinstance(e, gym.Wrapper):
+        name = vars(e).get("source")
+        if isinstance(name, str):
+            taken.add(name)
+        e = e.env
+    if wanted not in taken:
+        return wanted
+    k = 2
+    while f"{wanted}#{k}" in taken:
+        k += 1
+    return f"{wanted}#{k}"
+
+
+class DisturbanceMixin:
+    """Protocol check and source naming shared by all hexa_gym disturbance wrappers.
+
+    Call :meth:`_init_disturbance` right after ``gym.Wrapper.__init__``.
+    """
+
+    source: str
+    base: Any
+
+    def _init_disturbance(self, env: gym.Env, source: str | None) -> None:
+        self.base = check_protocol(env)
+        if source is not None and not (isinstance(source, str) and source):
+            raise ValueError(f"source must be a non-empty string, got {source!r}")
+        self.source = _unique_source(env, source or type(self).__name__)
+
+
+class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
+    """Base of wrappers that change the simulated world at the start of each control step.
+
+    Subclasses override :meth:`apply` (called before every inner ``step``) and optionally
+    :meth:`on_reset` (called after the inner ``reset``). ``apply`` returns the
+    ``(force_world, torque_body)`` this wrapper set (zeros if it sets none) and a dict of
+    detail for ``info["disturbance"]["sources"][self.source]``. A subclass that does not read
+    the true state sets ``uses_state = False`` and is given ``None`` (saves an engine query).
+    """
+
+    uses_state: bool = True
+
+    def __init__(self, env: gym.Env, source: str | None = None) -> None:
+        gym.Wrapper.__init__(self, env)
+        self._init_disturbance(env, source)
+
+    def on_reset(self) -> dict[str, Any]:
+        """Hook run after the inner ``reset``; returns detail for the reset info."""
+        return {}
+
+    def apply(self, t: float, state: State | None) -> tuple[Array, Array, dict[str, Any]]:
+        """Change the world for the step starting at time ``t`` (s); see the class docstring."""
+        raise NotImplementedError
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(seed=seed, options=options)
+        detail = self.on_reset()
+        return obs, add_disturbance_info(info, self.source, **detail)
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        state = self.base.true_state if self.uses_state else None
+        force, torque, detail = self.apply(float(self.base.sim_time), state)
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return obs, reward, terminated, truncated, add_disturbance_info(info, self.source, force, torque, **detail)
+
+
+class WrenchWrapper(DisturbanceWrapper):
+    """Base of wrappers that add an external force/torque through ``set_external_wrench``.
+
+    Subclasses implement :meth:`wrench`; this class sets it under ``self.source`` before every
+    inner step (zero-order hold at the control rate) and reports it in ``info``.
+    """
+
+    def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
+        """Return ``(force_world, torque_body)`` in (N, N m), shapes (3,), for time ``t`` in s."""
+        raise NotImplementedError
+
+    def wrench_detail(self) -> dict[str, Any]:
+        """Extra entries for ``info`` about the latest wrench (none by default)."""
+        return {}
+
+    def apply(self, t: float, state: State | None) -> tuple[Array, Array, dict[str, Any]]:
+        force, torque = self.wrench(t, state)
+        force = np.asarray(force, dtype=float)
+        torque = np.asarray(torque, dtype=float)
+        if force.shape != (3,) or torque.shape != (3,):
+            raise ValueError(
+                f"{type(self).__name__}: wrench must be a force and a torque of shape (3,), "
+                f"got {force.shape} and {torque.shape}"
+            )
+        if not (np.all(np.isfinite(force)) and np.all(np.isfinite(torque))):
+            raise ValueError(
+                f"{type(self).__name__}: non-finite wrench at t = {t} s: force {force.tolist()} N, "
+                f"torque {torque.tolist()} N m"
+            )
+        self.base.set_external_wrench(self.source, force, torque)
+        return force, torque, self.wrench_detail()

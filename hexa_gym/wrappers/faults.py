@@ -1,0 +1,107 @@
+"""Actuator faults: loss of effectiveness of one rotor from a given time."""
+
+from __future__ import annotations
+
+import math
+import operator
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from hexa_gym.protocol import State
+from hexa_gym.wrappers.base import Array, DisturbanceWrapper, check_finite, check_nonnegative
+
+
+class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
+    """Rotor ``rotor`` loses a fraction ``fraction`` of its thrust (and drag torque) from ``start``.
+
+    At the first control step whose start time is >= ``start`` the wrapper multiplies the rotor's
+    current effectiveness by ``1 - fraction`` (so faults stack); after ``duration`` it puts the
+    value it found back. The controller is not told.
+
+    Parameters
+    ----------
+    env:
+        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+    rotor:
+        0-based rotor index in ``[0, n_rotors - 1]`` (the paper's rotor i is index i - 1).
+    fraction:
+        Lost fraction of effectiveness in [0, 1] (1 = dead rotor).
+    start:
+        Time of the fault, s.
+    duration:
+        How long it lasts, s, in [0, inf] (default inf: permanent).
+    source:
+        Key in ``info["disturbance"]["sources"]`` (default ``"MotorFault"``), where ``"active"``,
+        ``"rotor"``, ``"fraction"`` and ``"rotor_effectiveness"`` (n,) are reported.
+
+    Example
+    -------
+    >>> import gymnasium as gym, hexa_gym
+    >>> from hexa_gym.wrappers import MotorFault
+    >>> env = MotorFault(gym.make("TiltedHexarotor-v0"), rotor=2, fraction=0.3, start=5.0)
+    """
+
+    uses_state = False
+
+    def __init__(
+        self,
+        env: gym.Env,
+        rotor: int = 0,
+        fraction: float = 0.5,
+        start: float = 0.0,
+        duration: float = math.inf,
+        source: str | None = None,
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(
+            self, rotor=rotor, fraction=fraction, start=start, duration=duration, source=source
+        )
+        DisturbanceWrapper.__init__(self, env, source)
+        n = len(np.asarray(self.base.rotor_effectiveness))
+        try:
+            index = operator.index(rotor)
+        except TypeError:
+            raise ValueError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}") from None
+        if not 0 <= index < n:
+            raise ValueError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}")
+        f = float(fraction)
+        if not (math.isfinite(f) and 0.0 <= f <= 1.0):
+            raise ValueError(f"fraction must be in [0, 1], got {fraction!r}")
+        self.rotor, self.fraction = index, f
+        self._start = check_finite("start (s)", start)
+        self._duration = check_nonnegative("duration", duration, "s", allow_inf=True)
+        self._before: float | None = None
+        self._done = False
+
+    @property
+    def active(self) -> bool:
+        """True while the fault is on."""
+        return self._before is not None
+
+    def on_reset(self) -> dict[str, Any]:
+        # env.reset restored the effectiveness given to the constructor.
+        self._before, self._done = None, False
+        return self.detail()
+
+    def apply(self, t: float, state: State | None) -> tuple[Array, Array, dict[str, Any]]:
+        if not self._done and self._before is None and t >= self._start:
+            eff = np.array(self.base.rotor_effectiveness, dtype=float)
+            self._before = float(eff[self.rotor])
+            eff[self.rotor] *= 1.0 - self.fraction
+            self.base.set_rotor_effectiveness(eff)
+        elif self._before is not None and t > self._start + self._duration:
+            eff = np.array(self.base.rotor_effectiveness, dtype=float)
+            eff[self.rotor] = self._before
+            self.base.set_rotor_effectiveness(eff)
+            self._before, self._done = None, True
+        return np.zeros(3), np.zeros(3), self.detail()
+
+    def detail(self) -> dict[str, Any]:
+        """Fault state for ``info``."""
+        return {
+            "active": self.active,
+            "rotor": self.rotor,
+            "fraction": self.fraction,
+            "rotor_effectiveness": np.array(self.base.rotor_effectiveness, dtype=float),
+        }

@@ -1,0 +1,133 @@
+"""Model mismatch: random true airframe params at every reset; the controller keeps nominal ones."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from hexa_gym.params import HexarotorParams
+from hexa_gym.wrappers.base import Array, DisturbanceWrapper
+
+
+def _check_relative(name: str, value: float) -> float:
+    v = float(value)
+    if not (math.isfinite(v) and 0.0 <= v < 1.0):
+        raise ValueError(f"{name} must be a relative half-width in [0, 1), got {value!r}")
+    return v
+
+
+def randomize_params(
+    params: HexarotorParams,
+    rng: np.random.Generator,
+    mass: float,
+    inertia: float,
+    k_f: float,
+    sigma: float,
+    motor_tau: float,
+) -> tuple[HexarotorParams, dict[str, Any]]:
+    """Scale ``params`` by factors drawn uniformly in ``[1 - r, 1 + r]`` for each relative range.
+
+    One factor each for the mass, k_f, sigma and both motor time constants (tau_up and tau_down
+    scale together, one motor), and one per inertia axis. Draws exactly 7 uniforms from ``rng``,
+    in this order: mass, I_xx, I_yy, I_zz, k_f, sigma, motor tau. Returns the new params and the
+    factors.
+    """
+    u = rng.uniform(-1.0, 1.0, size=7)
+    f_mass = 1.0 + mass * float(u[0])
+    f_inertia = 1.0 + inertia * u[1:4]
+    f_kf = 1.0 + k_f * float(u[4])
+    f_sigma = 1.0 + sigma * float(u[5])
+    f_tau = 1.0 + motor_tau * float(u[6])
+    new = replace(
+        params,
+        mass=params.mass * f_mass,
+        inertia=tuple(float(i * f) for i, f in zip(params.inertia, f_inertia)),
+        k_f=params.k_f * f_kf,
+        sigma=params.sigma * f_sigma,
+        tau_up=params.tau_up * f_tau,
+        tau_down=params.tau_down * f_tau,
+    )
+    factors = {
+        "mass": f_mass,
+        "inertia": f_inertia.copy(),
+        "k_f": f_kf,
+        "sigma": f_sigma,
+        "motor_tau": f_tau,
+    }
+    return new, factors
+
+
+class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
+    """At every reset, draw the true mass, inertia, k_f, sigma and motor time constants.
+
+    Each is its constructor value times a factor drawn uniformly in ``[1 - r, 1 + r]`` from
+    ``env.unwrapped.np_random`` after the inner reset (so ``reset(seed=...)`` fixes the draw),
+    and is set with ``set_true_params``. The env's nominal ``params``, which controllers use,
+    are not touched: that mismatch is the point.
+
+    Parameters
+    ----------
+    env:
+        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+    mass, inertia, k_f, sigma, motor_tau:
+        Relative half-widths ``r`` in [0, 1) (0 keeps the value). ``inertia`` draws one factor
+        per axis; ``motor_tau`` one factor for both ``tau_up`` and ``tau_down``.
+    source:
+        Key in ``info["disturbance"]["sources"]`` (default ``"ParameterRandomization"``), where
+        ``"true_params"`` and ``"factors"`` of the episode are reported.
+
+    Example
+    -------
+    >>> import gymnasium as gym, hexa_gym
+    >>> from hexa_gym.wrappers import ParameterRandomization
+    >>> env = ParameterRandomization(gym.make("TiltedHexarotor-v0"), mass=0.2, inertia=0.3)
+    >>> obs, info = env.reset(seed=1)
+    >>> info["disturbance"]["sources"]["ParameterRandomization"]["true_params"].mass  # kg
+    """
+
+    uses_state = False
+
+    def __init__(
+        self,
+        env: gym.Env,
+        mass: float = 0.1,
+        inertia: float = 0.2,
+        k_f: float = 0.05,
+        sigma: float = 0.2,
+        motor_tau: float = 0.2,
+        source: str | None = None,
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(
+            self, mass=mass, inertia=inertia, k_f=k_f, sigma=sigma, motor_tau=motor_tau, source=source
+        )
+        DisturbanceWrapper.__init__(self, env, source)
+        self._ranges = {
+            "mass": _check_relative("mass", mass),
+            "inertia": _check_relative("inertia", inertia),
+            "k_f": _check_relative("k_f", k_f),
+            "sigma": _check_relative("sigma", sigma),
+            "motor_tau": _check_relative("motor_tau", motor_tau),
+        }
+        worst = self.base.true_params
+        try:  # heaviest airframe with the weakest rotors must still hover below omega_max
+            replace(worst, mass=worst.mass * (1 + self._ranges["mass"]), k_f=worst.k_f * (1 - self._ranges["k_f"]))
+        except ValueError as err:
+            raise ValueError(f"mass and k_f ranges allow an airframe that cannot hover: {err}") from err
+        self.true_params: HexarotorParams | None = None
+        self.factors: dict[str, Any] = {}
+
+    def on_reset(self) -> dict[str, Any]:
+        self.true_params, self.factors = randomize_params(self.base.true_params, self.base.np_random, **self._ranges)
+        self.base.set_true_params(self.true_params)
+        return self.detail()
+
+    def detail(self) -> dict[str, Any]:
+        """The episode's true params and factors, for ``info``."""
+        return {"true_params": self.true_params, "factors": self.factors}
+
+    def apply(self, t: float, state: Any) -> tuple[Array, Array, dict[str, Any]]:
+        return np.zeros(3), np.zeros(3), self.detail()

@@ -1,0 +1,327 @@
+"""Deterministic force schedules: the paper's wind shear (eq. 41), wind blow (eq. 42), payload
+(section 5.2), and the general :class:`WrenchSchedule`.
+
+The equations are pure functions (``wind_shear_force``, ``wind_blow_force``, ``payload_force``)
+so that tests and plots can evaluate them without an env; the wrappers evaluate them at the
+``sim_time`` at the start of each control step and hold the result for the step.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from collections.abc import Callable, Sequence
+from functools import partial
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from hexa_gym.protocol import State
+from hexa_gym.wrappers.base import (
+    ZERO3,
+    Array,
+    WrenchWrapper,
+    check_finite,
+    check_nonnegative,
+    check_vector3,
+)
+
+WrenchFunction = Callable[..., Any]
+"""``f(t)`` or ``f(t, state)`` returning a force (3,), a wrench (6,) or ``(force, torque)``."""
+
+DEFAULT_PERIOD_S = 4.0 * math.pi
+"""Period of eqs. 41/42 in s: cos(t/2) repeats every 4 pi s."""
+
+
+def _active(t: float, start: float, duration: float) -> bool:
+    """True on the closed window ``start <= t <= start + duration`` (times in s)."""
+    return start <= t <= start + duration
+
+
+def wind_shear_force(
+    t: float,
+    amplitude: float = 0.5,
+    start: float = 31.0,
+    duration: float = 14.0,
+    period: float = DEFAULT_PERIOD_S,
+) -> Array:
+    """Eq. 41: square-wave wind shear, force in N (world frame), shape (3,).
+
+    ``f = A (sign(cos(w t)), sign(sin(w t)), 0)`` with ``w = 2 pi / period`` (rad/s) on
+    ``start <= t <= start + duration`` (s), zero outside. The defaults (0.5 N, 31-45 s,
+    ``w`` = 1/2 rad/s) are the paper's.
+    """
+    if not _active(t, start, duration):
+        return np.zeros(3)
+    w = 2.0 * math.pi / period
+    return amplitude * np.array([np.sign(math.cos(w * t)), np.sign(math.sin(w * t)), 0.0])
+
+
+def wind_blow_force(
+    t: float,
+    amplitude: float = 0.5,
+    start: float = 22.0,
+    duration: float = 10.0,
+    period: float = DEFAULT_PERIOD_S,
+) -> Array:
+    """Eq. 42: rotating wind blow, force in N (world frame), shape (3,).
+
+    ``f = A (cos(w t), sin(w t), 0)`` with ``w = 2 pi / period`` (rad/s) on
+    ``start <= t <= start + duration`` (s), zero outside. The defaults (0.5 N, 22-32 s,
+    ``w`` = 1/2 rad/s) are the paper's.
+    """
+    if not _active(t, start, duration):
+        return np.zeros(3)
+    w = 2.0 * math.pi / period
+    return amplitude * np.array([math.cos(w * t), math.sin(w * t), 0.0])
+
+
+def payload_force(t: float, start: float, duration: float = 12.0, force_z: float = -5.0) -> Array:
+    """Section 5.2: a constant vertical force ``force_z`` (N, world z, default -5 N) on
+    ``start <= t <= start + duration`` (s), zero outside; shape (3,)."""
+    if not _active(t, start, duration):
+        return np.zeros(3)
+    return np.array([0.0, 0.0, force_z])
+
+
+def _check_window(start: float, duration: float) -> tuple[float, float]:
+    return check_finite("start (s)", start), check_nonnegative("duration", duration, "s", allow_inf=True)
+
+
+def _check_period(period: float) -> float:
+    p = float(period)
+    if not (math.isfinite(p) and p > 0.0):
+        raise ValueError(f"period must be in (0, inf) s, got {period!r}")
+    return p
+
+
+class _WindowedForce(WrenchWrapper):
+    """A force that depends on time only, on a window; subclasses set ``self._fn``."""
+
+    _fn: Callable[[float], Array]
+    uses_state = False
+
+    def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
+        return self._fn(t), ZERO3
+
+
+class WindShear(_WindowedForce, gym.utils.RecordConstructorArgs):
+    """Square-wave wind shear of eq. 41 as an external force in the world frame.
+
+    Parameters
+    ----------
+    env:
+        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+    amplitude:
+        Force amplitude ``A`` in N (finite; default 0.5 N).
+    start, duration:
+        The force acts on ``start <= t <= start + duration`` (s); default 31 s and 14 s.
+    period:
+        Period of the square waves in s (default 4 pi s, i.e. sign(cos(t/2))).
+    source:
+        Name of this wrapper's external-wrench source (default ``"WindShear"``).
+
+    Example
+    -------
+    >>> import gymnasium as gym, hexa_gym
+    >>> from hexa_gym.wrappers import WindShear
+    >>> env = WindShear(gym.make("TiltedHexarotor-v0"))            # the paper's case
+    >>> env = WindShear(env, amplitude=1.0, start=5.0, duration=3.0)  # stacks: forces add
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        amplitude: float = 0.5,
+        start: float = 31.0,
+        duration: float = 14.0,
+        period: float = DEFAULT_PERIOD_S,
+        source: str | None = None,
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(
+            self, amplitude=amplitude, start=start, duration=duration, period=period, source=source
+        )
+        WrenchWrapper.__init__(self, env, source)
+        a = check_finite("amplitude (N)", amplitude)
+        s, d = _check_window(start, duration)
+        p = _check_period(period)
+        self._fn = partial(wind_shear_force, amplitude=a, start=s, duration=d, period=p)
+
+
+class WindBlow(_WindowedForce, gym.utils.RecordConstructorArgs):
+    """Rotating wind blow of eq. 42 as an external force in the world frame.
+
+    Parameters are those of :class:`WindShear`; the defaults are the paper's 0.5 N on 22-32 s
+    (``start=22``, ``duration=10``) with period 4 pi s.
+
+    Example
+    -------
+    >>> import gymnasium as gym, hexa_gym
+    >>> from hexa_gym.wrappers import WindBlow
+    >>> env = WindBlow(gym.make("TiltedHexarotor-v0"), amplitude=0.5)
+    >>> obs, info = env.reset(seed=0)
+    >>> # after each env.step: info["disturbance"]["force_world"] is the summed force in N
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        amplitude: float = 0.5,
+        start: float = 22.0,
+        duration: float = 10.0,
+        period: float = DEFAULT_PERIOD_S,
+        source: str | None = None,
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(
+            self, amplitude=amplitude, start=start, duration=duration, period=period, source=source
+        )
+        WrenchWrapper.__init__(self, env, source)
+        a = check_finite("amplitude (N)", amplitude)
+        s, d = _check_window(start, duration)
+        p = _check_period(period)
+        self._fn = partial(wind_blow_force, amplitude=a, start=s, duration=d, period=p)
+
+
+class Payload(_WindowedForce, gym.utils.RecordConstructorArgs):
+    """The paper's payload (section 5.2): a vertical force, by default -5 N for 12 s.
+
+    This is a pure force in the world frame; :class:`~hexa_gym.wrappers.PayloadMass` instead
+    changes the simulated mass (and optionally the centre of mass).
+
+    Parameters
+    ----------
+    env:
+        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+    start:
+        Time the load is picked up, s.
+    duration:
+        How long it is carried, s (>= 0; default 12 s).
+    force_z:
+        Vertical force in N, world z (default -5 N, i.e. downwards).
+    source:
+        Name of this wrapper's external-wrench source (default ``"Payload"``).
+
+    Example
+    -------
+    >>> import gymnasium as gym, hexa_gym
+    >>> from hexa_gym.wrappers import Payload
+    >>> env = Payload(gym.make("TiltedHexarotor-v0"), start=15.0)   # -5 N on 15-27 s
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        start: float,
+        duration: float = 12.0,
+        force_z: float = -5.0,
+        source: str | None = None,
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, start=start, duration=duration, force_z=force_z, source=source)
+        WrenchWrapper.__init__(self, env, source)
+        s, d = _check_window(start, duration)
+        fz = check_finite("force_z (N)", force_z)
+        self._fn = partial(payload_force, start=s, duration=d, force_z=fz)
+
+
+def _accepts_state(fn: WrenchFunction) -> bool:
+    """True if ``fn`` can be called as ``fn(t, state)``."""
+    try:
+        inspect.signature(fn).bind(0.0, None)
+    except TypeError:
+        return False
+    except ValueError:  # no signature (some builtins): call with time only
+        return False
+    return True
+
+
+def _as_wrench(value: Any) -> tuple[Array, Array]:
+    """Turn a force (3,), a wrench (6,) or a ``(force, torque)`` pair into two (3,) arrays."""
+    if isinstance(value, tuple | list) and len(value) == 2:
+        return np.asarray(value[0], dtype=float), np.asarray(value[1], dtype=float)
+    v = np.asarray(value, dtype=float)
+    if v.shape == (3,):
+        return v, ZERO3
+    if v.shape == (6,):
+        return v[:3], v[3:]
+    raise ValueError(
+        "a wrench function must return a force of shape (3,), a wrench of shape (6,) or a "
+        f"(force, torque) pair, got shape {v.shape}"
+    )
+
+
+def _check_table(table: Sequence[Sequence[Any]]) -> tuple[Array, Array, Array]:
+    rows = list(table)
+    if not rows:
+        raise ValueError("table must hold at least one row (t_start_s, force_xyz[, torque_xyz])")
+    times, forces, torques = [], [], []
+    for i, row in enumerate(rows):
+        if len(row) not in (2, 3):
+            raise ValueError(f"table row {i} must be (t_start_s, force_xyz[, torque_xyz]), got {row!r}")
+        times.append(check_finite(f"table[{i}] start time (s)", row[0]))
+        forces.append(check_vector3(f"table[{i}] force", row[1], "N"))
+        torques.append(check_vector3(f"table[{i}] torque", row[2], "N m") if len(row) == 3 else ZERO3)
+    t = np.array(times)
+    if np.any(np.diff(t) <= 0.0):
+        raise ValueError(f"table start times must be strictly increasing, got {t.tolist()} s")
+    return t, np.array(forces), np.array(torques)
+
+
+class WrenchSchedule(WrenchWrapper, gym.utils.RecordConstructorArgs):
+    """Any external wrench as a function of time (and optionally of the true state), or a
+    piecewise-constant table.
+
+    Give exactly one of ``fn`` and ``table``.
+
+    Parameters
+    ----------
+    env:
+        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+    fn:
+        ``fn(t)`` or ``fn(t, state)`` with ``t`` in s and ``state`` a
+        :class:`hexa_gym.protocol.State`; it returns a force (3,) in N (world frame), a wrench
+        (6,) = (force N world, torque N m body), or a ``(force, torque)`` pair. A function that
+        accepts two positional arguments is given the state.
+    table:
+        Rows ``(t_start, force_xyz)`` or ``(t_start, force_xyz, torque_xyz)`` with strictly
+        increasing ``t_start`` (s). Each row holds from its start until the next row's; the last
+        holds for ever; before the first the wrench is zero. End with a zero row to stop.
+    source:
+        Name of this wrapper's external-wrench source (default ``"WrenchSchedule"``).
+
+    Example
+    -------
+    >>> import numpy as np, gymnasium as gym, hexa_gym
+    >>> from hexa_gym.wrappers import WrenchSchedule
+    >>> gust = WrenchSchedule(gym.make("TiltedHexarotor-v0"), table=[(2.0, (1.0, 0, 0)), (3.0, (0, 0, 0))])
+    >>> drag = WrenchSchedule(gust, fn=lambda t, s: -0.1 * s.velocity)   # linear drag, N
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        fn: WrenchFunction | None = None,
+        table: Sequence[Sequence[Any]] | None = None,
+        source: str | None = None,
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, fn=fn, table=table, source=source)
+        WrenchWrapper.__init__(self, env, source)
+        if (fn is None) == (table is None):
+            raise ValueError("give exactly one of fn (a function of time) and table (piecewise constant)")
+        self._fn = fn
+        if fn is not None:
+            if not callable(fn):
+                raise ValueError(f"fn must be callable as fn(t) or fn(t, state), got {type(fn).__name__}")
+            self._with_state = _accepts_state(fn)
+        else:
+            self._with_state = False
+            self._times, self._forces, self._torques = _check_table(table)  # type: ignore[arg-type]
+        self.uses_state = self._with_state
+
+    def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
+        if self._fn is not None:
+            return _as_wrench(self._fn(t, state) if self._with_state else self._fn(t))
+        i = int(np.searchsorted(self._times, t, side="right")) - 1
+        if i < 0:
+            return ZERO3, ZERO3
+        return self._forces[i], self._torques[i]

@@ -205,6 +205,7 @@ class TiltedHexarotorEnv(gym.Env):
         self._no_saturation = np.zeros(n, dtype=bool)
         self._ref_cache: tuple[Reference | None, Array] = (None, np.zeros(18))
         self._obs = np.zeros(OBS_SIZE)
+        self._pose: tuple | None = None  # (position, quaternion) of the last engine read
         self._needs_reset = True
 
     # ------------------------------------------------------------------ configuration
@@ -410,16 +411,18 @@ class TiltedHexarotorEnv(gym.Env):
             speeds_arr = np.minimum(speeds_arr, self.params.omega_max)
         return parts[0], parts[1], parts[2], parts[3], speeds_arr
 
-    def _check_action(self, action: ArrayLike) -> Array:
+    def _check_action(self, action: ArrayLike) -> list[float]:
+        """The action as a list of floats; ``ValueError`` for a wrong shape or a NaN/inf entry."""
         a = np.asarray(action, dtype=np.float64)
         n = self.params.n_rotors
         if a.shape != (n,):
             what = "rotor speeds in rad/s" if self.action_mode == "speeds" else "a body force (N) and torque (N m)"
             raise ValueError(f"action must have shape ({n},), {what}; got shape {a.shape}")
-        if not math.isfinite(a.sum()):
+        values = a.tolist()
+        if not math.isfinite(sum(values)):
             bad = np.flatnonzero(~np.isfinite(a)).tolist()
-            raise ValueError(f"action must be finite; entries {bad} are NaN or inf: {a.tolist()}")
-        return a
+            raise ValueError(f"action must be finite; entries {bad} are NaN or inf: {values}")
+        return values
 
     def step(self, action: ArrayLike) -> tuple[Array, SupportsFloat, bool, bool, dict[str, Any]]:
         if self._needs_reset:
@@ -427,11 +430,11 @@ class TiltedHexarotorEnv(gym.Env):
         a = self._check_action(action)
         if self.action_mode == "speeds":
             omega_max = self._omega_max
-            cmd_l = [0.0 if v < 0.0 else (omega_max if v > omega_max else v) for v in a.tolist()]
-            n_clipped = sum(1 for c, v in zip(cmd_l, a.tolist()) if c != v)
-            saturated = self._no_saturation if n_clipped == 0 else np.array(cmd_l) != a
+            cmd_l = [0.0 if v < 0.0 else (omega_max if v > omega_max else v) for v in a]
+            saturated = self._no_saturation if cmd_l == a else np.array(cmd_l) != np.array(a)
+            n_clipped = int(np.count_nonzero(saturated))
         else:
-            result = self.allocator.wrench_to_speeds(a)
+            result = self.allocator.wrench_to_speeds(np.array(a))
             cmd_l, saturated = result.speeds.tolist(), result.saturated
             n_clipped = int(np.count_nonzero(saturated))
         self._last_cmd, self._n_clipped, self._saturated = cmd_l, n_clipped, saturated
@@ -443,6 +446,7 @@ class TiltedHexarotorEnv(gym.Env):
         F = self._F
         ext = self._ext
         n = len(w)
+        pose = self._pose  # read at the end of the last step (or reset): the body has not moved since
         for _ in range(self.substeps):
             # First-order motor lag, exact for a held command: w <- c + (w - c) exp(-dt / tau).
             thrust = [0.0] * n
@@ -452,7 +456,8 @@ class TiltedHexarotorEnv(gym.Env):
                 w[i] = wi
                 thrust[i] = gain[i] * wi * wi
             fx, fy, fz, tx, ty, tz = (F @ thrust).tolist()  # body wrench (N, N m)
-            pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=cid)
+            pos, quat = pose if pose is not None else p.getBasePositionAndOrientation(body, physicsClientId=cid)
+            pose = None
             r00, r01, r02, r10, r11, r12, r20, r21, r22 = _matrix_from_quaternion(quat)
             tx += ext[3]
             ty += ext[4]
@@ -491,7 +496,7 @@ class TiltedHexarotorEnv(gym.Env):
     # ------------------------------------------------------------------ helpers
     def _observe(self, ref: Reference) -> Array:
         """Read the engine state and build the observation (pure-float math: this is the hot path)."""
-        pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
+        self._pose = pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
         vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = _matrix_from_quaternion(quat)
         phi = math.atan2(r21, r22)

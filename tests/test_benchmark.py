@@ -1,0 +1,18 @@
+"""The benchmark script runs and ends with the documented JSON line (figures are not asserted)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_benchmark_prints_its_json_line():
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "experiments" / "benchmark.py"), "--steps", "500", "--rss-steps", "500"],
+        capture_output=True, text=True, check=True, timeout=300,
+    ).stdout
+    record = json.loads(out.strip().splitlines()[-1])
+    assert {"env_step_us", "floor_step_us", "ratio", "reset_ms", "rss_growth_mb"} <= set(record)
+    assert record["env_step_us"] > 0 and record["floor_step_us"] > 0

@@ -13,6 +13,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym.params import HexarotorParams
+
 Array = NDArray[np.float64]
 
 
@@ -61,3 +63,375 @@ class Hover:
 
     def __repr__(self) -> str:
         return f"Hover(pose={self.pose.tolist()})"
+
+
+# ----------------------------------------------------------------------------- helpers
+def minimum_jerk(tau: float) -> tuple[float, float, float]:
+    """Minimum-jerk blend ``s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5`` and its first two derivatives.
+
+    ``tau`` is clipped to [0, 1]; the derivatives are with respect to ``tau``. ``s`` goes from 0 to 1
+    with zero velocity and acceleration at both ends.
+    """
+    if tau <= 0.0:
+        return 0.0, 0.0, 0.0
+    if tau >= 1.0:
+        return 1.0, 0.0, 0.0
+    t2 = tau * tau
+    t3 = t2 * tau
+    return (
+        t3 * (10.0 - 15.0 * tau + 6.0 * t2),
+        30.0 * t2 * (1.0 - 2.0 * tau + t2),
+        60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2),
+    )
+
+
+def _angle_delta(goal: Array, start: Array) -> Array:
+    """``goal - start`` with the angle entries (3:) taken the short way round."""
+    d = goal - start
+    d[3:] = np.pi - np.mod(np.pi - d[3:], 2.0 * np.pi)
+    return d
+
+
+def _check_time(name: str, value: float, allow_zero: bool = True) -> float:
+    v = float(value)
+    if not (np.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)):
+        raise ValueError(f"{name} must be a finite number {'>=' if allow_zero else '>'} 0 s, got {value!r}")
+    return v
+
+
+# ----------------------------------------------------------------------------- set points
+class SetPoint:
+    """Go to ``pose`` and hold it, optionally along a minimum-jerk path from ``start``.
+
+    Parameters
+    ----------
+    pose:
+        Goal (x, y, z) in m or (x, y, z, phi, theta, psi) with angles in rad.
+    start:
+        Where the transition begins (same forms). ``None``: no transition, the goal from t = 0.
+    duration:
+        Length of the transition in s (0: a step at ``t0``).
+    t0:
+        When the transition starts, s; before it the reference is ``start``.
+
+    The angles are blended the short way round. Velocity and acceleration are the analytic
+    derivatives of the blend (zero at both ends), so references are never steps when
+    ``duration > 0``.
+    """
+
+    def __init__(self, pose: ArrayLike, start: ArrayLike | None = None, duration: float = 0.0, t0: float = 0.0) -> None:
+        self.pose = _pose6(pose)
+        self.start = None if start is None else _pose6(start, "start")
+        self.duration = _check_time("duration", duration)
+        self.t0 = _check_time("t0", t0)
+        self._goal_ref = Reference(self.pose.copy(), np.zeros(6), np.zeros(6))
+        if self.start is not None:
+            self._start_ref = Reference(self.start.copy(), np.zeros(6), np.zeros(6))
+            self._delta = _angle_delta(self.pose, self.start)
+
+    @property
+    def end_time(self) -> float:
+        """Time in s after which the reference is the goal."""
+        return self.t0 + self.duration if self.start is not None else 0.0
+
+    def sample(self, t: float) -> Reference:
+        if self.start is None or t >= self.t0 + self.duration:
+            return self._goal_ref
+        if t < self.t0:
+            return self._start_ref
+        s, ds, dds = minimum_jerk((t - self.t0) / self.duration)
+        T = self.duration
+        return Reference(self.start + s * self._delta, (ds / T) * self._delta, (dds / T**2) * self._delta)
+
+    def __repr__(self) -> str:
+        start = None if self.start is None else self.start.tolist()
+        return f"SetPoint(pose={self.pose.tolist()}, start={start}, duration={self.duration}, t0={self.t0})"
+
+
+class YawSetPoint(SetPoint):
+    """A position set point with a yaw angle (the paper's SMC comparison: (0, 0, 2) m, 10 deg).
+
+    Parameters
+    ----------
+    position:
+        (x, y, z) in m.
+    yaw:
+        Desired yaw in rad (roll and pitch are zero). Use ``math.radians(10)`` for 10 deg.
+    start, duration, t0:
+        As for :class:`SetPoint`.
+    """
+
+    def __init__(
+        self,
+        position: ArrayLike = (0.0, 0.0, 2.0),
+        yaw: float = np.radians(10.0),
+        start: ArrayLike | None = None,
+        duration: float = 0.0,
+        t0: float = 0.0,
+    ) -> None:
+        pos = np.asarray(position, dtype=float).reshape(-1)
+        if pos.shape != (3,):
+            raise ValueError(f"position must be (x, y, z) in m, got {position!r}")
+        if not np.isfinite(yaw):
+            raise ValueError(f"yaw must be finite (rad), got {yaw!r}")
+        super().__init__(np.concatenate([pos, [0.0, 0.0, float(yaw)]]), start, duration, t0)
+        self.yaw = float(yaw)
+
+
+# ----------------------------------------------------------------------------- lemniscate
+class Lemniscate:
+    """The lemniscate of eq. 40 with analytic derivatives, a smooth start/stop and a feasibility check.
+
+    .. math::  x = \\frac{a \\cos\\theta}{1 + \\sin^2\\theta}, \\quad
+               y = \\frac{a \\sin\\theta \\cos\\theta}{1 + \\sin^2\\theta}, \\quad
+               z = b\\, t, \\qquad \\theta = 2 \\pi f_t t
+
+    offset by ``origin``. Eq. 40 starts at ``origin + (a, 0, 0)`` (NOTES E8; the paper's text says
+    (0, 1.4, 1)). The attitude reference is level with yaw ``yaw``.
+
+    Parameters
+    ----------
+    a:
+        Half-width in m (paper: 1.4).
+    b:
+        Climb rate in m/s (paper: 0.2).
+    f_t:
+        Frequency in Hz (paper: 0.5, which is not flyable: NOTES E8; about 0.08 Hz is).
+    origin:
+        (x, y, z) offset in m added to eq. 40.
+    t0:
+        Start time in s: before it the reference holds the start point.
+    duration:
+        Length of the flight in s (``None``: forever). After it the reference holds the end point.
+    ramp:
+        Seconds over which the path speed ramps smoothly from 0 to its full value (and back to 0
+        at the end when ``duration`` is set); 0 follows eq. 40 exactly, with a velocity step at
+        the start. The time warp ``t -> g(t)`` has ``g' = minimum-jerk(0 -> 1)``.
+    yaw:
+        Yaw reference in rad.
+    """
+
+    def __init__(
+        self,
+        a: float = 1.4,
+        b: float = 0.2,
+        f_t: float = 0.5,
+        origin: ArrayLike = (0.0, 0.0, 0.0),
+        t0: float = 0.0,
+        duration: float | None = None,
+        ramp: float = 0.0,
+        yaw: float = 0.0,
+    ) -> None:
+        for name, v in (("a", a), ("b", b), ("f_t", f_t), ("yaw", yaw)):
+            if not np.isfinite(v):
+                raise ValueError(f"{name} must be finite, got {v!r}")
+        if not a > 0.0:
+            raise ValueError(f"a must be > 0 m, got {a!r}")
+        if not f_t > 0.0:
+            raise ValueError(f"f_t must be > 0 Hz, got {f_t!r}")
+        self.a, self.b, self.f_t, self.yaw = float(a), float(b), float(f_t), float(yaw)
+        self.origin = np.asarray(origin, dtype=float).reshape(-1)
+        if self.origin.shape != (3,) or not np.all(np.isfinite(self.origin)):
+            raise ValueError(f"origin must be 3 finite numbers (m), got {origin!r}")
+        self.t0 = _check_time("t0", t0)
+        self.ramp = _check_time("ramp", ramp)
+        self.duration = None if duration is None else _check_time("duration", duration, allow_zero=False)
+        if self.duration is not None and self.duration < 2.0 * self.ramp:
+            raise ValueError(f"duration ({duration} s) must be at least twice the ramp ({ramp} s)")
+        self.omega = 2.0 * np.pi * self.f_t
+
+    # time warp g(t) with g' ramping 0 -> 1 (and 1 -> 0 before the end)
+    def _ramp_in(self, t: float) -> tuple[float, float, float]:
+        R = self.ramp
+        if R == 0.0 or t >= R:
+            return t - 0.5 * R, 1.0, 0.0
+        tau = t / R
+        s, ds, _ = minimum_jerk(tau)
+        integral = R * tau**4 * (2.5 - 3.0 * tau + tau * tau)
+        return integral, s, ds / R
+
+    def _warp(self, t: float) -> tuple[float, float, float]:
+        """``(g, g', g'')`` at local time ``t`` (s since ``t0``)."""
+        if t <= 0.0:
+            return 0.0, 0.0, 0.0
+        T = self.duration
+        if T is None or t <= T - self.ramp:
+            return self._ramp_in(t)
+        g_end = T - self.ramp
+        if t >= T:
+            return g_end, 0.0, 0.0
+        g, dg, ddg = self._ramp_in(T - t)
+        return g_end - g, dg, -ddg
+
+    def _shape(self, theta: float) -> tuple[Array, Array, Array]:
+        """Planar shape and its first two derivatives with respect to theta (m, m/rad, m/rad^2)."""
+        s, c = np.sin(theta), np.cos(theta)
+        s2, c2 = np.sin(2.0 * theta), np.cos(2.0 * theta)
+        D, dD, ddD = 1.0 + s * s, s2, 2.0 * c2
+        a = self.a
+        out = []
+        for N, dN, ddN in ((a * c, -a * s, -a * c), (0.5 * a * s2, a * c2, -2.0 * a * s2)):
+            f = N / D
+            df = (dN * D - N * dD) / D**2
+            ddf = (ddN * D - N * ddD) / D**2 - 2.0 * dD * (dN * D - N * dD) / D**3
+            out.append((f, df, ddf))
+        (x, dx, ddx), (y, dy, ddy) = out
+        return np.array([x, y]), np.array([dx, dy]), np.array([ddx, ddy])
+
+    def sample(self, t: float) -> Reference:
+        g, dg, ddg = self._warp(float(t) - self.t0)
+        w = self.omega
+        q, dq, ddq = self._shape(w * g)
+        pose = np.zeros(6)
+        vel = np.zeros(6)
+        acc = np.zeros(6)
+        pose[:2] = self.origin[:2] + q
+        pose[2] = self.origin[2] + self.b * g
+        pose[5] = self.yaw
+        vel[:2] = dq * w * dg
+        vel[2] = self.b * dg
+        acc[:2] = ddq * (w * dg) ** 2 + dq * w * ddg
+        acc[2] = self.b * ddg
+        return Reference(pose, vel, acc)
+
+    @property
+    def start_pose(self) -> Array:
+        """Pose at the start, shape (6,): ``origin + (a, 0, 0)``, level, yaw ``yaw``."""
+        return self.sample(self.t0).pose
+
+    @property
+    def end_time(self) -> float | None:
+        return None if self.duration is None else self.t0 + self.duration
+
+    def max_speed(self, n: int = 4096) -> float:
+        """Largest speed in m/s at full path speed (sampled over one period, including climb)."""
+        th = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+        return float(max(np.hypot(np.hypot(*(self._shape(x)[1] * self.omega)), self.b) for x in th))
+
+    def max_acceleration(self, n: int = 4096) -> float:
+        """Largest horizontal acceleration in m/s^2 at full path speed (one period, ``n`` samples).
+
+        Eq. 40 with the paper's f_t = 0.5 Hz and a = 1.4 m gives about 41 m/s^2 (NOTES E8).
+        """
+        th = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+        return float(max(np.hypot(*(self._shape(x)[2] * self.omega**2)) for x in th))
+
+    def feasibility(self, params: HexarotorParams | None = None) -> Feasibility:
+        """Compare :meth:`max_acceleration` with what the airframe gives at zero roll/pitch (E8).
+
+        The bound is ``g tan(alpha)`` (3.6 m/s^2 at 20 deg); the weakest body direction gives the
+        smaller :func:`hexa_gym.dynamics.hover_authority` over the mass (1.8 m/s^2). The trajectory
+        is called feasible when its peak is below the weakest-direction figure.
+        """
+        from hexa_gym.dynamics import hover_authority, lateral_acceleration_limit
+
+        params = HexarotorParams() if params is None else params
+        weakest = float(np.min(hover_authority(params)[:2]) / params.mass)
+        peak = self.max_acceleration()
+        return Feasibility(peak, lateral_acceleration_limit(params), weakest, peak <= weakest)
+
+    def check_feasible(self, params: HexarotorParams | None = None) -> None:
+        """Raise ``ValueError`` if :meth:`feasibility` says the airframe cannot fly it."""
+        f = self.feasibility(params)
+        if not f.feasible:
+            slowest = self.f_t * np.sqrt(f.weakest_limit / f.max_acceleration)
+            raise ValueError(
+                f"the lemniscate asks up to {f.max_acceleration:.2f} m/s^2 sideways but the airframe gives "
+                f"{f.weakest_limit:.2f} m/s^2 in its weakest direction at zero roll/pitch (g tan(alpha) = "
+                f"{f.tan_alpha_limit:.2f}; NOTES E8); use f_t <= {slowest:.3f} Hz or a smaller a"
+            )
+
+    def __repr__(self) -> str:
+        return (
+            f"Lemniscate(a={self.a}, b={self.b}, f_t={self.f_t}, origin={self.origin.tolist()}, t0={self.t0}, "
+            f"duration={self.duration}, ramp={self.ramp})"
+        )
+
+
+@dataclass(frozen=True)
+class Feasibility:
+    """Outcome of :meth:`Lemniscate.feasibility` (all in m/s^2)."""
+
+    max_acceleration: float
+    tan_alpha_limit: float
+    weakest_limit: float
+    feasible: bool
+
+
+# ----------------------------------------------------------------------------- composite
+class Piecewise:
+    """Play trajectories one after another: ``segments = [(t_start, trajectory), ...]``.
+
+    Each trajectory is sampled with the *global* time, so build segments with their own ``t0``
+    (as :func:`paper_flight` does). The segment with the largest ``t_start <= t`` is used.
+    """
+
+    def __init__(self, segments: list[tuple[float, Trajectory]], total_duration: float | None = None) -> None:
+        self.total_duration = total_duration
+        """Suggested episode length in s (``None``: open-ended)."""
+        if not segments:
+            raise ValueError("Piecewise needs at least one (t_start, trajectory) segment")
+        starts = [float(s) for s, _ in segments]
+        if starts[0] != 0.0 or any(b <= a for a, b in zip(starts, starts[1:])):
+            raise ValueError(f"segment start times must begin at 0 and increase, got {starts}")
+        for _, traj in segments:
+            if not isinstance(traj, Trajectory):
+                raise TypeError(f"every segment needs a sample(t) method, got {type(traj).__name__}")
+        self.starts = np.array(starts)
+        self.segments = [traj for _, traj in segments]
+
+    def sample(self, t: float) -> Reference:
+        i = int(np.searchsorted(self.starts, t, side="right")) - 1
+        return self.segments[max(i, 0)].sample(t)
+
+    def __repr__(self) -> str:
+        return f"Piecewise({list(zip(self.starts.tolist(), self.segments))})"
+
+
+def paper_flight(
+    a: float = 1.4,
+    b: float = 0.2,
+    f_t: float = 0.08,
+    loops: int = 1,
+    origin_xy: ArrayLike = (0.0, 0.0),
+    takeoff_height: float = 1.0,
+    ground_z: float = 0.1,
+    takeoff_s: float = 4.0,
+    goto_s: float = 4.0,
+    ramp_s: float = 2.0,
+    hover_s: float = 5.0,
+) -> Piecewise:
+    """The paper's tracking case (section 5.1): take off, go to the start, fly eq. 40, hover.
+
+    1. Take off from ``(x0, y0, ground_z)`` to ``takeoff_height`` (minimum jerk, ``takeoff_s``);
+       ``ground_z`` = 0.1 m is where the env rests the centre of mass on the ground.
+    2. Go to the lemniscate's start ``(x0 + a, y0, takeoff_height)`` (minimum jerk, ``goto_s``).
+    3. Fly ``loops`` periods of the lemniscate (duration ``loops / f_t + ramp_s``), with smooth
+       ``ramp_s`` start and stop, climbing at ``b`` m/s.
+    4. Hover at its end point (``hover_s``, then forever).
+
+    The default f_t = 0.08 Hz is flyable (peak 1.05 m/s^2; NOTES E8); pass ``f_t=0.5`` for the
+    paper's stress case. :attr:`Piecewise.total_duration` gives the flight length in s.
+    """
+    x0, y0 = (float(v) for v in np.asarray(origin_xy, dtype=float).reshape(2))
+    ground = np.array([x0, y0, ground_z, 0.0, 0.0, 0.0])
+    up = np.array([x0, y0, takeoff_height, 0.0, 0.0, 0.0])
+    t1 = _check_time("takeoff_s", takeoff_s, allow_zero=False)
+    t2 = t1 + _check_time("goto_s", goto_s, allow_zero=False)
+    if not (isinstance(loops, int) and loops >= 1):
+        raise ValueError(f"loops must be an integer >= 1, got {loops!r}")
+    lem_T = loops / f_t + _check_time("ramp_s", ramp_s)
+    lem = Lemniscate(a, b, f_t, origin=(x0, y0, takeoff_height), t0=t2, duration=lem_T, ramp=ramp_s)
+    start = lem.start_pose
+    t3 = t2 + lem_T
+    end = lem.sample(t3).pose
+    flight = Piecewise(
+        [
+            (0.0, SetPoint(up, start=ground, duration=takeoff_s, t0=0.0)),
+            (t1, SetPoint(start, start=up, duration=goto_s, t0=t1)),
+            (t2, lem),
+            (t3, Hover(end)),
+        ],
+        total_duration=t3 + _check_time("hover_s", hover_s),
+    )
+    return flight

@@ -1,0 +1,197 @@
+"""ADRC of eq. 29 fed by the SMESO of eq. 30 (or a linear ESO), as a deterministic policy.
+
+.. math::  u = B_2(\\eta)^{-1} \\big[ v - \\hat x_3 + \\dot x_2^d \\big], \\qquad
+           v = K_p \\tilde x_1 + K_d \\tilde x_2
+
+with ``x~ = desired - actual`` (angle errors wrapped) and the estimated total disturbance
+``x3_hat`` (gravity, Coriolis and external effects, eq. 28). ``u`` is allocated to rotor speeds,
+and the observer is fed ``B2 u`` of the wrench the clipped thrusts actually give.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hexa_gym.controllers.base import ClassicalPolicy
+from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, resolve_feedback
+from hexa_gym.controllers.observers import SMESO, LinearESO
+from hexa_gym.controllers.stability import worst_spectral_radius
+from hexa_gym.params import HexarotorParams
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class _ADRCMemory:
+    observer: SMESO
+    steps: int = 0
+    last_bu: list[float] = field(default_factory=lambda: [0.0] * 6)
+    last_wrench: list[float] = field(default_factory=lambda: [0.0] * 6)
+    last_achieved: Array = field(default_factory=lambda: np.zeros(6))
+    last_eta: list[float] = field(default_factory=lambda: [0.0] * 3)
+
+
+class ADRCPolicy(ClassicalPolicy):
+    """ADRC + SMESO (eqs. 29-30) with the SB3 ``predict`` signature.
+
+    The default gains are **not** Table 1's: Table 1's attitude gains are unstable at the env's
+    250 Hz control rate with its motor lag (NOTES E9). The defaults
+    (:class:`~hexa_gym.controllers.gains.FeedbackGains`, :class:`~hexa_gym.controllers.gains.ObserverGains`)
+    place critically damped poles at -3, -3, -4, -10, -10, -6 rad/s (x, y, z, roll, pitch, yaw)
+    and the observer's triple pole at -1/eps = -33 rad/s; see :mod:`hexa_gym.controllers.gains` for
+    how they were chosen. ``gains="paper"`` selects Table 1 (and warns at 250 Hz).
+
+    Parameters
+    ----------
+    gains:
+        :class:`FeedbackGains`, ``"default"`` or ``"paper"``.
+    observer_gains:
+        :class:`ObserverGains` (eps, k1 < k2 < k3, coefficients, substeps).
+    observer:
+        ``"smeso"`` (eq. 30) or ``"linear"`` (the same with k = 0).
+    observer_on_after_s:
+        Keep the observer running but leave ``x3_hat`` out of the feedback until this many
+        seconds after the episode start (the paper's payload case: 10 s). Default 0.
+    gravity_prior:
+        Start ``x3_hat`` at the nominal gravity ``(0, 0, -g, 0, 0, 0)`` m/s^2 instead of zero, so
+        that the first commands already hold the weight. Default True.
+    params, control_hz, control_dt, action_mode, dtype:
+        See :class:`~hexa_gym.controllers.base.ClassicalPolicy`.
+
+    Attributes (latest estimates of the first env, for logging)
+    ---------------------------------------------------------
+    disturbance_estimate:
+        ``x3_hat`` in m/s^2 and rad/s^2, shape (6,); about ``(0, 0, -9.81, 0, 0, 0)`` at hover.
+    disturbance_force_world:
+        ``m x3_hat[:3]`` in N, world frame (about -20.6 N in z at hover, NOTES E6).
+    disturbance_torque_body:
+        ``I_b Omega x3_hat[3:]`` in N m, body frame.
+
+    Example
+    -------
+    >>> import gymnasium as gym, hexa_gym                       # doctest: +SKIP
+    >>> env = gym.make("TiltedHexarotor-v0")                    # doctest: +SKIP
+    >>> policy = ADRCPolicy.from_env(env)                       # doctest: +SKIP
+    >>> obs, _ = env.reset(seed=0)                              # doctest: +SKIP
+    >>> action, _ = policy.predict(obs, episode_start=True)     # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        gains: FeedbackGains | str = "default",
+        observer_gains: ObserverGains | None = None,
+        observer: Literal["smeso", "linear"] = "smeso",
+        observer_on_after_s: float = 0.0,
+        gravity_prior: bool = True,
+        params: HexarotorParams | None = None,
+        control_hz: float = 250.0,
+        control_dt: float | None = None,
+        action_mode: Literal["speeds", "wrench"] = "speeds",
+        dtype: Any = np.float64,
+    ) -> None:
+        self.gains = resolve_feedback(gains)
+        self.observer_gains = ObserverGains() if observer_gains is None else observer_gains
+        if not isinstance(self.observer_gains, ObserverGains):
+            raise TypeError(f"observer_gains must be an ObserverGains, got {type(observer_gains).__name__}")
+        if observer not in ("smeso", "linear"):
+            raise ValueError(f"observer must be 'smeso' or 'linear', got {observer!r}")
+        self.observer_kind = observer
+        if not (math.isfinite(observer_on_after_s) and observer_on_after_s >= 0.0):
+            raise ValueError(f"observer_on_after_s must be a finite number >= 0 s, got {observer_on_after_s!r}")
+        self.observer_on_after_s = float(observer_on_after_s)
+        self.gravity_prior = bool(gravity_prior)
+        self._kp_l = list(self.gains.kp)
+        self._kd_l = list(self.gains.kd)
+        super().__init__(params, control_hz, control_dt, action_mode, dtype)
+        self._on_after_steps = int(math.ceil(self.observer_on_after_s / self.control_dt - 1e-9))
+        self._x3_prior = np.array([0.0, 0.0, -self.params.g, 0.0, 0.0, 0.0]) if self.gravity_prior else np.zeros(6)
+        self.stability_margins = self._check_sampled_stability()
+
+    def _check_sampled_stability(self) -> dict[str, float]:
+        """Spectral radius per channel of the sampled loop with motor lag (NOTES E9); warn if >= 1."""
+        taus = (self.params.tau_up, self.params.tau_down)
+        radii = {
+            ch: worst_spectral_radius(p, d, self.control_dt, taus, self.observer_gains.beta)
+            for ch, p, d in zip(CHANNELS, self.gains.kp, self.gains.kd)
+        }
+        bad = [f"{ch} ({r:.3f})" for ch, r in radii.items() if r >= 1.0]
+        if bad:
+            warnings.warn(
+                f"ADRCPolicy: at {1.0 / self.control_dt:.0f} Hz with motor lags {taus} s the sampled loop is "
+                f"unstable in channel(s) {', '.join(bad)} (spectral radius >= 1; NOTES E9)",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        return radii
+
+    def _new_memory(self) -> _ADRCMemory:
+        cls = LinearESO if self.observer_kind == "linear" else SMESO
+        return _ADRCMemory(observer=cls(self.observer_gains, self.control_dt))
+
+    def _act(self, obs: Array, memory: _ADRCMemory) -> Array:
+        observer = memory.observer
+        if memory.steps == 0:
+            observer.reset(x1=obs[0:6], x2=obs[6:12], x3=self._x3_prior)
+        else:
+            observer.update(obs[0:6], memory.last_bu)
+        ol = obs.tolist()
+        e1, e2 = self._errors(ol)
+        kp, kd = self._kp_l, self._kd_l
+        if memory.steps >= self._on_after_steps:  # eq. 29: v - x3_hat + x2d_dot
+            x3 = observer._Z[2].tolist()
+            a = [kp[i] * e1[i] + kd[i] * e2[i] + ol[24 + i] - x3[i] for i in range(6)]
+        else:
+            a = [kp[i] * e1[i] + kd[i] * e2[i] + ol[24 + i] for i in range(6)]
+        memory.steps += 1
+        eta = ol[3:6]
+        u, cache = self._wrench_from_accel(a, eta)
+        action, achieved = self._allocate(u)
+        memory.last_bu = self._accel_from_wrench(achieved.tolist(), cache)
+        memory.last_wrench = u
+        memory.last_achieved = achieved
+        memory.last_eta = eta
+        return action
+
+    # ------------------------------------------------------------------ logging
+    @property
+    def observer(self) -> SMESO:
+        """The observer of the first env."""
+        return self.memory.observer
+
+    @property
+    def disturbance_estimate(self) -> Array:
+        """``x3_hat`` (m/s^2, rad/s^2), shape (6,)."""
+        return self.memory.observer.x3_hat
+
+    @property
+    def disturbance_force_world(self) -> Array:
+        """Estimated total force ``m x3_hat[:3]`` in N, world frame (includes gravity)."""
+        return self._mass * self.memory.observer.x3_hat[:3]
+
+    @property
+    def disturbance_torque_body(self) -> Array:
+        """Estimated total torque ``I_b Omega(eta) x3_hat[3:]`` in N m, body frame."""
+        from hexa_gym.kinematics import euler_rate_matrix
+
+        return self._inertia * (euler_rate_matrix(self.memory.last_eta) @ self.memory.observer.x3_hat[3:])
+
+    @property
+    def last_wrench(self) -> Array:
+        """Body wrench (N, N m) the law asked for at the last step, before saturation."""
+        return np.array(self.memory.last_wrench)
+
+    @property
+    def last_achieved_wrench(self) -> Array:
+        """Body wrench (N, N m) the clipped thrusts give."""
+        return self.memory.last_achieved.copy()
+
+    @property
+    def observer_active(self) -> bool:
+        """Whether ``x3_hat`` was in the feedback at the last step."""
+        return self.memory.steps > self._on_after_steps

@@ -1,0 +1,218 @@
+"""Extended-state observers of the total disturbance: the SMESO of eq. 30 and a linear ESO.
+
+For each of the six channels the observer estimates ``x1``, ``x2`` and the total disturbance
+``x3`` of eq. 28 (``x2_dot = B2 u + x3``) from the measured pose ``x1``:
+
+.. math::
+    \\dot{\\hat x}_1 &= \\hat x_2 + \\beta_1 e + k_1\\,\\mathrm{sign}(e) \\\\
+    \\dot{\\hat x}_2 &= \\hat x_3 + \\beta_2 e + k_2\\,\\mathrm{sign}(e) + B_2 u \\\\
+    \\dot{\\hat x}_3 &= \\beta_3 e + k_3\\,\\mathrm{sign}(e), \\qquad e = x_1 - \\hat x_1
+
+with Hurwitz ``beta_j = a_j / eps^j`` (NOTES E1; default triple pole at ``-1/eps``) instead of the
+paper's ``eps^-j``.
+
+Discretisation: over each control step the input ``B2 u`` (piecewise constant, as the motors
+receive it) and the sign of the error are held, the measured pose is interpolated linearly between
+the last two samples (first-order hold), and the linear part is integrated exactly. The discrete
+linear error dynamics have their poles at ``exp(-h/eps)``, inside the unit circle for every
+``eps > 0`` and every rate, so the observer cannot go unstable by sampling, and the hold of ``y``
+adds no bias proportional to the body's jerk (a zero-order hold of ``y`` would). With
+``substeps > 1`` the step is split and the sign term is re-evaluated at each sub-step (the paper's
+"adjusting the integration steps"). By default ``sign(e)`` is smoothed to ``sat(e / delta)``
+inside a 1 mm / 1 mrad boundary layer (``ObserverGains.boundary_layer``; 0 restores the printed
+sign): the held sign chatters at the control rate (see :class:`ObserverGains`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from hexa_gym.controllers.gains import ObserverGains
+from hexa_gym.controllers.stability import expm, observer_matrices, zoh_discretize
+
+Array = NDArray[np.float64]
+
+_TWO_PI = 2.0 * math.pi
+
+
+def _ramp_columns(Ao: Array, b: Array, h: float) -> Array:
+    """Response after ``h`` of ``z_dot = Ao z + b y`` to ``y(s) = s`` (first-order hold), shape (3, 1)."""
+    big = np.zeros((5, 5))
+    big[:3, :3] = Ao
+    big[:3, 3] = b
+    big[3, 4] = 1.0  # y' = r, r' = 0, starting at y = 0, r = 1
+    return expm(big * h)[:3, 4:5]
+
+
+class SMESO:
+    """Sliding-mode extended-state observer, eq. 30, for ``n_channels`` decoupled channels.
+
+    Parameters
+    ----------
+    gains:
+        :class:`~hexa_gym.controllers.gains.ObserverGains` (eps, k1 < k2 < k3, coefficients,
+        substeps).
+    dt:
+        Control period in s, > 0 (the interval between calls to :meth:`update`).
+    angle_channels:
+        Indices of channels that are angles: their errors are wrapped to (-pi, pi].
+
+    Example
+    -------
+    >>> obs = SMESO(dt=0.004)
+    >>> obs.reset(x1=np.zeros(6))
+    >>> obs.update(np.zeros(6), np.zeros(6))
+    >>> obs.x3_hat.shape
+    (6,)
+    """
+
+    use_sign = True
+
+    def __init__(
+        self,
+        gains: ObserverGains | None = None,
+        dt: float = 1.0 / 250.0,
+        n_channels: int = 6,
+        angle_channels: tuple[int, ...] = (3, 4, 5),
+    ) -> None:
+        self.gains = ObserverGains() if gains is None else gains
+        if not isinstance(self.gains, ObserverGains):
+            raise TypeError(f"gains must be an ObserverGains, got {type(gains).__name__}")
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"dt must be a finite number > 0 s, got {dt!r}")
+        self.dt = float(dt)
+        self.n_channels = int(n_channels)
+        self._angles = np.zeros(self.n_channels, dtype=bool)
+        self._angles[list(angle_channels)] = True
+        self._any_angle = bool(self._angles.any())
+        self.substeps = int(self.gains.substeps)
+        h = self.dt / self.substeps
+        Ao, Bo = observer_matrices(self.gains.beta)
+        Bo[:, 2] = np.asarray(self.gains.k)
+        Phi, G = zoh_discretize(Ao, Bo, h)
+        self._Phi = Phi
+        self._G_sign = G[:, 2].copy()
+        delta = self.gains.boundary_layer if self.use_sign else 0.0
+        self._inv_layer = 1.0 / delta if delta > 0.0 else 0.0
+        # stacked buffer S (7, n): rows 0-2 the estimates Z = (x1_hat, x2_hat, x3_hat), 3 the pose at
+        # the start of the (sub)step, 4 its rate over the step, 5 B2 u, 6 sw(e); Z+ = M @ S
+        self._steps = self.substeps if self.use_sign else 1
+        hs = h if self.use_sign else self.dt
+        Phi_s, G_s = zoh_discretize(Ao, Bo, hs)
+        self._M = np.hstack(
+            [Phi_s, G_s[:, 0:1], _ramp_columns(Ao, Bo[:, 0], hs), G_s[:, 1:2], G_s[:, 2:3] * self.use_sign]
+        )
+        self._h = hs
+        self._Phi_step = zoh_discretize(Ao, Bo[:, :2], self.dt)[0]
+        self._S = np.zeros((7, self.n_channels))
+        self._Z = self._S[:3]
+        self._y_prev = np.zeros(self.n_channels)
+        self._angle_idx = [int(i) for i in np.flatnonzero(self._angles)]
+        self.initialized = False
+        if self.use_sign and delta > 0.0:
+            # inside the layer the held sat term is an explicit linear gain: check the sampled error map
+            A_err = Phi - np.outer(self._G_sign / delta, [1.0, 0.0, 0.0])
+            radius = float(np.max(np.abs(np.linalg.eigvals(A_err))))
+            if radius >= 1.0:
+                raise ValueError(
+                    f"the observer's boundary layer {delta!r} is too thin for the step h = {h:.4g} s: inside it "
+                    f"the sampled error dynamics have spectral radius {radius:.3f} >= 1 (k1 h / delta = "
+                    f"{self.gains.k[0] * h / delta:.3g}); widen boundary_layer, lower k or raise substeps"
+                )
+
+    # ------------------------------------------------------------------ state
+    def reset(self, x1: ArrayLike | None = None, x2: ArrayLike | None = None, x3: ArrayLike | None = None) -> None:
+        """Set the estimates (default zero); ``x1`` given marks the observer as initialised."""
+        self._S[:] = 0.0
+        for row, value in enumerate((x1, x2, x3)):
+            if value is not None:
+                self._S[row] = np.asarray(value, dtype=float)
+        self._y_prev[:] = self._S[0]
+        self.initialized = x1 is not None
+
+    def update(self, y: ArrayLike, bu: ArrayLike) -> None:
+        """Advance one control step with the newest measured pose ``y`` and the last input.
+
+        Parameters
+        ----------
+        y:
+            Measured ``x1`` (m, rad) at the end of the step, shape (n_channels,).
+        bu:
+            ``B2 u`` over the step just ended, in m/s^2 and rad/s^2, shape (n_channels,): the
+            acceleration the applied (post-saturation) wrench gives in the nominal model.
+        """
+        S = self._S
+        if not self.initialized:
+            self.reset(x1=y, x2=S[1].copy(), x3=S[2].copy())
+            return
+        y_prev = self._y_prev
+        S[3] = y_prev
+        S[4] = y
+        S[4] -= y_prev  # pose change over the step
+        if self._angle_idx:  # unwrap angles next to the estimate (rarely needed)
+            d0, dy, zl = (S[3] - S[0]).tolist(), S[4].tolist(), S[0].tolist()
+            for i in self._angle_idx:
+                if not -math.pi <= d0[i] < math.pi:
+                    S[3, i] = zl[i] + d0[i] - _TWO_PI * math.floor((d0[i] + math.pi) / _TWO_PI)
+                if not -math.pi <= dy[i] < math.pi:
+                    S[4, i] = dy[i] - _TWO_PI * math.floor((dy[i] + math.pi) / _TWO_PI)
+        S[4] *= 1.0 / self.dt  # rate of the interpolated pose
+        S[5] = bu
+        self._y_prev = np.array(y, dtype=float)
+        M = self._M
+        inv_layer = self._inv_layer
+        h = self._h
+        for j in range(self._steps):
+            if self.use_sign:
+                e = S[3] - S[0]
+                if inv_layer:
+                    e *= inv_layer
+                    np.minimum(np.maximum(e, -1.0, out=e), 1.0, out=S[6])
+                else:
+                    np.sign(e, out=S[6])
+            S[:3] = M @ S
+            if j + 1 < self._steps:
+                S[3] += h * S[4]
+        if self._angle_idx:  # keep the angle estimates in [-pi, pi)
+            zl = S[0].tolist()
+            for i in self._angle_idx:
+                if not -math.pi <= zl[i] < math.pi:
+                    S[0, i] = zl[i] - _TWO_PI * math.floor((zl[i] + math.pi) / _TWO_PI)
+
+    # -------------------------------------------------------------- estimates
+    @property
+    def x1_hat(self) -> Array:
+        """Estimated pose, shape (n_channels,)."""
+        return self._Z[0].copy()
+
+    @property
+    def x2_hat(self) -> Array:
+        """Estimated pose rates, shape (n_channels,)."""
+        return self._Z[1].copy()
+
+    @property
+    def x3_hat(self) -> Array:
+        """Estimated total disturbance in m/s^2 and rad/s^2 (eq. 28), shape (n_channels,)."""
+        return self._Z[2].copy()
+
+    @property
+    def state(self) -> Array:
+        """All estimates, shape (3, n_channels): rows x1_hat, x2_hat, x3_hat."""
+        return self._Z.copy()
+
+    def discrete_poles(self) -> Array:
+        """Eigenvalues of the one-step linear error dynamics, shape (3,) complex."""
+        return np.linalg.eigvals(self._Phi_step)
+
+    def __repr__(self) -> str:
+        g = self.gains
+        return f"{type(self).__name__}(eps={g.eps}, k={g.k}, coefficients={g.coefficients}, dt={self.dt})"
+
+
+class LinearESO(SMESO):
+    """The linear extended-state observer: :class:`SMESO` with ``k1 = k2 = k3 = 0``, for comparison."""
+
+    use_sign = False

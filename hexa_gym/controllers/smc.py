@@ -1,0 +1,128 @@
+"""Sliding-mode control of eq. 43, as a deterministic policy.
+
+.. math::  u = B_2(\\eta)^{-1} \\big[ K_p\\, \\mathrm{sw}(s) + K_d \\tilde x_2 \\big], \\qquad
+           s = \\Lambda \\tilde x_1 + \\tilde x_2
+
+with ``Lambda = diag(2, 2, 10, 20, 20, 20)`` and ``sw = sign`` (as printed) or ``sat(s / phi)``
+(a boundary layer, NOTES E10). At a set point ``x2~ = -x_dot``, which is eq. 43's ``-x_dot``.
+Eq. 43 has no gravity compensation: with the boundary layer, z settles ``g phi / (kp_z lam_z)``
+below the set point (4.9 cm for phi = 1 and Table 1's kp_z = 20, lam_z = 10).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hexa_gym.controllers.base import ClassicalPolicy
+from hexa_gym.controllers.gains import CHANNELS, SMCGains
+from hexa_gym.controllers.stability import worst_spectral_radius
+from hexa_gym.params import HexarotorParams
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class _SMCMemory:
+    last_surface: Array = field(default_factory=lambda: np.zeros(6))
+    last_wrench: Array = field(default_factory=lambda: np.zeros(6))
+
+
+class SMCPolicy(ClassicalPolicy):
+    """Sliding-mode controller (eq. 43) with the SB3 ``predict`` signature.
+
+    The default gains are :meth:`SMCGains.scaled_to_authority` for the nominal params: Table 1's
+    translational gains, and attitude gains scaled to half of what the rotors can deliver about
+    each axis while holding hover (NOTES E11), with the boundary layer ``phi = 1``. As printed
+    (``gains="paper"``: Table 1, ``sign``), the attitude gains ask 28, 37 and 244 N m where the
+    rotors give about 2.6, 2.3 and 1.4 N m, and SMC loses control within seconds.
+
+    Parameters
+    ----------
+    gains:
+        :class:`SMCGains`, ``"default"`` or ``"paper"``.
+    feedforward:
+        Add the reference acceleration ``x2d_dot`` (not in eq. 43; default False).
+    params, control_hz, control_dt, action_mode, dtype:
+        See :class:`~hexa_gym.controllers.base.ClassicalPolicy`.
+    """
+
+    def __init__(
+        self,
+        gains: SMCGains | str = "default",
+        feedforward: bool = False,
+        params: HexarotorParams | None = None,
+        control_hz: float = 250.0,
+        control_dt: float | None = None,
+        action_mode: Literal["speeds", "wrench"] = "speeds",
+        dtype: Any = np.float64,
+    ) -> None:
+        params = HexarotorParams() if params is None else params
+        if isinstance(gains, SMCGains):
+            self.gains = gains
+        elif gains == "default":
+            self.gains = SMCGains.scaled_to_authority(params)
+        elif gains == "paper":
+            self.gains = SMCGains.paper()
+        else:
+            raise ValueError(f"gains must be an SMCGains, 'default' or 'paper', got {gains!r}")
+        self.feedforward = bool(feedforward)
+        g = self.gains
+        self._kp_l, self._kd_l = list(g.kp), list(g.kd)
+        self._lam_l, self._inv_phi_l = list(g.lam), [1.0 / v for v in g.phi]
+        self._sign = g.switching == "sign"
+        super().__init__(params, control_hz, control_dt, action_mode, dtype)
+        if not self._sign:
+            self._check_sampled_stability()
+
+    def _check_sampled_stability(self) -> None:
+        """Warn if the linear loop inside the boundary layer is unstable at this rate (NOTES E9)."""
+        eq = self.gains.boundary_layer_equivalent()
+        taus = (self.params.tau_up, self.params.tau_down)
+        bad = []
+        for ch, p, d in zip(CHANNELS, eq.kp, eq.kd):
+            r = worst_spectral_radius(p, d, self.control_dt, taus)
+            if r >= 1.0:
+                bad.append(f"{ch} ({r:.3f})")
+        if bad:
+            warnings.warn(
+                f"SMCPolicy: inside the boundary layer the sampled loop at {1.0 / self.control_dt:.0f} Hz is "
+                f"unstable in channel(s) {', '.join(bad)} (NOTES E9)",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+
+    def _new_memory(self) -> _SMCMemory:
+        return _SMCMemory()
+
+    def _act(self, obs: Array, memory: _SMCMemory) -> Array:
+        ol = obs.tolist()
+        e1, e2 = self._errors(ol)
+        kp, kd, lam, inv_phi = self._kp_l, self._kd_l, self._lam_l, self._inv_phi_l
+        s = [lam[i] * e1[i] + e2[i] for i in range(6)]
+        if self._sign:
+            sw = [(v > 0.0) - (v < 0.0) for v in s]
+        else:
+            sw = [min(1.0, max(-1.0, s[i] * inv_phi[i])) for i in range(6)]
+        a = [kp[i] * sw[i] + kd[i] * e2[i] for i in range(6)]
+        if self.feedforward:
+            a = [a[i] + ol[24 + i] for i in range(6)]
+        u, _ = self._wrench_from_accel(a, ol[3:6])
+        action, _ = self._allocate(u)
+        memory.last_surface = np.array(s)
+        memory.last_wrench = np.array(u)
+        return action
+
+    @property
+    def surface(self) -> Array:
+        """Sliding variable ``s`` at the last step (m/s, rad/s), shape (6,)."""
+        return self.memory.last_surface.copy()
+
+    @property
+    def last_wrench(self) -> Array:
+        """Body wrench (N, N m) asked for at the last step, before saturation."""
+        return self.memory.last_wrench.copy()

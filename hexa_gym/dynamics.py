@@ -1,0 +1,185 @@
+"""Rigid-body dynamics of a fully actuated multirotor in Euler coordinates (eqs. 17-20): pure numpy.
+
+With ``x1 = (p, eta)`` and ``x2 = (p_dot, eta_dot)`` the model is (NOTES E6: z is up, so gravity
+is ``-g e3``)
+
+.. math::  m \\ddot p = -m g e_3 + R_b(\\eta) u_f + f_u
+           \\qquad M(\\eta) \\ddot\\eta = -C(\\eta, \\dot\\eta) \\dot\\eta + \\Omega(\\eta)^T (u_\\tau + \\tau_u)
+
+so that ``x2_dot = B2(eta) u + delta_1 + delta_2`` (eq. 19) with ``u = (u_f, u_tau)`` the body
+force (N) and body torque (N m). Here ``tau_u`` is an external torque in the body frame, which is
+what the env applies; the paper's ``tau_u`` in eq. 18 is ``Omega^T tau_u`` in our notation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from hexa_gym.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix, skew
+from hexa_gym.params import HexarotorParams
+
+Array = NDArray[np.float64]
+
+E3 = np.array([0.0, 0.0, 1.0])
+
+
+def _inertia(inertia: ArrayLike) -> Array:
+    """Accept the diagonal (3,) or the full tensor (3, 3) in kg m^2."""
+    arr = np.asarray(inertia, dtype=float)
+    return np.diag(arr) if arr.shape == (3,) else arr
+
+
+def euler_inertia_matrix(eta: ArrayLike, inertia: ArrayLike) -> Array:
+    """``M(eta) = Omega^T I_b Omega`` of eq. 18, in kg m^2, shape (3, 3).
+
+    Parameters
+    ----------
+    eta:
+        Euler angles (phi, theta, psi) in rad.
+    inertia:
+        Body inertia: diagonal (3,) or tensor (3, 3), kg m^2.
+    """
+    Om = euler_rate_matrix(eta)
+    return Om.T @ _inertia(inertia) @ Om
+
+
+def coriolis_matrix(eta: ArrayLike, eta_dot: ArrayLike, inertia: ArrayLike) -> Array:
+    """``C(eta, eta_dot)`` of eq. 18 with the corrected second term (NOTES E7), shape (3, 3).
+
+    .. math::  C = \\Omega^T [\\Omega \\dot\\eta]_\\times I_b \\Omega + \\Omega^T I_b \\dot\\Omega
+
+    so that ``M eta_ddot + C eta_dot = Omega^T tau`` is Euler's equation
+    ``I w_dot + w x I w = tau`` with ``w = Omega eta_dot``. The paper prints ``Omega^T I_b Omega``
+    as the second term, which has the wrong units.
+    """
+    Om = euler_rate_matrix(eta)
+    Om_dot = euler_rate_matrix_dot(eta, eta_dot)
+    I = _inertia(inertia)
+    w = Om @ np.asarray(eta_dot, dtype=float)
+    return Om.T @ skew(w) @ I @ Om + Om.T @ I @ Om_dot
+
+
+def input_matrix(eta: ArrayLike, mass: float, inertia: ArrayLike) -> Array:
+    """``B2(eta)`` of eq. 19, shape (6, 6): ``x2_dot = B2 u + ...`` for the body wrench ``u``.
+
+    .. math::  B_2 = \\begin{bmatrix} m I_3 & 0 \\\\ 0 & M \\end{bmatrix}^{-1}
+                     \\begin{bmatrix} R_b & 0 \\\\ 0 & \\Omega^T \\end{bmatrix}
+                   = \\mathrm{blockdiag}(R_b / m,\\ M^{-1} \\Omega^T)
+
+    Invertible away from gimbal lock (theta = +-pi/2; assumption A1).
+    """
+    B2 = np.zeros((6, 6))
+    B2[:3, :3] = rotation_matrix(eta) / mass
+    Om = euler_rate_matrix(eta)
+    M = Om.T @ _inertia(inertia) @ Om
+    B2[3:, 3:] = np.linalg.solve(M, Om.T)
+    return B2
+
+
+def input_matrix_inverse(eta: ArrayLike, mass: float, inertia: ArrayLike) -> Array:
+    """``B2(eta)^-1`` in closed form, shape (6, 6): ``blockdiag(m R_b^T, I_b Omega)``.
+
+    Since ``M = Omega^T I_b Omega``, ``(M^-1 Omega^T)^-1 = Omega^-T M = I_b Omega``: a body torque
+    that gives the Euler acceleration ``a`` (ignoring ``C``) is ``I_b Omega a``.
+    """
+    Binv = np.zeros((6, 6))
+    Binv[:3, :3] = mass * rotation_matrix(eta).T
+    Binv[3:, 3:] = _inertia(inertia) @ euler_rate_matrix(eta)
+    return Binv
+
+
+def delta_1(eta: ArrayLike, eta_dot: ArrayLike, mass: float, inertia: ArrayLike, g: float) -> Array:
+    """Gravity and Coriolis terms of eqs. 19-20 in acceleration units, shape (6,).
+
+    .. math::  \\delta_1 = \\begin{bmatrix} -g e_3 \\\\ -M^{-1} C \\dot\\eta \\end{bmatrix}
+
+    Eq. 20 prints ``B2^-1 [-g e3; -C eta_dot]``; eqs. 19 and 23 add ``delta_1`` straight to
+    ``x2_dot`` and to ``v``, which only holds in acceleration units, so this reads eq. 20 as
+    ``blockdiag(m I, M)^-1 [-m g e3; -C eta_dot]``. Gravity is ``-g e3`` (NOTES E6). ``mass`` is
+    unused by the formula; it is kept so every dynamics function takes the same airframe arguments.
+    """
+    del mass
+    eta_dot = np.asarray(eta_dot, dtype=float)
+    M = euler_inertia_matrix(eta, inertia)
+    C = coriolis_matrix(eta, eta_dot, inertia)
+    out = np.empty(6)
+    out[:3] = -g * E3
+    out[3:] = -np.linalg.solve(M, C @ eta_dot)
+    return out
+
+
+def state_derivative(
+    x1: ArrayLike,
+    x2: ArrayLike,
+    wrench_body: ArrayLike,
+    params: HexarotorParams,
+    force_world: ArrayLike | None = None,
+    torque_body: ArrayLike | None = None,
+) -> tuple[Array, Array]:
+    """Forward dynamics of eqs. 17-18: ``(x1_dot, x2_dot)``, shape (6,) each.
+
+    Parameters
+    ----------
+    x1, x2:
+        Pose (m, rad) and its rates (m/s, rad/s), shape (6,) each.
+    wrench_body:
+        Control wrench ``u = (u_f, u_tau)``: body force in N and body torque in N m.
+    params:
+        Airframe (mass, inertia, g).
+    force_world, torque_body:
+        External force (N, world frame) and torque (N m, body frame); default zero.
+    """
+    x1 = np.asarray(x1, dtype=float)
+    x2 = np.asarray(x2, dtype=float)
+    u = np.asarray(wrench_body, dtype=float)
+    eta, eta_dot = x1[3:], x2[3:]
+    f_ext = np.zeros(3) if force_world is None else np.asarray(force_world, dtype=float)
+    t_ext = np.zeros(3) if torque_body is None else np.asarray(torque_body, dtype=float)
+    Om = euler_rate_matrix(eta)
+    M = euler_inertia_matrix(eta, params.inertia)
+    C = coriolis_matrix(eta, eta_dot, params.inertia)
+    x2_dot = np.empty(6)
+    x2_dot[:3] = -params.g * E3 + (rotation_matrix(eta) @ u[:3] + f_ext) / params.mass
+    x2_dot[3:] = np.linalg.solve(M, -C @ eta_dot + Om.T @ (u[3:] + t_ext))
+    return x2.copy(), x2_dot
+
+
+def hover_wrench(params: HexarotorParams, eta: ArrayLike = (0.0, 0.0, 0.0)) -> Array:
+    """Body wrench (N, N m) that holds the airframe still at attitude ``eta``: ``m g R_b^T e3``."""
+    out = np.zeros(6)
+    out[:3] = params.mass * params.g * (rotation_matrix(eta).T @ E3)
+    return out
+
+
+def lateral_acceleration_limit(params: HexarotorParams) -> float:
+    """``g tan(alpha)`` in m/s^2: the sideways acceleration a tilted airframe gives at zero roll/pitch.
+
+    This is the bound of NOTES E8 for the direction where all tilted thrust adds up; the weakest
+    direction of the alternating-tilt hexarotor gives about half of it (:func:`hover_authority`
+    divided by the mass: 2.1 and 1.8 m/s^2 along body x and y for the default airframe).
+    """
+    return params.g * math.tan(params.alpha)
+
+
+def hover_authority(params: HexarotorParams) -> Array:
+    """Largest extra wrench along each body axis, on top of the level-hover wrench, shape (6,).
+
+    Entry ``j`` is the largest ``c`` (N for forces, N m for torques) such that the allocation
+    ``F^+ (w_hover + c e_j)`` and ``F^+ (w_hover - c e_j)`` keeps every thrust in
+    ``[0, k_f omega_max^2]`` (eqs. 38-39, no clipping). It is what a controller can ask for in one
+    axis while holding hover (NOTES E8, E11).
+    """
+    from hexa_gym.allocation import Allocator  # local import: keeps dynamics importable alone
+
+    alloc = Allocator(params)
+    t_h = alloc.pinv @ hover_wrench(params)
+    out = np.empty(6)
+    for j in range(6):
+        col = np.abs(alloc.pinv[:, j])
+        room = np.minimum(t_h, params.max_thrust - t_h)  # both signs of c
+        with np.errstate(divide="ignore"):
+            out[j] = float(np.min(np.where(col > 1e-12, room / col, np.inf)))
+    return out

@@ -1,0 +1,93 @@
+"""Dynamics of eqs. 17-20 against independent computations (Newton-Euler, numerical derivatives)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from hexa_gym.dynamics import (
+    coriolis_matrix,
+    delta_1,
+    euler_inertia_matrix,
+    hover_authority,
+    hover_wrench,
+    input_matrix,
+    input_matrix_inverse,
+    lateral_acceleration_limit,
+    state_derivative,
+)
+from hexa_gym.kinematics import euler_rate_matrix, rotation_matrix
+from hexa_gym.params import HexarotorParams
+
+P = HexarotorParams()
+I_FULL = np.array([[0.03, 0.002, -0.001], [0.002, 0.05, 0.003], [-0.001, 0.003, 0.09]])
+RNG = np.random.default_rng(3)
+CASES = [(RNG.uniform(-1.0, 1.0, 3), RNG.uniform(-2.0, 2.0, 3)) for _ in range(5)]
+IDS = [f"case{i}" for i in range(len(CASES))]
+
+
+@pytest.mark.parametrize(("eta", "eta_dot"), CASES, ids=IDS)
+@pytest.mark.parametrize("inertia", [P.inertia, I_FULL], ids=["diag", "full"])
+def test_coriolis_against_numerical_derivative_of_m(eta, eta_dot, inertia) -> None:
+    """Energy balance: eta_dot^T (M_dot - 2 C) eta_dot = 0 with M_dot from finite differences."""
+    h = 1e-6
+    M_dot = (euler_inertia_matrix(eta + h * eta_dot, inertia) - euler_inertia_matrix(eta - h * eta_dot, inertia)) / (
+        2 * h
+    )
+    C = coriolis_matrix(eta, eta_dot, inertia)
+    assert abs(eta_dot @ (M_dot - 2.0 * C) @ eta_dot) < 1e-7 * (1.0 + abs(eta_dot @ M_dot @ eta_dot))
+
+
+@pytest.mark.parametrize(("eta", "eta_dot"), CASES, ids=IDS)
+@pytest.mark.parametrize("inertia", [P.inertia, I_FULL], ids=["diag", "full"])
+def test_euler_lagrange_form_equals_newton_euler(eta, eta_dot, inertia) -> None:
+    """M eta_ddot + C eta_dot = Omega^T tau, with tau = I w_dot + w x I w from a numerical w_dot (E7)."""
+    I = np.diag(inertia) if np.ndim(inertia) == 1 else np.asarray(inertia)
+    eta_ddot = np.array([0.5, -1.0, 0.3])
+
+    def w(t: float) -> np.ndarray:
+        e = eta + eta_dot * t + 0.5 * eta_ddot * t**2
+        return euler_rate_matrix(e) @ (eta_dot + eta_ddot * t)
+
+    h = 1e-6
+    w0, w_dot = w(0.0), (w(h) - w(-h)) / (2 * h)
+    tau = I @ w_dot + np.cross(w0, I @ w0)
+    lhs = euler_inertia_matrix(eta, inertia) @ eta_ddot + coriolis_matrix(eta, eta_dot, inertia) @ eta_dot
+    assert_allclose(lhs, euler_rate_matrix(eta).T @ tau, atol=1e-7)
+
+
+@pytest.mark.parametrize(("eta", "eta_dot"), CASES, ids=IDS)
+def test_input_matrix_and_inverse(eta, eta_dot) -> None:
+    B2 = input_matrix(eta, P.mass, P.inertia)
+    assert_allclose(B2 @ input_matrix_inverse(eta, P.mass, P.inertia), np.eye(6), atol=1e-12)
+    assert_allclose(B2[:3, :3], rotation_matrix(eta) / P.mass)
+
+
+@pytest.mark.parametrize(("eta", "eta_dot"), CASES, ids=IDS)
+def test_state_derivative_is_b2_u_plus_delta1(eta, eta_dot) -> None:
+    """Eq. 19: x2_dot = B2 u + delta_1 + delta_2 with delta_2 = (f/m, M^-1 Omega^T tau_ext)."""
+    u = RNG.normal(0.0, 3.0, 6)
+    f, t = np.array([0.5, -0.2, 0.1]), np.array([0.01, 0.02, -0.03])
+    x1 = np.concatenate([[1.0, 2.0, 3.0], eta])
+    x2 = np.concatenate([[0.1, 0.2, 0.3], eta_dot])
+    _, x2_dot = state_derivative(x1, x2, u, P, f, t)
+    B2 = input_matrix(eta, P.mass, P.inertia)
+    delta_2 = B2 @ np.concatenate([rotation_matrix(eta).T @ f, t])
+    assert_allclose(x2_dot, B2 @ u + delta_1(eta, eta_dot, P.mass, P.inertia, P.g) + delta_2, atol=1e-10)
+
+
+def test_hover_wrench_balances_gravity() -> None:
+    _, x2_dot = state_derivative(np.array([0, 0, 1, 0.1, -0.1, 0.5]), np.zeros(6), hover_wrench(P, (0.1, -0.1, 0.5)), P)
+    assert_allclose(x2_dot, np.zeros(6), atol=1e-12)
+    assert_allclose(delta_1(np.zeros(3), np.zeros(3), P.mass, P.inertia, P.g), [0, 0, -9.81, 0, 0, 0])  # NOTES E6
+
+
+def test_authority_matches_notes() -> None:
+    """NOTES E8/E11: about 2.6, 2.3, 1.4 N m at hover; lateral 1.8 m/s^2 in the weakest direction."""
+    a = hover_authority(P)
+    assert_allclose(a[3:], [2.6, 2.25, 1.41], rtol=0.02)
+    assert_allclose(min(a[:2]) / P.mass, 1.79, rtol=0.02)
+    assert_allclose(lateral_acceleration_limit(P), 9.81 * math.tan(math.radians(20.0)))

@@ -1,0 +1,58 @@
+"""Kinematics (eq. 16 and Omega) against independent computations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from hexa_gym.kinematics import (
+    euler_from_rotation,
+    euler_rate_matrix,
+    euler_rate_matrix_dot,
+    euler_rates_from_body_rates,
+    rot_x,
+    rot_y,
+    rot_z,
+    rotation_matrix,
+    skew,
+    wrap_angle,
+)
+
+RNG = np.random.default_rng(7)
+ETAS = [np.zeros(3), np.array([0.1, -0.2, 0.3]), *RNG.uniform([-1.2, -1.2, -3.0], [1.2, 1.2, 3.0], (4, 3))]
+
+
+@pytest.mark.parametrize("eta", ETAS, ids=lambda e: np.array2string(e, precision=2))
+def test_rotation_is_orthonormal_and_zyx(eta: np.ndarray) -> None:
+    R = rotation_matrix(eta)
+    assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+    assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+    assert_allclose(R, rot_z(eta[2]) @ rot_y(eta[1]) @ rot_x(eta[0]), atol=1e-12)
+    assert_allclose(euler_from_rotation(R), eta, atol=1e-10)
+
+
+@pytest.mark.parametrize("eta", ETAS, ids=lambda e: np.array2string(e, precision=2))
+def test_omega_maps_euler_rates_to_body_rates(eta: np.ndarray) -> None:
+    """Body rates from R^T R_dot (finite differences) equal Omega(eta) eta_dot."""
+    eta_dot = np.array([0.3, -0.5, 0.7])
+    h = 1e-6
+    R_dot = (rotation_matrix(eta + h * eta_dot) - rotation_matrix(eta - h * eta_dot)) / (2 * h)
+    W = rotation_matrix(eta).T @ R_dot
+    w = np.array([W[2, 1], W[0, 2], W[1, 0]])
+    assert_allclose(euler_rate_matrix(eta) @ eta_dot, w, atol=1e-8)
+    assert_allclose(euler_rates_from_body_rates(eta, w), eta_dot, atol=1e-7)
+
+
+@pytest.mark.parametrize("eta", ETAS, ids=lambda e: np.array2string(e, precision=2))
+def test_omega_dot_matches_finite_difference(eta: np.ndarray) -> None:
+    eta_dot = np.array([-0.4, 0.6, 0.2])
+    h = 1e-6
+    num = (euler_rate_matrix(eta + h * eta_dot) - euler_rate_matrix(eta - h * eta_dot)) / (2 * h)
+    assert_allclose(euler_rate_matrix_dot(eta, eta_dot), num, atol=1e-8)
+
+
+def test_skew_and_wrap() -> None:
+    v, w = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.1, -0.7])
+    assert_allclose(skew(v) @ w, np.cross(v, w))
+    assert_allclose(wrap_angle([np.pi + 0.1, -np.pi - 0.1, 0.2]), [-np.pi + 0.1, np.pi - 0.1, 0.2], atol=1e-12)

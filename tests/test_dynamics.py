@@ -91,3 +91,13 @@ def test_authority_matches_notes() -> None:
     assert_allclose(a[3:], [2.6, 2.25, 1.41], rtol=0.02)
     assert_allclose(min(a[:2]) / P.mass, 1.79, rtol=0.02)
     assert_allclose(lateral_acceleration_limit(P), 9.81 * math.tan(math.radians(20.0)))
+
+
+def test_expm_matches_closed_forms():
+    from hexa_gym.linalg import expm
+
+    w, t = 3.0, 0.7  # rotation generator: exp gives the rotation matrix
+    np.testing.assert_allclose(expm(np.array([[0.0, -w], [w, 0.0]]) * t),
+                               [[np.cos(w * t), -np.sin(w * t)], [np.sin(w * t), np.cos(w * t)]], atol=1e-13)
+    np.testing.assert_allclose(expm(np.diag([-50.0, 2.0])), np.diag(np.exp([-50.0, 2.0])), rtol=1e-12, atol=1e-30)
+    np.testing.assert_allclose(expm(np.array([[0.0, 1.0], [0.0, 0.0]]) * 4.0), [[1.0, 4.0], [0.0, 1.0]], atol=1e-13)

@@ -31,7 +31,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.controllers.gains import ObserverGains
-from hexa_gym.controllers.stability import expm, observer_matrices, zoh_discretize
+from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
+from hexa_gym.linalg import expm
 
 Array = NDArray[np.float64]
 

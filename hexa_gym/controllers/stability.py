@@ -12,29 +12,14 @@ analysis behind NOTES E9 and behind the default gains.
 
 from __future__ import annotations
 
-import math
 from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
 
+from hexa_gym.linalg import expm
+
 Array = NDArray[np.float64]
-
-
-def expm(A: Array) -> Array:
-    """Matrix exponential by scaling and squaring with a Taylor series (small matrices)."""
-    A = np.asarray(A, dtype=float)
-    norm = float(np.linalg.norm(A, 1))
-    s = max(0, int(math.ceil(math.log2(norm))) + 1) if norm > 0.5 else 0
-    As = A / (2.0**s)
-    E = np.eye(A.shape[0])
-    term = np.eye(A.shape[0])
-    for k in range(1, 20):
-        term = term @ As / k
-        E = E + term
-    for _ in range(s):
-        E = E @ E
-    return E
 
 
 def zoh_discretize(A: Array, B: Array, h: float) -> tuple[Array, Array]:

@@ -45,6 +45,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike
 
+from hexa_gym.linalg import expm
 from hexa_gym.protocol import State
 from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper, check_vector3
 
@@ -89,21 +90,6 @@ def dryden_low_altitude(altitude_m: float, w20_ms: float) -> dict[str, Any]:
         "mean_wind": mean,
         "altitude": h * FT,
     }
-
-
-def _expm(a: Array) -> Array:
-    """Matrix exponential by scaling and squaring with a Taylor series (small matrices)."""
-    norm = np.max(np.sum(np.abs(a), axis=1))
-    squarings = max(0, int(math.ceil(math.log2(norm / 0.25)))) if norm > 0.25 else 0
-    x = a / 2.0**squarings
-    term = np.eye(a.shape[0])
-    out = term.copy()
-    for k in range(1, 20):
-        term = term @ x / k
-        out = out + term
-    for _ in range(squarings):
-        out = out @ out
-    return out
 
 
 def _continuous_lyapunov(a: Array, q: Array) -> Array:
@@ -175,7 +161,7 @@ class DrydenGust:
                 m[:n, :n] = -a
                 m[:n, n:] = b @ b.T
                 m[n:, n:] = a.T
-                e = _expm(m * dt)
+                e = expm(m * dt)
                 ad = e[n:, n:].T
                 qd = ad @ e[:n, n:]
                 mats.append((ad, _sqrt_psd(0.5 * (qd + qd.T))))

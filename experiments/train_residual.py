@@ -1,0 +1,72 @@
+"""Train the RL residual (PPO on a PD base) under domain randomization.
+
+Usage::
+
+    python experiments/train_residual.py                      # default budget (~20-25 min on 2 cores)
+    python experiments/train_residual.py --timesteps 4000 --out runs/smoke --no-eval
+    python experiments/train_residual.py --ship               # also copy the result into hexa_gym/rl/checkpoints/
+
+Writes under ``--out``: TensorBoard logs (``tb/``), periodic checkpoints (``checkpoints/``), the SB3
+monitor file, the final model ``residual_ppo_<base>.zip`` with its ``.json`` record (command, seed,
+versions, final evaluation), and the training curve ``training_curve.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+
+DEFAULT_TIMESTEPS = 600_000
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description="Train the residual PPO policy on top of a base controller.")
+    parser.add_argument("--timesteps", type=int, default=DEFAULT_TIMESTEPS, help=f"RL steps (default {DEFAULT_TIMESTEPS})")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--n-envs", type=int, default=2, help="parallel envs (default 2: one per core)")
+    parser.add_argument("--base", default="pd", choices=["pd", "smc", "adrc"], help="base controller (default pd)")
+    parser.add_argument("--out", default="runs/residual", help="output folder (default runs/residual)")
+    parser.add_argument("--no-eval", action="store_true", help="skip the final evaluation")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--ship", action="store_true", help="copy the model and record into hexa_gym/rl/checkpoints/")
+    args = parser.parse_args(argv)
+    if args.timesteps <= 0 or args.n_envs <= 0:
+        parser.error("--timesteps and --n-envs must be positive")
+
+    from hexa_gym.rl import ResidualPolicy
+    from hexa_gym.rl.evaluate import compare_residual, format_table
+    from hexa_gym.rl.training import plot_training_curve, train
+
+    out = Path(args.out)
+    print(f"training PPO residual on a {args.base} base: {args.timesteps} steps, seed {args.seed}, {args.n_envs} envs -> {out}")
+    _, record = train(timesteps=args.timesteps, seed=args.seed, n_envs=args.n_envs, out=out, base_name=args.base,
+                      progress_bar=not args.no_progress)
+    record["command"] = "python experiments/train_residual.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    stem = out / f"residual_ppo_{args.base}"
+    png = plot_training_curve(out / "monitor.monitor.csv", out / "training_curve.png", record.get("validation"),
+                              record.get("selected_step"))
+    print(f"trained in {record['train_wall_s']:.0f} s; final mean episode return {record['final_mean_episode_return']:.1f}; "
+          f"shipping the model of step {record['selected_step']} (best validation return)")
+    if png:
+        print(f"training curve: {png}")
+    if not args.no_eval:
+        policy = ResidualPolicy.load(stem.with_suffix(".zip"))
+        results = compare_residual(policy)
+        record["evaluation"] = results
+        print(format_table(results))
+    stem.with_suffix(".json").write_text(json.dumps(record, indent=2))
+    if args.ship:
+        dest = Path(__file__).resolve().parents[1] / "hexa_gym" / "rl" / "checkpoints"
+        dest.mkdir(parents=True, exist_ok=True)
+        for suffix in (".zip", ".json"):
+            shutil.copy(stem.with_suffix(suffix), dest / stem.with_suffix(suffix).name)
+        if png:
+            shutil.copy(png, dest / "training_curve.png")
+        print(f"shipped to {dest}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,39 @@
+"""Evaluation: the paper's case studies and harder ones, run for every policy, scored and reported.
+
+* :mod:`~hexa_gym.evaluation.scenarios`: :func:`get_scenario` by name (``SCENARIO_NAMES``).
+* :mod:`~hexa_gym.evaluation.policies`: the compared policies by name (``POLICY_NAMES``).
+* :mod:`~hexa_gym.evaluation.runner`: :func:`run_sweep` over scenario x policy x seed in processes.
+* :mod:`~hexa_gym.evaluation.metrics`: :class:`RunLog` and :func:`compute_metrics` (keys carry units).
+* :mod:`~hexa_gym.evaluation.plots`, :mod:`~hexa_gym.evaluation.report`: figures and markdown.
+* :mod:`~hexa_gym.evaluation.cli`: ``python experiments/compare.py``.
+
+One run from Python::
+
+    from hexa_gym.evaluation import Job, run_one
+    entry = run_one(Job("paper_wind_shear", "adrc", seed=0, log_dir="results/logs"))
+    entry["metrics"]["max_lateral_deviation_m"]
+"""
+
+from hexa_gym.evaluation.metrics import METRIC_UNITS, RunLog, compute_metrics, event_metrics
+from hexa_gym.evaluation.policies import POLICIES, POLICY_NAMES, PolicySpec
+from hexa_gym.evaluation.runner import Job, fly, make_env, run_one, run_sweep
+from hexa_gym.evaluation.scenarios import PAPER_SCENARIOS, SCENARIO_NAMES, Scenario, get_scenario
+
+__all__ = [
+    "METRIC_UNITS",
+    "PAPER_SCENARIOS",
+    "POLICIES",
+    "POLICY_NAMES",
+    "SCENARIO_NAMES",
+    "Job",
+    "PolicySpec",
+    "RunLog",
+    "Scenario",
+    "compute_metrics",
+    "event_metrics",
+    "fly",
+    "get_scenario",
+    "make_env",
+    "run_one",
+    "run_sweep",
+]

@@ -1,0 +1,273 @@
+"""Write the sweep's outputs: ``summary.json``, ``metrics.csv``, ``report.md`` and ``README_table.md``.
+
+``summary.json`` holds only what the seeds decide (no wall times, no dates), so the same seeds give
+the same file. ``report.md`` puts the paper's reported numbers beside ours for each case study
+(:class:`~hexa_gym.evaluation.scenarios.PaperClaim`), then the full comparison table, the gains and
+rates every result used, and the scenario definitions. ``README_table.md`` is the short table and
+figure links meant for the project README.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hexa_gym.evaluation.metrics import METRIC_UNITS
+from hexa_gym.evaluation.scenarios import PaperClaim, get_scenario
+
+Run = dict[str, Any]
+
+
+def write_summary(out: Path, runs: list[Run], versions: dict[str, str], quick: bool) -> Path:
+    """``summary.json``: ``{"runs": [...], "versions": {...}, "quick": bool, "metric_units": {...}}``."""
+    path = out / "summary.json"
+    doc = {"runs": runs, "versions": versions, "quick": quick, "metric_units": METRIC_UNITS}
+    path.write_text(json.dumps(doc, indent=1, sort_keys=False, allow_nan=False) + "\n")
+    return path
+
+
+def write_csv(out: Path, runs: list[Run]) -> Path:
+    """``metrics.csv``: one row per run (scenario, policy, seed, then every metric key)."""
+    path = out / "metrics.csv"
+    keys = list(METRIC_UNITS)
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["scenario", "policy", "seed", *keys])
+        for r in runs:
+            m = r["metrics"]
+            w.writerow([r["scenario"], r["policy"], r["seed"], *("" if m.get(k) is None else m[k] for k in keys)])
+    return path
+
+
+# ----------------------------------------------------------------------------- aggregation
+def _select(runs: list[Run], scenario: str, policy: str) -> list[Run]:
+    return [r for r in runs if r["scenario"] == scenario and r["policy"] == policy]
+
+
+def _mean(values: list[Any]) -> float | None:
+    v = [float(x) for x in values if x is not None]
+    return float(np.mean(v)) if v else None
+
+
+def _claim_value(claim: PaperClaim, runs: list[Run]) -> float | None:
+    """Our number for ``claim`` (mean over seeds, times ``claim.scale``)."""
+    if claim.metric.startswith("events_on:"):
+        _, field, axis = claim.metric.split(":")
+        vals = []
+        for r in runs:
+            on = [e for e in r["events"] if e.get(field) is not None and sum(e.get("mean_abs_true_force_n") or [0]) > 0]
+            if on:
+                vals.append(float(np.mean([e[field][int(axis)] for e in on])))
+        v = _mean(vals)
+    else:
+        v = _mean([r["metrics"].get(claim.metric) for r in runs])
+    return None if v is None else v * claim.scale
+
+
+def verdict(claim: PaperClaim, ours: float | None, crashed: bool) -> str:
+    """``"beats"``, ``"matches"``, ``"falls short"`` (or ``"differs"``, ``"-"``) for one claim."""
+    if claim.kind == "report":
+        return "-"
+    if ours is None or crashed:
+        return "falls short" + (" (crashed)" if crashed else " (no value)")
+    if claim.kind == "bound":
+        return "beats" if ours <= 0.5 * claim.value else ("matches" if ours <= claim.value else "falls short")
+    if claim.kind == "zero":
+        return "matches" if abs(ours) <= claim.value else "falls short"
+    close = abs(ours - claim.value) <= claim.tolerance * abs(claim.value)
+    return "matches" if close else ("differs (higher)" if ours > claim.value else "differs (lower)")
+
+
+def _fmt(v: Any, unit: str = "", digits: int = 3) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if unit == "m":
+        return f"{100 * v:.{max(digits - 1, 1)}f} cm"
+    if unit == "%":
+        return f"{v:.1f} %"
+    return f"{v:.{digits}g} {unit}".strip()
+
+
+def _crash_text(runs: list[Run]) -> str:
+    crashed = [r for r in runs if r["metrics"]["crashed"]]
+    if not crashed:
+        return "no"
+    times = ", ".join(
+        f"{r['metrics']['crash_time_s']:.2f} s ({r['metrics']['crash_reason']})"
+        for r in crashed
+        if r["metrics"]["crash_time_s"] is not None
+    )
+    return f"{len(crashed)}/{len(runs)}: {times}"
+
+
+def paper_tables(runs: list[Run], scenarios: list[str], quick: bool) -> tuple[list[str], dict[str, list[str]]]:
+    """Markdown lines of the paper-vs-ours section and the claims grouped by verdict."""
+    lines: list[str] = []
+    tally: dict[str, list[str]] = {"beats": [], "matches": [], "falls short": [], "differs": []}
+    for name in scenarios:
+        sc = get_scenario(name, quick)
+        if not sc.claims:
+            continue
+        lines += [f"### `{name}`", "", f"- paper's set-up: {sc.paper_setup}", f"- paper's result: {sc.paper_result}",
+                  f"- ours: {sc.description}", "",
+                  "| quantity | paper | ours | policy | verdict | note |", "|---|---|---|---|---|---|"]  # fmt: skip
+        for c in sc.claims:
+            # the paper used Table 1's gains: show our default-gain ADRC and the Table 1 preset side by side
+            for pol in (c.policy, "adrc_paper_gains") if c.policy == "adrc" else (c.policy,):
+                sel = _select(runs, name, pol)
+                if not sel:
+                    continue
+                crashed = any(r["metrics"]["crashed"] for r in sel)
+                ours = _claim_value(c, sel)
+                v = verdict(c, ours, crashed and c.kind != "report")
+                shown = _fmt(ours, c.unit)
+                if crashed:
+                    shown += f" (crash: {_crash_text(sel)})"
+                lines.append(f"| {c.label} | {c.paper_text} | {shown} | `{pol}` | **{v}** | {c.note} |")
+                key = next((k for k in tally if v.startswith(k)), None)
+                if key:
+                    tally[key].append(f"`{name}` / `{pol}`: {c.label} (paper {c.paper_text}, ours {shown})")
+        lines.append("")
+    return lines, tally
+
+
+COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("rms_position_error_m", "RMS pos", "m"),
+    ("max_position_error_m", "max pos", "m"),
+    ("steady_state_position_error_m", "steady", "m"),
+    ("max_lateral_deviation_m", "max lat. dev.", "m"),
+    ("recovery_time_s", "recovery", "s"),
+    ("rms_attitude_error_deg", "RMS att", "deg"),
+    ("control_effort", "effort", ""),
+    ("saturation_fraction", "sat.", "%"),
+    ("estimate_error_rms_n", "est. err", "N"),
+)
+
+
+def comparison_table(runs: list[Run], scenarios: list[str], policies: list[str]) -> list[str]:
+    """Markdown table: every scenario x policy, metrics averaged over seeds."""
+    head = "| scenario | policy | seeds | " + " | ".join(h for _, h, _ in COLUMNS) + " | crashed |"
+    lines = [head, "|" + "---|" * (len(COLUMNS) + 4)]
+    for s in scenarios:
+        for p in policies:
+            sel = _select(runs, s, p)
+            if not sel:
+                continue
+            cells = []
+            for key, _, unit in COLUMNS:
+                vals = [r["metrics"].get(key) for r in sel]
+                v = _mean(vals)
+                unrec = sum(r["metrics"]["n_unrecovered_events"] or 0 for r in sel)
+                if key == "recovery_time_s" and unrec:
+                    cells.append(f"{unrec} onset(s) not recovered")
+                    continue
+                if unit == "deg" and v is not None:
+                    cells.append(f"{v:.3f} deg")
+                    continue
+                cells.append(_fmt(100 * v if unit == "%" and v is not None else v, unit))
+            lines.append(f"| `{s}` | `{p}` | {len(sel)} | " + " | ".join(cells) + f" | {_crash_text(sel)} |")
+    return lines
+
+
+def gains_section(runs: list[Run], policies: list[str], descriptions: dict[str, str]) -> list[str]:
+    """Markdown: the rates and gains of each policy, read from the runs' configs."""
+    lines: list[str] = []
+    for p in policies:
+        sel = [r for r in runs if r["policy"] == p and r.get("config", {}).get("policy")]
+        if not sel:
+            continue
+        cfg = sel[0]["config"]
+        lines += [f"- `{p}`: {descriptions.get(p, '')}; control {cfg['control_hz']} Hz, physics {cfg['physics_hz']} Hz",
+                  f"  - `{json.dumps(cfg['policy'], sort_keys=True)}`"]  # fmt: skip
+    return lines
+
+
+def _rel(path: Path) -> str:
+    return os.path.relpath(path, Path.cwd()).replace(os.sep, "/")
+
+
+def write_report(
+    out: Path,
+    runs: list[Run],
+    scenarios: list[str],
+    policies: list[str],
+    figures: list[Path],
+    meta: dict[str, Any],
+) -> Path:
+    """``report.md`` (see the module docstring). ``meta``: command, quick, wall_s, skipped, descriptions."""
+    quick = bool(meta.get("quick"))
+    lines = ["# hexa_gym: the paper's case studies and the comparison", "",
+             f"Generated by `{meta.get('command', 'experiments/compare.py')}`"
+             f"{' (quick: shortened durations, not the paper figures)' if quick else ''}; "
+             f"{len(runs)} runs in {meta.get('wall_s', 0.0):.0f} s of wall time. "
+             "Every number below comes from `summary.json` in this folder; the same seeds give the same numbers.",
+             ""]  # fmt: skip
+    for msg in meta.get("skipped", []):
+        lines.append(f"> **Skipped:** {msg}")
+    lines += ["", "## Paper vs ours, per case study", "",
+              "Verdicts: *beats* = at most half the paper's bound; *matches* = within the paper's bound or "
+              "within the stated tolerance of its value; *falls short* = outside it or crashed. "
+              "Errors are position-error norms |p_d - p| of the true state.", ""]  # fmt: skip
+    paper, tally = paper_tables(runs, scenarios, quick)
+    lines += paper
+    lines += ["### Where we match, beat and fall short", ""]
+    for k in ("beats", "matches", "differs", "falls short"):
+        for item in tally[k]:
+            lines.append(f"- **{k}**: {item}")
+    lines += ["", "## Full comparison (mean over seeds)", ""]
+    lines += comparison_table(runs, scenarios, policies)
+    lines += ["", "Units: cm for positions, s, deg; effort is the mean of ((w - w_hover)/omega_max)^2; "
+              "sat. is the share of control steps with a rotor command at 0 or omega_max; est. err is the "
+              "RMS of |m x3_hat - (f_ext - m g e3)| (N), which also contains model error in the mismatch cases.",
+              "", "## Gains and rates each result used", ""]  # fmt: skip
+    lines += gains_section(runs, policies, meta.get("descriptions", {}))
+    lines += ["", "## Scenarios", ""]
+    for s in scenarios:
+        d = get_scenario(s, quick).describe()
+        wr = "; ".join(d["wrappers"]) or "none"
+        lines.append(f"- `{s}`: {d['description']}. {d['duration_s']:g} s, seeds {d['seeds']}, wrappers: {wr}; "
+                     f"onsets {d['events_s'] or 'none'} s; task `{d['task']}`")  # fmt: skip
+    lines += ["", "## Figures", ""]
+    for f in figures:
+        lines.append(f"![{f.stem}](figures/{f.name})")
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def write_readme_table(
+    out: Path, runs: list[Run], scenarios: list[str], policies: list[str], figures: list[Path]
+) -> Path:
+    """``README_table.md``: RMS / max position error (cm) per scenario x policy, and key figures."""
+    lines = ["| scenario | " + " | ".join(f"`{p}`" for p in policies) + " |", "|---|" + "---|" * len(policies)]
+    for s in scenarios:
+        cells = []
+        for p in policies:
+            sel = _select(runs, s, p)
+            if not sel:
+                cells.append("-")
+                continue
+            rms = _mean([r["metrics"]["rms_position_error_m"] for r in sel])
+            mx = _mean([r["metrics"]["max_position_error_m"] for r in sel])
+            crashed = [r for r in sel if r["metrics"]["crashed"]]
+            cell = "-" if rms is None else f"{100 * rms:.2f} / {100 * mx:.2f}"
+            if crashed:
+                t = crashed[0]["metrics"]["crash_time_s"]
+                cell += f" (crash {len(crashed)}/{len(sel)} at {t:.1f} s)" if t is not None else " (crash)"
+            cells.append(cell)
+        lines.append(f"| `{s}` | " + " | ".join(cells) + " |")
+    lines += ["", "RMS / max position error in cm (mean over seeds). Full table, paper-vs-ours verdicts, gains "
+              f"and rates: [`{_rel(out / 'report.md')}`]({_rel(out / 'report.md')}).", ""]  # fmt: skip
+    key = ("fig11_adrc_vs_smc", "fig6_wind_shear", "comparison_rms")
+    for f in figures:
+        if f.stem in key:
+            lines.append(f"![{f.stem}]({_rel(f)})")
+    path = out / "README_table.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path

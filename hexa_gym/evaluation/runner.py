@@ -1,0 +1,270 @@
+"""Run scenario x policy x seed, in parallel processes, logging every run at the control rate.
+
+Each run builds ``gym.make("TiltedHexarotor-v0", ...)`` with the scenario's task, duration and
+initial state and the policy's control rate, stacks the scenario's wrappers, and flies the policy
+until the episode ends. A crash (the env's termination), a divergence (position error above
+``divergence_m``) or an exception is recorded with its time and reason; it never stops the sweep.
+
+Every run writes ``<log_dir>/<scenario>__<policy>__seed<k>.npz`` (a
+:class:`~hexa_gym.evaluation.metrics.RunLog`) and returns one summary entry::
+
+    {"scenario", "policy", "seed", "metrics": {...}, "events": [...], "config": {...}, "log": "logs/..."}
+
+The truth is read from a tap wrapped directly around the env, so sensor-noise wrappers change what
+the policy sees but not what is scored.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+
+from hexa_gym.evaluation.metrics import RunLog, clean_for_json, compute_metrics
+from hexa_gym.evaluation.policies import PHYSICS_HZ, POLICIES, describe_policy
+from hexa_gym.evaluation.scenarios import Scenario, get_scenario
+
+DIVERGENCE_M = 5.0
+"""A run whose position error exceeds this (m) is stopped and recorded as diverged."""
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: ``scenario`` x ``policy`` x ``seed`` (``quick``: the short scenario version)."""
+
+    scenario: str
+    policy: str
+    seed: int
+    quick: bool = False
+    log_dir: str = "results/logs"
+
+    @property
+    def stem(self) -> str:
+        return f"{self.scenario}__{self.policy}__seed{self.seed}"
+
+    def cost(self) -> float:
+        """Rough relative wall time (simulated s x control rate), to start long runs first."""
+        sc = get_scenario(self.scenario, self.quick)
+        return sc.duration_s * POLICIES[self.policy].control_hz
+
+
+class _TruthTap(gym.Wrapper):
+    """Innermost wrapper that keeps the env's own (noise-free) observation of the last step."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.last_obs: np.ndarray | None = None
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self.last_obs = np.array(obs, dtype=float)
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.last_obs = np.array(obs, dtype=float)
+        return obs, reward, terminated, truncated, info
+
+
+def make_env(scenario: Scenario, control_hz: int, physics_hz: int = PHYSICS_HZ) -> tuple[gym.Env, _TruthTap]:
+    """The scenario's env at ``control_hz`` with its wrappers, and the truth tap inside them."""
+    import hexa_gym  # noqa: F401  (registers the env id)
+
+    base = gym.make(
+        "TiltedHexarotor-v0",
+        task=scenario.task,
+        duration=scenario.duration_s,
+        initial_state=scenario.initial_state,
+        physics_hz=physics_hz,
+        control_hz=control_hz,
+        disable_env_checker=True,
+    )
+    tap = _TruthTap(base)
+    return scenario.wrap(tap), tap
+
+
+def _estimate_of(policy: Any) -> Any:
+    """The policy's latest total-disturbance estimate (m/s^2, rad/s^2), or ``None``."""
+    for p in (policy, getattr(policy, "base", None)):
+        if p is not None and hasattr(p, "disturbance_estimate"):
+            return p
+    return None
+
+
+def fly(env: gym.Env, tap: _TruthTap, policy: Any, seed: int, divergence_m: float = DIVERGENCE_M) -> RunLog:
+    """Fly one episode; never raises for a crash, a divergence or an exception inside the loop."""
+    unwrapped = env.unwrapped
+    nominal = unwrapped.params
+    omega_max = float(nominal.omega_max)
+    cols: dict[str, list[Any]] = {k: [] for k in RunLog._ARRAYS}
+    crashed, reason, error, crash_t = False, None, None, None
+    est_src = _estimate_of(policy)
+    nan6 = np.full(6, np.nan)
+    t = 0.0
+    try:
+        obs, info = env.reset(seed=seed)
+        if hasattr(policy, "reset"):
+            policy.reset()
+        start = True
+        while True:
+            action, _ = policy.predict(obs, episode_start=start, deterministic=True)
+            start = False
+            estimate = np.array(est_src.disturbance_estimate, dtype=float) if est_src is not None else nan6
+            obs, _, terminated, truncated, info = env.step(action)
+            truth = tap.last_obs
+            t = float(info["sim_time"])
+            a = np.asarray(action, dtype=float)
+            dist = info.get("disturbance")
+            cols["t"].append(t)
+            cols["x1"].append(truth[0:6])
+            cols["x2"].append(truth[6:12])
+            cols["ref_pose"].append(truth[12:18])
+            cols["ref_vel"].append(truth[18:24])
+            cols["action"].append(a)
+            cols["rotor_speeds"].append(np.asarray(info["rotor_speeds"], dtype=float))
+            at_limit = bool(np.any(a <= 0.0) or np.any(a >= omega_max * (1.0 - 1e-6)))
+            cols["saturated"].append(at_limit or info.get("n_clipped", 0) > 0)
+            cols["force_world"].append(np.asarray(dist["force_world"] if dist else info["external_force_world"]))
+            cols["torque_body"].append(np.asarray(dist["torque_body"] if dist else info["external_torque_body"]))
+            cols["estimate"].append(estimate)
+            if terminated:
+                crashed, reason, crash_t = True, str(info.get("crash_reason") or "terminated"), t
+                break
+            if float(np.linalg.norm(truth[12:15] - truth[0:3])) > divergence_m:
+                crashed, reason, crash_t = True, "divergence", t
+                break
+            if truncated:
+                break
+    except Exception as exc:  # recorded, never raised: one bad run must not stop a sweep
+        crashed, reason, crash_t = True, "error", t
+        error = f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=4)}"
+    arrays = _stack(cols)
+    return RunLog(
+        **arrays,
+        mass_nominal=float(nominal.mass),
+        hover_speed=float(nominal.hover_speed),
+        omega_max=omega_max,
+        crashed=crashed,
+        crash_time_s=crash_t,
+        crash_reason=reason,
+        error=error,
+    )
+
+
+def _stack(cols: dict[str, list[Any]]) -> dict[str, np.ndarray]:
+    widths = {"t": None, "saturated": None, "force_world": 3, "torque_body": 3}
+    out: dict[str, np.ndarray] = {}
+    for k, v in cols.items():
+        w = widths.get(k, 6)
+        if v:
+            out[k] = np.asarray(v, dtype=bool if k == "saturated" else float)
+        else:
+            out[k] = np.zeros((0,) if w is None else (0, w), dtype=bool if k == "saturated" else float)
+    return out
+
+
+def run_one(job: Job) -> dict[str, Any]:
+    """Run one job, save its log and return its summary entry (never raises)."""
+    scenario = get_scenario(job.scenario, job.quick)
+    spec = POLICIES[job.policy]
+    config: dict[str, Any] = {"control_hz": spec.control_hz, "physics_hz": PHYSICS_HZ}
+    env = None
+    try:
+        env, tap = make_env(scenario, spec.control_hz)
+        policy = spec.build(env, scenario.observer_on_after_s)
+        config["policy"] = describe_policy(policy)
+        log = fly(env, tap, policy, job.seed)
+    except Exception as exc:  # includes PolicyUnavailable, which the CLI checks for before the sweep
+        empty = _stack({k: [] for k in RunLog._ARRAYS})
+        log = RunLog(**empty, crashed=True, crash_time_s=0.0, crash_reason="error",
+                     error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=4)}")  # fmt: skip
+    finally:
+        if env is not None:
+            env.close()
+    Path(job.log_dir).mkdir(parents=True, exist_ok=True)
+    path = Path(job.log_dir) / f"{job.stem}.npz"
+    log.save(path)
+    metrics, events = compute_metrics(
+        log,
+        events_s=scenario.events_s,
+        eval_window_s=scenario.eval_window_s,
+        estimate_from_s=scenario.observer_on_after_s,
+    )
+    entry = {
+        "scenario": job.scenario,
+        "policy": job.policy,
+        "seed": int(job.seed),
+        "metrics": metrics,
+        "events": events,
+        "config": config,
+        "log": f"{Path(job.log_dir).name}/{path.name}",
+    }
+    if log.error:
+        entry["error"] = log.error.splitlines()[0]
+    return clean_for_json(entry)
+
+
+def _worker_init() -> None:
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ[var] = "1"
+    os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def _timed(job: Job) -> tuple[dict[str, Any], float]:
+    t0 = time.perf_counter()
+    return run_one(job), time.perf_counter() - t0
+
+
+def run_sweep(
+    jobs: list[Job], workers: int = 2, progress: bool = True
+) -> tuple[list[dict[str, Any]], dict[str, float]]:
+    """Run ``jobs`` on ``workers`` processes (1: in this process) with a tqdm bar.
+
+    Returns the entries in the order of ``jobs`` and the wall time of each run (s, by stem).
+    """
+    from tqdm.auto import tqdm
+
+    order = sorted(range(len(jobs)), key=lambda i: -jobs[i].cost())
+    results: dict[int, dict[str, Any]] = {}
+    walls: dict[str, float] = {}
+    bar = tqdm(total=len(jobs), desc="runs", unit="run", disable=not progress)
+    if workers <= 1:
+        for i in order:
+            results[i], walls[jobs[i].stem] = _timed(jobs[i])
+            bar.set_postfix_str(jobs[i].stem, refresh=False)
+            bar.update()
+    else:
+        import multiprocessing as mp
+
+        with ProcessPoolExecutor(
+            max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_worker_init
+        ) as ex:
+            futures = {ex.submit(_timed, jobs[i]): i for i in order}
+            for fut in as_completed(futures):
+                i = futures[fut]
+                results[i], walls[jobs[i].stem] = fut.result()
+                bar.set_postfix_str(jobs[i].stem, refresh=False)
+                bar.update()
+    bar.close()
+    return [results[i] for i in range(len(jobs))], walls
+
+
+def versions() -> dict[str, str]:
+    """Versions of the packages that decide the numbers (for ``summary.json``)."""
+    import platform
+
+    out = {"python": platform.python_version()}
+    for pkg in ("hexa_gym", "numpy", "gymnasium", "pybullet", "stable-baselines3", "torch", "matplotlib"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            continue
+    return out

@@ -1,0 +1,163 @@
+"""``ResidualPolicy``: a trained residual plus its base controller, with the SB3 ``predict`` signature.
+
+A checkpoint is two files with one stem: ``NAME.zip`` (the stable-baselines3 PPO model) and
+``NAME.json`` (the :class:`~hexa_gym.rl.residual.ResidualConfig`, the base policy's name, and the
+training record). ``ResidualPolicy.load()`` with no path loads the checkpoint shipped in
+``hexa_gym/rl/checkpoints/``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from hexa_gym.allocation import Allocator
+from hexa_gym.observation import OBS_SIZE
+from hexa_gym.rl.residual import ResidualConfig, ResidualFeatures, combine
+
+Array = NDArray[np.float64]
+
+SHIPPED_CHECKPOINT = Path(str(resources.files("hexa_gym.rl") / "checkpoints" / "residual_ppo_pd.zip"))
+"""The checkpoint that ``ResidualPolicy.load()`` loads."""
+
+BASE_POLICIES = ("pd", "smc", "adrc")
+
+
+def make_base(name: str, env: Any | None = None, **kwargs: Any) -> Any:
+    """Build a base controller by name (``"pd"``, ``"smc"`` or ``"adrc"``), matched to ``env`` if given."""
+    from hexa_gym.controllers import ADRCPolicy, PDPolicy, SMCPolicy
+
+    classes = {"pd": PDPolicy, "smc": SMCPolicy, "adrc": ADRCPolicy}
+    if name not in classes:
+        raise ValueError(f"unknown base policy {name!r}; choose one of {', '.join(BASE_POLICIES)}")
+    cls = classes[name]
+    return cls.from_env(env, **kwargs) if env is not None else cls(**kwargs)
+
+
+@dataclass
+class _Memory:
+    features: ResidualFeatures
+    residual: Array = field(default_factory=lambda: np.zeros(6))
+    count: int = 0
+
+
+class ResidualPolicy:
+    """Base controller plus a learned residual wrench, as one deterministic policy.
+
+    Parameters
+    ----------
+    model:
+        A stable-baselines3 model whose action lies in [-1, 1]^6 (scaled by ``config.scale``).
+    base:
+        The base policy (rotor speeds out), e.g. ``PDPolicy()``.
+    config:
+        The :class:`ResidualConfig` the model was trained with.
+    params:
+        Nominal params for the allocation (default: the base's).
+
+    The residual is recomputed every ``config.repeat`` calls and held in between, as in training.
+    Call ``reset()`` (or pass ``episode_start``) at the start of each episode.
+    """
+
+    def __init__(self, model: Any, base: Any, config: ResidualConfig, params: Any | None = None,
+                 metadata: dict[str, Any] | None = None) -> None:
+        self.model = model
+        self.base = base
+        self.config = config
+        self.metadata = metadata or {}
+        self.allocator = Allocator(params if params is not None else base.params)
+        self._scale = np.array(config.scale)
+        self._dt = config.repeat * float(getattr(base, "control_dt", 1.0 / 250.0))
+        self._memories: list[_Memory] = [self._new_memory()]
+
+    def _new_memory(self) -> _Memory:
+        return _Memory(ResidualFeatures(self.config))
+
+    # ----------------------------------------------------------------- loading
+    @classmethod
+    def load(cls, path: str | Path | None = None, base: Any | None = None, env: Any | None = None) -> ResidualPolicy:
+        """Load a checkpoint (default: the shipped one).
+
+        Parameters
+        ----------
+        path:
+            ``NAME.zip``; ``NAME.json`` must lie beside it.
+        base:
+            Base policy to use instead of the one named in the metadata.
+        env:
+            If given, the base is built with ``from_env(env)`` (rates and nominal params of that env).
+
+        Raises ``FileNotFoundError`` naming the path if a file is missing, and ``ValueError`` naming the
+        path if it cannot be read as a checkpoint.
+        """
+        zip_path = SHIPPED_CHECKPOINT if path is None else Path(path)
+        if zip_path.suffix != ".zip":
+            zip_path = zip_path.with_suffix(".zip")
+        meta_path = zip_path.with_suffix(".json")
+        for f in (zip_path, meta_path):
+            if not f.is_file():
+                raise FileNotFoundError(f"residual checkpoint file not found: {f}")
+        try:
+            metadata = json.loads(meta_path.read_text())
+            config = ResidualConfig(**metadata["config"])
+            base_name = metadata.get("base", "pd")
+        except (ValueError, KeyError, TypeError) as exc:
+            raise ValueError(f"corrupt residual checkpoint metadata {meta_path}: {exc}") from exc
+        try:
+            from stable_baselines3 import PPO
+
+            model = PPO.load(str(zip_path), device="cpu")
+        except Exception as exc:  # SB3 raises zipfile/pickle/torch errors for a bad file
+            raise ValueError(f"corrupt residual checkpoint {zip_path}: {type(exc).__name__}: {exc}") from exc
+        if model.action_space.shape != (6,):
+            raise ValueError(f"residual checkpoint {zip_path} has action shape {model.action_space.shape}, expected (6,)")
+        if base is None:
+            base = make_base(base_name, env)
+        return cls(model, base, config, metadata=metadata)
+
+    # ----------------------------------------------------------------- interface
+    def reset(self) -> None:
+        """Clear the residual's and the base's internal state."""
+        self._memories = [self._new_memory() for _ in self._memories]
+        if hasattr(self.base, "reset"):
+            self.base.reset()
+
+    def predict(self, observation: ArrayLike, state: Any = None, episode_start: ArrayLike | None = None,
+                deterministic: bool = True) -> tuple[Array, Any]:
+        """Rotor speeds (rad/s) for ``observation`` of shape (30,) or (n_envs, 30) (SB3 signature)."""
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        batch = obs.reshape(1, -1) if single else obs
+        if batch.ndim != 2 or batch.shape[1] != OBS_SIZE:
+            raise ValueError(f"observation must have shape ({OBS_SIZE},) or (n_envs, {OBS_SIZE}), got {obs.shape}")
+        if not math.isfinite(float(batch.sum())):
+            raise ValueError("observation has non-finite entries")
+        n = batch.shape[0]
+        if len(self._memories) != n:
+            self._memories = [self._new_memory() for _ in range(n)]
+        starts = np.zeros(n, bool) if episode_start is None else np.broadcast_to(np.asarray(episode_start, bool), (n,))
+        for i in np.flatnonzero(starts):
+            self._memories[i] = self._new_memory()
+        base_speeds, _ = self.base.predict(obs, episode_start=episode_start, deterministic=True)
+        base_speeds = np.asarray(base_speeds, dtype=float).reshape(n, -1)
+        out = np.empty_like(base_speeds)
+        for i, mem in enumerate(self._memories):
+            if mem.count % self.config.repeat == 0:
+                feats = mem.features.update(batch[i], self._dt)
+                action, _ = self.model.predict(feats, deterministic=deterministic)
+                mem.residual = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self._scale
+            mem.count += 1
+            out[i], _ = combine(self.allocator, base_speeds[i], mem.residual, batch[i, 3:6])
+        return (out[0] if single else out), state
+
+    @property
+    def residual(self) -> Array:
+        """The residual wrench held now (world force N, body torque N m) of the first env."""
+        return self._memories[0].residual.copy()

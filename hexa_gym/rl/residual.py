@@ -1,0 +1,255 @@
+"""Residual policy learning on top of a classical controller.
+
+The applied action is ``base(obs) + residual``, added in **wrench space** and then allocated:
+
+* the base policy's rotor speeds are mapped to the body wrench they produce (``F k_f w^2``, nominal
+  params), the residual wrench is added, and the sum is allocated back to rotor speeds with the
+  same clipping as every other policy (eqs. 38-39);
+* the residual is a world-frame force (N) and a body-frame torque (N m). A disturbance is a force,
+  so the residual that rejects it is one too, in the frame where the wind and the payload act and
+  independent of yaw; its scale has physical units (``DEFAULT_RESIDUAL_SCALE``), so a bound on the
+  residual is a bound on how far the learned part can push the airframe. In rotor-speed space the
+  same correction would be a nonlinear, configuration-dependent mix of six speeds.
+
+The residual's observation (:class:`ResidualFeatures`) is normalised by fixed, documented scales and
+clipped: position, attitude, velocity and rate errors, roll and pitch, the reference acceleration,
+and a leaky integral of the position error. A memoryless residual on a PD base cannot remove a
+constant offset; the integral feature is what lets it learn the disturbance rejection that ADRC
+gets from its SMESO.
+
+The residual is held for ``repeat`` control steps (an action repeat: RL at 250 / 5 = 50 Hz), while
+the base controller runs at the env's own rate.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from hexa_gym.allocation import Allocator
+from hexa_gym.kinematics import rotation_matrix
+from hexa_gym.observation import OBS_SIZE, split_observation
+
+Array = NDArray[np.float64]
+
+DEFAULT_RESIDUAL_SCALE = (3.0, 3.0, 6.0, 0.1, 0.1, 0.05)
+"""Largest residual: world force (N) in x, y, z and body torque (N m) about x, y, z.
+
+The disturbances the residual has to reject are forces (wind, payload); the torque channels only
+correct model mismatch, and a first training run with 0.3 N m learned to saturate them and tip the
+airframe over in 2 of 30 held-out episodes, so they are kept small."""
+
+
+@dataclass(frozen=True)
+class ResidualConfig:
+    """Everything that defines the residual's interface (saved beside a checkpoint).
+
+    Attributes
+    ----------
+    scale:
+        Largest residual per channel: world force N (3), body torque N m (3).
+    repeat:
+        Control steps each residual is held for (action repeat).
+    integral_tau_s:
+        Time constant in s of the leaky integral of the position error.
+    position_scale_m, attitude_scale_rad, velocity_scale_ms, rate_scale_rads, accel_scale_ms2, integral_scale_ms:
+        Normalisation of the features (feature = quantity / scale, then clipped to +-clip).
+    clip:
+        Bound of each normalised feature.
+    action_penalty:
+        Subtracted from each RL step's reward, times the mean square of the normalised residual
+        (``residual / scale``): a residual at full scale on every channel costs this much per step
+        (the env's reward is about ``repeat`` per RL step when tracking well).
+    """
+
+    scale: tuple[float, ...] = DEFAULT_RESIDUAL_SCALE
+    repeat: int = 5
+    integral_tau_s: float = 2.0
+    position_scale_m: float = 0.2
+    attitude_scale_rad: float = 0.2
+    velocity_scale_ms: float = 0.5
+    rate_scale_rads: float = 1.0
+    accel_scale_ms2: float = 2.0
+    integral_scale_ms: float = 0.2
+    clip: float = 10.0
+    action_penalty: float = 0.5
+
+    def __post_init__(self) -> None:
+        scale = tuple(float(s) for s in self.scale)
+        if len(scale) != 6 or not all(math.isfinite(s) and s > 0 for s in scale):
+            raise ValueError(f"scale must be 6 finite numbers > 0 (N, N, N, N m, N m, N m), got {self.scale!r}")
+        object.__setattr__(self, "scale", scale)
+        if not (isinstance(self.repeat, int) and self.repeat >= 1):
+            raise ValueError(f"repeat must be an integer >= 1, got {self.repeat!r}")
+        for name in ("integral_tau_s", "position_scale_m", "attitude_scale_rad", "velocity_scale_ms",
+                     "rate_scale_rads", "accel_scale_ms2", "integral_scale_ms", "clip"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        if not (math.isfinite(self.action_penalty) and self.action_penalty >= 0):
+            raise ValueError(f"action_penalty must be a finite number >= 0, got {self.action_penalty!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+N_FEATURES = 21
+
+
+@dataclass
+class ResidualFeatures:
+    """Stateful feature map from the env observation to the residual's normalised input.
+
+    Layout (21 floats): position error (3), attitude error with wrapped yaw (3), velocity error (3),
+    Euler-rate error (3), roll and pitch (2), yaw error's sine (1), reference acceleration (3),
+    leaky integral of the position error (3). ``update`` advances the integral by ``dt`` seconds.
+    """
+
+    config: ResidualConfig = field(default_factory=ResidualConfig)
+    integral: Array = field(default_factory=lambda: np.zeros(3))
+
+    def reset(self) -> None:
+        self.integral = np.zeros(3)
+
+    def update(self, obs: ArrayLike, dt: float) -> NDArray[np.float32]:
+        c = self.config
+        o = split_observation(obs)
+        e_p = o.ref_pose[:3] - o.position
+        e_eta = o.ref_pose[3:] - o.euler
+        e_eta = (e_eta + math.pi) % (2 * math.pi) - math.pi
+        decay = math.exp(-dt / c.integral_tau_s)
+        self.integral = decay * self.integral + dt * e_p
+        f = np.concatenate([
+            e_p / c.position_scale_m,
+            e_eta / c.attitude_scale_rad,
+            (o.ref_vel[:3] - o.velocity) / c.velocity_scale_ms,
+            (o.ref_vel[3:] - o.euler_rates) / c.rate_scale_rads,
+            o.euler[:2] / c.attitude_scale_rad,
+            [math.sin(e_eta[2])],
+            o.ref_acc[:3] / c.accel_scale_ms2,
+            self.integral / c.integral_scale_ms,
+        ])
+        return np.clip(f, -c.clip, c.clip).astype(np.float32)
+
+
+def combine(allocator: Allocator, base_speeds: ArrayLike, residual: ArrayLike, euler: ArrayLike) -> tuple[Array, Array]:
+    """Rotor speeds for ``base`` plus ``residual`` added in wrench space.
+
+    Parameters
+    ----------
+    allocator:
+        The nominal allocation.
+    base_speeds:
+        The base policy's rotor speeds, rad/s, shape (n,).
+    residual:
+        World force (N, 3) and body torque (N m, 3), shape (6,), in physical units.
+    euler:
+        Current attitude (phi, theta, psi), rad, to rotate the world force into the body frame.
+
+    Returns
+    -------
+    speeds, wrench:
+        The allocated rotor speeds (rad/s) and the body wrench they were allocated for
+        (base wrench + residual), shape (6,).
+    """
+    r = np.asarray(residual, dtype=float)
+    wrench = allocator.speeds_to_wrench(base_speeds)
+    wrench[:3] += rotation_matrix(euler).T @ r[:3]
+    wrench[3:] += r[3:]
+    return allocator.wrench_to_speeds(wrench).speeds, wrench
+
+
+class ResidualActionWrapper(gym.Wrapper):
+    """Learn a residual on top of ``base``: the wrapped env's action is the residual wrench.
+
+    The action space is ``Box(-scale, scale)`` in N and N m (world force, body torque); put
+    ``gymnasium.wrappers.RescaleAction(env, -1, 1)`` outside it for an RL library. The observation
+    space is ``Box(-clip, clip, (21,))`` (:class:`ResidualFeatures`). Each ``step`` runs
+    ``config.repeat`` control steps of the inner env with the base policy acting at every one and the
+    residual held; the reward is the inner rewards' sum minus
+    ``config.action_penalty * mean((residual / scale)^2)``.
+
+    Parameters
+    ----------
+    env:
+        An env in ``action_mode="speeds"`` whose observation follows :mod:`hexa_gym.observation`
+        (``TiltedHexarotor-v0``, possibly under disturbance wrappers).
+    base:
+        Any policy with the SB3 ``predict`` signature returning rotor speeds (``PDPolicy``,
+        ``SMCPolicy``, ``ADRCPolicy`` or a trained model). Default: ``PDPolicy.from_env(env)``.
+    config:
+        :class:`ResidualConfig`.
+
+    Example
+    -------
+    >>> import gymnasium as gym, hexa_gym
+    >>> from gymnasium.wrappers import RescaleAction
+    >>> env = RescaleAction(ResidualActionWrapper(gym.make("TiltedHexarotor-v0")), -1.0, 1.0)
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape
+    (21,)
+
+    Notes
+    -----
+    With an ADRC base, the SMESO is fed the base's own wrench, so it sees the residual as part of the
+    total disturbance and will try to cancel it; a PD or SMC base has no such coupling.
+    """
+
+    def __init__(self, env: gym.Env, base: Any | None = None, config: ResidualConfig | None = None) -> None:
+        super().__init__(env)
+        unwrapped = env.unwrapped
+        if getattr(unwrapped, "action_mode", "speeds") != "speeds":
+            raise ValueError("ResidualActionWrapper needs an env with action_mode='speeds'")
+        if getattr(env.observation_space, "shape", None) != (OBS_SIZE,):
+            raise ValueError(f"the env's observation must have shape ({OBS_SIZE},), got {env.observation_space}")
+        if base is None:
+            from hexa_gym.controllers import PDPolicy
+
+            base = PDPolicy.from_env(env)
+        if not callable(getattr(base, "predict", None)):
+            raise TypeError(f"base must have an SB3-style predict(obs) method, got {type(base).__name__}")
+        self.base = base
+        self.config = config or ResidualConfig()
+        self.allocator = Allocator(unwrapped.params)
+        self.features = ResidualFeatures(self.config)
+        self._scale = np.array(self.config.scale)
+        self._dt = self.config.repeat * float(unwrapped.control_dt)
+        c = np.full(N_FEATURES, self.config.clip, dtype=np.float32)
+        self.observation_space = gym.spaces.Box(-c, c, dtype=np.float32)
+        high = self._scale.astype(np.float32)
+        self.action_space = gym.spaces.Box(-high, high, dtype=np.float32)
+        self._obs: Array | None = None
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(seed=seed, options=options)
+        self._obs = np.asarray(obs, dtype=float)
+        if hasattr(self.base, "reset"):
+            self.base.reset()
+        self.features.reset()
+        return self.features.update(self._obs, self._dt), info
+
+    def step(self, action: ArrayLike) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        if self._obs is None:
+            raise RuntimeError("call reset() before step()")
+        residual = np.clip(np.asarray(action, dtype=float), -self._scale, self._scale)
+        if residual.shape != (6,) or not np.all(np.isfinite(residual)):
+            raise ValueError(f"the residual must be 6 finite numbers (N, N m), got {action!r}")
+        total = 0.0
+        terminated = truncated = False
+        info: dict[str, Any] = {}
+        for _ in range(self.config.repeat):
+            base_speeds, _ = self.base.predict(self._obs, deterministic=True)
+            speeds, _ = combine(self.allocator, base_speeds, residual, self._obs[3:6])
+            obs, reward, terminated, truncated, info = self.env.step(speeds)
+            self._obs = np.asarray(obs, dtype=float)
+            total += float(reward)
+            if terminated or truncated:
+                break
+        total -= self.config.action_penalty * float(np.mean((residual / self._scale) ** 2))
+        info = dict(info, residual=residual)
+        return self.features.update(self._obs, self._dt), total, terminated, truncated, info

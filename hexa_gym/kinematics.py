@@ -110,3 +110,19 @@ def wrap_angle(angle: ArrayLike) -> Array:
     """Wrap angles in rad to (-pi, pi]."""
     a = np.asarray(angle, dtype=float)
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+
+
+def matrix_from_quaternion(q: tuple[float, float, float, float]) -> tuple[float, ...]:
+    """Row-major body-to-world rotation matrix of a unit quaternion (x, y, z, w), as 9 plain floats.
+
+    Plain floats rather than an array: the env calls it at every physics sub-step.
+    """
+    x, y, z, w = q
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    return (
+        1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy),
+        2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),
+        2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy),
+    )  # fmt: skip

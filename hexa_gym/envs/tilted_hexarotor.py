@@ -8,7 +8,6 @@ protocol in :mod:`hexa_gym.protocol`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from importlib import resources
 from typing import Any, SupportsFloat
 
@@ -19,7 +18,15 @@ from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator, allocation_matrix, geometry_from_params
-from hexa_gym.kinematics import euler_from_rotation, euler_rate_matrix, euler_rates_from_body_rates
+from hexa_gym.envs import initial_state as start
+from hexa_gym.envs.initial_state import GROUND_CLEARANCE
+from hexa_gym.envs.reward import RewardWeights, tracking_reward
+from hexa_gym.kinematics import (
+    euler_from_rotation,
+    euler_rate_matrix,
+    euler_rates_from_body_rates,
+    matrix_from_quaternion,
+)
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import HexarotorParams
 from hexa_gym.protocol import State
@@ -28,21 +35,6 @@ from hexa_gym.trajectories import Hover, Reference, Trajectory
 Array = NDArray[np.float64]
 
 URDF_PATH = str(resources.files("hexa_gym.envs") / "assets" / "tilted_hexarotor.urdf")
-GROUND_CLEARANCE = 0.1
-"""Height in m of the centre of mass above the ground when the airframe rests on its landing gear."""
-
-
-@dataclass(frozen=True)
-class RewardWeights:
-    """Weights of the reward (see the env docstring). Units: per metre, per rad, per m/s."""
-
-    alive: float = 1.0
-    position: float = 1.0  # 1/m
-    attitude: float = 0.3  # 1/rad
-    velocity: float = 0.05  # s/m
-    effort: float = 0.1
-    crash: float = 10.0
-
 
 class TiltedHexarotorEnv(gym.Env):
     """A passively tilted hexarotor (the paper's airframe) that tracks a reference trajectory.
@@ -216,16 +208,7 @@ class TiltedHexarotorEnv(gym.Env):
             raise TypeError(f"task must have a sample(t) -> Reference method, got {type(task).__name__}")
         if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration must be a finite number of seconds > 0, got {duration!r}")
-        if isinstance(initial_state, str):
-            if initial_state not in ("air", "ground"):
-                raise ValueError(f"initial_state must be 'air', 'ground' or a dict, got {initial_state!r}")
-        elif isinstance(initial_state, dict):
-            allowed = {"position", "euler", "velocity", "euler_rates", "rotor_speeds"}
-            unknown = set(initial_state) - allowed
-            if unknown:
-                raise ValueError(f"initial_state has unknown keys {sorted(unknown)}; allowed: {sorted(allowed)}")
-        else:
-            raise TypeError(f"initial_state must be 'air', 'ground' or a dict, got {type(initial_state).__name__}")
+        start.check_spec(initial_state)
         self.task = task
         self.duration = float(duration)
         self.initial_state = initial_state
@@ -328,7 +311,7 @@ class TiltedHexarotorEnv(gym.Env):
         """The true body state (no sensor noise)."""
         pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
         vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
-        R = np.array(_matrix_from_quaternion(quat)).reshape(3, 3)
+        R = np.array(matrix_from_quaternion(quat)).reshape(3, 3)
         euler = euler_from_rotation(R)
         omega_b = R.T @ np.asarray(ang)
         return State(
@@ -360,14 +343,18 @@ class TiltedHexarotorEnv(gym.Env):
         self._steps = 0
 
         ref = self.task.sample(0.0)
-        position, euler, velocity, euler_rates, speeds = self._initial_state(ref)
+        init = start.resolve(self.initial_state, ref, self.true_params.hover_speed, self.params.n_rotors,
+                             self.params.omega_max)
+        position, euler, velocity, euler_rates, speeds = (
+            init.position, init.euler, init.velocity, init.euler_rates, init.rotor_speeds
+        )
         if self.init_noise[0] > 0:
             position = position + self.np_random.uniform(-1, 1, 3) * self.init_noise[0]
         if self.init_noise[1] > 0:
             euler = euler + self.np_random.uniform(-1, 1, 3) * self.init_noise[1]
         cid = self._client
         quat = p.getQuaternionFromEuler(euler.tolist())
-        R = np.array(_matrix_from_quaternion(quat)).reshape(3, 3)
+        R = np.array(matrix_from_quaternion(quat)).reshape(3, 3)
         omega_world = R @ (euler_rate_matrix(euler) @ euler_rates)
         p.resetBasePositionAndOrientation(self._body, position.tolist(), quat, physicsClientId=cid)
         p.resetBaseVelocity(self._body, velocity.tolist(), omega_world.tolist(), physicsClientId=cid)
@@ -382,34 +369,6 @@ class TiltedHexarotorEnv(gym.Env):
         if self.render_mode == "human":
             self.render()
         return self._obs.copy(), self._info(crashed=False, reason=None)
-
-    def _initial_state(self, ref: Reference) -> tuple[Array, Array, Array, Array, Array]:
-        n = self.params.n_rotors
-        hover = np.full(n, self.true_params.hover_speed)
-        spec = self.initial_state
-        if spec == "air":
-            return ref.pose[:3].astype(float), ref.pose[3:].astype(float), np.zeros(3), np.zeros(3), hover
-        if spec == "ground":
-            pos = np.array([ref.pose[0], ref.pose[1], GROUND_CLEARANCE])
-            return pos, np.array([0.0, 0.0, ref.pose[5]]), np.zeros(3), np.zeros(3), np.zeros(n)
-        assert isinstance(spec, dict)
-        parts = []
-        for key, default in (("position", ref.pose[:3]), ("euler", ref.pose[3:]), ("velocity", np.zeros(3)), ("euler_rates", np.zeros(3))):
-            v = np.asarray(spec.get(key, default), dtype=float)
-            if v.shape != (3,) or not np.all(np.isfinite(v)):
-                raise ValueError(f"initial_state[{key!r}] must be 3 finite numbers, got {spec.get(key)!r}")
-            parts.append(v)
-        speeds = spec.get("rotor_speeds", "hover")
-        if isinstance(speeds, str):
-            if speeds not in ("hover", "zero"):
-                raise ValueError(f"initial_state['rotor_speeds'] must be 'hover', 'zero' or {n} speeds, got {speeds!r}")
-            speeds_arr = hover if speeds == "hover" else np.zeros(n)
-        else:
-            speeds_arr = np.asarray(speeds, dtype=float)
-            if speeds_arr.shape != (n,) or np.any(~np.isfinite(speeds_arr)) or np.any(speeds_arr < 0):
-                raise ValueError(f"initial_state['rotor_speeds'] must be {n} finite speeds >= 0 rad/s, got {speeds!r}")
-            speeds_arr = np.minimum(speeds_arr, self.params.omega_max)
-        return parts[0], parts[1], parts[2], parts[3], speeds_arr
 
     def _check_action(self, action: ArrayLike) -> list[float]:
         """The action as a list of floats; ``ValueError`` for a wrong shape or a NaN/inf entry."""
@@ -458,7 +417,7 @@ class TiltedHexarotorEnv(gym.Env):
             fx, fy, fz, tx, ty, tz = (F @ thrust).tolist()  # body wrench (N, N m)
             pos, quat = pose if pose is not None else p.getBasePositionAndOrientation(body, physicsClientId=cid)
             pose = None
-            r00, r01, r02, r10, r11, r12, r20, r21, r22 = _matrix_from_quaternion(quat)
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = matrix_from_quaternion(quat)
             tx += ext[3]
             ty += ext[4]
             tz += ext[5]
@@ -485,7 +444,7 @@ class TiltedHexarotorEnv(gym.Env):
             reason = self._crash_reason(obs)
         crashed = reason is not None
         self._obs = obs
-        reward = self._reward(obs, crashed)
+        reward = tracking_reward(obs.tolist(), self._w, self._hover_speed, self._omega_max, self.reward_weights, crashed)
         truncated = (not crashed) and self._steps >= self._max_steps
         if crashed or truncated:
             self._needs_reset = True
@@ -498,7 +457,7 @@ class TiltedHexarotorEnv(gym.Env):
         """Read the engine state and build the observation (pure-float math: this is the hot path)."""
         self._pose = pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
         vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _matrix_from_quaternion(quat)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = matrix_from_quaternion(quat)
         phi = math.atan2(r21, r22)
         theta = -math.asin(max(-1.0, min(1.0, r20)))
         psi = math.atan2(r10, r00)
@@ -534,23 +493,6 @@ class TiltedHexarotorEnv(gym.Env):
         elif z > GROUND_CLEARANCE + 0.1:
             self._took_off = True
         return None
-
-    def _reward(self, obs: Array, crashed: bool) -> float:
-        wgt = self.reward_weights
-        o = obs.tolist()
-        ex, ey, ez = o[12] - o[0], o[13] - o[1], o[14] - o[2]
-        ea = [(o[15 + i] - o[3 + i] + math.pi) % (2 * math.pi) - math.pi for i in range(3)]
-        evx, evy, evz = o[18] - o[6], o[19] - o[7], o[20] - o[8]
-        h, scale = self._hover_speed, self._omega_max
-        effort = sum(((v - h) / scale) ** 2 for v in self._w) / len(self._w)
-        r = (
-            wgt.alive
-            - wgt.position * math.sqrt(ex * ex + ey * ey + ez * ez)
-            - wgt.attitude * math.sqrt(ea[0] ** 2 + ea[1] ** 2 + ea[2] ** 2)
-            - wgt.velocity * math.sqrt(evx * evx + evy * evy + evz * evz)
-            - wgt.effort * effort
-        )
-        return r - wgt.crash if crashed else r
 
     def _info(self, crashed: bool, reason: str | None) -> dict[str, Any]:
         ext = self._ext
@@ -595,17 +537,3 @@ class TiltedHexarotorEnv(gym.Env):
             self.close()
         except Exception:
             pass
-
-
-def _matrix_from_quaternion(q: tuple[float, float, float, float]) -> tuple[float, ...]:
-    """Row-major rotation matrix of a unit quaternion (x, y, z, w), as 9 floats."""
-    x, y, z, w = q
-    xx, yy, zz = x * x, y * y, z * z
-    xy, xz, yz = x * y, x * z, y * z
-    wx, wy, wz = w * x, w * y, w * z
-    return (
-        1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy),
-        2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),
-        2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy),
-    )  # fmt: skip
-

@@ -1,0 +1,80 @@
+"""How an episode of ``TiltedHexarotor-v0`` starts: ``"air"``, ``"ground"`` or an explicit dict."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hexa_gym.trajectories import Reference
+
+Array = NDArray[np.float64]
+
+GROUND_CLEARANCE = 0.1
+"""Height in m of the centre of mass above the ground when the airframe rests on its landing gear."""
+
+DICT_KEYS = ("position", "euler", "velocity", "euler_rates", "rotor_speeds")
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Position (m), Euler angles (rad), velocity (m/s), Euler rates (rad/s), shape (3,) each, and
+    rotor speeds (rad/s), shape (n,)."""
+
+    position: Array
+    euler: Array
+    velocity: Array
+    euler_rates: Array
+    rotor_speeds: Array
+
+
+def check_spec(spec: Any) -> None:
+    """Raise ``ValueError`` / ``TypeError`` unless ``spec`` is ``"air"``, ``"ground"`` or a dict of known keys."""
+    if isinstance(spec, str):
+        if spec not in ("air", "ground"):
+            raise ValueError(f"initial_state must be 'air', 'ground' or a dict, got {spec!r}")
+    elif isinstance(spec, dict):
+        unknown = set(spec) - set(DICT_KEYS)
+        if unknown:
+            raise ValueError(f"initial_state has unknown keys {sorted(unknown)}; allowed: {sorted(DICT_KEYS)}")
+    else:
+        raise TypeError(f"initial_state must be 'air', 'ground' or a dict, got {type(spec).__name__}")
+
+
+def resolve(spec: str | dict[str, Any], ref: Reference, hover_speed: float, n_rotors: int, omega_max: float) -> InitialState:
+    """The concrete start for ``spec`` given the task's reference at t = 0.
+
+    - ``"air"``: at the reference pose, at rest, rotors at ``hover_speed``;
+    - ``"ground"``: on the ground below the reference position, level with the reference yaw, rotors stopped;
+    - a dict: ``position``, ``euler``, ``velocity``, ``euler_rates`` (3 numbers each; defaults: the reference
+      pose and rest) and ``rotor_speeds`` (``"hover"`` (default), ``"zero"`` or ``n_rotors`` speeds, clipped
+      to ``omega_max``).
+    """
+    hover = np.full(n_rotors, hover_speed)
+    zero3 = np.zeros(3)
+    if spec == "air":
+        return InitialState(ref.pose[:3].astype(float), ref.pose[3:].astype(float), zero3, zero3, hover)
+    if spec == "ground":
+        pos = np.array([ref.pose[0], ref.pose[1], GROUND_CLEARANCE])
+        return InitialState(pos, np.array([0.0, 0.0, ref.pose[5]]), zero3, zero3, np.zeros(n_rotors))
+    check_spec(spec)
+    assert isinstance(spec, dict)
+    parts = []
+    for key, default in (("position", ref.pose[:3]), ("euler", ref.pose[3:]), ("velocity", zero3), ("euler_rates", zero3)):
+        v = np.asarray(spec.get(key, default), dtype=float)
+        if v.shape != (3,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"initial_state[{key!r}] must be 3 finite numbers, got {spec.get(key)!r}")
+        parts.append(v)
+    speeds = spec.get("rotor_speeds", "hover")
+    if isinstance(speeds, str):
+        if speeds not in ("hover", "zero"):
+            raise ValueError(f"initial_state['rotor_speeds'] must be 'hover', 'zero' or {n_rotors} speeds, got {speeds!r}")
+        speeds_arr = hover if speeds == "hover" else np.zeros(n_rotors)
+    else:
+        speeds_arr = np.asarray(speeds, dtype=float)
+        if speeds_arr.shape != (n_rotors,) or np.any(~np.isfinite(speeds_arr)) or np.any(speeds_arr < 0):
+            raise ValueError(f"initial_state['rotor_speeds'] must be {n_rotors} finite speeds >= 0 rad/s, got {speeds!r}")
+        speeds_arr = np.minimum(speeds_arr, omega_max)
+    return InitialState(*parts, rotor_speeds=speeds_arr)

@@ -330,3 +330,29 @@ def test_heavier_true_mass_falls_at_the_expected_rate(env, params, hover_action)
     obs, _ = run(env, hover_action, t)
     expected_acc = params.mass * GRAVITY / 2.5 - GRAVITY
     np.testing.assert_allclose(obs[8], expected_acc * t, rtol=1e-6)
+
+
+def test_matrix_from_quaternion_matches_pybullet_and_eq_16():
+    from hexa_gym.kinematics import matrix_from_quaternion, rotation_matrix
+
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        eta = rng.uniform([-1.2, -1.2, -3.0], [1.2, 1.2, 3.0])
+        q = p.getQuaternionFromEuler(eta.tolist())
+        R = np.array(matrix_from_quaternion(q)).reshape(3, 3)
+        np.testing.assert_allclose(R, np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3), atol=1e-12)
+        np.testing.assert_allclose(R, rotation_matrix(eta), atol=1e-12)
+
+
+def test_tracking_reward_closed_form():
+    from hexa_gym.envs.reward import RewardWeights, tracking_reward
+
+    obs = np.zeros(30)
+    obs[12:15] = [0.3, 0.0, 0.4]  # 0.5 m position error
+    obs[17] = np.pi + 0.2  # a yaw reference just past pi: wrapped error -pi + 0.2
+    w = RewardWeights()
+    speeds = [600.0] * 6
+    r = tracking_reward(obs.tolist(), speeds, 650.0, 1500.0, w, crashed=False)
+    expected = 1.0 - 0.5 - 0.3 * (np.pi - 0.2) - 0.1 * (50.0 / 1500.0) ** 2
+    np.testing.assert_allclose(r, expected, rtol=1e-12)
+    np.testing.assert_allclose(tracking_reward(obs.tolist(), speeds, 650.0, 1500.0, w, crashed=True), expected - 10.0)

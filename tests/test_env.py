@@ -356,3 +356,19 @@ def test_tracking_reward_closed_form():
     expected = 1.0 - 0.5 - 0.3 * (np.pi - 0.2) - 0.1 * (50.0 / 1500.0) ** 2
     np.testing.assert_allclose(r, expected, rtol=1e-12)
     np.testing.assert_allclose(tracking_reward(obs.tolist(), speeds, 650.0, 1500.0, w, crashed=True), expected - 10.0)
+
+
+def test_non_finite_engine_state_terminates_with_last_finite_observation(env, hover_action, monkeypatch):
+    obs0, _ = env.reset(seed=0)
+    real_observe = env._observe
+
+    def broken(ref):
+        obs = real_observe(ref)
+        obs[4] = np.nan
+        return obs
+
+    monkeypatch.setattr(env, "_observe", broken)
+    obs, reward, term, trunc, info = env.step(hover_action)
+    assert term and info["crash_reason"] == "numerical"
+    assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+    np.testing.assert_array_equal(obs, obs0)

@@ -437,14 +437,15 @@ class TiltedHexarotorEnv(gym.Env):
 
         ref = self.task.sample(self._time)
         obs = self._observe(ref)
-        reason = None
-        if not math.isfinite(obs.sum()):
+        values = obs.tolist()
+        if not math.isfinite(sum(values)):
             reason, obs = "numerical", self._obs.copy()
+            values = obs.tolist()
         else:
-            reason = self._crash_reason(obs)
+            reason = self._crash_reason(values)
         crashed = reason is not None
         self._obs = obs
-        reward = tracking_reward(obs.tolist(), self._w, self._hover_speed, self._omega_max, self.reward_weights, crashed)
+        reward = tracking_reward(values, self._w, self._hover_speed, self._omega_max, self.reward_weights, crashed)
         truncated = (not crashed) and self._steps >= self._max_steps
         if crashed or truncated:
             self._needs_reset = True
@@ -480,8 +481,8 @@ class TiltedHexarotorEnv(gym.Env):
         obs[12:] = ref18
         return obs
 
-    def _crash_reason(self, obs: Array) -> str | None:
-        x, y, z, phi, theta = obs[:5].tolist()
+    def _crash_reason(self, obs: list[float]) -> str | None:
+        x, y, z, phi, theta = obs[:5]
         if abs(phi) > self.max_tilt or abs(theta) > self.max_tilt:
             return "tilt"
         (x0, x1), (y0, y1), (z0, z1) = self._bounds_l

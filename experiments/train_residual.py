@@ -32,6 +32,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-eval", action="store_true", help="skip the final evaluation")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--ship", action="store_true", help="copy the model and record into hexa_gym/rl/checkpoints/")
+    parser.add_argument("--evaluate", metavar="ZIP", nargs="?", const="shipped",
+                        help="only evaluate a checkpoint (default: the shipped one) against its base and ADRC")
+    parser.add_argument("--heldout", type=int, default=30, help="held-out randomized episodes in the evaluation (default 30)")
     args = parser.parse_args(argv)
     if args.timesteps <= 0 or args.n_envs <= 0:
         parser.error("--timesteps and --n-envs must be positive")
@@ -39,6 +42,11 @@ def main(argv: list[str] | None = None) -> None:
     from hexa_gym.rl import ResidualPolicy
     from hexa_gym.rl.evaluate import compare_residual, format_table
     from hexa_gym.rl.training import plot_training_curve, train
+
+    if args.evaluate:
+        policy = ResidualPolicy.load(None if args.evaluate == "shipped" else args.evaluate)
+        print(format_table(compare_residual(policy, seeds=args.heldout)))
+        return
 
     out = Path(args.out)
     print(f"training PPO residual on a {args.base} base: {args.timesteps} steps, seed {args.seed}, {args.n_envs} envs -> {out}")
@@ -54,7 +62,7 @@ def main(argv: list[str] | None = None) -> None:
         print(f"training curve: {png}")
     if not args.no_eval:
         policy = ResidualPolicy.load(stem.with_suffix(".zip"))
-        results = compare_residual(policy)
+        results = compare_residual(policy, seeds=args.heldout)
         record["evaluation"] = results
         print(format_table(results))
     stem.with_suffix(".json").write_text(json.dumps(record, indent=2))

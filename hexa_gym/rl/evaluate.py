@@ -50,8 +50,10 @@ def rollout(env: gym.Env, policy: Any, seed: int = 0) -> dict[str, float]:
             "crashed": crashed}
 
 
-def compare_residual(residual: Any, seeds: int = 3) -> dict[str, dict[str, dict[str, float]]]:
-    """Residual vs its base alone vs ADRC on :data:`SCENARIOS` and on held-out training episodes."""
+def compare_residual(residual: Any, seeds: int = 30) -> dict[str, dict[str, dict[str, float]]]:
+    """Residual vs its base alone vs ADRC on :data:`SCENARIOS` and on ``seeds`` held-out episodes of the
+    training distribution (seeds from 10000; training uses 0-1999 and validation 5000). For the held-out
+    set, the RMS error is the mean over episodes, the max the worst, and ``crashed`` counts episodes."""
     from hexa_gym.controllers import ADRCPolicy
     from hexa_gym.rl.training import make_randomized_env
 
@@ -63,21 +65,23 @@ def compare_residual(residual: Any, seeds: int = 3) -> dict[str, dict[str, dict[
             env = make()
             out[name][pname] = rollout(env, pol)
             env.close()
-    out["randomized_heldout"] = {}
+    key = f"randomized_heldout_{seeds}"
+    out[key] = {}
     for pname, pol in policies.items():
         runs = [rollout(make_randomized_env(), pol, seed=10_000 + s) for s in range(seeds)]
-        out["randomized_heldout"][pname] = {
+        out[key][pname] = {
             "rms_position_error_m": float(np.mean([r["rms_position_error_m"] for r in runs])),
             "max_position_error_m": float(np.max([r["max_position_error_m"] for r in runs])),
-            "crashed": any(r["crashed"] for r in runs),
+            "crashed": int(sum(r["crashed"] for r in runs)),
         }
     return out
 
 
 def format_table(results: dict[str, dict[str, dict[str, float]]]) -> str:
     """Markdown table of RMS / max position error per scenario and policy."""
-    lines = ["| scenario | policy | RMS position error (m) | max position error (m) | crashed |", "|---|---|---|---|---|"]
+    lines = ["| scenario | policy | RMS position error (m) | max position error (m) | crashed (episodes) |",
+             "|---|---|---|---|---|"]
     for scen, rows in results.items():
         for pol, m in rows.items():
-            lines.append(f"| {scen} | {pol} | {m['rms_position_error_m']:.4f} | {m['max_position_error_m']:.4f} | {m['crashed']} |")
+            lines.append(f"| {scen} | {pol} | {m['rms_position_error_m']:.4f} | {m['max_position_error_m']:.4f} | {int(m['crashed'])} |")
     return "\n".join(lines)

@@ -125,3 +125,26 @@ def test_quick_sweep_writes_every_output_and_is_reproducible(tmp_path):
     }
     first = {(r["scenario"], r["policy"]): r["metrics"] for r in summary["runs"]}
     assert again == {k: first[k] for k in again}
+
+
+def test_update_readme_replaces_only_the_marked_block(tmp_path):
+    from hexa_gym.evaluation.report import README_END, README_START, update_readme
+
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# title\n\n{README_START}\nold table\n{README_END}\n\n## after\n")
+    table = tmp_path / "README_table.md"
+    table.write_text("| new | table |\n")
+    update_readme(readme, table)
+    assert readme.read_text() == f"# title\n\n{README_START}\n| new | table |\n{README_END}\n\n## after\n"
+    readme.write_text("# no markers\n")
+    with pytest.raises(ValueError, match="no results block"):
+        update_readme(readme, table)
+
+
+def test_readme_without_markers_fails_before_simulating(tmp_path, capsys, monkeypatch):
+    readme = tmp_path / "README.md"
+    readme.write_text("# nothing to replace\n")
+    monkeypatch.setattr("hexa_gym.evaluation.cli.run_sweep", lambda *a, **k: pytest.fail("simulated"))
+    with pytest.raises(SystemExit):
+        main(["--out", str(tmp_path / "out"), "--quick", "--readme", str(readme)])
+    assert "no results block" in capsys.readouterr().err

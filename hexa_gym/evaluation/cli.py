@@ -22,7 +22,15 @@ from pathlib import Path
 from typing import Any
 
 from hexa_gym.evaluation.policies import POLICIES, POLICY_NAMES, check_available
-from hexa_gym.evaluation.report import write_csv, write_readme_table, write_report, write_summary
+from hexa_gym.evaluation.report import (
+    README_END,
+    README_START,
+    update_readme,
+    write_csv,
+    write_readme_table,
+    write_report,
+    write_summary,
+)
 from hexa_gym.evaluation.runner import Job, run_sweep, versions
 from hexa_gym.evaluation.scenarios import SCENARIO_NAMES, get_scenario
 
@@ -66,6 +74,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default results/)")
     p.add_argument("--quick", action="store_true", help="shortened durations (for tests; not the paper's timings)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar")
+    p.add_argument("--readme", type=Path, metavar="FILE",
+                   help="also put the results table into FILE's marked results block (e.g. README.md)")
     return p
 
 
@@ -79,6 +89,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
         out = check_out_dir(args.out)
+        if args.readme is not None:
+            text = args.readme.read_text() if args.readme.is_file() else ""
+            if README_START not in text or README_END not in text:
+                raise ValueError(f"--readme {args.readme} has no results block ({README_START} ... {README_END})")
     except ValueError as exc:
         parser.error(str(exc))
     skipped = []
@@ -135,6 +149,8 @@ def write_outputs(
     }
     paths.append(write_report(out, runs, scenarios, policies, figures, meta))
     paths.append(write_readme_table(out, runs, scenarios, policies, figures))
+    if getattr(args, "readme", None) is not None:
+        paths.append(update_readme(args.readme, paths[-1]))
     timing = {"sweep_wall_s": round(sweep_s, 2), "total_wall_s": round(time.perf_counter() - t0, 2),
               "workers": args.workers, "runs_wall_s": {k: round(v, 2) for k, v in sorted(walls.items())}}  # fmt: skip
     (out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")

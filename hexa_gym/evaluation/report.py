@@ -271,3 +271,21 @@ def write_readme_table(
     path = out / "README_table.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+README_START = "<!-- results:start (written by python experiments/compare.py --readme README.md) -->"
+README_END = "<!-- results:end -->"
+
+
+def update_readme(readme: Path, table: Path) -> Path:
+    """Replace the block between :data:`README_START` and :data:`README_END` in ``readme`` by ``table``.
+
+    Raises ``ValueError`` if the markers are missing, so a README is never rewritten by surprise.
+    """
+    text = readme.read_text()
+    start, end = text.find(README_START), text.find(README_END)
+    if start < 0 or end < start:
+        raise ValueError(f"{readme} has no results block: add the lines {README_START!r} and {README_END!r}")
+    block = README_START + "\n" + table.read_text().rstrip() + "\n" + README_END
+    readme.write_text(text[:start] + block + text[end + len(README_END):])
+    return readme

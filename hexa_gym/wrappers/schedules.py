@@ -106,7 +106,24 @@ class _WindowedForce(WrenchWrapper):
         return self._fn(t), ZERO3
 
 
-class WindShear(_WindowedForce, gym.utils.RecordConstructorArgs):
+class _PeriodicWind(_WindowedForce, gym.utils.RecordConstructorArgs):
+    """Shared constructor of the periodic wind presets: ``force_fn(t, amplitude, start, duration, period)``."""
+
+    force_fn: Callable[..., Array]
+
+    def __init__(self, env: gym.Env, amplitude: float, start: float, duration: float, period: float,
+                 source: str | None) -> None:
+        gym.utils.RecordConstructorArgs.__init__(
+            self, amplitude=amplitude, start=start, duration=duration, period=period, source=source
+        )
+        WrenchWrapper.__init__(self, env, source)
+        a = check_finite("amplitude (N)", amplitude)
+        s, d = _check_window(start, duration)
+        p = _check_period(period)
+        self._fn = partial(self.force_fn, amplitude=a, start=s, duration=d, period=p)
+
+
+class WindShear(_PeriodicWind):
     """Square-wave wind shear of eq. 41 as an external force in the world frame.
 
     Parameters
@@ -130,6 +147,8 @@ class WindShear(_WindowedForce, gym.utils.RecordConstructorArgs):
     >>> env = WindShear(env, amplitude=1.0, start=5.0, duration=3.0)  # stacks: forces add
     """
 
+    force_fn = staticmethod(wind_shear_force)
+
     def __init__(
         self,
         env: gym.Env,
@@ -139,17 +158,10 @@ class WindShear(_WindowedForce, gym.utils.RecordConstructorArgs):
         period: float = DEFAULT_PERIOD_S,
         source: str | None = None,
     ) -> None:
-        gym.utils.RecordConstructorArgs.__init__(
-            self, amplitude=amplitude, start=start, duration=duration, period=period, source=source
-        )
-        WrenchWrapper.__init__(self, env, source)
-        a = check_finite("amplitude (N)", amplitude)
-        s, d = _check_window(start, duration)
-        p = _check_period(period)
-        self._fn = partial(wind_shear_force, amplitude=a, start=s, duration=d, period=p)
+        super().__init__(env, amplitude, start, duration, period, source)
 
 
-class WindBlow(_WindowedForce, gym.utils.RecordConstructorArgs):
+class WindBlow(_PeriodicWind):
     """Rotating wind blow of eq. 42 as an external force in the world frame.
 
     Parameters are those of :class:`WindShear`; the defaults are the paper's 0.5 N on 22-32 s
@@ -164,6 +176,8 @@ class WindBlow(_WindowedForce, gym.utils.RecordConstructorArgs):
     >>> # after each env.step: info["disturbance"]["force_world"] is the summed force in N
     """
 
+    force_fn = staticmethod(wind_blow_force)
+
     def __init__(
         self,
         env: gym.Env,
@@ -173,14 +187,7 @@ class WindBlow(_WindowedForce, gym.utils.RecordConstructorArgs):
         period: float = DEFAULT_PERIOD_S,
         source: str | None = None,
     ) -> None:
-        gym.utils.RecordConstructorArgs.__init__(
-            self, amplitude=amplitude, start=start, duration=duration, period=period, source=source
-        )
-        WrenchWrapper.__init__(self, env, source)
-        a = check_finite("amplitude (N)", amplitude)
-        s, d = _check_window(start, duration)
-        p = _check_period(period)
-        self._fn = partial(wind_blow_force, amplitude=a, start=s, duration=d, period=p)
+        super().__init__(env, amplitude, start, duration, period, source)
 
 
 class Payload(_WindowedForce, gym.utils.RecordConstructorArgs):

@@ -182,11 +182,6 @@ class ADRCPolicy(ClassicalPolicy):
         return self._inertia * (euler_rate_matrix(self.memory.last_eta) @ self.memory.observer.x3_hat[3:])
 
     @property
-    def last_wrench(self) -> Array:
-        """Body wrench (N, N m) the law asked for at the last step, before saturation."""
-        return np.array(self.memory.last_wrench)
-
-    @property
     def last_achieved_wrench(self) -> Array:
         """Body wrench (N, N m) the clipped thrusts give."""
         return self.memory.last_achieved.copy()

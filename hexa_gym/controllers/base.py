@@ -171,6 +171,11 @@ class ClassicalPolicy(ABC):
         """Internal state of the first (or only) env."""
         return self._memories[0]
 
+    @property
+    def last_wrench(self) -> Array:
+        """Body wrench (N, N m) the law asked for at the last step of the first env, before saturation."""
+        return np.array(self.memory.last_wrench)
+
     # --------------------------------------------------------------- subclass hooks
     @abstractmethod
     def _new_memory(self) -> Any:

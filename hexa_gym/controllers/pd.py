@@ -95,8 +95,3 @@ class PDPolicy(ClassicalPolicy):
     def steady_state_offset(self, force_world: Any) -> Array:
         """Predicted position offset ``F / (m kp)`` in m under a constant world force ``F`` (N)."""
         return np.asarray(force_world, dtype=float) / (self.params.mass * self._kp[:3])
-
-    @property
-    def last_wrench(self) -> Array:
-        """Body wrench (N, N m) asked for at the last step, before saturation."""
-        return self.memory.last_wrench.copy()

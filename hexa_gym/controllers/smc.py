@@ -121,8 +121,3 @@ class SMCPolicy(ClassicalPolicy):
     def surface(self) -> Array:
         """Sliding variable ``s`` at the last step (m/s, rad/s), shape (6,)."""
         return self.memory.last_surface.copy()
-
-    @property
-    def last_wrench(self) -> Array:
-        """Body wrench (N, N m) asked for at the last step, before saturation."""
-        return self.memory.last_wrench.copy()

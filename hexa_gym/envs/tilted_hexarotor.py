@@ -146,9 +146,9 @@ class TiltedHexarotorEnv(gym.Env):
         if not (math.isfinite(max_tilt_deg) and 0.0 < max_tilt_deg <= 90.0):
             raise ValueError(f"max_tilt_deg must be in (0, 90] deg, got {max_tilt_deg!r}")
         self.bounds = np.asarray(bounds, dtype=float)
-        self._bounds_l = self.bounds.tolist() if self.bounds.shape == (3, 2) else None
         if self.bounds.shape != (3, 2) or not np.all(self.bounds[:, 0] < self.bounds[:, 1]):
             raise ValueError(f"bounds must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) with min < max, got {bounds!r}")
+        self._bounds_l = self.bounds.tolist()  # plain floats for the per-step check
         noise = np.asarray(init_noise, dtype=float)
         if noise.shape != (2,) or not np.all(np.isfinite(noise)) or np.any(noise < 0):
             raise ValueError(f"init_noise must be two numbers >= 0 (m, rad), got {init_noise!r}")

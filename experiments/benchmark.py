@@ -55,8 +55,15 @@ def bare_floor(hz: int, steps: int, repeats: int = 5) -> float:
     p.setTimeStep(1.0 / hz, physicsClientId=cid)
     p.createMultiBody(0.0, p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid), physicsClientId=cid)
     body = p.loadURDF(URDF_PATH, [0, 0, 1], physicsClientId=cid)
-    p.changeDynamics(body, -1, mass=params.mass, localInertiaDiagonal=list(params.inertia), linearDamping=0,
-                     angularDamping=0, physicsClientId=cid)
+    p.changeDynamics(
+        body,
+        -1,
+        mass=params.mass,
+        localInertiaDiagonal=list(params.inertia),
+        linearDamping=0,
+        angularDamping=0,
+        physicsClientId=cid,
+    )
     f = params.hover_thrust
     forces = [tuple((f * a).tolist()) for a in geom.axes]
     points = [tuple(x.tolist()) for x in geom.positions]
@@ -140,7 +147,9 @@ def main() -> None:
     r_ms = reset_ms()
     rss = rss_growth(args.rss_steps)
 
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}"
+    )
     print("240 Hz physics / 240 Hz control")
     print(f"  bare PyBullet floor   {floor_240:8.2f} us/step")
     print(f"  env.step              {env_240:8.2f} us/step   ratio {env_240 / floor_240:5.2f} (target <= 1.5)")
@@ -151,19 +160,23 @@ def main() -> None:
     print(f"  sim speed             {rtf_default:8.0f} sim s / wall s")
     print(f"reset                   {r_ms:8.3f} ms (target <= 2)")
     print(f"RSS growth              {rss:8.3f} MB over {args.rss_steps} steps (target < 1)")
-    print(json.dumps({
-        "env_step_us": round(env_240, 3),
-        "floor_step_us": round(floor_240, 3),
-        "ratio": round(env_240 / floor_240, 3),
-        "env_step_default_us": round(env_default, 3),
-        "floor_step_default_us": round(floor_default, 3),
-        "ratio_default": round(env_default / floor_default, 3),
-        "sim_s_per_wall_s_default": round(rtf_default, 1),
-        "reset_ms": round(r_ms, 4),
-        "rss_growth_mb": round(rss, 4),
-        "rss_steps": args.rss_steps,
-        "targets_met": bool(env_240 / floor_240 <= 1.5 and r_ms <= 2.0 and rss < 1.0 and math.isfinite(rss)),
-    }))
+    print(
+        json.dumps(
+            {
+                "env_step_us": round(env_240, 3),
+                "floor_step_us": round(floor_240, 3),
+                "ratio": round(env_240 / floor_240, 3),
+                "env_step_default_us": round(env_default, 3),
+                "floor_step_default_us": round(floor_default, 3),
+                "ratio_default": round(env_default / floor_default, 3),
+                "sim_s_per_wall_s_default": round(rtf_default, 1),
+                "reset_ms": round(r_ms, 4),
+                "rss_growth_mb": round(rss, 4),
+                "rss_steps": args.rss_steps,
+                "targets_met": bool(env_240 / floor_240 <= 1.5 and r_ms <= 2.0 and rss < 1.0 and math.isfinite(rss)),
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

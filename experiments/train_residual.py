@@ -24,7 +24,9 @@ DEFAULT_TIMESTEPS = 600_000
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description="Train the residual PPO policy on top of a base controller.")
-    parser.add_argument("--timesteps", type=int, default=DEFAULT_TIMESTEPS, help=f"RL steps (default {DEFAULT_TIMESTEPS})")
+    parser.add_argument(
+        "--timesteps", type=int, default=DEFAULT_TIMESTEPS, help=f"RL steps (default {DEFAULT_TIMESTEPS})"
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--n-envs", type=int, default=2, help="parallel envs (default 2: one per core)")
     parser.add_argument("--base", default="pd", choices=["pd", "smc", "adrc"], help="base controller (default pd)")
@@ -32,9 +34,16 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-eval", action="store_true", help="skip the final evaluation")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--ship", action="store_true", help="copy the model and record into hexa_gym/rl/checkpoints/")
-    parser.add_argument("--evaluate", metavar="ZIP", nargs="?", const="shipped",
-                        help="only evaluate a checkpoint (default: the shipped one) against its base and ADRC")
-    parser.add_argument("--heldout", type=int, default=30, help="held-out randomized episodes in the evaluation (default 30)")
+    parser.add_argument(
+        "--evaluate",
+        metavar="ZIP",
+        nargs="?",
+        const="shipped",
+        help="only evaluate a checkpoint (default: the shipped one) against its base and ADRC",
+    )
+    parser.add_argument(
+        "--heldout", type=int, default=30, help="held-out randomized episodes in the evaluation (default 30)"
+    )
     args = parser.parse_args(argv)
     if args.timesteps <= 0 or args.n_envs <= 0:
         parser.error("--timesteps and --n-envs must be positive")
@@ -49,15 +58,26 @@ def main(argv: list[str] | None = None) -> None:
         return
 
     out = Path(args.out)
-    print(f"training PPO residual on a {args.base} base: {args.timesteps} steps, seed {args.seed}, {args.n_envs} envs -> {out}")
-    _, record = train(timesteps=args.timesteps, seed=args.seed, n_envs=args.n_envs, out=out, base_name=args.base,
-                      progress_bar=not args.no_progress)
+    print(
+        f"training PPO residual on a {args.base} base: {args.timesteps} steps, seed {args.seed}, {args.n_envs} envs -> {out}"
+    )
+    _, record = train(
+        timesteps=args.timesteps,
+        seed=args.seed,
+        n_envs=args.n_envs,
+        out=out,
+        base_name=args.base,
+        progress_bar=not args.no_progress,
+    )
     record["command"] = "python experiments/train_residual.py " + " ".join(argv if argv is not None else sys.argv[1:])
     stem = out / f"residual_ppo_{args.base}"
-    png = plot_training_curve(out / "monitor.monitor.csv", out / "training_curve.png", record.get("validation"),
-                              record.get("selected_step"))
-    print(f"trained in {record['train_wall_s']:.0f} s; final mean episode return {record['final_mean_episode_return']:.1f}; "
-          f"shipping the model of step {record['selected_step']} (best validation return)")
+    png = plot_training_curve(
+        out / "monitor.monitor.csv", out / "training_curve.png", record.get("validation"), record.get("selected_step")
+    )
+    print(
+        f"trained in {record['train_wall_s']:.0f} s; final mean episode return {record['final_mean_episode_return']:.1f}; "
+        f"shipping the model of step {record['selected_step']} (best validation return)"
+    )
     if png:
         print(f"training curve: {png}")
     if not args.no_eval:

@@ -97,6 +97,8 @@ def split_observation(obs: ArrayLike) -> Observation:
     return Observation(o[X1], o[X2], o[REF_POSE], o[REF_VEL], o[REF_ACC])
 
 
-def build_observation(x1: ArrayLike, x2: ArrayLike, ref_pose: ArrayLike, ref_vel: ArrayLike, ref_acc: ArrayLike) -> Array:
+def build_observation(
+    x1: ArrayLike, x2: ArrayLike, ref_pose: ArrayLike, ref_vel: ArrayLike, ref_acc: ArrayLike
+) -> Array:
     """Inverse of :func:`split_observation`: concatenate the parts into shape (30,)."""
     return np.concatenate([x1, x2, ref_pose, ref_vel, ref_acc]).astype(np.float64)

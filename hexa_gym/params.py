@@ -91,9 +91,7 @@ class HexarotorParams:
         _check_positive("tau_down", self.tau_down)
         _check_positive("g", self.g)
         if not (isinstance(self.n_rotors, (int, np.integer)) and self.n_rotors >= 6):
-            raise ValueError(
-                f"n_rotors must be an integer >= 6 (full actuation needs 6), got {self.n_rotors!r}"
-            )
+            raise ValueError(f"n_rotors must be an integer >= 6 (full actuation needs 6), got {self.n_rotors!r}")
         _check_positive("omega_max", self.omega_max)
         if self.omega_max <= self.hover_speed:
             raise ValueError(

@@ -26,7 +26,9 @@ def test_geometry_follows_eqs_31_to_34(params):
 def test_equal_thrusts_give_pure_vertical_force(alloc, params):
     # NOTES E4: equal thrusts give [0, 0, 6 cos(alpha) f, 0, 0, 0].
     f = 3.0
-    np.testing.assert_allclose(alloc.thrusts_to_wrench(np.full(6, f)), [0, 0, 6 * np.cos(params.alpha) * f, 0, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(
+        alloc.thrusts_to_wrench(np.full(6, f)), [0, 0, 6 * np.cos(params.alpha) * f, 0, 0, 0], atol=1e-12
+    )
 
 
 def test_rank_and_condition_number(alloc):

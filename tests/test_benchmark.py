@@ -11,7 +11,10 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_benchmark_prints_its_json_line():
     out = subprocess.run(
         [sys.executable, str(ROOT / "experiments" / "benchmark.py"), "--steps", "500", "--rss-steps", "500"],
-        capture_output=True, text=True, check=True, timeout=300,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=300,
     ).stdout
     record = json.loads(out.strip().splitlines()[-1])
     assert {"env_step_us", "floor_step_us", "ratio", "reset_ms", "rss_growth_mb"} <= set(record)

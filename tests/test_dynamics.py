@@ -97,7 +97,10 @@ def test_expm_matches_closed_forms():
     from hexa_gym.linalg import expm
 
     w, t = 3.0, 0.7  # rotation generator: exp gives the rotation matrix
-    np.testing.assert_allclose(expm(np.array([[0.0, -w], [w, 0.0]]) * t),
-                               [[np.cos(w * t), -np.sin(w * t)], [np.sin(w * t), np.cos(w * t)]], atol=1e-13)
+    np.testing.assert_allclose(
+        expm(np.array([[0.0, -w], [w, 0.0]]) * t),
+        [[np.cos(w * t), -np.sin(w * t)], [np.sin(w * t), np.cos(w * t)]],
+        atol=1e-13,
+    )
     np.testing.assert_allclose(expm(np.diag([-50.0, 2.0])), np.diag(np.exp([-50.0, 2.0])), rtol=1e-12, atol=1e-30)
     np.testing.assert_allclose(expm(np.array([[0.0, 1.0], [0.0, 0.0]]) * 4.0), [[1.0, 4.0], [0.0, 1.0]], atol=1e-13)

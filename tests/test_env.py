@@ -104,10 +104,14 @@ def test_motor_lag_is_first_order_with_up_and_down_constants(env, params):
     env.reset(seed=0)
     h = params.hover_speed
     obs, _, _, _, info = env.step(np.full(6, h + 100.0))
-    np.testing.assert_allclose(info["rotor_speeds"], h + 100.0 * (1 - np.exp(-env.control_dt / params.tau_up)), rtol=1e-12)
+    np.testing.assert_allclose(
+        info["rotor_speeds"], h + 100.0 * (1 - np.exp(-env.control_dt / params.tau_up)), rtol=1e-12
+    )
     env.reset(seed=0)
     obs, _, _, _, info = env.step(np.full(6, h - 100.0))
-    np.testing.assert_allclose(info["rotor_speeds"], h - 100.0 * (1 - np.exp(-env.control_dt / params.tau_down)), rtol=1e-12)
+    np.testing.assert_allclose(
+        info["rotor_speeds"], h - 100.0 * (1 - np.exp(-env.control_dt / params.tau_down)), rtol=1e-12
+    )
 
 
 def test_out_of_range_speeds_are_clipped_and_counted(env, params):

@@ -45,7 +45,9 @@ def test_applied_action_is_base_plus_scaled_residual():
     expected = alloc.speeds_to_wrench(base_speeds)
     expected[:3] += rotation_matrix(raw_obs[3:6]).T @ residual[:3]
     expected[3:] += residual[3:]
-    np.testing.assert_allclose(alloc.speeds_to_wrench(rec.last_action), expected, rtol=1e-5, atol=1e-6)  # float32 action
+    np.testing.assert_allclose(
+        alloc.speeds_to_wrench(rec.last_action), expected, rtol=1e-5, atol=1e-6
+    )  # float32 action
     env.close()
 
 

@@ -43,7 +43,9 @@ def check_spec(spec: Any) -> None:
         raise TypeError(f"initial_state must be 'air', 'ground' or a dict, got {type(spec).__name__}")
 
 
-def resolve(spec: str | dict[str, Any], ref: Reference, hover_speed: float, n_rotors: int, omega_max: float) -> InitialState:
+def resolve(
+    spec: str | dict[str, Any], ref: Reference, hover_speed: float, n_rotors: int, omega_max: float
+) -> InitialState:
     """The concrete start for ``spec`` given the task's reference at t = 0.
 
     - ``"air"``: at the reference pose, at rest, rotors at ``hover_speed``;
@@ -62,7 +64,12 @@ def resolve(spec: str | dict[str, Any], ref: Reference, hover_speed: float, n_ro
     check_spec(spec)
     assert isinstance(spec, dict)
     parts = []
-    for key, default in (("position", ref.pose[:3]), ("euler", ref.pose[3:]), ("velocity", zero3), ("euler_rates", zero3)):
+    for key, default in (
+        ("position", ref.pose[:3]),
+        ("euler", ref.pose[3:]),
+        ("velocity", zero3),
+        ("euler_rates", zero3),
+    ):
         v = np.asarray(spec.get(key, default), dtype=float)
         if v.shape != (3,) or not np.all(np.isfinite(v)):
             raise ValueError(f"initial_state[{key!r}] must be 3 finite numbers, got {spec.get(key)!r}")
@@ -70,11 +77,15 @@ def resolve(spec: str | dict[str, Any], ref: Reference, hover_speed: float, n_ro
     speeds = spec.get("rotor_speeds", "hover")
     if isinstance(speeds, str):
         if speeds not in ("hover", "zero"):
-            raise ValueError(f"initial_state['rotor_speeds'] must be 'hover', 'zero' or {n_rotors} speeds, got {speeds!r}")
+            raise ValueError(
+                f"initial_state['rotor_speeds'] must be 'hover', 'zero' or {n_rotors} speeds, got {speeds!r}"
+            )
         speeds_arr = hover if speeds == "hover" else np.zeros(n_rotors)
     else:
         speeds_arr = np.asarray(speeds, dtype=float)
         if speeds_arr.shape != (n_rotors,) or np.any(~np.isfinite(speeds_arr)) or np.any(speeds_arr < 0):
-            raise ValueError(f"initial_state['rotor_speeds'] must be {n_rotors} finite speeds >= 0 rad/s, got {speeds!r}")
+            raise ValueError(
+                f"initial_state['rotor_speeds'] must be {n_rotors} finite speeds >= 0 rad/s, got {speeds!r}"
+            )
         speeds_arr = np.minimum(speeds_arr, omega_max)
     return InitialState(*parts, rotor_speeds=speeds_arr)

@@ -18,8 +18,9 @@ class RewardWeights:
     crash: float = 10.0
 
 
-def tracking_reward(obs: list[float], speeds: list[float], hover_speed: float, omega_max: float,
-                    weights: RewardWeights, crashed: bool) -> float:
+def tracking_reward(
+    obs: list[float], speeds: list[float], hover_speed: float, omega_max: float, weights: RewardWeights, crashed: bool
+) -> float:
     """``alive - position |e_p| - attitude |e_eta| - velocity |e_v| - effort mean(u^2)``, minus ``crash``.
 
     Parameters

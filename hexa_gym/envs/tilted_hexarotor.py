@@ -36,6 +36,7 @@ Array = NDArray[np.float64]
 
 URDF_PATH = str(resources.files("hexa_gym.envs") / "assets" / "tilted_hexarotor.urdf")
 
+
 class TiltedHexarotorEnv(gym.Env):
     """A passively tilted hexarotor (the paper's airframe) that tracks a reference trajectory.
 
@@ -147,7 +148,9 @@ class TiltedHexarotorEnv(gym.Env):
             raise ValueError(f"max_tilt_deg must be in (0, 90] deg, got {max_tilt_deg!r}")
         self.bounds = np.asarray(bounds, dtype=float)
         if self.bounds.shape != (3, 2) or not np.all(self.bounds[:, 0] < self.bounds[:, 1]):
-            raise ValueError(f"bounds must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) with min < max, got {bounds!r}")
+            raise ValueError(
+                f"bounds must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) with min < max, got {bounds!r}"
+            )
         self._bounds_l = self.bounds.tolist()  # plain floats for the per-step check
         noise = np.asarray(init_noise, dtype=float)
         if noise.shape != (2,) or not np.all(np.isfinite(noise)) or np.any(noise < 0):
@@ -270,7 +273,9 @@ class TiltedHexarotorEnv(gym.Env):
         self._effectiveness = v.copy()
         self._gain = (self._k_f * v).tolist()
 
-    def set_external_wrench(self, source: str, force_world: ArrayLike = (0, 0, 0), torque_body: ArrayLike = (0, 0, 0)) -> None:
+    def set_external_wrench(
+        self, source: str, force_world: ArrayLike = (0, 0, 0), torque_body: ArrayLike = (0, 0, 0)
+    ) -> None:
         """Set the external force (N, world frame) and torque (N m, body frame) from ``source``.
 
         It persists until this source sets it again or :meth:`clear_external_wrench`; the wrenches of
@@ -343,10 +348,15 @@ class TiltedHexarotorEnv(gym.Env):
         self._steps = 0
 
         ref = self.task.sample(0.0)
-        init = start.resolve(self.initial_state, ref, self.true_params.hover_speed, self.params.n_rotors,
-                             self.params.omega_max)
+        init = start.resolve(
+            self.initial_state, ref, self.true_params.hover_speed, self.params.n_rotors, self.params.omega_max
+        )
         position, euler, velocity, euler_rates, speeds = (
-            init.position, init.euler, init.velocity, init.euler_rates, init.rotor_speeds
+            init.position,
+            init.euler,
+            init.velocity,
+            init.euler_rates,
+            init.rotor_speeds,
         )
         if self.init_noise[0] > 0:
             position = position + self.np_random.uniform(-1, 1, 3) * self.init_noise[0]

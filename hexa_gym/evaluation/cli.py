@@ -74,8 +74,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default results/)")
     p.add_argument("--quick", action="store_true", help="shortened durations (for tests; not the paper's timings)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar")
-    p.add_argument("--readme", type=Path, metavar="FILE",
-                   help="also put the results table into FILE's marked results block (e.g. README.md)")
+    p.add_argument(
+        "--readme",
+        type=Path,
+        metavar="FILE",
+        help="also put the results table into FILE's marked results block (e.g. README.md)",
+    )
     return p
 
 

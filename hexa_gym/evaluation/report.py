@@ -287,5 +287,5 @@ def update_readme(readme: Path, table: Path) -> Path:
     if start < 0 or end < start:
         raise ValueError(f"{readme} has no results block: add the lines {README_START!r} and {README_END!r}")
     block = README_START + "\n" + table.read_text().rstrip() + "\n" + README_END
-    readme.write_text(text[:start] + block + text[end + len(README_END):])
+    readme.write_text(text[:start] + block + text[end + len(README_END) :])
     return readme

@@ -27,8 +27,14 @@ class RandomHoverTask(gym.Wrapper):
     sees transients.
     """
 
-    def __init__(self, env: gym.Env, low: tuple[float, ...] = (-1.0, -1.0, 1.0), high: tuple[float, ...] = (1.0, 1.0, 3.0),
-                 max_yaw_rad: float = math.pi / 4, start_offset_m: float = 0.3) -> None:
+    def __init__(
+        self,
+        env: gym.Env,
+        low: tuple[float, ...] = (-1.0, -1.0, 1.0),
+        high: tuple[float, ...] = (1.0, 1.0, 3.0),
+        max_yaw_rad: float = math.pi / 4,
+        start_offset_m: float = 0.3,
+    ) -> None:
         super().__init__(env)
         self.low, self.high = np.asarray(low, float), np.asarray(high, float)
         if self.low.shape != (3,) or self.high.shape != (3,) or np.any(self.low > self.high):
@@ -80,10 +86,18 @@ class RandomWindAndPayload(WrenchWrapper):
 
     uses_state = False
 
-    def __init__(self, env: gym.Env, max_wind_n: float = 1.0, max_payload_n: float = 6.0, p: float = 0.7,
-                 horizon_s: float = 8.0, source: str | None = None) -> None:
-        gym.utils.RecordConstructorArgs.__init__(self, max_wind_n=max_wind_n, max_payload_n=max_payload_n, p=p,
-                                                 horizon_s=horizon_s, source=source)
+    def __init__(
+        self,
+        env: gym.Env,
+        max_wind_n: float = 1.0,
+        max_payload_n: float = 6.0,
+        p: float = 0.7,
+        horizon_s: float = 8.0,
+        source: str | None = None,
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(
+            self, max_wind_n=max_wind_n, max_payload_n=max_payload_n, p=p, horizon_s=horizon_s, source=source
+        )
         WrenchWrapper.__init__(self, env, source)
         for name, v in (("max_wind_n", max_wind_n), ("max_payload_n", max_payload_n), ("horizon_s", horizon_s)):
             if not (math.isfinite(v) and v >= 0):

@@ -46,8 +46,11 @@ def rollout(env: gym.Env, policy: Any, seed: int = 0) -> dict[str, float]:
             crashed = bool(term)
             break
     e = np.asarray(errors)
-    return {"rms_position_error_m": float(np.sqrt(np.mean(e**2))), "max_position_error_m": float(e.max()),
-            "crashed": crashed}
+    return {
+        "rms_position_error_m": float(np.sqrt(np.mean(e**2))),
+        "max_position_error_m": float(e.max()),
+        "crashed": crashed,
+    }
 
 
 def compare_residual(residual: Any, seeds: int = 30) -> dict[str, dict[str, dict[str, float]]]:
@@ -79,9 +82,13 @@ def compare_residual(residual: Any, seeds: int = 30) -> dict[str, dict[str, dict
 
 def format_table(results: dict[str, dict[str, dict[str, float]]]) -> str:
     """Markdown table of RMS / max position error per scenario and policy."""
-    lines = ["| scenario | policy | RMS position error (m) | max position error (m) | crashed (episodes) |",
-             "|---|---|---|---|---|"]
+    lines = [
+        "| scenario | policy | RMS position error (m) | max position error (m) | crashed (episodes) |",
+        "|---|---|---|---|---|",
+    ]
     for scen, rows in results.items():
         for pol, m in rows.items():
-            lines.append(f"| {scen} | {pol} | {m['rms_position_error_m']:.4f} | {m['max_position_error_m']:.4f} | {int(m['crashed'])} |")
+            lines.append(
+                f"| {scen} | {pol} | {m['rms_position_error_m']:.4f} | {m['max_position_error_m']:.4f} | {int(m['crashed'])} |"
+            )
     return "\n".join(lines)

@@ -66,8 +66,14 @@ class ResidualPolicy:
     Call ``reset()`` (or pass ``episode_start``) at the start of each episode.
     """
 
-    def __init__(self, model: Any, base: Any, config: ResidualConfig, params: Any | None = None,
-                 metadata: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self,
+        model: Any,
+        base: Any,
+        config: ResidualConfig,
+        params: Any | None = None,
+        metadata: dict[str, Any] | None = None,
+    ) -> None:
         self.model = model
         self.base = base
         self.config = config
@@ -117,7 +123,9 @@ class ResidualPolicy:
         except Exception as exc:  # SB3 raises zipfile/pickle/torch errors for a bad file
             raise ValueError(f"corrupt residual checkpoint {zip_path}: {type(exc).__name__}: {exc}") from exc
         if model.action_space.shape != (6,):
-            raise ValueError(f"residual checkpoint {zip_path} has action shape {model.action_space.shape}, expected (6,)")
+            raise ValueError(
+                f"residual checkpoint {zip_path} has action shape {model.action_space.shape}, expected (6,)"
+            )
         if base is None:
             base = make_base(base_name, env)
         return cls(model, base, config, metadata=metadata)
@@ -129,8 +137,13 @@ class ResidualPolicy:
         if hasattr(self.base, "reset"):
             self.base.reset()
 
-    def predict(self, observation: ArrayLike, state: Any = None, episode_start: ArrayLike | None = None,
-                deterministic: bool = True) -> tuple[Array, Any]:
+    def predict(
+        self,
+        observation: ArrayLike,
+        state: Any = None,
+        episode_start: ArrayLike | None = None,
+        deterministic: bool = True,
+    ) -> tuple[Array, Any]:
         """Rotor speeds (rad/s) for ``observation`` of shape (30,) or (n_envs, 30) (SB3 signature)."""
         obs = np.asarray(observation, dtype=np.float64)
         single = obs.ndim == 1

@@ -86,8 +86,16 @@ class ResidualConfig:
         object.__setattr__(self, "scale", scale)
         if not (isinstance(self.repeat, int) and self.repeat >= 1):
             raise ValueError(f"repeat must be an integer >= 1, got {self.repeat!r}")
-        for name in ("integral_tau_s", "position_scale_m", "attitude_scale_rad", "velocity_scale_ms",
-                     "rate_scale_rads", "accel_scale_ms2", "integral_scale_ms", "clip"):
+        for name in (
+            "integral_tau_s",
+            "position_scale_m",
+            "attitude_scale_rad",
+            "velocity_scale_ms",
+            "rate_scale_rads",
+            "accel_scale_ms2",
+            "integral_scale_ms",
+            "clip",
+        ):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
@@ -124,16 +132,18 @@ class ResidualFeatures:
         e_eta = (e_eta + math.pi) % (2 * math.pi) - math.pi
         decay = math.exp(-dt / c.integral_tau_s)
         self.integral = decay * self.integral + dt * e_p
-        f = np.concatenate([
-            e_p / c.position_scale_m,
-            e_eta / c.attitude_scale_rad,
-            (o.ref_vel[:3] - o.velocity) / c.velocity_scale_ms,
-            (o.ref_vel[3:] - o.euler_rates) / c.rate_scale_rads,
-            o.euler[:2] / c.attitude_scale_rad,
-            [math.sin(e_eta[2])],
-            o.ref_acc[:3] / c.accel_scale_ms2,
-            self.integral / c.integral_scale_ms,
-        ])
+        f = np.concatenate(
+            [
+                e_p / c.position_scale_m,
+                e_eta / c.attitude_scale_rad,
+                (o.ref_vel[:3] - o.velocity) / c.velocity_scale_ms,
+                (o.ref_vel[3:] - o.euler_rates) / c.rate_scale_rads,
+                o.euler[:2] / c.attitude_scale_rad,
+                [math.sin(e_eta[2])],
+                o.ref_acc[:3] / c.accel_scale_ms2,
+                self.integral / c.integral_scale_ms,
+            ]
+        )
         return np.clip(f, -c.clip, c.clip).astype(np.float32)
 
 

@@ -50,8 +50,9 @@ def make_randomized_env(randomize: bool = True) -> gym.Env:
     return env
 
 
-def make_training_env(seed: int = 0, config: ResidualConfig | None = None, base_name: str = "pd",
-                      randomize: bool = True) -> gym.Env:
+def make_training_env(
+    seed: int = 0, config: ResidualConfig | None = None, base_name: str = "pd", randomize: bool = True
+) -> gym.Env:
     """:func:`make_randomized_env` under the residual: ``RecordEpisodeStatistics(RescaleAction(
     ResidualActionWrapper(...), -1, 1))``, so the agent's action is in [-1, 1]^6 and its
     observation is the 21 normalised residual features."""
@@ -74,10 +75,19 @@ def env_factory(seed: int, config: ResidualConfig | None, base_name: str) -> Cal
     return _make
 
 
-def train(timesteps: int = 300_000, seed: int = 0, n_envs: int = 2, out: str | Path = "runs/residual",
-          base_name: str = "pd", config: ResidualConfig | None = None, progress_bar: bool = True,
-          checkpoint_every: int = 50_000, vec: str = "subproc", eval_every: int = 50_000,
-          eval_episodes: int = 10) -> tuple[Any, dict[str, Any]]:
+def train(
+    timesteps: int = 300_000,
+    seed: int = 0,
+    n_envs: int = 2,
+    out: str | Path = "runs/residual",
+    base_name: str = "pd",
+    config: ResidualConfig | None = None,
+    progress_bar: bool = True,
+    checkpoint_every: int = 50_000,
+    vec: str = "subproc",
+    eval_every: int = 50_000,
+    eval_episodes: int = 10,
+) -> tuple[Any, dict[str, Any]]:
     """Train a residual with PPO; write TensorBoard logs, checkpoints, the final model and curves.
 
     Every ``eval_every`` steps the policy is evaluated on ``eval_episodes`` validation episodes
@@ -122,13 +132,25 @@ def train(timesteps: int = 300_000, seed: int = 0, n_envs: int = 2, out: str | P
     )
     eval_env = VecMonitor(DummyVecEnv([env_factory(5000, config, base_name)]))
     eval_env.seed(5000)
-    evaluator = EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_every // n_envs, 1),
-                             best_model_save_path=str(out / "best"), log_path=str(out / "eval"), deterministic=True,
-                             verbose=0)
-    checkpoints = CheckpointCallback(max(checkpoint_every // n_envs, 1), str(out / "checkpoints"), name_prefix="residual")
+    evaluator = EvalCallback(
+        eval_env,
+        n_eval_episodes=eval_episodes,
+        eval_freq=max(eval_every // n_envs, 1),
+        best_model_save_path=str(out / "best"),
+        log_path=str(out / "eval"),
+        deterministic=True,
+        verbose=0,
+    )
+    checkpoints = CheckpointCallback(
+        max(checkpoint_every // n_envs, 1), str(out / "checkpoints"), name_prefix="residual"
+    )
     t0 = time.perf_counter()
-    model.learn(total_timesteps=timesteps, callback=CallbackList([checkpoints, evaluator]), progress_bar=progress_bar,
-                tb_log_name="ppo")
+    model.learn(
+        total_timesteps=timesteps,
+        callback=CallbackList([checkpoints, evaluator]),
+        progress_bar=progress_bar,
+        tb_log_name="ppo",
+    )
     wall = time.perf_counter() - t0
     venv.close()
     eval_env.close()
@@ -177,8 +199,13 @@ def _evaluations(npz: Path, full_length: int) -> list[dict[str, float]]:
     data = np.load(npz)
     out = []
     for t, r, lengths in zip(data["timesteps"], data["results"], data["ep_lengths"]):
-        out.append({"timesteps": int(t), "mean_return": float(np.mean(r)),
-                    "crashed_episodes": int(np.sum(np.asarray(lengths) < full_length))})
+        out.append(
+            {
+                "timesteps": int(t),
+                "mean_return": float(np.mean(r)),
+                "crashed_episodes": int(np.sum(np.asarray(lengths) < full_length)),
+            }
+        )
     return out
 
 
@@ -193,11 +220,12 @@ def training_curve(monitor_csv: Path, window: int = 20) -> list[tuple[int, float
     steps = np.cumsum(lengths)
     k = min(window, len(returns))
     smooth = np.convolve(returns, np.ones(k) / k, mode="valid")
-    return [(int(s), float(r)) for s, r in zip(steps[k - 1:], smooth)]
+    return [(int(s), float(r)) for s, r in zip(steps[k - 1 :], smooth)]
 
 
-def plot_training_curve(monitor_csv: Path, png: Path, validation: list[dict[str, float]] | None = None,
-                        selected_step: int | None = None) -> Path | None:
+def plot_training_curve(
+    monitor_csv: Path, png: Path, validation: list[dict[str, float]] | None = None, selected_step: int | None = None
+) -> Path | None:
     """Save the moving-average training return (and the validation returns) against RL steps as a PNG."""
     curve = training_curve(monitor_csv)
     if not curve:

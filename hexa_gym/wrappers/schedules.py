@@ -111,8 +111,9 @@ class _PeriodicWind(_WindowedForce, gym.utils.RecordConstructorArgs):
 
     force_fn: Callable[..., Array]
 
-    def __init__(self, env: gym.Env, amplitude: float, start: float, duration: float, period: float,
-                 source: str | None) -> None:
+    def __init__(
+        self, env: gym.Env, amplitude: float, start: float, duration: float, period: float, source: str | None
+    ) -> None:
         gym.utils.RecordConstructorArgs.__init__(
             self, amplitude=amplitude, start=start, duration=duration, period=period, source=source
         )

@@ -18,13 +18,24 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hexa_gym.validation import integer, positive, real, real_array
+
 GRAVITY = 9.81
 """Gravitational acceleration in m/s^2 (world frame ENU: gravity is ``-GRAVITY`` along z)."""
 
 
-def _check_positive(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+INERTIA_TRIANGLE_FACTOR = 2.0
+"""How far an inertia may break the triangle inequality before it is rejected.
+
+The principal moments of any rigid body obey ``I_zz <= I_xx + I_yy`` (and permutations). The paper's
+Table 1 does not: its ``I_zz = 0.0977`` is 1.21 times ``I_xx + I_yy = 0.0807`` kg m^2, and domain
+randomization of each axis by +-20 % around it reaches 1.82. Both are kept simulatable (the engine only
+needs positive moments), so only a moment more than this factor times the sum of the other two, the sign
+of a typo such as ``(0.01, 0.01, 1.0)``, is rejected.
+"""
+
+MAX_ROTORS = 64
+"""Largest ``n_rotors`` accepted (the allocation is a dense (6, n) matrix)."""
 
 
 @dataclass(frozen=True)
@@ -69,34 +80,58 @@ class HexarotorParams:
     g: float = field(default=GRAVITY, repr=False)  # m/s^2
 
     def __post_init__(self) -> None:
-        _check_positive("mass", self.mass)
-        inertia = tuple(float(v) for v in self.inertia)
-        if len(inertia) != 3:
+        # Numbers are stored as plain floats (numpy scalars accepted, bools rejected: not numbers).
+        for name, unit in (("mass", "kg"), ("arm_length", "m"), ("k_f", "N/(rad/s)^2"), ("tau_up", "s"),
+                           ("tau_down", "s"), ("g", "m/s^2"), ("omega_max", "rad/s")):  # fmt: skip
+            object.__setattr__(self, name, positive(name, getattr(self, name), unit))
+        inertia = real_array("inertia", self.inertia)
+        if inertia.shape != (3,):
             raise ValueError(
                 f"inertia must hold the 3 diagonal entries (I_xx, I_yy, I_zz) in kg m^2, got {self.inertia!r}"
             )
-        for axis, value in zip("xyz", inertia):
-            _check_positive(f"inertia[I_{axis}{axis}]", value)
-        object.__setattr__(self, "inertia", inertia)
-        _check_positive("arm_length", self.arm_length)
-        if not (math.isfinite(self.alpha_deg) and 0.0 < self.alpha_deg < 90.0):
+        for axis, value in zip("xyz", inertia.tolist()):
+            positive(f"inertia[I_{axis}{axis}]", value, "kg m^2")
+        total = float(inertia.sum())
+        for axis, value in zip("xyz", inertia.tolist()):
+            if value > INERTIA_TRIANGLE_FACTOR * (total - value):
+                raise ValueError(
+                    f"inertia {tuple(inertia.tolist())} kg m^2 is not a rigid body's: I_{axis}{axis} = {value!r} is more "
+                    f"than {INERTIA_TRIANGLE_FACTOR:g} times the sum of the other two (principal moments obey "
+                    "I_xx <= I_yy + I_zz and its permutations)"
+                )
+        object.__setattr__(self, "inertia", tuple(inertia.tolist()))
+        alpha = real("alpha_deg", self.alpha_deg, "a number in (0, 90) deg")
+        if not 0.0 < alpha < 90.0:
             raise ValueError(
                 f"alpha_deg must be in (0, 90) deg, got {self.alpha_deg!r} "
                 "(0 deg makes the rotors coplanar and the allocation singular)"
             )
-        _check_positive("k_f", self.k_f)
-        if not (math.isfinite(self.sigma) and self.sigma >= 0.0):
+        object.__setattr__(self, "alpha_deg", alpha)
+        sigma = real("sigma", self.sigma, "a finite number >= 0 m")
+        if sigma < 0.0:
             raise ValueError(f"sigma must be a finite number >= 0 m, got {self.sigma!r}")
-        _check_positive("tau_up", self.tau_up)
-        _check_positive("tau_down", self.tau_down)
-        _check_positive("g", self.g)
-        if not (isinstance(self.n_rotors, (int, np.integer)) and self.n_rotors >= 6):
-            raise ValueError(f"n_rotors must be an integer >= 6 (full actuation needs 6), got {self.n_rotors!r}")
-        _check_positive("omega_max", self.omega_max)
-        if self.omega_max <= self.hover_speed:
+        object.__setattr__(self, "sigma", sigma)
+        try:
+            n_rotors = integer("n_rotors", self.n_rotors, 6, MAX_ROTORS)
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"{exc} (full actuation needs 6)") from None
+        object.__setattr__(self, "n_rotors", n_rotors)
+        hover = self.hover_speed
+        if not math.isfinite(hover):
             raise ValueError(
-                f"omega_max must exceed the hover speed {self.hover_speed:.1f} rad/s, "
+                f"mass, g and k_f give a non-finite hover speed (mass={self.mass!r} kg, g={self.g!r} m/s^2, "
+                f"k_f={self.k_f!r} N/(rad/s)^2)"
+            )
+        if self.omega_max <= hover:
+            raise ValueError(
+                f"omega_max must exceed the hover speed {hover:.1f} rad/s, "
                 f"got {self.omega_max!r} rad/s (NOTES E2: speeds are rad/s, not rpm)"
+            )
+        max_torque = self.n_rotors * self.max_thrust * (self.arm_length + self.sigma)
+        if not math.isfinite(max_torque):
+            raise ValueError(
+                f"omega_max={self.omega_max!r} rad/s, k_f={self.k_f!r} and arm_length={self.arm_length!r} m give a "
+                "non-finite rotor thrust or torque"
             )
 
     @property
@@ -127,4 +162,4 @@ class HexarotorParams:
     @property
     def max_thrust(self) -> float:
         """Thrust of one rotor at ``omega_max``, in N."""
-        return self.k_f * self.omega_max**2
+        return self.k_f * self.omega_max * self.omega_max  # (not **2: inf, never OverflowError)

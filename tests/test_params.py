@@ -52,3 +52,41 @@ def test_invalid_params_raise(params, field, value, match):
 def test_rpm_omega_max_is_rejected_with_a_hint():
     with pytest.raises(ValueError, match="rad/s, not rpm"):
         HexarotorParams(omega_max=1500 * 2 * np.pi / 60)
+
+
+def test_numpy_scalars_are_stored_as_plain_numbers():
+    p = HexarotorParams(mass=np.float32(2.5), n_rotors=np.int64(6), inertia=np.array([0.04, 0.05, 0.08]))
+    assert type(p.mass) is float and p.mass == 2.5 and type(p.n_rotors) is int
+    assert p == HexarotorParams(mass=2.5, inertia=(0.04, 0.05, 0.08))  # same value, same params
+    np.testing.assert_allclose(p.weight, 2.5 * GRAVITY)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"mass": True}, TypeError, "mass must be a finite number > 0 kg, got bool"),
+        ({"k_f": np.bool_(True)}, TypeError, "k_f must be"),
+        ({"mass": "2.1"}, TypeError, "mass must be"),
+        ({"alpha_deg": 20 + 0j}, TypeError, "alpha_deg must be"),
+        ({"n_rotors": 6.0}, TypeError, "n_rotors must be an integer"),
+        ({"n_rotors": 10**6}, ValueError, r"n_rotors must be an integer in \[6, 64\]"),
+        ({"inertia": (0.01, 0.01, 1.0)}, ValueError, "I_zz = 1.0 is more than 2 times the sum of the other two"),
+        ({"inertia": (1.0, 0.01, 0.02)}, ValueError, "I_xx = 1.0"),
+        ({"inertia": ("a", "b", "c")}, TypeError, "inertia must hold real numbers"),
+        ({"mass": 1e308, "g": 1e308}, ValueError, "non-finite hover speed"),
+        ({"omega_max": 1e200}, ValueError, "non-finite rotor thrust"),
+    ],
+    ids=lambda v: str(v),
+)
+def test_non_numbers_and_unphysical_values_are_rejected(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        HexarotorParams(**kwargs)
+
+
+def test_table_1_inertia_breaks_the_triangle_inequality_but_is_kept(params):
+    # I_zz = 0.0977 > I_xx + I_yy = 0.0806492 kg m^2: no rigid body has these principal moments (a flat plate
+    # reaches equality). The paper's airframe stays usable; typos far beyond it are rejected (see the test above).
+    Ixx, Iyy, Izz = params.inertia
+    assert Izz > Ixx + Iyy
+    np.testing.assert_allclose(Izz / (Ixx + Iyy), 1.2114, atol=1e-4)
+    HexarotorParams(inertia=(0.05, 0.05, 0.1))  # a flat plate: I_zz = I_xx + I_yy exactly

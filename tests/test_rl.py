@@ -146,3 +146,39 @@ def test_corrupt_checkpoint_names_the_path(tmp_path):
     bad.with_suffix(".json").write_text("{broken")
     with pytest.raises(ValueError, match="bad.json"):
         ResidualPolicy.load(bad)
+
+
+def test_checkpoint_with_a_mismatched_observation_space_is_rejected_at_load(tmp_path):
+    from stable_baselines3 import PPO
+
+    from hexa_gym.rl.residual import N_FEATURES
+
+    class WrongObs(gym.Env):
+        observation_space = gym.spaces.Box(-1.0, 1.0, (N_FEATURES + 3,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (6,), np.float32)
+
+    path = tmp_path / "wrong_obs.zip"
+    PPO("MlpPolicy", WrongObs(), n_steps=8, batch_size=8, device="cpu").save(path)
+    path.with_suffix(".json").write_text(json.dumps({"config": {}, "base": "pd"}))
+    with pytest.raises(
+        ValueError, match=rf"wrong_obs.zip has observation shape \({N_FEATURES + 3},\), expected \({N_FEATURES},\)"
+    ):
+        ResidualPolicy.load(path)
+
+
+@pytest.mark.parametrize(
+    ("path", "error", "match"),
+    [(42, TypeError, "path must be a str or os.PathLike"), ("", ValueError, "not a checkpoint file name")],
+    ids=["int", "empty"],
+)
+def test_load_rejects_paths_that_are_not_file_names(path, error, match):
+    with pytest.raises(error, match=match):
+        ResidualPolicy.load(path)
+
+
+def test_metadata_that_is_not_an_object_names_the_file(tmp_path):
+    bad = tmp_path / "list.zip"
+    bad.write_bytes(b"")
+    bad.with_suffix(".json").write_text("[1, 2]")
+    with pytest.raises(ValueError, match="list.json"):
+        ResidualPolicy.load(bad)

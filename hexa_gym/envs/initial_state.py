@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexa_gym.trajectories import Reference
+from hexa_gym.validation import real_array
 
 Array = NDArray[np.float64]
 
@@ -31,16 +32,30 @@ class InitialState:
 
 
 def check_spec(spec: Any) -> None:
-    """Raise ``ValueError`` / ``TypeError`` unless ``spec`` is ``"air"``, ``"ground"`` or a dict of known keys."""
+    """Raise ``ValueError`` / ``TypeError`` unless ``spec`` is ``"air"``, ``"ground"`` or a dict of known keys.
+
+    The values of a dict are checked by :func:`resolve`, which the env calls at construction.
+    """
     if isinstance(spec, str):
         if spec not in ("air", "ground"):
             raise ValueError(f"initial_state must be 'air', 'ground' or a dict, got {spec!r}")
     elif isinstance(spec, dict):
         unknown = set(spec) - set(DICT_KEYS)
         if unknown:
-            raise ValueError(f"initial_state has unknown keys {sorted(unknown)}; allowed: {sorted(DICT_KEYS)}")
+            raise ValueError(
+                f"initial_state has unknown keys {sorted(map(str, unknown))}; allowed: {sorted(DICT_KEYS)}"
+            )
     else:
         raise TypeError(f"initial_state must be 'air', 'ground' or a dict, got {type(spec).__name__}")
+
+
+def _above_ground(position: Array, what: str) -> Array:
+    if position[2] < GROUND_CLEARANCE:
+        raise ValueError(
+            f"initial_state {what} starts at z = {float(position[2])!r} m, below the ground: the centre of mass rests at "
+            f"z = {GROUND_CLEARANCE} m on the landing gear (use z >= {GROUND_CLEARANCE} or initial_state='ground')"
+        )
+    return position
 
 
 def resolve(
@@ -50,14 +65,18 @@ def resolve(
 
     - ``"air"``: at the reference pose, at rest, rotors at ``hover_speed``;
     - ``"ground"``: on the ground below the reference position, level with the reference yaw, rotors stopped;
-    - a dict: ``position``, ``euler``, ``velocity``, ``euler_rates`` (3 numbers each; defaults: the reference
-      pose and rest) and ``rotor_speeds`` (``"hover"`` (default), ``"zero"`` or ``n_rotors`` speeds, clipped
-      to ``omega_max``).
+    - a dict: ``position``, ``euler``, ``velocity``, ``euler_rates`` (3 finite numbers each; defaults: the
+      reference pose and rest) and ``rotor_speeds`` (``"hover"`` (default), ``"zero"`` or ``n_rotors`` speeds
+      >= 0, clipped to ``omega_max``).
+
+    Raises ``ValueError`` / ``TypeError`` naming the key for a bad value, and ``ValueError`` for a start
+    below the ground (``z < GROUND_CLEARANCE``).
     """
     hover = np.full(n_rotors, hover_speed)
     zero3 = np.zeros(3)
     if spec == "air":
-        return InitialState(ref.pose[:3].astype(float), ref.pose[3:].astype(float), zero3, zero3, hover)
+        position = _above_ground(ref.pose[:3].astype(float), "'air' (the task's position at t = 0)")
+        return InitialState(position, ref.pose[3:].astype(float), zero3, zero3, hover)
     if spec == "ground":
         pos = np.array([ref.pose[0], ref.pose[1], GROUND_CLEARANCE])
         return InitialState(pos, np.array([0.0, 0.0, ref.pose[5]]), zero3, zero3, np.zeros(n_rotors))
@@ -70,10 +89,8 @@ def resolve(
         ("velocity", zero3),
         ("euler_rates", zero3),
     ):
-        v = np.asarray(spec.get(key, default), dtype=float)
-        if v.shape != (3,) or not np.all(np.isfinite(v)):
-            raise ValueError(f"initial_state[{key!r}] must be 3 finite numbers, got {spec.get(key)!r}")
-        parts.append(v)
+        parts.append(real_array(f"initial_state[{key!r}] (3 finite numbers)", spec.get(key, default), (3,)))
+    _above_ground(parts[0], "position")
     speeds = spec.get("rotor_speeds", "hover")
     if isinstance(speeds, str):
         if speeds not in ("hover", "zero"):
@@ -82,8 +99,8 @@ def resolve(
             )
         speeds_arr = hover if speeds == "hover" else np.zeros(n_rotors)
     else:
-        speeds_arr = np.asarray(speeds, dtype=float)
-        if speeds_arr.shape != (n_rotors,) or np.any(~np.isfinite(speeds_arr)) or np.any(speeds_arr < 0):
+        speeds_arr = real_array(f"initial_state['rotor_speeds'] ({n_rotors} speeds >= 0 rad/s)", speeds, (n_rotors,))
+        if np.any(speeds_arr < 0):
             raise ValueError(
                 f"initial_state['rotor_speeds'] must be {n_rotors} finite speeds >= 0 rad/s, got {speeds!r}"
             )

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
+
+from hexa_gym.validation import real
 
 
 @dataclass(frozen=True)
 class RewardWeights:
-    """Weights of :func:`tracking_reward`. Units: per metre, per rad, per m/s."""
+    """Weights of :func:`tracking_reward`, each a finite number >= 0. Units: per metre, per rad, per m/s."""
 
     alive: float = 1.0
     position: float = 1.0  # 1/m
@@ -16,6 +20,28 @@ class RewardWeights:
     velocity: float = 0.05  # s/m
     effort: float = 0.1
     crash: float = 10.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = real(f"RewardWeights.{f.name}", getattr(self, f.name), "a finite number >= 0")
+            if value < 0.0:
+                raise ValueError(f"RewardWeights.{f.name} must be a finite number >= 0, got {value!r}")
+            object.__setattr__(self, f.name, value)
+
+    @classmethod
+    def coerce(cls, weights: RewardWeights | Mapping[str, Any] | None, name: str = "reward_weights") -> RewardWeights:
+        """``weights`` as a :class:`RewardWeights`: None gives the defaults, a mapping overrides them by name."""
+        if weights is None:
+            return cls()
+        if isinstance(weights, cls):
+            return weights
+        if isinstance(weights, Mapping):
+            allowed = [f.name for f in fields(cls)]
+            unknown = sorted(str(k) for k in weights if k not in allowed)
+            if unknown:
+                raise ValueError(f"{name} has unknown keys {unknown}; allowed: {allowed}")
+            return cls(**weights)
+        raise TypeError(f"{name} must be a RewardWeights or a mapping of its fields, got {type(weights).__name__}")
 
 
 def tracking_reward(

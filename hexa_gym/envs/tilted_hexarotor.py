@@ -7,7 +7,11 @@ protocol in :mod:`hexa_gym.protocol`.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import math
+import os
+import sys
 from importlib import resources
 from typing import Any, SupportsFloat
 
@@ -30,11 +34,45 @@ from hexa_gym.kinematics import (
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import HexarotorParams
 from hexa_gym.protocol import State
-from hexa_gym.trajectories import Hover, Reference, Trajectory
+from hexa_gym.trajectories import Hover, Reference, Trajectory, reference_vector, sample_reference
+from hexa_gym.validation import integer, positive, real, real_array
 
 Array = NDArray[np.float64]
 
 URDF_PATH = str(resources.files("hexa_gym.envs") / "assets" / "tilted_hexarotor.urdf")
+
+MAX_PHYSICS_HZ = 10_000
+"""Highest physics rate in Hz (0.1 ms steps, 125 per motor time constant; above it a step gets slow)."""
+
+
+def display_available() -> bool:
+    """Whether PyBullet's GUI can open a window here.
+
+    On Linux the GUI needs an X display: without one, PyBullet's connect ends the whole process instead
+    of raising. ``DISPLAY`` must be set and, where libX11 is found, ``XOpenDisplay`` must succeed.
+    Other platforms always have a window system.
+    """
+    if not sys.platform.startswith("linux"):
+        return True
+    if not os.environ.get("DISPLAY"):
+        return False
+    lib = ctypes.util.find_library("X11")
+    if lib is None:
+        return True  # cannot probe: trust DISPLAY
+    x11 = ctypes.CDLL(lib)
+    x11.XOpenDisplay.restype = ctypes.c_void_p
+    x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    handle = x11.XOpenDisplay(None)
+    if not handle:
+        return False
+    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    x11.XCloseDisplay(handle)
+    return True
+
+
+def available_render_modes() -> list[str]:
+    """``["human", "rgb_array"]`` where a display is reachable, else ``["rgb_array"]``."""
+    return ["human", "rgb_array"] if display_available() else ["rgb_array"]
 
 
 class TiltedHexarotorEnv(gym.Env):
@@ -128,45 +166,54 @@ class TiltedHexarotorEnv(gym.Env):
         init_noise: tuple[float, float] = (0.0, 0.0),
     ) -> None:
         self._client: int | None = None
-        for name, rate in (("physics_hz", physics_hz), ("control_hz", control_hz)):
-            if not (isinstance(rate, (int, np.integer)) and rate > 0):
-                raise ValueError(f"{name} must be a positive integer in Hz, got {rate!r}")
-        if physics_hz % control_hz != 0:
+        self._needs_reset = True
+        self.physics_hz = integer("physics_hz", physics_hz, 1, MAX_PHYSICS_HZ, "Hz")
+        self.control_hz = integer("control_hz", control_hz, 1, self.physics_hz, "Hz (at most physics_hz)")
+        if self.physics_hz % self.control_hz != 0:
+            lower = self.physics_hz // self.control_hz * self.control_hz  # nearest multiples (O(1), any size)
             raise ValueError(
                 f"physics_hz ({physics_hz}) must be a multiple of control_hz ({control_hz}), "
-                f"e.g. control_hz in {[d for d in range(1, physics_hz + 1) if physics_hz % d == 0][-6:]}"
+                f"e.g. physics_hz={lower} or {lower + self.control_hz}"
             )
-        if action_mode not in ("speeds", "wrench"):
+        if not (isinstance(action_mode, str) and action_mode in ("speeds", "wrench")):
             raise ValueError(f"action_mode must be 'speeds' or 'wrench', got {action_mode!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+        if render_mode is not None and not (isinstance(render_mode, str) and render_mode in ("human", "rgb_array")):
             raise ValueError(f"render_mode must be None, 'human' or 'rgb_array', got {render_mode!r}")
+        if render_mode == "human" and not display_available():
+            raise RuntimeError(
+                "render_mode='human' needs a display for the PyBullet GUI, and none is reachable (DISPLAY is "
+                f"{os.environ.get('DISPLAY')!r}); use render_mode='rgb_array' or None on a headless machine"
+            )
+        # Render modes this machine can open (Gymnasium's check_env opens each listed one).
+        self.metadata = {**type(self).metadata, "render_modes": available_render_modes()}
         if params is None:
             params = HexarotorParams()
         if not isinstance(params, HexarotorParams):
             raise TypeError(f"params must be a HexarotorParams, got {type(params).__name__}")
-        if not (math.isfinite(max_tilt_deg) and 0.0 < max_tilt_deg <= 90.0):
+        tilt = real("max_tilt_deg", max_tilt_deg, "a number in (0, 90] deg")
+        if not 0.0 < tilt <= 90.0:
             raise ValueError(f"max_tilt_deg must be in (0, 90] deg, got {max_tilt_deg!r}")
-        self.bounds = np.asarray(bounds, dtype=float)
-        if self.bounds.shape != (3, 2) or not np.all(self.bounds[:, 0] < self.bounds[:, 1]):
+        self.bounds = real_array("bounds", bounds, (3, 2), allow_inf=True)
+        if not np.all(self.bounds[:, 0] < self.bounds[:, 1]):
             raise ValueError(
                 f"bounds must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) with min < max, got {bounds!r}"
             )
         self._bounds_l = self.bounds.tolist()  # plain floats for the per-step check
-        noise = np.asarray(init_noise, dtype=float)
-        if noise.shape != (2,) or not np.all(np.isfinite(noise)) or np.any(noise < 0):
-            raise ValueError(f"init_noise must be two numbers >= 0 (m, rad), got {init_noise!r}")
+        noise = real_array("init_noise", init_noise, (2,))
+        if np.any(noise < 0) or noise[1] > math.pi:
+            raise ValueError(
+                f"init_noise must be two numbers: position >= 0 m and attitude in [0, pi] rad, got {init_noise!r}"
+            )
 
         self.params = params  # nominal: what controllers and the wrench mixer are told
         self.allocator = Allocator(params)
-        self.physics_hz = int(physics_hz)
-        self.control_hz = int(control_hz)
         self.physics_dt = 1.0 / self.physics_hz
         self.control_dt = 1.0 / self.control_hz
         self.substeps = self.physics_hz // self.control_hz
         self.action_mode = action_mode
         self.render_mode = render_mode
-        self.reward_weights = reward_weights or RewardWeights()
-        self.max_tilt = math.radians(max_tilt_deg)
+        self.reward_weights = RewardWeights.coerce(reward_weights)
+        self.max_tilt = math.radians(tilt)
         self.init_noise = noise
         self._set_task(task, duration, initial_state)
 
@@ -178,6 +225,8 @@ class TiltedHexarotorEnv(gym.Env):
             t_max = f_max * (params.arm_length + params.sigma)
             high = np.array([f_max] * 3 + [t_max] * 3, dtype=np.float32)
             self.action_space = spaces.Box(-high, high, dtype=np.float32)
+            self._wrench_high = high.astype(np.float64)
+            self._wrench_low = -self._wrench_high
         self.observation_space = spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float64)
 
         self._client = p.connect(p.GUI if render_mode == "human" else p.DIRECT)
@@ -201,21 +250,32 @@ class TiltedHexarotorEnv(gym.Env):
         self._ref_cache: tuple[Reference | None, Array] = (None, np.zeros(18))
         self._obs = np.zeros(OBS_SIZE)
         self._pose: tuple | None = None  # (position, quaternion) of the last engine read
-        self._needs_reset = True
 
     # ------------------------------------------------------------------ configuration
     def _set_task(self, task: Trajectory | None, duration: float, initial_state: str | dict[str, Any]) -> None:
+        """Validate and store the task, duration and start, all checked now rather than at ``reset()``."""
         if task is None:
             task = Hover((0.0, 0.0, 1.0))
         if not callable(getattr(task, "sample", None)):
             raise TypeError(f"task must have a sample(t) -> Reference method, got {type(task).__name__}")
-        if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
-            raise ValueError(f"duration must be a finite number of seconds > 0, got {duration!r}")
+        seconds = positive("duration", duration, "s")
         start.check_spec(initial_state)
+        init = start.resolve(
+            initial_state,
+            sample_reference(task, 0.0),
+            self.params.hover_speed,
+            self.params.n_rotors,
+            self.params.omega_max,
+        )
+        (x0, x1), (y0, y1), (z0, z1) = self._bounds_l
+        x, y, z = init.position.tolist()
+        if not (x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1):
+            raise ValueError(f"initial_state starts at {init.position.tolist()} m, outside bounds {self._bounds_l}")
         self.task = task
-        self.duration = float(duration)
+        self.duration = seconds
         self.initial_state = initial_state
-        self._max_steps = int(round(self.duration * self.control_hz))
+        steps = seconds * self.control_hz
+        self._max_steps = max(1, round(steps)) if steps < 2.0**62 else math.inf  # 1e306 s: never truncates
 
     def _apply_true_params(self, params: HexarotorParams) -> None:
         """Push ``params`` into the engine and the rotor model (the protocol's ``set_true_params``)."""
@@ -257,6 +317,7 @@ class TiltedHexarotorEnv(gym.Env):
         """Change the simulated airframe until the next reset. Controllers keep ``params``."""
         if not isinstance(params, HexarotorParams):
             raise TypeError(f"params must be a HexarotorParams, got {type(params).__name__}")
+        self._require_open()
         self._apply_true_params(params)
 
     @property
@@ -266,9 +327,9 @@ class TiltedHexarotorEnv(gym.Env):
 
     def set_rotor_effectiveness(self, values: ArrayLike) -> None:
         """Scale each rotor's thrust (and drag torque) by a factor in [0, 1] until the next reset."""
-        v = np.asarray(values, dtype=float)
         n = self.params.n_rotors
-        if v.shape != (n,) or not np.all(np.isfinite(v)) or np.any(v < 0) or np.any(v > 1):
+        v = real_array("rotor effectiveness", values)
+        if v.shape != (n,) or np.any(v < 0) or np.any(v > 1):
             raise ValueError(f"rotor effectiveness must be {n} values in [0, 1], got {values!r}")
         self._effectiveness = v.copy()
         self._gain = (self._k_f * v).tolist()
@@ -281,9 +342,9 @@ class TiltedHexarotorEnv(gym.Env):
         It persists until this source sets it again or :meth:`clear_external_wrench`; the wrenches of
         different sources add up.
         """
-        f = np.asarray(force_world, dtype=float).reshape(-1)
-        t = np.asarray(torque_body, dtype=float).reshape(-1)
-        if f.shape != (3,) or t.shape != (3,) or not (np.all(np.isfinite(f)) and np.all(np.isfinite(t))):
+        f = real_array(f"external force_world from {source!r}", force_world).reshape(-1)
+        t = real_array(f"external torque_body from {source!r}", torque_body).reshape(-1)
+        if f.shape != (3,) or t.shape != (3,):
             raise ValueError(
                 f"external wrench from {source!r} must be a finite force (3,) and torque (3,), got {force_world!r}, {torque_body!r}"
             )
@@ -314,6 +375,7 @@ class TiltedHexarotorEnv(gym.Env):
     @property
     def true_state(self) -> State:
         """The true body state (no sensor noise)."""
+        self._require_open()
         pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
         vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
         R = np.array(matrix_from_quaternion(quat)).reshape(3, 3)
@@ -330,6 +392,7 @@ class TiltedHexarotorEnv(gym.Env):
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Array, dict[str, Any]]:
+        self._require_open()
         super().reset(seed=seed)
         options = dict(options or {})
         unknown = set(options) - {"task", "duration", "initial_state"}
@@ -347,7 +410,7 @@ class TiltedHexarotorEnv(gym.Env):
         self._time = 0.0
         self._steps = 0
 
-        ref = self.task.sample(0.0)
+        ref = sample_reference(self.task, 0.0)
         init = start.resolve(
             self.initial_state, ref, self.true_params.hover_speed, self.params.n_rotors, self.params.omega_max
         )
@@ -360,6 +423,7 @@ class TiltedHexarotorEnv(gym.Env):
         )
         if self.init_noise[0] > 0:
             position = position + self.np_random.uniform(-1, 1, 3) * self.init_noise[0]
+            position[2] = max(position[2], GROUND_CLEARANCE)  # the noise never starts it inside the ground
         if self.init_noise[1] > 0:
             euler = euler + self.np_random.uniform(-1, 1, 3) * self.init_noise[1]
         cid = self._client
@@ -376,25 +440,36 @@ class TiltedHexarotorEnv(gym.Env):
         self._n_clipped = 0
         self._saturated = self._no_saturation
         self._obs = self._observe(ref)
+        if not np.isfinite(self._obs).all():
+            self._needs_reset = True
+            raise ValueError(
+                f"initial_state {self.initial_state!r} gives a non-finite start in the engine "
+                f"(velocity or euler_rates too large): {self._obs[:12].tolist()}"
+            )
         if self.render_mode == "human":
             self.render()
         return self._obs.copy(), self._info(crashed=False, reason=None)
 
     def _check_action(self, action: ArrayLike) -> list[float]:
-        """The action as a list of floats; ``ValueError`` for a wrong shape or a NaN/inf entry."""
-        a = np.asarray(action, dtype=np.float64)
+        """The action as a list of floats; ``TypeError`` for non-real entries, ``ValueError`` for a wrong
+        shape or a NaN/inf entry."""
+        a = np.asarray(action)
+        if a.dtype.kind not in "fiu":  # complex, bool, str, object: not rotor speeds / a wrench
+            raise TypeError(f"action must hold real numbers, got dtype {a.dtype}: {action!r}")
         n = self.params.n_rotors
         if a.shape != (n,):
             what = "rotor speeds in rad/s" if self.action_mode == "speeds" else "a body force (N) and torque (N m)"
             raise ValueError(f"action must have shape ({n},), {what}; got shape {a.shape}")
-        values = a.tolist()
-        if not math.isfinite(sum(values)):
-            bad = np.flatnonzero(~np.isfinite(a)).tolist()
-            raise ValueError(f"action must be finite; entries {bad} are NaN or inf: {values}")
+        values = a.tolist() if a.dtype == np.float64 else a.astype(np.float64).tolist()
+        if not math.isfinite(sum(values)):  # fast path; the sum also overflows for huge finite entries
+            bad = [i for i, v in enumerate(values) if not math.isfinite(v)]
+            if bad:
+                raise ValueError(f"action must be finite; entries {bad} are NaN or inf: {values}")
         return values
 
     def step(self, action: ArrayLike) -> tuple[Array, SupportsFloat, bool, bool, dict[str, Any]]:
         if self._needs_reset:
+            self._require_open()
             raise RuntimeError("call reset() before step() (and after an episode ends)")
         a = self._check_action(action)
         if self.action_mode == "speeds":
@@ -403,6 +478,7 @@ class TiltedHexarotorEnv(gym.Env):
             saturated = self._no_saturation if cmd_l == a else np.array(cmd_l) != np.array(a)
             n_clipped = int(np.count_nonzero(saturated))
         else:
+            a = np.clip(a, self._wrench_low, self._wrench_high).tolist()  # bounded before allocation (no overflow)
             result = self.allocator.wrench_to_speeds(np.array(a))
             cmd_l, saturated = result.speeds.tolist(), result.saturated
             n_clipped = int(np.count_nonzero(saturated))
@@ -445,7 +521,7 @@ class TiltedHexarotorEnv(gym.Env):
         self._steps += 1
         self._time = self._steps * self.control_dt
 
-        ref = self.task.sample(self._time)
+        ref = self.task.sample(self._time)  # checked in _observe when it changes
         obs = self._observe(ref)
         values = obs.tolist()
         if not math.isfinite(sum(values)):
@@ -482,9 +558,7 @@ class TiltedHexarotorEnv(gym.Env):
         k = (bq * sf + br * cf) / (ct if abs(ct) > 1e-9 else 1e-9)
         cached, ref18 = self._ref_cache
         if ref is not cached:
-            ref18 = np.concatenate([ref.pose, ref.velocity, ref.acceleration]).astype(np.float64)
-            if ref18.shape != (18,):
-                raise ValueError(f"the task's Reference must hold three (6,) arrays, got {ref!r}")
+            ref18 = reference_vector(ref, self._time)
             self._ref_cache = (ref, ref18)
         obs = np.empty(OBS_SIZE)
         obs[:12] = (*pos, phi, theta, psi, *vel, bp + k * math.sin(theta), bq * cf - br * sf, k)
@@ -521,6 +595,7 @@ class TiltedHexarotorEnv(gym.Env):
         }
 
     def render(self) -> NDArray[np.uint8] | None:
+        self._require_open()
         if self.render_mode != "rgb_array":
             return None
         pos, _ = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
@@ -537,7 +612,12 @@ class TiltedHexarotorEnv(gym.Env):
         """PyBullet client id of this env (None once closed)."""
         return self._client
 
+    def _require_open(self) -> None:
+        if self._client is None:
+            raise RuntimeError("env is closed: make a new one (close() released its PyBullet client)")
+
     def close(self) -> None:
+        self._needs_reset = True  # step() after close() raises "env is closed"
         if self._client is not None:
             if p.isConnected(physicsClientId=self._client):
                 p.disconnect(physicsClientId=self._client)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -20,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator
 from hexa_gym.observation import OBS_SIZE
-from hexa_gym.rl.residual import ResidualConfig, ResidualFeatures, combine
+from hexa_gym.rl.residual import N_FEATURES, ResidualConfig, ResidualFeatures, combine
 
 Array = NDArray[np.float64]
 
@@ -101,20 +102,28 @@ class ResidualPolicy:
             If given, the base is built with ``from_env(env)`` (rates and nominal params of that env).
 
         Raises ``FileNotFoundError`` naming the path if a file is missing, and ``ValueError`` naming the
-        path if it cannot be read as a checkpoint.
+        path if it cannot be read as a checkpoint or its spaces do not match the residual's
+        (observation ``(N_FEATURES,)``, action ``(6,)``).
         """
+        if path is not None and not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"path must be a str or os.PathLike to NAME.zip, got {type(path).__name__}")
         zip_path = SHIPPED_CHECKPOINT if path is None else Path(path)
-        if zip_path.suffix != ".zip":
-            zip_path = zip_path.with_suffix(".zip")
-        meta_path = zip_path.with_suffix(".json")
-        for f in (zip_path, meta_path):
-            if not f.is_file():
-                raise FileNotFoundError(f"residual checkpoint file not found: {f}")
+        try:
+            if zip_path.suffix != ".zip":
+                zip_path = zip_path.with_suffix(".zip")
+            meta_path = zip_path.with_suffix(".json")
+            missing = [f for f in (zip_path, meta_path) if not f.is_file()]
+        except ValueError as exc:  # an empty name, a NUL byte
+            raise ValueError(f"path {str(path)!r} is not a checkpoint file name NAME.zip: {exc}") from None
+        if missing:
+            raise FileNotFoundError(f"residual checkpoint file not found: {missing[0]}")
         try:
             metadata = json.loads(meta_path.read_text())
             config = ResidualConfig(**metadata["config"])
             base_name = metadata.get("base", "pd")
-        except (ValueError, KeyError, TypeError) as exc:
+            if not isinstance(base_name, str):
+                raise TypeError(f"'base' must be a policy name, got {base_name!r}")
+        except (ValueError, KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"corrupt residual checkpoint metadata {meta_path}: {exc}") from exc
         try:
             from stable_baselines3 import PPO
@@ -122,9 +131,15 @@ class ResidualPolicy:
             model = PPO.load(str(zip_path), device="cpu")
         except Exception as exc:  # SB3 raises zipfile/pickle/torch errors for a bad file
             raise ValueError(f"corrupt residual checkpoint {zip_path}: {type(exc).__name__}: {exc}") from exc
-        if model.action_space.shape != (6,):
+        if getattr(model.action_space, "shape", None) != (6,):
             raise ValueError(
                 f"residual checkpoint {zip_path} has action shape {model.action_space.shape}, expected (6,)"
+            )
+        obs_shape = getattr(model.observation_space, "shape", None)
+        if obs_shape != (N_FEATURES,):  # checked here, not at the first predict
+            raise ValueError(
+                f"residual checkpoint {zip_path} has observation shape {obs_shape}, expected ({N_FEATURES},): "
+                "the residual features of hexa_gym.rl.residual"
             )
         if base is None:
             base = make_base(base_name, env)

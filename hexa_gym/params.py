@@ -119,13 +119,13 @@ class HexarotorParams:
         hover = self.hover_speed
         if not math.isfinite(hover):
             raise ValueError(
-                f"mass, g and k_f give a non-finite hover speed (mass={self.mass!r} kg, g={self.g!r} m/s^2, "
+                f"mass, g, k_f and alpha_deg give a non-finite hover speed (mass={self.mass!r} kg, g={self.g!r} m/s^2, "
                 f"k_f={self.k_f!r} N/(rad/s)^2)"
             )
         if self.omega_max <= hover:
             raise ValueError(
-                f"omega_max must exceed the hover speed {hover:.1f} rad/s, "
-                f"got {self.omega_max!r} rad/s (NOTES E2: speeds are rad/s, not rpm)"
+                f"omega_max must exceed the hover speed {hover:.1f} rad/s that mass ({self.mass!r} kg), g, k_f, "
+                f"alpha_deg and n_rotors give, got {self.omega_max!r} rad/s (NOTES E2: speeds are rad/s, not rpm)"
             )
         max_torque = self.n_rotors * self.max_thrust * (self.arm_length + self.sigma)
         if not math.isfinite(max_torque):

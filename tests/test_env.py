@@ -467,9 +467,9 @@ def test_reward_weights_mapping_is_accepted_and_bad_weights_rejected(hover_actio
         TiltedHexarotorEnv(reward_weights={"alive_bonus": 1.0})
     with pytest.raises(TypeError, match="reward_weights must be a RewardWeights or a mapping"):
         TiltedHexarotorEnv(reward_weights=[1.0])
-    with pytest.raises(ValueError, match=r"RewardWeights.position must be a finite number >= 0, got nan"):
+    with pytest.raises(ValueError, match=r"RewardWeights.position must be a number in \[0, 1e\+06\], got nan"):
         RewardWeights(position=float("nan"))
-    with pytest.raises(ValueError, match=r"RewardWeights.alive must be a finite number >= 0, got inf"):
+    with pytest.raises(ValueError, match=r"RewardWeights.alive must be a number in \[0, 1e\+06\], got inf"):
         RewardWeights(alive=float("inf"))
     with pytest.raises(TypeError, match="RewardWeights.crash"):
         RewardWeights(crash=True)

@@ -9,10 +9,14 @@ from typing import Any
 
 from hexa_gym.validation import real
 
+MAX_WEIGHT = 1e6
+"""Largest reward weight: beyond it a tracking error of a flight's size no longer gives a finite reward in the
+float32 buffers of RL libraries (3.4e38), and the weight is almost surely a units mistake."""
+
 
 @dataclass(frozen=True)
 class RewardWeights:
-    """Weights of :func:`tracking_reward`, each a finite number >= 0. Units: per metre, per rad, per m/s."""
+    """Weights of :func:`tracking_reward`, each in ``[0, MAX_WEIGHT]``. Units: per metre, per rad, per m/s."""
 
     alive: float = 1.0
     position: float = 1.0  # 1/m
@@ -23,9 +27,10 @@ class RewardWeights:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = real(f"RewardWeights.{f.name}", getattr(self, f.name), "a finite number >= 0")
-            if value < 0.0:
-                raise ValueError(f"RewardWeights.{f.name} must be a finite number >= 0, got {value!r}")
+            what = f"a number in [0, {MAX_WEIGHT:g}]"
+            value = real(f"RewardWeights.{f.name}", getattr(self, f.name), what)
+            if not 0.0 <= value <= MAX_WEIGHT:
+                raise ValueError(f"RewardWeights.{f.name} must be {what}, got {value!r}")
             object.__setattr__(self, f.name, value)
 
     @classmethod
@@ -40,7 +45,10 @@ class RewardWeights:
             unknown = sorted(str(k) for k in weights if k not in allowed)
             if unknown:
                 raise ValueError(f"{name} has unknown keys {unknown}; allowed: {allowed}")
-            return cls(**weights)
+            try:
+                return cls(**weights)
+            except (TypeError, ValueError) as exc:
+                raise type(exc)(f"{name}: {exc}") from None
         raise TypeError(f"{name} must be a RewardWeights or a mapping of its fields, got {type(weights).__name__}")
 
 
@@ -66,9 +74,9 @@ def tracking_reward(
     effort = sum(((w - hover_speed) / omega_max) ** 2 for w in speeds) / len(speeds)
     r = (
         weights.alive
-        - weights.position * math.sqrt(ex * ex + ey * ey + ez * ez)
-        - weights.attitude * math.sqrt(ea[0] ** 2 + ea[1] ** 2 + ea[2] ** 2)
-        - weights.velocity * math.sqrt(evx * evx + evy * evy + evz * evz)
+        - weights.position * math.hypot(ex, ey, ez)  # hypot: no overflow of the squares
+        - weights.attitude * math.hypot(ea[0], ea[1], ea[2])
+        - weights.velocity * math.hypot(evx, evy, evz)
         - weights.effort * effort
     )
     return r - weights.crash if crashed else r

@@ -206,7 +206,10 @@ class TiltedHexarotorEnv(gym.Env):
             )
 
         self.params = params  # nominal: what controllers and the wrench mixer are told
-        self.allocator = Allocator(params)
+        try:
+            self.allocator = Allocator(params)
+        except ValueError as exc:
+            raise ValueError(f"params give no usable wrench allocation (arm_length, alpha_deg): {exc}") from None
         self.physics_dt = 1.0 / self.physics_hz
         self.control_dt = 1.0 / self.control_hz
         self.substeps = self.physics_hz // self.control_hz
@@ -453,7 +456,10 @@ class TiltedHexarotorEnv(gym.Env):
     def _check_action(self, action: ArrayLike) -> list[float]:
         """The action as a list of floats; ``TypeError`` for non-real entries, ``ValueError`` for a wrong
         shape or a NaN/inf entry."""
-        a = np.asarray(action)
+        try:
+            a = np.asarray(action)
+        except ValueError as exc:  # ragged nesting
+            raise ValueError(f"action must be {self.params.n_rotors} numbers, got {action!r} ({exc})") from None
         if a.dtype.kind not in "fiu":  # complex, bool, str, object: not rotor speeds / a wrench
             raise TypeError(f"action must hold real numbers, got dtype {a.dtype}: {action!r}")
         n = self.params.n_rotors

@@ -121,8 +121,8 @@ class ResidualPolicy:
             metadata = json.loads(meta_path.read_text())
             config = ResidualConfig(**metadata["config"])
             base_name = metadata.get("base", "pd")
-            if not isinstance(base_name, str):
-                raise TypeError(f"'base' must be a policy name, got {base_name!r}")
+            if base_name not in BASE_POLICIES:
+                raise ValueError(f"'base' must be one of {', '.join(BASE_POLICIES)}, got {base_name!r}")
         except (ValueError, KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"corrupt residual checkpoint metadata {meta_path}: {exc}") from exc
         try:

@@ -85,11 +85,33 @@ def test_hover_wrench_balances_gravity() -> None:
     assert_allclose(delta_1(np.zeros(3), np.zeros(3), P.mass, P.inertia, P.g), [0, 0, -9.81, 0, 0, 0])  # NOTES E6
 
 
-def test_authority_matches_notes() -> None:
-    """NOTES E8/E11: about 2.6, 2.3, 1.4 N m at hover; lateral 1.8 m/s^2 in the weakest direction."""
-    a = hover_authority(P)
-    assert_allclose(a[3:], [2.6, 2.25, 1.41], rtol=0.02)
-    assert_allclose(min(a[:2]) / P.mass, 1.79, rtol=0.02)
+def test_authority_matches_closed_form() -> None:
+    """Hover authority (docs/paper-notes.md#e8, #e11) against the allocation inverted by hand.
+
+    Rotor k sits at zeta_k = k pi / 3 with tilt s_k alpha, s_k = (-1)^k. Per newton of thrust its
+    force is (s_k sin(a) sin(zeta_k), -s_k sin(a) cos(zeta_k), cos(a)) and its moment, lever arm plus
+    drag, is (P sin(zeta_k), -P cos(zeta_k), s_k Q) with P = L cos(a) + sigma sin(a) and
+    Q = sigma cos(a) - L sin(a). On the six-point grid s_k sin(zeta_k) = -sin(2 zeta_k) and
+    s_k cos(zeta_k) = cos(2 zeta_k), so the six rows of F are the orthogonal Fourier vectors
+    sin 2z, cos 2z, 1, sin z, cos z, cos 3z, with squared norms 3, 3, 6, 3, 3, 6. Hence
+    F^-1 = F^T (F F^T)^-1: column j of F^-1 is row j of F over its squared norm. Around level hover
+    (thrust t_h = m g / (6 cos a) on every rotor, far below the maximum) the extra wrench along axis j
+    is limited by the rotor whose thrust reaches zero first: t_h / max_k |F^-1[k, j]|. That gives
+    x: 2 sqrt(3) sin(a) t_h, y: 3 sin(a) t_h, z: 6 cos(a) t_h = m g,
+    roll: 2 sqrt(3) P t_h, pitch: 3 P t_h, yaw: 6 |Q| t_h.
+    Default airframe: roll 2.60, pitch 2.25, yaw 1.41 N m; the weakest lateral direction (y) gives
+    3 sin(a) t_h / m = g tan(a) / 2 = 1.79 m/s^2, half the g tan(a) bound.
+    """
+    a, sigma, L = P.alpha, P.sigma, P.arm_length
+    t_h = P.mass * P.g / (6.0 * math.cos(a))
+    p_arm = L * math.cos(a) + sigma * math.sin(a)
+    q_arm = sigma * math.cos(a) - L * math.sin(a)
+    s3 = math.sqrt(3.0)
+    expected = [2 * s3 * math.sin(a) * t_h, 3 * math.sin(a) * t_h, 6 * math.cos(a) * t_h]
+    expected += [2 * s3 * p_arm * t_h, 3 * p_arm * t_h, 6 * abs(q_arm) * t_h]
+    assert_allclose(hover_authority(P), expected, rtol=1e-9)
+    assert_allclose(expected[2], P.mass * P.g, rtol=1e-12)
+    assert_allclose(min(hover_authority(P)[:2]) / P.mass, P.g * math.tan(a) / 2.0, rtol=1e-9)
     assert_allclose(lateral_acceleration_limit(P), 9.81 * math.tan(math.radians(20.0)))
 
 

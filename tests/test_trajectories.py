@@ -63,16 +63,21 @@ def test_ramped_lemniscate_starts_and_ends_at_rest() -> None:
 
 
 def test_feasibility_e8() -> None:
-    paper = Lemniscate()
-    assert_allclose(paper.max_acceleration(), 41.0, rtol=0.02)  # NOTES E8
-    assert_allclose(paper.max_speed(), 4.4, rtol=0.02)
+    """docs/paper-notes.md#e8. Eq. 40 is r(theta) = a (cos, sin cos) / (1 + sin^2) with theta = w t,
+    w = 2 pi f_t. Near the tips (theta = 0) x = a (1 - 3 theta^2 / 2) + O(theta^4) and y = a theta + O(theta^3),
+    so |dr/dtheta| = a and |d2r/dtheta2| = 3 a there, the maxima over the loop (at the crossing both
+    are smaller: a / sqrt(2) and 0). Peak speed sqrt((a w)^2 + b^2), peak horizontal acceleration 3 a w^2."""
+    paper = Lemniscate()  # a = 1.4 m, b = 0.2 m/s, f_t = 0.5 Hz
+    w = 2 * math.pi * 0.5
+    assert_allclose(paper.max_acceleration(), 3 * 1.4 * w**2, rtol=1e-6)  # 41.5 m/s^2
+    assert_allclose(paper.max_speed(), math.hypot(1.4 * w, 0.2), rtol=1e-6)  # 4.4 m/s
     report = paper.feasibility()
     assert not report.feasible
     assert_allclose(report.tan_alpha_limit, 9.81 * math.tan(math.radians(20)))
     with pytest.raises(ValueError, match="weakest direction"):
         paper.check_feasible()
     slow = Lemniscate(f_t=0.08)
-    assert_allclose(slow.max_acceleration(), 1.06, rtol=0.02)
+    assert_allclose(slow.max_acceleration(), 3 * 1.4 * (2 * math.pi * 0.08) ** 2, rtol=1e-6)  # 1.06 m/s^2
     assert slow.feasibility().feasible
     slow.check_feasible()
 

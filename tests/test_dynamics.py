@@ -44,7 +44,7 @@ def test_coriolis_against_numerical_derivative_of_m(eta, eta_dot, inertia) -> No
 @pytest.mark.parametrize(("eta", "eta_dot"), CASES, ids=IDS)
 @pytest.mark.parametrize("inertia", [P.inertia, I_FULL], ids=["diag", "full"])
 def test_euler_lagrange_form_equals_newton_euler(eta, eta_dot, inertia) -> None:
-    """M eta_ddot + C eta_dot = Omega^T tau, with tau = I w_dot + w x I w from a numerical w_dot (E7)."""
+    """M eta_ddot + C eta_dot = Omega^T tau, with tau = I w_dot + w x I w from a numerical w_dot (docs/paper-notes.md#e7)."""
     I = np.diag(inertia) if np.ndim(inertia) == 1 else np.asarray(inertia)
     eta_ddot = np.array([0.5, -1.0, 0.3])
 
@@ -82,7 +82,9 @@ def test_state_derivative_is_b2_u_plus_delta1(eta, eta_dot) -> None:
 def test_hover_wrench_balances_gravity() -> None:
     _, x2_dot = state_derivative(np.array([0, 0, 1, 0.1, -0.1, 0.5]), np.zeros(6), hover_wrench(P, (0.1, -0.1, 0.5)), P)
     assert_allclose(x2_dot, np.zeros(6), atol=1e-12)
-    assert_allclose(delta_1(np.zeros(3), np.zeros(3), P.mass, P.inertia, P.g), [0, 0, -9.81, 0, 0, 0])  # NOTES E6
+    assert_allclose(
+        delta_1(np.zeros(3), np.zeros(3), P.mass, P.inertia, P.g), [0, 0, -9.81, 0, 0, 0]
+    )  # docs/paper-notes.md#e6
 
 
 def test_authority_matches_closed_form() -> None:

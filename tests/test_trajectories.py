@@ -1,4 +1,4 @@
-"""Trajectories: analytic derivatives against finite differences, set points, eq. 40, feasibility (E8)."""
+"""Trajectories: analytic derivatives against finite differences, set points, eq. 40, feasibility (docs/paper-notes.md#e8)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,11 @@
-"""The small protocol that disturbance wrappers use on ``env.unwrapped``.
+"""The small protocol that disturbance wrappers use on the env, and the observation layout.
 
-Any environment can host hexa_gym's wrappers if its unwrapped env provides these members
-(``TiltedHexarotorEnv`` does; ``tests/`` holds a toy env that implements only this):
+Any environment can host hexa_gym's wrappers if some layer of it (``env.unwrapped`` or any
+``gymnasium.Wrapper`` in the chain, e.g. an adapter around an env one does not own) provides the
+members that the wrappers in use need. Each wrapper declares its own short list in
+``requires`` and checks only those, statically, at construction (:func:`find_protocol`);
+``TiltedHexarotorEnv`` implements all of them, ``tests/toy_env.py`` and
+``tests/quad_box_env.py`` implement them from scratch.
 
 ==============================================  ===============================================
 member                                          meaning
@@ -9,28 +13,37 @@ member                                          meaning
 ``sim_time`` (float, read-only)                 simulated time in s since reset
 ``set_external_wrench(source, force_world,      set the force (N, world frame) and torque (N m,
 torque_body)``                                  body frame) from ``source``; it persists until
-                                                changed; different sources add up
+                                                changed; different sources add up; the env
+                                                applies the sum at **every physics sub-step**
 ``clear_external_wrench(source=None)``          remove one source, or all of them
 ``external_wrench`` (read-only)                 the summed ``(force_world, torque_body)``
 ``true_state`` (read-only)                      a :class:`State` of the true (noise-free) body
-``true_params`` (read-only)                     the :class:`~hexa_gym.params.HexarotorParams`
-                                                the engine simulates now
-``set_true_params(params)``                     change the simulated airframe (mass, inertia,
-                                                k_f, sigma, motor lags); controllers are not told
+``true_params`` (read-only)                     the airframe params the engine simulates now
+                                                (any object with the fields a wrapper needs)
+``set_true_params(params)``                     change the simulated airframe; controllers are
+                                                not told
 ``rotor_effectiveness`` (read-only, (n,))       per-rotor thrust factor in [0, 1]
 ``set_rotor_effectiveness(values)``             set it (1 = healthy, 0 = dead rotor)
-``np_random``                                   the env's seeded generator
+``np_random``                                   the env's seeded generator (no wrapper draws
+                                                from it: each has its own stream)
 ==============================================  ===============================================
 
-``reset`` clears every external wrench source, restores the params and effectiveness given to
-the constructor; wrappers re-apply what they need after ``reset``.
+Conventions: SI units; world frame ENU, z up, gravity along -z; body frame forward-left-up;
+Euler angles Z-Y-X, ``R = Rz(psi) Ry(theta) Rx(phi)`` body-to-world, ``euler_rates`` their
+time derivatives. ``reset`` clears every external wrench source and restores the params and
+effectiveness given to the constructor; wrappers re-apply what they need after ``reset``.
+:class:`hexa_gym.wrappers.WrenchRegistry` implements the wrench members for any engine.
 """
 
 from __future__ import annotations
 
+import inspect
+import operator
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
@@ -88,16 +101,107 @@ class State:
         return np.concatenate([self.velocity, self.euler_rates])
 
 
-def check_protocol(env: Any) -> Any:
-    """Return ``env.unwrapped`` if it implements the wrapper protocol, else raise ``TypeError``.
+def protocol_chain(env: Any) -> list[Any]:
+    """The layers of ``env`` from the outermost wrapper down to ``env.unwrapped`` (inclusive)."""
+    layers = [env]
+    while isinstance(layers[-1], gym.Wrapper):
+        layers.append(layers[-1].env)
+    return layers
 
-    The error names every missing member.
+
+def has_member(obj: Any, name: str) -> bool:
+    """True if ``obj`` statically has ``name`` (``inspect.getattr_static``: properties are not run).
+
+    A property without a getter counts as missing.
     """
-    base = getattr(env, "unwrapped", env)
-    missing = [name for name in PROTOCOL_MEMBERS if not hasattr(base, name)]
-    if missing:
-        raise TypeError(
-            f"{type(base).__name__} does not implement the hexa_gym wrapper protocol: missing "
-            f"{', '.join(missing)} (see hexa_gym.protocol)"
-        )
-    return base
+    try:
+        attr = inspect.getattr_static(obj, name)
+    except AttributeError:
+        return False
+    return not (isinstance(attr, property) and attr.fget is None)
+
+
+def find_protocol(env: Any, members: Sequence[str] = PROTOCOL_MEMBERS, who: str = "this wrapper") -> Any:
+    """The first layer of the wrapper chain of ``env`` (outermost first, see :func:`protocol_chain`)
+    that has every member in ``members``, else ``TypeError`` naming what is missing.
+
+    Members are looked up statically (:func:`has_member`), so a property that raises is not
+    mistaken for a missing member. The protocol may live on ``env.unwrapped`` or on any
+    ``gymnasium.Wrapper`` in the chain (an adapter around an env one does not own).
+    """
+    layers = protocol_chain(env)
+    if not members:
+        return layers[-1]
+    best, best_missing = layers[-1], list(members)
+    for layer in layers:
+        missing = [m for m in members if not has_member(layer, m)]
+        if not missing:
+            return layer
+        if len(missing) < len(best_missing):
+            best, best_missing = layer, missing
+    names = " > ".join(type(layer).__name__ for layer in layers)
+    raise TypeError(
+        f"{who} needs {', '.join(members)} of the hexa_gym wrapper protocol, but no layer of the env "
+        f"({names}) has them all: {type(best).__name__} is missing {', '.join(best_missing)} (see hexa_gym.protocol)"
+    )
+
+
+def check_protocol(env: Any, members: Sequence[str] = PROTOCOL_MEMBERS, who: str = "this wrapper") -> Any:
+    """Alias of :func:`find_protocol`: the layer that implements ``members`` (default: all of them)."""
+    return find_protocol(env, members, who)
+
+
+def _indices(name: str, value: Any, size: int | None) -> tuple[int, ...]:
+    if isinstance(value, slice):
+        if size is None and (value.stop is None or value.stop < 0):
+            raise ValueError(f"{name} as a slice needs an explicit non-negative stop, got {value!r}")
+        idx = range(*value.indices(size if size is not None else value.stop))
+    else:
+        try:
+            idx = [operator.index(i) for i in value]
+        except TypeError:
+            raise TypeError(f"{name} must be a slice or a sequence of 6 integer indices, got {value!r}") from None
+    out = tuple(int(i) for i in idx)
+    if len(out) != 6:
+        raise ValueError(f"{name} must select 6 entries (3 translational, 3 rotational), got {len(out)}: {out}")
+    if size is not None and any(not -size <= i < size for i in out):
+        raise ValueError(f"{name} must be in [0, {size - 1}] for an observation of size {size}, got {out}")
+    if size is not None:
+        out = tuple(i % size for i in out)
+    return out
+
+
+@dataclass(frozen=True)
+class ObservationLayout:
+    """Where x1 and x2 sit in a flat observation (what :class:`~hexa_gym.wrappers.SensorNoise` perturbs).
+
+    Attributes
+    ----------
+    x1:
+        6 indices of (x, y, z) position in m and (phi, theta, psi) Z-Y-X Euler angles in rad.
+    x2:
+        6 indices of the world-frame velocity in m/s and the Euler rates in rad/s.
+
+    An env declares its layout as an ``observation_layout`` attribute; hexa_gym's own
+    observation (:mod:`hexa_gym.observation`) is :data:`HEXA_GYM_LAYOUT`.
+    """
+
+    x1: tuple[int, ...]
+    x2: tuple[int, ...]
+
+    @classmethod
+    def make(cls, x1: Any, x2: Any, size: int | None = None) -> ObservationLayout:
+        """A layout from slices or index sequences, checked against an observation of ``size`` entries."""
+        a, b = _indices("x1 indices", x1, size), _indices("x2 indices", x2, size)
+        if len(set(a) | set(b)) != 12:
+            raise ValueError(f"x1 and x2 indices must be 12 distinct entries, got {a} and {b}")
+        return cls(a, b)
+
+    @property
+    def indices(self) -> NDArray[np.intp]:
+        """x1 then x2 indices, shape (12,)."""
+        return np.array(self.x1 + self.x2, dtype=np.intp)
+
+
+HEXA_GYM_LAYOUT = ObservationLayout(tuple(range(0, 6)), tuple(range(6, 12)))
+"""The layout of ``TiltedHexarotor-v0``'s observation: x1 = entries 0-5, x2 = entries 6-11."""

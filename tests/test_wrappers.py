@@ -218,9 +218,21 @@ class NotAProtocolEnv(gym.Env):
     action_space = gym.spaces.Box(-1.0, 1.0, (6,))
 
 
-@pytest.mark.parametrize("name", list(ALL_WRAPPERS))
+REQUIRES = {  # the README's per-wrapper requirements table
+    "WindShear": "sim_time, set_external_wrench",
+    "WindBlow": "sim_time, set_external_wrench",
+    "Payload": "sim_time, set_external_wrench",
+    "PayloadMass": "sim_time, set_external_wrench, true_state, true_params, set_true_params",
+    "WrenchSchedule": "sim_time, set_external_wrench",  # a table; fn(t, state) adds true_state
+    "DrydenWind": "sim_time, set_external_wrench, true_state",
+    "ParameterRandomization": "true_params, set_true_params",
+    "MotorFault": "sim_time, rotor_effectiveness, set_rotor_effectiveness",
+}
+
+
+@pytest.mark.parametrize("name", list(REQUIRES))
 def test_env_without_protocol_raises_type_error_naming_members(name: str) -> None:
-    with pytest.raises(TypeError, match="sim_time.*set_external_wrench"):
+    with pytest.raises(TypeError, match=rf"{name} needs .* NotAProtocolEnv is missing {REQUIRES[name]} \(see"):
         ALL_WRAPPERS[name](NotAProtocolEnv())
 
 
@@ -228,8 +240,9 @@ def test_partial_protocol_names_the_missing_attribute() -> None:
     class NoState(ToyPointMassEnv):
         true_state = property()  # no getter: reading it raises AttributeError
 
-    with pytest.raises(TypeError, match=r"missing true_state \(see"):
-        WindShear(NoState())
+    with pytest.raises(TypeError, match=r"NoState is missing true_state \(see"):
+        DrydenWind(NoState())
+    WindShear(NoState())  # needs no state
 
 
 BAD_ARGS = [
@@ -390,3 +403,43 @@ def test_record_constructor_args() -> None:
         cls = globals()[name]
         assert issubclass(cls, gym.utils.RecordConstructorArgs)
         assert "Example" in cls.__doc__ and ">>>" in cls.__doc__
+
+
+# ------------------------------------------------------------------------ independent random streams
+def gusts(env: gym.Env, n: int = 50, seed: int = 4) -> np.ndarray:
+    return np.array([i["disturbance"]["sources"]["DrydenWind"]["gust_uvw"] for i in run(env, n, seed=seed)])
+
+
+def test_adding_a_zero_std_sensor_noise_leaves_dryden_gusts_bit_identical() -> None:
+    alone = gusts(DrydenWind(ToyPointMassEnv(0.02)))
+    assert_array_equal(gusts(SensorNoise(DrydenWind(ToyPointMassEnv(0.02)), std_x1=0.0, std_x2=0.0)), alone)
+    assert_array_equal(gusts(DrydenWind(SensorNoise(ToyPointMassEnv(0.02), std_x1=0.0, std_x2=0.0))), alone)
+    # other random wrappers around it, inside it or beside it change nothing either
+    crowded = ParameterRandomization(DrydenWind(SensorNoise(ParameterRandomization(ToyPointMassEnv(0.02)))))
+    assert_array_equal(gusts(crowded), alone)
+    assert not np.array_equal(gusts(DrydenWind(ToyPointMassEnv(0.02)), seed=5), alone)
+
+
+def test_two_wrappers_of_one_kind_draw_different_streams() -> None:
+    env = DrydenWind(DrydenWind(ToyPointMassEnv(0.02)))
+    infos = run(env, 20, seed=0)
+    a = np.array([i["disturbance"]["sources"]["DrydenWind"]["gust_uvw"] for i in infos])
+    b = np.array([i["disturbance"]["sources"]["DrydenWind#2"]["gust_uvw"] for i in infos])
+    assert not np.any(a == b)
+
+
+def test_reset_without_seed_continues_the_stream() -> None:
+    env = DrydenWind(ToyPointMassEnv(0.02))
+    first = gusts(env, seed=3)
+    env.reset()
+    again = gusts_unseeded(env)
+    assert not np.array_equal(again, first)
+    assert_array_equal(gusts(DrydenWind(ToyPointMassEnv(0.02)), seed=3), first)
+
+
+def gusts_unseeded(env: gym.Env, n: int = 50) -> np.ndarray:
+    _, info = env.reset()
+    rows = [info]
+    for _ in range(n):
+        rows.append(env.step(env.unwrapped.hover_action())[4])
+    return np.array([i["disturbance"]["sources"]["DrydenWind"]["gust_uvw"] for i in rows])

@@ -21,7 +21,7 @@ from gymnasium import spaces
 from hexa_gym.kinematics import rotation_matrix
 from hexa_gym.observation import OBS_SIZE, build_observation
 from hexa_gym.params import HexarotorParams
-from hexa_gym.protocol import State
+from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
 
 REF_POSE = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
 
@@ -30,6 +30,7 @@ class ToyPointMassEnv(gym.Env):
     """Double-integrator rigid body implementing the protocol; ``dt`` is the control step in s."""
 
     metadata = {"render_modes": []}
+    observation_layout = HEXA_GYM_LAYOUT
 
     def __init__(self, dt: float = 0.01, params: HexarotorParams | None = None) -> None:
         self.params = params or HexarotorParams()  # nominal

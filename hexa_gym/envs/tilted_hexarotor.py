@@ -29,7 +29,7 @@ from hexa_gym.kinematics import (
 )
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import HexarotorParams
-from hexa_gym.protocol import State
+from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
 from hexa_gym.trajectories import Hover, Reference, Trajectory
 
 Array = NDArray[np.float64]
@@ -111,6 +111,7 @@ class TiltedHexarotorEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+    observation_layout = HEXA_GYM_LAYOUT  # where x1, x2 are in the observation (for SensorNoise)
 
     def __init__(
         self,

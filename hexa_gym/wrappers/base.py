@@ -1,8 +1,17 @@
 """Shared machinery of the disturbance wrappers.
 
-Every disturbance wrapper talks to the env only through the protocol of
-:mod:`hexa_gym.protocol` on ``env.unwrapped``, so it runs on ``TiltedHexarotor-v0`` and on any
-env of one's own that provides those few members.
+Every disturbance wrapper talks to the env only through the members of :mod:`hexa_gym.protocol`
+that it lists in ``requires`` (found on ``env.unwrapped`` or on any wrapper of the chain), so it
+runs on ``TiltedHexarotor-v0`` and on any env of one's own that provides those few members.
+
+Random streams
+--------------
+No wrapper draws from the env's ``np_random``. Each random wrapper owns a generator
+(:attr:`DisturbanceMixin.rng`), re-derived at every ``reset(seed=s)`` from ``s`` and the
+wrapper's ``source`` name (:func:`stream_seed`: a ``numpy.random.SeedSequence`` whose spawn
+key is a hash of the name). Adding, removing or reordering other wrappers therefore leaves a
+wrapper's draws bit-identical; a ``reset()`` without a seed continues the stream, and a first
+reset without any seed draws fresh entropy (as Gymnasium envs do).
 
 What a wrapper applied is reported in ``info["disturbance"]``:
 
@@ -24,14 +33,16 @@ step and holds it for that step (zero-order hold at the control rate).
 
 from __future__ import annotations
 
+import hashlib
 import math
+from collections.abc import Sequence
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.protocol import State, check_protocol
+from hexa_gym.protocol import PROTOCOL_MEMBERS, State, find_protocol
 
 Array = NDArray[np.float64]
 ZERO3: Array = np.zeros(3)
@@ -119,20 +130,53 @@ def _unique_source(env: gym.Env, wanted: str) -> str:
     return f"{wanted}#{k}"
 
 
-class DisturbanceMixin:
-    """Protocol check and source naming shared by all hexa_gym disturbance wrappers.
+def stream_key(source: str) -> tuple[int, ...]:
+    """Spawn key of the random stream of the wrapper named ``source``: 4 words of its SHA-256."""
+    digest = hashlib.sha256(source.encode("utf-8")).digest()
+    return tuple(int.from_bytes(digest[i : i + 4], "little") for i in range(0, 16, 4))
 
-    Call :meth:`_init_disturbance` right after ``gym.Wrapper.__init__``.
+
+def stream_seed(seed: int | None, source: str) -> np.random.SeedSequence:
+    """The ``SeedSequence`` of wrapper ``source`` for ``reset(seed=seed)`` (``None``: fresh entropy)."""
+    return np.random.SeedSequence(seed, spawn_key=stream_key(source))
+
+
+class DisturbanceMixin:
+    """Protocol check, source naming and the own random stream shared by all hexa_gym wrappers.
+
+    Call :meth:`_init_disturbance` right after ``gym.Wrapper.__init__`` and
+    :meth:`_seed_stream` with the ``seed`` of every ``reset``.
+
+    ``requires`` lists the protocol members the wrapper uses (checked at construction, on the
+    first layer of the wrapper chain that has them all; that layer is ``self.base``). A subclass
+    that does not set it is checked for the whole protocol.
     """
 
+    requires: tuple[str, ...] = PROTOCOL_MEMBERS
     source: str
     base: Any
+    _rng: np.random.Generator | None = None
 
-    def _init_disturbance(self, env: gym.Env, source: str | None) -> None:
-        self.base = check_protocol(env)
+    def _init_disturbance(self, env: gym.Env, source: str | None, requires: Sequence[str] | None = None) -> None:
         if source is not None and not (isinstance(source, str) and source):
             raise ValueError(f"source must be a non-empty string, got {source!r}")
+        members = tuple(self.requires if requires is None else requires)
+        self.base = find_protocol(env, members, type(self).__name__)
         self.source = _unique_source(env, source or type(self).__name__)
+        self._rng = None
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """This wrapper's own generator (see the module doc: independent of every other wrapper)."""
+        if self._rng is None:
+            self._seed_stream(None)
+        assert self._rng is not None
+        return self._rng
+
+    def _seed_stream(self, seed: int | None) -> None:
+        """Re-derive :attr:`rng` from ``seed`` and ``self.source``; ``None`` keeps the current stream."""
+        if seed is not None or self._rng is None:
+            self._rng = np.random.default_rng(stream_seed(seed, self.source))
 
 
 class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
@@ -147,9 +191,9 @@ class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
 
     uses_state: bool = True
 
-    def __init__(self, env: gym.Env, source: str | None = None) -> None:
+    def __init__(self, env: gym.Env, source: str | None = None, requires: Sequence[str] | None = None) -> None:
         gym.Wrapper.__init__(self, env)
-        self._init_disturbance(env, source)
+        self._init_disturbance(env, source, requires)
 
     def on_reset(self) -> dict[str, Any]:
         """Hook run after the inner ``reset``; returns detail for the reset info."""
@@ -161,6 +205,7 @@ class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)
+        self._seed_stream(seed)
         detail = self.on_reset()
         return obs, add_disturbance_info(info, self.source, **detail)
 
@@ -175,8 +220,11 @@ class WrenchWrapper(DisturbanceWrapper):
     """Base of wrappers that add an external force/torque through ``set_external_wrench``.
 
     Subclasses implement :meth:`wrench`; this class sets it under ``self.source`` before every
-    inner step (zero-order hold at the control rate) and reports it in ``info``.
+    inner step (zero-order hold at the control rate) and reports it in ``info``. It needs
+    ``sim_time`` and ``set_external_wrench``, plus ``true_state`` when ``uses_state``.
     """
+
+    requires = ("sim_time", "set_external_wrench", "true_state")
 
     def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
         """Return ``(force_world, torque_body)`` in (N, N m), shapes (3,), for time ``t`` in s."""

@@ -23,7 +23,8 @@ horizontal to its left, ``w`` is world up.
 Each filter is discretised exactly (zero-order hold of the state transition and the noise
 covariance of the continuous process, Van Loan's method), so the sampled gust has the specified
 variance at any step; it starts from its stationary distribution. The white noise comes only
-from ``env.unwrapped.np_random`` (5 standard normals per step).
+from the wrapper's own generator (``rng``, 5 standard normals per step; see
+:mod:`hexa_gym.wrappers.base`).
 
 Drag model
 ----------
@@ -288,14 +289,14 @@ class DrydenWind(WrenchWrapper, gym.utils.RecordConstructorArgs):
         return self.spec_values["sigma"]
 
     def on_reset(self) -> dict[str, Any]:
-        self._uvw = self.gust.reset(self.base.np_random)
+        self._uvw = self.gust.reset(self.rng)
         self._t_last = None
         self._wind = self._mean_world + self._axes @ self._uvw
         return {"wind_world": self._wind.copy(), "gust_uvw": self._uvw.copy()}
 
     def wrench(self, t: float, state: State) -> tuple[Array, Array]:
         if self._t_last is not None and t > self._t_last:
-            self._uvw = self.gust.step(t - self._t_last, self.base.np_random)
+            self._uvw = self.gust.step(t - self._t_last, self.rng)
         self._t_last = t
         self._wind = self._mean_world + self._axes @ self._uvw
         v_rel = self._wind - state.velocity if self._relative else self._wind

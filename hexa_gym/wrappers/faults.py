@@ -44,6 +44,7 @@ class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
     """
 
     uses_state = False
+    requires = ("sim_time", "rotor_effectiveness", "set_rotor_effectiveness")
 
     def __init__(
         self,

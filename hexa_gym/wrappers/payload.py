@@ -81,6 +81,8 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
     >>> env = PayloadMass(gym.make("TiltedHexarotor-v0"), start=15.0, com_offset=(0.05, 0.0, -0.1))
     """
 
+    requires = ("sim_time", "set_external_wrench", "true_state", "true_params", "set_true_params")
+
     def __init__(
         self,
         env: gym.Env,

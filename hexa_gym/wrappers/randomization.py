@@ -65,7 +65,7 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
     """At every reset, draw the true mass, inertia, k_f, sigma and motor time constants.
 
     Each is its constructor value times a factor drawn uniformly in ``[1 - r, 1 + r]`` from
-    ``env.unwrapped.np_random`` after the inner reset (so ``reset(seed=...)`` fixes the draw),
+    this wrapper's own generator after the inner reset (so ``reset(seed=...)`` fixes the draw),
     and is set with ``set_true_params``. The env's nominal ``params``, which controllers use,
     are not touched: that mismatch is the point.
 
@@ -90,6 +90,7 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
     """
 
     uses_state = False
+    requires = ("true_params", "set_true_params")
 
     def __init__(
         self,
@@ -121,7 +122,7 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
         self.factors: dict[str, Any] = {}
 
     def on_reset(self) -> dict[str, Any]:
-        self.true_params, self.factors = randomize_params(self.base.true_params, self.base.np_random, **self._ranges)
+        self.true_params, self.factors = randomize_params(self.base.true_params, self.rng, **self._ranges)
         self.base.set_true_params(self.true_params)
         return self.detail()
 

@@ -101,6 +101,7 @@ class _WindowedForce(WrenchWrapper):
 
     _fn: Callable[[float], Array]
     uses_state = False
+    requires = ("sim_time", "set_external_wrench")
 
     def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
         return self._fn(t), ZERO3
@@ -313,18 +314,19 @@ class WrenchSchedule(WrenchWrapper, gym.utils.RecordConstructorArgs):
         source: str | None = None,
     ) -> None:
         gym.utils.RecordConstructorArgs.__init__(self, fn=fn, table=table, source=source)
-        WrenchWrapper.__init__(self, env, source)
         if (fn is None) == (table is None):
             raise ValueError("give exactly one of fn (a function of time) and table (piecewise constant)")
         self._fn = fn
         if fn is not None:
             if not callable(fn):
-                raise ValueError(f"fn must be callable as fn(t) or fn(t, state), got {type(fn).__name__}")
+                raise TypeError(f"fn must be callable as fn(t) or fn(t, state), got {type(fn).__name__}")
             self._with_state = _accepts_state(fn)
         else:
             self._with_state = False
             self._times, self._forces, self._torques = _check_table(table)  # type: ignore[arg-type]
         self.uses_state = self._with_state
+        needs = ("sim_time", "set_external_wrench") + (("true_state",) if self._with_state else ())
+        WrenchWrapper.__init__(self, env, source, requires=needs)
 
     def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
         if self._fn is not None:

@@ -1,14 +1,17 @@
-"""Sensor noise on the measured state of the observation (never on the reference)."""
+"""Sensor noise, bias, delay and update rate on the measured state of the observation."""
 
 from __future__ import annotations
 
+import math
+from collections import deque
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.observation import X1, X2
+from hexa_gym.protocol import ObservationLayout, has_member, protocol_chain
+from hexa_gym.sensing import SensingModel
 from hexa_gym.wrappers.base import Array, DisturbanceMixin, add_disturbance_info
 
 DEFAULT_STD_X1 = (0.01, 0.01, 0.01, 0.005, 0.005, 0.005)
@@ -17,38 +20,105 @@ DEFAULT_STD_X2 = (0.05, 0.05, 0.05, 0.02, 0.02, 0.02)
 """Default noise std of x2 = (velocity m/s, Euler rates rad/s)."""
 
 
-def _check6(name: str, value: ArrayLike, unit: str, nonnegative: bool) -> Array:
-    v = np.asarray(value, dtype=float)
-    if v.ndim == 0:
-        v = np.full(6, float(v))
-    if v.shape != (6,):
-        raise ValueError(f"{name} must be a scalar or have shape (6,) ({unit}), got shape {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{name} must be finite ({unit}), got {v.tolist()}")
-    if nonnegative and np.any(v < 0):
-        raise ValueError(f"{name} must be in [0, inf) ({unit}), got {v.tolist()}")
+def _declared(env: gym.Env, name: str) -> Any:
+    """The attribute ``name`` of the first layer of the chain that statically has it, else None."""
+    for layer in protocol_chain(env):
+        if has_member(layer, name):
+            return getattr(layer, name)
+    return None
+
+
+def _layout(env: gym.Env, x1_indices: Any, x2_indices: Any) -> ObservationLayout:
+    shape = getattr(env.observation_space, "shape", None)
+    if not isinstance(env.observation_space, gym.spaces.Box) or shape is None or len(shape) != 1:
+        raise ValueError(
+            f"SensorNoise needs a flat Box observation (shape (n,)), got {env.observation_space!r}; flatten it first "
+            "(gymnasium.wrappers.FlattenObservation) and pass x1_indices and x2_indices"
+        )
+    if (x1_indices is None) != (x2_indices is None):
+        raise ValueError(
+            "give both x1_indices and x2_indices (or neither, for an env that declares observation_layout)"
+        )
+    if x1_indices is not None:
+        return ObservationLayout.make(x1_indices, x2_indices, shape[0])
+    declared = _declared(env, "observation_layout")
+    if declared is None:
+        raise ValueError(
+            "SensorNoise does not know where x1 = (position m, Euler angles rad) and x2 = (velocity m/s, Euler rates "
+            f"rad/s) are in this observation of shape {shape}: pass x1_indices and x2_indices (slices or 6 indices "
+            "each), or give the env an observation_layout attribute (hexa_gym.protocol.ObservationLayout)"
+        )
+    if not isinstance(declared, ObservationLayout):
+        raise TypeError(f"the env's observation_layout must be a hexa_gym.protocol.ObservationLayout, got {declared!r}")
+    return ObservationLayout.make(declared.x1, declared.x2, shape[0])
+
+
+def _control_dt(env: gym.Env, control_dt: float | None) -> float | None:
+    value = _declared(env, "control_dt") if control_dt is None else control_dt
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise ValueError(f"control_dt must be a number of seconds > 0, got {value!r}")
+    v = float(value)
+    if not (math.isfinite(v) and v > 0.0):
+        raise ValueError(f"control_dt must be in (0, inf) s, got {value!r}")
     return v
 
 
 class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
-    """Gaussian noise and an optional constant bias on the measured x1 and x2 of the observation.
+    """Noise, bias, delay and a finite update rate on the measured x1 and x2 of the observation.
 
-    Only the entries ``observation.X1`` (position m, Euler angles rad) and ``observation.X2``
-    (velocity m/s, Euler rates rad/s) change; the reference part is never touched. The noise is
-    drawn from ``env.unwrapped.np_random``, so the same seed gives the same noise.
+    Each measurement of x1 (position m, Euler angles rad) and x2 (velocity m/s, Euler rates
+    rad/s) is the true value plus Gaussian noise (``std``) plus uniform noise on
+    ``[-uniform, uniform]`` plus ``bias``, per channel; the other entries (the reference) are
+    never touched. With ``rate_hz`` a new measurement is taken at the first control step at or
+    after each multiple of ``1 / rate_hz`` s (counted from reset) and held until the next one;
+    with ``delay_s`` the observation shows the measurement taken ``delay_s`` earlier (for the
+    first ``delay_s`` after a reset it shows the reset measurement). A held measurement keeps
+    its noise. The model follows RotorS's odometry plugin (see :mod:`hexa_gym.sensing`).
+
+    **Attitude noise is applied per Euler angle**: the noise is added to (phi, theta, psi)
+    directly. RotorS applies it as a small body-frame rotation ``q * q(theta)``; near level
+    flight the two agree to first order (the body rates equal the Euler rates there), and per
+    angle the statistics of the observed angles are exactly the stated ones.
+
+    The noise comes from this wrapper's own generator (:attr:`rng`), derived at
+    ``reset(seed=...)`` from the seed and the wrapper's ``source`` name; the env's
+    ``np_random`` is not touched. The wrapper needs no protocol member, only the layout.
 
     Parameters
     ----------
     env:
-        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol` and whose observation
-        follows :mod:`hexa_gym.observation` (at least its first 12 entries: x1, x2).
+        An env with a flat Box observation holding x1 and x2.
     std_x1, std_x2:
-        Noise standard deviations, scalar or shape (6,), in the units above (>= 0).
+        Gaussian noise standard deviations, scalar or shape (6,), units above (>= 0). Defaults:
+        :data:`DEFAULT_STD_X1`, :data:`DEFAULT_STD_X2` (unless ``model`` or ``preset`` is given).
     bias_x1, bias_x2:
         Constant offsets added to every measurement, scalar or shape (6,), same units.
+    uniform_x1, uniform_x2:
+        Half-widths of additional uniform noise, scalar or shape (6,), same units (>= 0).
+    delay_s:
+        Measurement age in s (>= 0), a whole number of control steps.
+    rate_hz:
+        Measurement rate in Hz, at most the control rate; ``None`` (default): every step.
+    model:
+        A :class:`hexa_gym.sensing.SensingModel` giving all of the above at once.
+    preset:
+        Name of a :meth:`SensingModel.preset <hexa_gym.sensing.SensingModel.preset>`
+        (``"ideal"``, ``"rotors"``, ``"mocap"``). ``model`` and ``preset`` exclude each other
+        and the individual noise arguments.
+    x1_indices, x2_indices:
+        Where x1 and x2 are in the observation: slices or 6 indices each, (x, y, z, phi,
+        theta, psi) and their rates. Default: the env's ``observation_layout`` (hexa_gym's
+        envs declare the 30-float layout of :mod:`hexa_gym.observation`); an env without one
+        must pass them.
+    control_dt:
+        Control step in s, needed for ``delay_s`` and ``rate_hz``; default the env's
+        ``control_dt`` attribute.
     source:
         Key of this wrapper in ``info["disturbance"]["sources"]`` (default ``"SensorNoise"``),
-        where ``"noise"`` (12,) is the total offset (noise + bias) added to x1, x2 this step.
+        where ``"noise"`` (12,) is the offset (noise + bias) of the measurement shown, in the
+        x1, x2 order, and ``"measurement_age_s"`` how old that measurement is.
 
     Example
     -------
@@ -56,51 +126,145 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
     >>> from hexa_gym.wrappers import SensorNoise
     >>> env = SensorNoise(gym.make("TiltedHexarotor-v0"), std_x1=0.005, std_x2=0.02, bias_x1=(0, 0, 0.01, 0, 0, 0))
     >>> obs, info = env.reset(seed=0)
+    >>> env = SensorNoise(gym.make("TiltedHexarotor-v0"), preset="rotors")      # RotorS odometry
+    >>> env.model.rate_hz, env.model.delay_s
+    (100.0, 0.0)
     """
+
+    requires: tuple[str, ...] = ()
 
     def __init__(
         self,
         env: gym.Env,
-        std_x1: ArrayLike = DEFAULT_STD_X1,
-        std_x2: ArrayLike = DEFAULT_STD_X2,
-        bias_x1: ArrayLike = 0.0,
-        bias_x2: ArrayLike = 0.0,
+        std_x1: ArrayLike | None = None,
+        std_x2: ArrayLike | None = None,
+        bias_x1: ArrayLike | None = None,
+        bias_x2: ArrayLike | None = None,
         source: str | None = None,
+        *,
+        uniform_x1: ArrayLike | None = None,
+        uniform_x2: ArrayLike | None = None,
+        delay_s: float | None = None,
+        rate_hz: float | None = None,
+        model: SensingModel | None = None,
+        preset: str | None = None,
+        x1_indices: Any = None,
+        x2_indices: Any = None,
+        control_dt: float | None = None,
     ) -> None:
         gym.utils.RecordConstructorArgs.__init__(
-            self, std_x1=std_x1, std_x2=std_x2, bias_x1=bias_x1, bias_x2=bias_x2, source=source
-        )
+            self, std_x1=std_x1, std_x2=std_x2, bias_x1=bias_x1, bias_x2=bias_x2, source=source,
+            uniform_x1=uniform_x1, uniform_x2=uniform_x2, delay_s=delay_s, rate_hz=rate_hz, model=model,
+            preset=preset, x1_indices=x1_indices, x2_indices=x2_indices, control_dt=control_dt,
+        )  # fmt: skip
         gym.ObservationWrapper.__init__(self, env)
         self._init_disturbance(env, source)
-        shape = getattr(env.observation_space, "shape", None)
-        if shape is None or len(shape) != 1 or shape[0] < X2.stop:
+        self.model = self._make_model(
+            std_x1, std_x2, bias_x1, bias_x2, uniform_x1, uniform_x2, delay_s, rate_hz, model, preset
+        )
+        self.layout = _layout(env, x1_indices, x2_indices)
+        m = self.model
+        self.control_dt = _control_dt(env, control_dt)
+        if self.control_dt is None and (m.delay_s > 0.0 or m.rate_hz is not None):
             raise ValueError(
-                f"SensorNoise needs a flat observation with x1, x2 in its first {X2.stop} entries "
-                f"(hexa_gym.observation layout), got shape {shape}"
+                "SensorNoise with delay_s or rate_hz needs the control step: pass control_dt (s) or use an env "
+                "with a control_dt attribute"
             )
-        self._std = np.concatenate(
-            [_check6("std_x1", std_x1, "m, rad", True), _check6("std_x2", std_x2, "m/s, rad/s", True)]
-        )
-        self._bias = np.concatenate(
-            [_check6("bias_x1", bias_x1, "m, rad", False), _check6("bias_x2", bias_x2, "m/s, rad/s", False)]
-        )
-        self._last = np.zeros(X2.stop)
+        self._delay = 0
+        if self.control_dt is not None:
+            m.check_rate(self.control_dt)
+            self._delay = m.delay_steps(self.control_dt)
+        self._idx = self.layout.indices
+        self._std = np.concatenate([m.std_x1, m.std_x2])
+        self._half = np.concatenate([m.uniform_x1, m.uniform_x2])
+        self._bias = np.concatenate([m.bias_x1, m.bias_x2])
+        self._history: deque[Array] = deque(maxlen=self._delay + 1)
+        self._held: Array = np.zeros(12)
+        self._held_offset: Array = np.zeros(12)
+        self._held_step = 0
+        self._next_sample_s = 0.0
+        self._step = 0
+        self._last = np.zeros(12)
+        self._age_s = 0.0
+
+    @staticmethod
+    def _make_model(
+        std_x1: Any, std_x2: Any, bias_x1: Any, bias_x2: Any, uniform_x1: Any, uniform_x2: Any,
+        delay_s: Any, rate_hz: Any, model: Any, preset: Any,
+    ) -> SensingModel:  # fmt: skip
+        individual = {
+            "std_x1": std_x1, "std_x2": std_x2, "bias_x1": bias_x1, "bias_x2": bias_x2,
+            "uniform_x1": uniform_x1, "uniform_x2": uniform_x2, "delay_s": delay_s, "rate_hz": rate_hz,
+        }  # fmt: skip
+        given = sorted(k for k, v in individual.items() if v is not None)
+        if model is not None and preset is not None:
+            raise ValueError("give at most one of model and preset")
+        if model is not None or preset is not None:
+            which = "model" if model is not None else "preset"
+            if given:
+                raise ValueError(f"{which} sets every noise field; do not also pass {', '.join(given)}")
+            if model is not None and not isinstance(model, SensingModel):
+                raise TypeError(f"model must be a hexa_gym.sensing.SensingModel, got {type(model).__name__}")
+            return model if model is not None else SensingModel.preset(preset)
+        values = {
+            "std_x1": DEFAULT_STD_X1,
+            "std_x2": DEFAULT_STD_X2,
+            **{k: v for k, v in individual.items() if v is not None},
+        }
+        return SensingModel(**values)
+
+    # ------------------------------------------------------------------ measurement
+    def _sample(self, clean: Array) -> None:
+        """Take a new measurement of the (already delayed) clean x1, x2."""
+        rng = self.rng
+        offset = self._bias + self._std * rng.standard_normal(12) + self._half * rng.uniform(-1.0, 1.0, 12)
+        self._held = clean + offset
+        self._held_offset = offset
+
+    def _measure(self, observation: Any) -> Any:
+        obs = np.asarray(observation)
+        self._history.append(obs[self._idx].astype(np.float64))
+        # The sensor now delivers the state of step j = k - delay (the reset state while j <= 0),
+        # which is history[0]; a new measurement is taken when j reaches the next sample time.
+        j = self._step - self._delay
+        dt = self.control_dt or 0.0
+        due = self.model.rate_hz is None or j * dt >= self._next_sample_s - 1e-9 * dt
+        if self._step == 0 or (j > 0 and due):
+            self._sample(self._history[0])
+            self._held_step = max(j, 0)
+            self._schedule(self._held_step)
+        self._last = self._held_offset
+        self._age_s = (self._step - self._held_step) * dt
+        out = np.array(obs, dtype=np.float64, copy=True)
+        out[self._idx] = self._held
+        return out.astype(obs.dtype, copy=False)
+
+    def _schedule(self, step: int) -> None:
+        """After a measurement at ``step``, the time of the next one, s."""
+        if self.model.rate_hz is None or self.control_dt is None:
+            return
+        period = 1.0 / self.model.rate_hz
+        t = step * self.control_dt
+        k = math.floor(t / period + 1e-9) + 1
+        self._next_sample_s = k * period
 
     def observation(self, observation: Any) -> Any:
-        """Return a copy of ``observation`` with noise and bias added to x1 and x2."""
-        out = np.array(observation, dtype=np.float64, copy=True)
-        offset = self._bias + self._std * self.base.np_random.standard_normal(X2.stop)
-        out[X1] += offset[X1]
-        out[X2] += offset[X2]
-        self._last = offset
-        return out.astype(np.asarray(observation).dtype, copy=False)
+        """The observation with x1, x2 replaced by the current measurement (see the class doc)."""
+        out = self._measure(observation)
+        self._step += 1
+        return out
+
+    def _info(self, info: dict[str, Any]) -> dict[str, Any]:
+        return add_disturbance_info(info, self.source, noise=self._last.copy(), measurement_age_s=self._age_s)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)
-        obs = self.observation(obs)
-        return obs, add_disturbance_info(info, self.source, noise=self._last.copy())
+        self._seed_stream(seed)
+        self._history.clear()
+        self._step = 0
+        self._next_sample_s = 0.0
+        return self.observation(obs), self._info(info)
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
-        obs = self.observation(obs)
-        return obs, reward, terminated, truncated, add_disturbance_info(info, self.source, noise=self._last.copy())
+        return self.observation(obs), reward, terminated, truncated, self._info(info)

@@ -192,9 +192,9 @@ class ObservationLayout:
     @classmethod
     def make(cls, x1: Any, x2: Any, size: int | None = None) -> ObservationLayout:
         """A layout from slices or index sequences, checked against an observation of ``size`` entries."""
-        a, b = _indices("x1 indices", x1, size), _indices("x2 indices", x2, size)
+        a, b = _indices("x1_indices", x1, size), _indices("x2_indices", x2, size)
         if len(set(a) | set(b)) != 12:
-            raise ValueError(f"x1 and x2 indices must be 12 distinct entries, got {a} and {b}")
+            raise ValueError(f"x1_indices and x2_indices must be 12 distinct entries, got {a} and {b}")
         return cls(a, b)
 
     @property

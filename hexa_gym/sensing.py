@@ -28,15 +28,21 @@ from numpy.typing import ArrayLike, NDArray
 Array = NDArray[np.float64]
 
 _UNITS = {"x1": "m, rad", "x2": "m/s, rad/s"}
+MAX_LEVEL = 1e6
+"""Largest std, half-width or |bias| accepted per channel (a sanity bound: keeps every
+measurement finite, also in a float32 observation)."""
 
 
 def _channels(name: str, value: ArrayLike, nonnegative: bool) -> Array:
     """``value`` as a read-only float array of shape (6,) (a scalar is broadcast), else ``ValueError``."""
     unit = _UNITS[name[-2:]]
     try:
-        v = np.array(value, dtype=float)
+        raw = np.asarray(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or 6 numbers ({unit}), got {value!r}") from None
+        raw = np.asarray(None)
+    if raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be a number or 6 numbers ({unit}), got {value!r}")
+    v = raw.astype(float)
     if v.ndim == 0:
         v = np.full(6, float(v))
     if v.shape != (6,):
@@ -45,6 +51,8 @@ def _channels(name: str, value: ArrayLike, nonnegative: bool) -> Array:
         raise ValueError(f"{name} must be finite ({unit}), got {v.tolist()}")
     if nonnegative and np.any(v < 0.0):
         raise ValueError(f"{name} must be in [0, inf) ({unit}), got {v.tolist()}")
+    if np.any(np.abs(v) > MAX_LEVEL):
+        raise ValueError(f"{name} must be within [-{MAX_LEVEL:g}, {MAX_LEVEL:g}] ({unit}), got {v.tolist()}")
     v.setflags(write=False)
     return v
 

@@ -169,9 +169,9 @@ BAD_WRAPPERS = [
     ({"preset": "rotors", "std_x1": 0.1}, "preset sets every noise field; do not also pass std_x1"),
     ({"model": SensingModel(), "preset": "ideal"}, "at most one of model and preset"),
     ({"x1_indices": slice(0, 6)}, "give both x1_indices and x2_indices"),
-    ({"x1_indices": [0, 1, 2], "x2_indices": slice(6, 12)}, "x1 indices must select 6 entries"),
+    ({"x1_indices": [0, 1, 2], "x2_indices": slice(6, 12)}, "x1_indices must select 6 entries"),
     ({"x1_indices": slice(0, 6), "x2_indices": [5, 6, 7, 8, 9, 10]}, "12 distinct entries"),
-    ({"x1_indices": slice(0, 6), "x2_indices": range(30, 36)}, r"x2 indices must be in \[0, 29\]"),
+    ({"x1_indices": slice(0, 6), "x2_indices": range(30, 36)}, r"x2_indices must be in \[0, 29\]"),
     ({"control_dt": -0.01}, r"control_dt must be in \(0, inf\) s"),
 ]
 

@@ -87,6 +87,18 @@ def test_payload_is_minus_5_newton_for_12_s(t: float, fz: float) -> None:
     assert_allclose(payload_force(t, start=10.0), [0.0, 0.0, fz])
 
 
+def test_equations_accept_an_array_of_times() -> None:
+    t = np.linspace(0.0, 50.0, 1001).reshape(7, 143)[:, :140]  # any shape
+    for fn, kw in ((wind_shear_force, {}), (wind_blow_force, {"amplitude": 0.3}), (payload_force, {"start": 10.0})):
+        batch = fn(t, **kw)
+        assert batch.shape == t.shape + (3,)
+        expected = np.array([[fn(float(ti), **kw) for ti in row] for row in t])
+        assert_array_equal(batch, expected)
+    # closed form of eq. 42 on a grid inside its window
+    tt = np.linspace(22.0, 32.0, 50)
+    assert_allclose(wind_blow_force(tt)[:, :2], 0.5 * np.stack([np.cos(tt / 2), np.sin(tt / 2)], axis=1))
+
+
 def test_wrappers_apply_the_equations_at_the_step_start_time() -> None:
     dt = 0.25
     env = Payload(WindBlow(WindShear(ToyPointMassEnv(dt))), start=10.0)
@@ -204,7 +216,7 @@ def test_wrench_schedule_function_of_time_and_state() -> None:
 def test_wrench_schedule_rejects_bad_output() -> None:
     env = WrenchSchedule(ToyPointMassEnv(), fn=lambda t: (np.inf, 0.0, 0.0))
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="non-finite wrench"):
+    with pytest.raises(ValueError, match="non-finite or out-of-bounds wrench"):
         env.step(np.zeros(6))
     env = WrenchSchedule(ToyPointMassEnv(), fn=lambda t: np.zeros(4))
     env.reset(seed=0)
@@ -247,33 +259,84 @@ def test_partial_protocol_names_the_missing_attribute() -> None:
 
 BAD_ARGS = [
     ("WindShear duration", lambda e: WindShear(e, duration=-1.0), r"duration must be in \[0, inf\]"),
-    ("WindShear amplitude nan", lambda e: WindShear(e, amplitude=float("nan")), "amplitude .* finite"),
-    ("WindBlow amplitude inf", lambda e: WindBlow(e, amplitude=math.inf), "amplitude .* finite"),
-    ("WindBlow period", lambda e: WindBlow(e, period=0.0), r"period must be in \(0, inf\)"),
+    ("WindShear amplitude nan", lambda e: WindShear(e, amplitude=float("nan")), r"amplitude must be in \[-1e\+06"),
+    (
+        "WindBlow amplitude inf",
+        lambda e: WindBlow(e, amplitude=math.inf),
+        r"amplitude must be in \[-1e\+06, 1e\+06\] N",
+    ),
+    ("WindBlow amplitude huge", lambda e: WindBlow(e, amplitude=1e300), "amplitude must be in"),
+    ("WindBlow period", lambda e: WindBlow(e, period=0.0), r"period must be in \[1e-09, inf\) s"),
+    ("WindShear start nan", lambda e: WindShear(e, start=math.nan), "start must be a finite number s"),
     ("Payload duration", lambda e: Payload(e, start=1.0, duration=-12.0), r"duration must be in \[0, inf\]"),
-    ("Payload force", lambda e: Payload(e, start=1.0, force_z=math.nan), "force_z .* finite"),
-    ("PayloadMass mass", lambda e: PayloadMass(e, start=1.0, mass=-1.0), r"mass must be in \(0, inf\) kg"),
+    ("Payload force", lambda e: Payload(e, start=1.0, force_z=math.nan), "force_z must be in"),
+    ("PayloadMass mass", lambda e: PayloadMass(e, start=1.0, mass=-1.0), r"mass must be in \(0, 1e\+06\] kg"),
+    ("PayloadMass unflyable", lambda e: PayloadMass(e, start=1.0, mass=100.0), "mass 100.0 kg .* is not flyable"),
     ("PayloadMass duration", lambda e: PayloadMass(e, start=1.0, duration=-1.0), r"duration must be in \[0"),
+    (
+        "PayloadMass offset",
+        lambda e: PayloadMass(e, start=1.0, com_offset=(1e9, 0, 0)),
+        "com_offset must be finite and",
+    ),
     ("MotorFault fraction high", lambda e: MotorFault(e, fraction=1.5), r"fraction must be in \[0, 1\]"),
     ("MotorFault fraction low", lambda e: MotorFault(e, fraction=-0.1), r"fraction must be in \[0, 1\]"),
     ("MotorFault rotor 6", lambda e: MotorFault(e, rotor=6), r"rotor must be an integer in \[0, 5\]"),
     ("MotorFault rotor -1", lambda e: MotorFault(e, rotor=-1), r"rotor must be an integer in \[0, 5\]"),
     ("MotorFault duration", lambda e: MotorFault(e, duration=-1.0), r"duration must be in \[0, inf\]"),
-    ("Randomization 1", lambda e: ParameterRandomization(e, mass=1.0), r"mass must .* in \[0, 1\)"),
-    ("Randomization neg", lambda e: ParameterRandomization(e, k_f=-0.1), r"k_f must .* in \[0, 1\)"),
+    ("Randomization 1", lambda e: ParameterRandomization(e, mass=1.0), r"mass must be in \[0, 1\)"),
+    ("Randomization neg", lambda e: ParameterRandomization(e, k_f=-0.1), r"k_f must be in \[0, 1\)"),
     ("Randomization unflyable", lambda e: ParameterRandomization(e, mass=0.9, k_f=0.9), "cannot hover"),
     ("SensorNoise std", lambda e: SensorNoise(e, std_x1=-1.0), r"std_x1 must be in \[0, inf\)"),
     ("SensorNoise shape", lambda e: SensorNoise(e, std_x2=(1.0, 2.0)), r"scalar or have shape \(6,\)"),
-    ("Dryden w20", lambda e: DrydenWind(e, w20=0.0), r"w20 must be in \(0, inf\) m/s"),
+    ("SensorNoise huge", lambda e: SensorNoise(e, bias_x1=1e300), r"bias_x1 must be within \[-1e\+06"),
+    ("Dryden w20", lambda e: DrydenWind(e, w20=-1.0), r"w20 must be in \[0, 100\] m/s"),
+    ("Dryden w20 huge", lambda e: DrydenWind(e, w20=1e6), r"w20 must be in \[0, 100\] m/s"),
     ("Dryden altitude", lambda e: DrydenWind(e, altitude=1000.0), "altitude must be in"),
+    ("Dryden area", lambda e: DrydenWind(e, area=(0.1, -0.1, 0.1)), r"area must be in \[0, 100\] m\^2"),
+    ("Dryden both areas", lambda e: DrydenWind(e, area=(0.1,) * 3, areas_m2=(0.1,) * 3), "at most one of area"),
+    ("Dryden Cd", lambda e: DrydenWind(e, drag_coefficients=(1, 1, 1e3)), r"drag_coefficients must be in \[0, 10\]"),
+    ("Dryden rho", lambda e: DrydenWind(e, air_density=0.0), r"air_density must be in \(0, 10\] kg/m\^3"),
+    ("Dryden airspeed", lambda e: DrydenWind(e, airspeed=-2.0), r"airspeed must be in \[0, 1e\+06\] m/s"),
+    ("Dryden direction", lambda e: DrydenWind(e, direction_deg=math.inf), "direction_deg must be a finite"),
     ("Schedule both", lambda e: WrenchSchedule(e, fn=lambda t: np.zeros(3), table=[(0, (0, 0, 0))]), "exactly one"),
     ("Schedule table order", lambda e: WrenchSchedule(e, table=[(1, (0, 0, 0)), (0, (0, 0, 0))]), "increasing"),
+    ("Schedule table row", lambda e: WrenchSchedule(e, table=[(1.0,)]), r"table row 0 must be \(t_start_s"),
+    ("Schedule table force", lambda e: WrenchSchedule(e, table=[(0, (2e6, 0, 0))]), r"table\[0\] force must be"),
+    ("Schedule empty", lambda e: WrenchSchedule(e, table=[]), "at least one row"),
+    ("source empty", lambda e: WindShear(e, source=""), "source must be a non-empty string"),
 ]
 
 
 @pytest.mark.parametrize(("make", "match"), [b[1:] for b in BAD_ARGS], ids=[b[0] for b in BAD_ARGS])
 def test_bad_arguments_raise_value_error_with_allowed_range(make, match: str) -> None:  # noqa: ANN001
     with pytest.raises(ValueError, match=match):
+        make(ToyPointMassEnv())
+
+
+BAD_TYPES = [
+    ("WindShear amplitude str", lambda e: WindShear(e, amplitude="big"), "amplitude must be a real number in N"),
+    ("WindBlow period None", lambda e: WindBlow(e, period=None), "period must be a real number"),
+    ("Payload start complex", lambda e: Payload(e, start=1 + 2j), "start must be a real number"),
+    ("PayloadMass mass bool", lambda e: PayloadMass(e, start=0.0, mass=True), "mass must be a real number in kg"),
+    ("PayloadMass offset str", lambda e: PayloadMass(e, start=0.0, com_offset="abc"), "com_offset must be real"),
+    ("MotorFault rotor float", lambda e: MotorFault(e, rotor=1.5), "rotor must be an integer"),
+    ("MotorFault rotor bool", lambda e: MotorFault(e, rotor=True), "rotor must be an integer"),
+    ("Randomization str", lambda e: ParameterRandomization(e, sigma="0.1"), "sigma must be a real number"),
+    ("Dryden flag", lambda e: DrydenWind(e, include_mean_wind="yes"), "include_mean_wind must be True or False"),
+    ("Dryden w20 str", lambda e: DrydenWind(e, w20="7"), "w20 must be a real number"),
+    ("Dryden area complex", lambda e: DrydenWind(e, area=np.array([1j, 0, 0])), "area must be real numbers"),
+    ("Schedule fn", lambda e: WrenchSchedule(e, fn=3.0), "fn must be callable"),
+    ("Schedule table", lambda e: WrenchSchedule(e, table=5), "table must be a sequence of rows"),
+    ("SensorNoise std str", lambda e: SensorNoise(e, std_x1="x"), "std_x1 must be"),
+    ("SensorNoise indices", lambda e: SensorNoise(e, x1_indices=3, x2_indices=4), "x1_indices must be a slice"),
+    ("not an env", lambda e: WindShear(object()), "WindShear: env must be a gymnasium.Env"),
+    ("source int", lambda e: WindShear(e, source=3), "source must be a non-empty string"),
+]
+
+
+@pytest.mark.parametrize(("make", "match"), [b[1:] for b in BAD_TYPES], ids=[b[0] for b in BAD_TYPES])
+def test_bad_argument_types_raise_errors_naming_the_argument(make, match: str) -> None:  # noqa: ANN001
+    with pytest.raises((TypeError, ValueError), match=match):
         make(ToyPointMassEnv())
 
 
@@ -309,6 +372,48 @@ def test_dryden_force_is_the_documented_drag_of_the_wind() -> None:
     mean = dryden_low_altitude(2.0, 15 * 0.514444)["mean_wind"]
     assert_allclose(wind - np.array([-info["gust_uvw"][1], info["gust_uvw"][0], info["gust_uvw"][2]]),
                     [0.0, mean, 0.0], atol=1e-12)  # fmt: skip
+
+
+@pytest.mark.parametrize("w20", [1e-300, 1e-30, 1e-6])
+def test_dryden_with_vanishing_intensity_runs_and_gives_vanishing_force(w20: float) -> None:
+    """Issue 11 #10: w20 = 1e-300 used to raise LinAlgError ("Singular matrix") at reset."""
+    env = DrydenWind(ToyPointMassEnv(0.01), w20=w20)
+    infos = run(env, 50)
+    forces = np.array([i["disturbance"]["force_world"] for i in infos[1:]])
+    assert np.all(np.isfinite(forces))
+    # drag of a wind below 10 * w20 on the default areas: 0.5 rho Cd A v^2 < 0.1 * (10 w20)^2
+    assert np.all(np.abs(forces) <= 0.1 * (10 * w20) ** 2)
+
+
+def test_dryden_calm_air_gives_exactly_zero_force() -> None:
+    env = DrydenWind(ToyPointMassEnv(0.01), w20=0.0)
+    infos = run(env, 20)
+    for info in infos[1:]:
+        assert_array_equal(info["disturbance"]["force_world"], 0.0)
+        assert_array_equal(info["disturbance"]["sources"]["DrydenWind"]["wind_world"], 0.0)
+
+
+def test_dryden_gust_with_zero_airspeed_is_frozen() -> None:
+    gust = DrydenGust([1.0, 1.0, 0.5], [50.0, 50.0, 3.0], airspeed=0.0)
+    rng = np.random.default_rng(0)
+    first = gust.reset(rng)
+    assert np.all(first != 0)
+    for _ in range(10):
+        assert_array_equal(gust.step(0.01, rng), first)
+
+
+def test_dryden_force_scales_with_the_given_area() -> None:
+    """Same seed, same gusts (own stream): F_i is proportional to A_i, a Crazyflie's area gives a
+    Crazyflie-sized force."""
+    big = run(DrydenWind(ToyPointMassEnv(0.02), relative_to_body=False), 40, seed=9)
+    small_area = np.array([0.0015, 0.0015, 0.004])  # m^2, a 27 g quadrotor
+    small = run(DrydenWind(ToyPointMassEnv(0.02), relative_to_body=False, area=small_area), 40, seed=9)
+    for b, s in zip(big[1:], small[1:]):
+        assert_allclose(
+            s["disturbance"]["force_world"], b["disturbance"]["force_world"] * small_area / (0.04, 0.04, 0.09)
+        )
+    legacy = run(DrydenWind(ToyPointMassEnv(0.02), relative_to_body=False, areas_m2=small_area), 40, seed=9)
+    assert_array_equal(legacy[-1]["disturbance"]["force_world"], small[-1]["disturbance"]["force_world"])
 
 
 # ------------------------------------------------------------------------ sensor noise

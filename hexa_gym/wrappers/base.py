@@ -34,7 +34,6 @@ step and holds it for that step (zero-order hold at the control rate).
 from __future__ import annotations
 
 import hashlib
-import math
 from collections.abc import Sequence
 from typing import Any, SupportsFloat
 
@@ -43,38 +42,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.protocol import PROTOCOL_MEMBERS, State, find_protocol
+from hexa_gym.wrappers.checks import (  # noqa: F401  (re-exported: the checks used to live here)
+    MAX_FORCE_N,
+    MAX_TORQUE_NM,
+    check_finite,
+    check_nonnegative,
+    check_vector3,
+)
 
 Array = NDArray[np.float64]
 ZERO3: Array = np.zeros(3)
 ZERO3.setflags(write=False)
-
-
-def check_finite(name: str, value: float) -> float:
-    """Return ``value`` as a float, or raise ``ValueError`` if it is not a finite number."""
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return v
-
-
-def check_nonnegative(name: str, value: float, unit: str = "s", allow_inf: bool = False) -> float:
-    """Return ``value`` as a float if it is >= 0 (and finite unless ``allow_inf``), else ``ValueError``."""
-    v = float(value)
-    ok = v >= 0.0 and (math.isfinite(v) or (allow_inf and v == math.inf))
-    if not ok:
-        upper = "inf]" if allow_inf else "inf)"
-        raise ValueError(f"{name} must be in [0, {upper} {unit}, got {value!r}")
-    return v
-
-
-def check_vector3(name: str, value: ArrayLike, unit: str) -> Array:
-    """Return ``value`` as a finite float array of shape (3,), else raise ``ValueError``."""
-    v = np.asarray(value, dtype=float)
-    if v.shape != (3,):
-        raise ValueError(f"{name} must have shape (3,) in {unit}, got shape {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{name} must be finite (in {unit}), got {v.tolist()}")
-    return v
 
 
 def add_disturbance_info(
@@ -128,6 +106,12 @@ def _unique_source(env: gym.Env, wanted: str) -> str:
     while f"{wanted}#{k}" in taken:
         k += 1
     return f"{wanted}#{k}"
+
+
+def check_env(env: Any, who: str) -> None:
+    """``TypeError`` unless ``env`` is a ``gymnasium.Env`` (Gymnasium itself would only assert)."""
+    if not isinstance(env, gym.Env):
+        raise TypeError(f"{who}: env must be a gymnasium.Env, got {type(env).__name__}")
 
 
 def stream_key(source: str) -> tuple[int, ...]:
@@ -192,6 +176,7 @@ class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
     uses_state: bool = True
 
     def __init__(self, env: gym.Env, source: str | None = None, requires: Sequence[str] | None = None) -> None:
+        check_env(env, type(self).__name__)
         gym.Wrapper.__init__(self, env)
         self._init_disturbance(env, source, requires)
 
@@ -243,10 +228,12 @@ class WrenchWrapper(DisturbanceWrapper):
                 f"{type(self).__name__}: wrench must be a force and a torque of shape (3,), "
                 f"got {force.shape} and {torque.shape}"
             )
-        if not (np.all(np.isfinite(force)) and np.all(np.isfinite(torque))):
+        ok = np.all(np.abs(force) <= MAX_FORCE_N) and np.all(np.abs(torque) <= MAX_TORQUE_NM)  # False for NaN
+        if not ok:
             raise ValueError(
-                f"{type(self).__name__}: non-finite wrench at t = {t} s: force {force.tolist()} N, "
-                f"torque {torque.tolist()} N m"
+                f"{type(self).__name__}: non-finite or out-of-bounds wrench at t = {t} s: force {force.tolist()} N, "
+                f"torque {torque.tolist()} N m (each axis must be finite and within {MAX_FORCE_N:g} N, "
+                f"{MAX_TORQUE_NM:g} N m)"
             )
         self.base.set_external_wrench(self.source, force, torque)
         return force, torque, self.wrench_detail()

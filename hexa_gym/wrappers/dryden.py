@@ -20,9 +20,12 @@ Below 10 ft (3.05 m, where the hexarotor usually flies) the 10 ft values are use
 ``u`` blows along the mean wind (``direction_deg`` from world x, counter-clockwise), ``v`` is
 horizontal to its left, ``w`` is world up.
 
-Each filter is discretised exactly (zero-order hold of the state transition and the noise
-covariance of the continuous process, Van Loan's method), so the sampled gust has the specified
-variance at any step; it starts from its stationary distribution. The white noise comes only
+Each filter is written in dimensionless time ``s = t V / L`` (so its shape no longer depends on
+``L / V``) with unit output variance, scaled by ``sigma``, and discretised exactly (zero-order
+hold of the state transition and the noise covariance, Van Loan's method) over ``dt V / L``.
+The sampled gust therefore has the specified variance at any step and for any intensity: a
+zero or vanishing ``W20`` gives zero turbulence, and a vanishing airspeed a frozen gust, with
+no ill-conditioned matrix. It starts from its stationary distribution. The white noise comes only
 from the wrapper's own generator (``rng``, 5 standard normals per step; see
 :mod:`hexa_gym.wrappers.base`).
 
@@ -30,11 +33,14 @@ Drag model
 ----------
 The force on the airframe, world frame, per axis ``i``:
 ``F_i = 0.5 rho Cd_i A_i |v_rel,i| v_rel,i`` with ``v_rel = wind - body velocity`` (m/s).
-Defaults: ``rho`` = 1.225 kg/m^3 (sea level ISA), ``Cd`` = (1.0, 1.0, 1.2) (bluff body
-sideways, flat plate normal to the flow vertically), ``A`` = (0.04, 0.04, 0.09) m^2 (areas of
-a 2 kg hexarotor with 0.215 m arms projected on the planes normal to x, y and z, rotor disks
-excluded). These are engineering estimates, not measurements; pass your own. The force acts at
-the centre of mass (no torque), and the attitude is taken as near level.
+``rho`` defaults to 1.225 kg/m^3 (sea level ISA). **The default drag coefficients and areas
+belong to hexa_gym's 2.1 kg hexarotor** (:data:`DEFAULT_DRAG_COEFFICIENTS`,
+:data:`DEFAULT_AREA_M2`): ``Cd`` = (1.0, 1.0, 1.2) (bluff body sideways, flat plate normal to
+the flow vertically) and ``A`` = (0.04, 0.04, 0.09) m^2 (its frame with 0.215 m arms projected
+on the planes normal to x, y and z, rotor disks excluded), engineering estimates, not
+measurements. Pass ``area`` (and ``drag_coefficients``) for any other airframe: on a 27 g
+Crazyflie (about 0.0015 m^2 sideways) the defaults would give a force many times its weight.
+The force acts at the centre of mass (no torque), and the attitude is taken as near level.
 """
 
 from __future__ import annotations
@@ -48,7 +54,8 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.linalg import expm
 from hexa_gym.protocol import State
-from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper, check_vector3
+from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
+from hexa_gym.wrappers.checks import as_real, check_flag, check_range, check_vector3
 
 FT = 0.3048
 """One foot in m."""
@@ -60,6 +67,14 @@ Z0_FT = 0.15
 """Surface roughness of the MIL-F-8785C log wind profile, ft."""
 
 
+MAX_W20 = 100.0
+"""Largest accepted mean wind at 20 ft, m/s (the spec's "severe" is 45 kt = 23 m/s)."""
+DEFAULT_DRAG_COEFFICIENTS = (1.0, 1.0, 1.2)
+"""``Cd`` per world axis of hexa_gym's 2.1 kg hexarotor (estimates; see the module doc)."""
+DEFAULT_AREA_M2 = (0.04, 0.04, 0.09)
+"""Projected areas (A_x, A_y, A_z) in m^2 of hexa_gym's 2.1 kg hexarotor (estimates; see the module doc)."""
+
+
 def dryden_low_altitude(altitude_m: float, w20_ms: float) -> dict[str, Any]:
     """Intensities, length scales and mean wind of the low-altitude Dryden model, SI units.
 
@@ -68,23 +83,23 @@ def dryden_low_altitude(altitude_m: float, w20_ms: float) -> dict[str, Any]:
     altitude_m:
         Altitude in m; values below 10 ft are raised to 10 ft; must be <= 1000 ft (304.8 m).
     w20_ms:
-        Mean wind speed at 20 ft (6.1 m), m/s, > 0.
+        Mean wind speed at 20 ft (6.1 m), m/s, in [0, 100] (0: calm, no wind and no turbulence).
 
     Returns
     -------
     dict with ``sigma`` (3,) m/s and ``length`` (3,) m in the (u, v, w) order, ``mean_wind``
     (m/s, at the altitude used) and ``altitude`` (m, the one used).
     """
-    if not (math.isfinite(altitude_m) and altitude_m <= 1000.0 * FT):
+    alt = as_real("altitude", altitude_m, "m")
+    if not (math.isfinite(alt) and alt <= 1000.0 * FT):
         raise ValueError(f"altitude must be in (-inf, {1000 * FT}] m for the low-altitude model, got {altitude_m!r}")
-    if not (math.isfinite(w20_ms) and w20_ms > 0.0):
-        raise ValueError(f"w20 must be in (0, inf) m/s, got {w20_ms!r}")
-    h = max(altitude_m / FT, 10.0)
+    w20 = check_range("w20", w20_ms, 0.0, MAX_W20, "m/s")
+    h = max(alt / FT, 10.0)
     base = 0.177 + 0.000823 * h
-    sigma_w = 0.1 * w20_ms
+    sigma_w = 0.1 * w20
     sigma_uv = sigma_w / base**0.4
     length_uv = h / base**1.2 * FT
-    mean = w20_ms * math.log(h / Z0_FT) / math.log(20.0 / Z0_FT)
+    mean = w20 * math.log(h / Z0_FT) / math.log(20.0 / Z0_FT)
     return {
         "sigma": np.array([sigma_uv, sigma_uv, sigma_w]),
         "length": np.array([length_uv, length_uv, h * FT]),
@@ -94,28 +109,31 @@ def dryden_low_altitude(altitude_m: float, w20_ms: float) -> dict[str, Any]:
 
 
 def _continuous_lyapunov(a: Array, q: Array) -> Array:
-    """Solve ``a p + p a^T + q = 0`` for ``p`` (small matrices, Kronecker form)."""
+    """Solve ``a p + p a^T + q = 0`` for ``p`` (small stable matrices, Kronecker form)."""
     n = a.shape[0]
     k = np.kron(np.eye(n), a) + np.kron(a, np.eye(n))
     p = np.linalg.solve(k, -q.reshape(-1)).reshape(n, n)
     return 0.5 * (p + p.T)
 
 
-def _shaping_filter(sigma: float, length: float, airspeed: float, second_order: bool) -> tuple[Array, Array, Array]:
-    """State space (A, B, C) of the Dryden shaping filter for unit-intensity white noise input.
+def unit_shaping_filter(second_order: bool) -> tuple[Array, Array, Array]:
+    """State space (A, B, C) of a Dryden shaping filter in dimensionless time ``s = t V / L``,
+    driven by unit-intensity white noise, with unit output variance.
 
-    The input intensity pi of the spec is folded into B, so the output variance is ``sigma^2``.
+    First order (``u``): ``sqrt(2) / (1 + s)``. Second order (``v``, ``w``):
+    ``(1 + sqrt(3) s) / (1 + s)^2``, whose output variance with unit input is 1/4 + 3/4 = 1.
+    Times ``sigma``, in real time, these are the spec's ``H_u`` and ``H_{v,w}``.
     """
-    t = length / airspeed
-    noise = math.sqrt(math.pi)
     if not second_order:
-        k = sigma * math.sqrt(2.0 * length / (math.pi * airspeed))
-        return np.array([[-1.0 / t]]), np.array([[noise * k / t]]), np.array([[1.0]])
-    k = sigma * math.sqrt(length / (math.pi * airspeed))
-    a = np.array([[0.0, 1.0], [-1.0 / t**2, -2.0 / t]])
-    b = np.array([[0.0], [noise]])
-    c = (k / t**2) * np.array([[1.0, math.sqrt(3.0) * t]])
-    return a, b, c
+        return np.array([[-1.0]]), np.array([[math.sqrt(2.0)]]), np.array([[1.0]])
+    a = np.array([[0.0, 1.0], [-1.0, -2.0]])
+    return a, np.array([[0.0], [1.0]]), np.array([[1.0, math.sqrt(3.0)]])
+
+
+def _sqrt_psd(p: Array) -> Array:
+    """A matrix ``l`` with ``l l^T = p`` for a symmetric positive semi-definite ``p``."""
+    w, v = np.linalg.eigh(p)
+    return v * np.sqrt(np.clip(w, 0.0, None))
 
 
 class DrydenGust:
@@ -124,45 +142,41 @@ class DrydenGust:
     Parameters
     ----------
     sigma, length:
-        Intensities (m/s) and length scales (m), shape (3,) each, in the (u, v, w) order.
+        Intensities (m/s, >= 0) and length scales (m, > 0), shape (3,) each, in the (u, v, w) order.
     airspeed:
-        ``V`` of the filters, m/s (> 0).
+        ``V`` of the filters, m/s (>= 0; 0 freezes the gust at its initial draw).
 
     Call :meth:`reset` with a generator, then :meth:`step` with the time step (s) to advance.
     """
 
     def __init__(self, sigma: ArrayLike, length: ArrayLike, airspeed: float) -> None:
-        self.sigma = np.asarray(sigma, dtype=float)
-        self.length = np.asarray(length, dtype=float)
-        if not (math.isfinite(airspeed) and airspeed > 0.0):
-            raise ValueError(f"airspeed must be in (0, inf) m/s, got {airspeed!r}")
-        self.airspeed = float(airspeed)
-        self._filters = [
-            _shaping_filter(s, L, self.airspeed, second_order=(i > 0))
-            for i, (s, L) in enumerate(zip(self.sigma, self.length))
-        ]
+        self.sigma = check_vector3("sigma", sigma, "m/s", bound=1e6)
+        self.length = check_vector3("length", length, "m", bound=1e9)
+        if np.any(self.sigma < 0.0) or np.any(self.length <= 0.0):
+            raise ValueError(f"sigma must be >= 0 and length > 0, got {self.sigma.tolist()}, {self.length.tolist()}")
+        self.airspeed = check_range("airspeed", airspeed, 0.0, 1e6, "m/s")
+        self._filters = [unit_shaping_filter(second_order=i > 0) for i in range(3)]
+        self._stationary = [_continuous_lyapunov(a, b @ b.T) for a, b, _ in self._filters]
         self._cache: dict[float, list[tuple[Array, Array]]] = {}
-        self._x: list[Array] = []
+        self._x: list[Array] = [np.zeros(a.shape[0]) for a, _, _ in self._filters]
 
     def stationary_std(self) -> Array:
-        """Standard deviation of each output of the continuous filters, m/s, shape (3,)."""
-        out = []
-        for a, b, c in self._filters:
-            p = _continuous_lyapunov(a, b @ b.T)
-            out.append(math.sqrt(float((c @ p @ c.T)[0, 0])))
-        return np.array(out)
+        """Standard deviation of each output of the continuous process, m/s, shape (3,)."""
+        unit = [math.sqrt(float((c @ p @ c.T)[0, 0])) for (_, _, c), p in zip(self._filters, self._stationary)]
+        return self.sigma * np.array(unit)
 
     def _discrete(self, dt: float) -> list[tuple[Array, Array]]:
         key = round(dt, 12)
         if key not in self._cache:
             mats = []
-            for a, b, _ in self._filters:
+            for (a, b, _), length in zip(self._filters, self.length):
+                h = key * self.airspeed / length  # dimensionless step
                 n = a.shape[0]
                 m = np.zeros((2 * n, 2 * n))
                 m[:n, :n] = -a
                 m[:n, n:] = b @ b.T
                 m[n:, n:] = a.T
-                e = expm(m * dt)
+                e = expm(m * h)
                 ad = e[n:, n:].T
                 qd = ad @ e[:n, n:]
                 mats.append((ad, _sqrt_psd(0.5 * (qd + qd.T))))
@@ -171,10 +185,7 @@ class DrydenGust:
 
     def reset(self, rng: np.random.Generator) -> Array:
         """Draw the filter states from their stationary distribution; return the gust (3,) m/s."""
-        self._x = []
-        for a, b, _ in self._filters:
-            p = _continuous_lyapunov(a, b @ b.T)
-            self._x.append(_sqrt_psd(p) @ rng.standard_normal(a.shape[0]))
+        self._x = [_sqrt_psd(p) @ rng.standard_normal(p.shape[0]) for p in self._stationary]
         return self.output()
 
     def step(self, dt: float, rng: np.random.Generator) -> Array:
@@ -186,13 +197,7 @@ class DrydenGust:
 
     def output(self) -> Array:
         """Current gust (u, v, w), m/s, shape (3,)."""
-        return np.array([float((c @ x)[0]) for (_, _, c), x in zip(self._filters, self._x)])
-
-
-def _sqrt_psd(p: Array) -> Array:
-    """A matrix ``l`` with ``l l^T = p`` for a symmetric positive semi-definite ``p``."""
-    w, v = np.linalg.eigh(p)
-    return v * np.sqrt(np.clip(w, 0.0, None))
+        return self.sigma * np.array([float((c @ x)[0]) for (_, _, c), x in zip(self._filters, self._x)])
 
 
 def drag_force(v_rel: Array, drag_coefficients: Array, areas_m2: Array, air_density: float = AIR_DENSITY) -> Array:
@@ -206,10 +211,11 @@ class DrydenWind(WrenchWrapper, gym.utils.RecordConstructorArgs):
     Parameters
     ----------
     env:
-        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+        An env with ``sim_time`` and ``set_external_wrench`` (plus ``true_state`` when
+        ``relative_to_body``), see :mod:`hexa_gym.protocol`.
     w20:
-        Mean wind speed at 20 ft, m/s (> 0). Default 15 kt = 7.72 m/s, the spec's "light"
-        turbulence (30 kt moderate, 45 kt severe).
+        Mean wind speed at 20 ft, m/s, in [0, 100] (0: calm). Default 15 kt = 7.72 m/s, the
+        spec's "light" turbulence (30 kt moderate, 45 kt severe).
     altitude:
         Altitude at which the turbulence is evaluated, m (default 2 m, the paper's hover
         height; below 10 ft the 10 ft model is used).
@@ -218,19 +224,27 @@ class DrydenWind(WrenchWrapper, gym.utils.RecordConstructorArgs):
     include_mean_wind:
         Add the mean wind to the gusts (default True); False gives turbulence only.
     airspeed:
-        ``V`` of the shaping filters, m/s; default the mean wind speed at ``altitude``.
-    drag_coefficients, areas_m2:
-        ``Cd`` (dimensionless) and projected areas (m^2) per world axis, shape (3,).
+        ``V`` of the shaping filters, m/s (>= 0); default the mean wind speed at ``altitude``.
+    drag_coefficients:
+        ``Cd`` per world axis, shape (3,), in [0, 10]. **Default: hexa_gym's 2.1 kg airframe**
+        (:data:`DEFAULT_DRAG_COEFFICIENTS`).
+    area:
+        Projected areas ``(A_x, A_y, A_z)`` in m^2 normal to world x, y, z, shape (3,), in
+        [0, 100]. **Default: hexa_gym's 2.1 kg airframe** (:data:`DEFAULT_AREA_M2`); give your
+        airframe's.
     air_density:
-        ``rho``, kg/m^3.
+        ``rho``, kg/m^3, in (0, 10].
     relative_to_body:
         Use ``wind - body velocity`` as the relative air velocity (default True); False uses
-        the wind alone.
+        the wind alone (and needs no ``true_state``).
     source:
         Name of this wrapper's external-wrench source (default ``"DrydenWind"``).
+    areas_m2:
+        Former name of ``area`` (kept for existing code); give at most one of the two.
 
     ``info["disturbance"]["sources"][source]["wind_world"]`` is the wind velocity (m/s, world
-    frame) of the step and ``"gust_uvw"`` the turbulence in the (u, v, w) axes.
+    frame) of the step and ``"gust_uvw"`` the turbulence in the (u, v, w) axes. The gusts come
+    from this wrapper's own random stream (:attr:`rng`).
 
     Example
     -------
@@ -238,6 +252,7 @@ class DrydenWind(WrenchWrapper, gym.utils.RecordConstructorArgs):
     >>> from hexa_gym.wrappers import DrydenWind
     >>> env = DrydenWind(gym.make("TiltedHexarotor-v0"), w20=30 * 0.514444)  # moderate
     >>> obs, info = env.reset(seed=3)     # the same seed gives the same gusts
+    >>> small = DrydenWind(gym.make("TiltedHexarotor-v0"), area=(0.0015, 0.0015, 0.004))  # a 27 g quadrotor's areas
     """
 
     def __init__(
@@ -248,40 +263,54 @@ class DrydenWind(WrenchWrapper, gym.utils.RecordConstructorArgs):
         direction_deg: float = 0.0,
         include_mean_wind: bool = True,
         airspeed: float | None = None,
-        drag_coefficients: ArrayLike = (1.0, 1.0, 1.2),
-        areas_m2: ArrayLike = (0.04, 0.04, 0.09),
+        drag_coefficients: ArrayLike = DEFAULT_DRAG_COEFFICIENTS,
+        area: ArrayLike | None = None,
         air_density: float = AIR_DENSITY,
         relative_to_body: bool = True,
         source: str | None = None,
+        areas_m2: ArrayLike | None = None,
     ) -> None:
         gym.utils.RecordConstructorArgs.__init__(
             self, w20=w20, altitude=altitude, direction_deg=direction_deg,
-            include_mean_wind=include_mean_wind, airspeed=airspeed,
-            drag_coefficients=drag_coefficients, areas_m2=areas_m2, air_density=air_density,
-            relative_to_body=relative_to_body, source=source,
+            include_mean_wind=include_mean_wind, airspeed=airspeed, drag_coefficients=drag_coefficients,
+            area=area, air_density=air_density, relative_to_body=relative_to_body, source=source,
+            areas_m2=areas_m2,
         )  # fmt: skip
-        WrenchWrapper.__init__(self, env, source)
-        self.spec_values = dryden_low_altitude(float(altitude), float(w20))
-        if not math.isfinite(direction_deg):
-            raise ValueError(f"direction_deg must be a finite number, got {direction_deg!r}")
-        v = self.spec_values["mean_wind"] if airspeed is None else float(airspeed)
+        self._relative = check_flag("relative_to_body", relative_to_body)
+        needs = ("sim_time", "set_external_wrench") + (("true_state",) if self._relative else ())
+        WrenchWrapper.__init__(self, env, source, requires=needs)
+        self.uses_state = self._relative
+        self.spec_values = dryden_low_altitude(altitude, w20)
+        direction = as_real("direction_deg", direction_deg, "deg")
+        if not math.isfinite(direction):
+            raise ValueError(f"direction_deg must be a finite number of degrees, got {direction_deg!r}")
+        with_mean = check_flag("include_mean_wind", include_mean_wind)
+        v = self.spec_values["mean_wind"] if airspeed is None else airspeed
         self.gust = DrydenGust(self.spec_values["sigma"], self.spec_values["length"], v)
+        if area is not None and areas_m2 is not None:
+            raise ValueError("give at most one of area and areas_m2 (its former name)")
         self._cd = check_vector3("drag_coefficients", drag_coefficients, "1")
-        self._area = check_vector3("areas_m2", areas_m2, "m^2")
-        if np.any(self._cd < 0) or np.any(self._area < 0):
-            raise ValueError("drag_coefficients and areas_m2 must be >= 0")
-        if not (math.isfinite(air_density) and air_density > 0):
-            raise ValueError(f"air_density must be in (0, inf) kg/m^3, got {air_density!r}")
-        self._rho = float(air_density)
-        psi = math.radians(direction_deg)
+        name = "areas_m2" if areas_m2 is not None else "area"
+        self._area = check_vector3(name, DEFAULT_AREA_M2 if area is None and areas_m2 is None else (
+            area if area is not None else areas_m2), "m^2")  # fmt: skip
+        if np.any(self._cd < 0) or np.any(self._cd > 10.0):
+            raise ValueError(f"drag_coefficients must be in [0, 10], got {self._cd.tolist()}")
+        if np.any(self._area < 0) or np.any(self._area > 100.0):
+            raise ValueError(f"{name} must be in [0, 100] m^2 per axis, got {self._area.tolist()}")
+        self._rho = check_range("air_density", air_density, 0.0, 10.0, "kg/m^3", low_open=True)
+        psi = math.radians(direction)
         # columns: u (along the mean wind), v (horizontal, to its left), w (up), in world axes
         self._axes = np.array([[math.cos(psi), -math.sin(psi), 0.0], [math.sin(psi), math.cos(psi), 0.0], [0, 0, 1.0]])
-        mean = self.spec_values["mean_wind"] if include_mean_wind else 0.0
+        mean = self.spec_values["mean_wind"] if with_mean else 0.0
         self._mean_world = self._axes @ np.array([mean, 0.0, 0.0])
-        self._relative = bool(relative_to_body)
         self._t_last: float | None = None
         self._uvw = np.zeros(3)
         self._wind = self._mean_world.copy()
+
+    @property
+    def area(self) -> Array:
+        """Projected areas (A_x, A_y, A_z) used, m^2."""
+        return self._area.copy()
 
     @property
     def sigma(self) -> Array:

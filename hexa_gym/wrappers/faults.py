@@ -10,7 +10,8 @@ import gymnasium as gym
 import numpy as np
 
 from hexa_gym.protocol import State
-from hexa_gym.wrappers.base import Array, DisturbanceWrapper, check_finite, check_nonnegative
+from hexa_gym.wrappers.base import Array, DisturbanceWrapper
+from hexa_gym.wrappers.checks import check_finite, check_nonnegative, check_range
 
 
 class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
@@ -19,6 +20,9 @@ class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
     At the first control step whose start time is >= ``start`` the wrapper multiplies the rotor's
     current effectiveness by ``1 - fraction`` (so faults stack); after ``duration`` it puts the
     value it found back. The controller is not told.
+
+    Needs ``sim_time``, ``rotor_effectiveness`` and ``set_rotor_effectiveness`` and no airframe
+    params: the rotor count is ``len(rotor_effectiveness)``, so any multirotor works.
 
     Parameters
     ----------
@@ -60,17 +64,17 @@ class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
         )
         DisturbanceWrapper.__init__(self, env, source)
         n = len(np.asarray(self.base.rotor_effectiveness))
+        if isinstance(rotor, bool | np.bool_):
+            raise TypeError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}")
         try:
             index = operator.index(rotor)
         except TypeError:
-            raise ValueError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}") from None
+            raise TypeError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}") from None
         if not 0 <= index < n:
             raise ValueError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}")
-        f = float(fraction)
-        if not (math.isfinite(f) and 0.0 <= f <= 1.0):
-            raise ValueError(f"fraction must be in [0, 1], got {fraction!r}")
-        self.rotor, self.fraction = index, f
-        self._start = check_finite("start (s)", start)
+        self.rotor = index
+        self.fraction = check_range("fraction", fraction, 0.0, 1.0)
+        self._start = check_finite("start", start, "s")
         self._duration = check_nonnegative("duration", duration, "s", allow_inf=True)
         self._before: float | None = None
         self._done = False

@@ -15,28 +15,38 @@ are neglected.
 
 from __future__ import annotations
 
-import math
-from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.params import GRAVITY, HexarotorParams
+from hexa_gym.params import GRAVITY
 from hexa_gym.protocol import State
-from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper, check_vector3
-from hexa_gym.wrappers.schedules import _active, _check_window
+from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
+from hexa_gym.wrappers.checks import check_range, check_vector3
+from hexa_gym.wrappers.params import check_params_fields, replace_fields
+from hexa_gym.wrappers.schedules import active_window, check_window
+
+PARAMS_FIELDS = ("mass", "inertia")
+"""Fields of the airframe params that :class:`PayloadMass` reads (``g`` too if present; see
+:mod:`hexa_gym.wrappers.params`)."""
 
 
-def payload_params(params: HexarotorParams, mass: float, com_offset: ArrayLike = ZERO3) -> HexarotorParams:
+def gravity_of(params: Any) -> float:
+    """``params.g`` in m/s^2 if the params have it, else :data:`hexa_gym.params.GRAVITY`."""
+    return float(getattr(params, "g", GRAVITY))
+
+
+def payload_params(params: Any, mass: float, com_offset: ArrayLike = ZERO3) -> Any:
     """``params`` carrying a point mass ``mass`` (kg) at ``com_offset`` (m, body frame) from the
     centre of mass: the mass adds up and the diagonal of ``mass (|r|^2 I - r r^T)`` adds to the
-    inertia (kg m^2)."""
+    inertia (kg m^2). ``params``: any object with ``mass`` and ``inertia`` (3 values); the
+    result has its type."""
     r = np.asarray(com_offset, dtype=float)
     extra = mass * (np.dot(r, r) - r * r)
     inertia = tuple(float(i + e) for i, e in zip(params.inertia, extra))
-    return replace(params, mass=params.mass + mass, inertia=inertia)
+    return replace_fields(params, mass=params.mass + mass, inertia=inertia)
 
 
 def payload_torque_body(rotation: Array, mass: float, com_offset: Array, g: float = GRAVITY) -> Array:
@@ -44,6 +54,12 @@ def payload_torque_body(rotation: Array, mass: float, com_offset: Array, g: floa
     body frame): ``r x (R^T m (0, 0, -g))`` with ``rotation`` the body-to-world matrix."""
     weight_body = rotation.T @ np.array([0.0, 0.0, -mass * g])
     return np.cross(com_offset, weight_body)
+
+
+MAX_LOAD_KG = 1e6
+"""Largest load :class:`PayloadMass` accepts, kg (a sanity bound)."""
+MAX_OFFSET_M = 100.0
+"""Largest centre-of-mass offset per axis :class:`PayloadMass` accepts, m (a sanity bound)."""
 
 
 class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
@@ -63,10 +79,14 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
     duration:
         How long it is carried, s (>= 0, default 12 s).
     mass:
-        Load mass in kg (> 0).
+        Load mass in kg, in (0, 1e6].
     com_offset:
-        Load position relative to the centre of mass, m, body frame, shape (3,); default at the
-        centre of mass (no torque).
+        Load position relative to the centre of mass, m, body frame, shape (3,), each within
+        +-100 m; default at the centre of mass (no torque).
+
+    Needs ``sim_time``, ``set_external_wrench``, ``true_state``, ``true_params`` and
+    ``set_true_params``; the params may be of any type with ``mass`` and ``inertia`` (and ``g``,
+    else 9.81 m/s^2), see :mod:`hexa_gym.wrappers.params`.
     source:
         Name of this wrapper's external-wrench source (default ``"PayloadMass"``).
 
@@ -96,15 +116,23 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
             self, start=start, duration=duration, mass=mass, com_offset=com_offset, source=source
         )
         WrenchWrapper.__init__(self, env, source)
-        self._start, self._duration = _check_window(start, duration)
-        m = float(mass)
-        if not (math.isfinite(m) and m > 0.0):
-            raise ValueError(f"mass must be in (0, inf) kg, got {mass!r}")
-        self._mass = m
-        self._offset = check_vector3("com_offset", com_offset, "m")
-        payload_params(self.base.true_params, m, self._offset)  # raises ValueError if unflyable
-        self._before: HexarotorParams | None = None
-        self._loaded: HexarotorParams | None = None
+        self._start, self._duration = check_window(start, duration)
+        self._mass = check_range("mass", mass, 0.0, MAX_LOAD_KG, "kg", low_open=True)
+        self._offset = check_vector3("com_offset", com_offset, "m", bound=MAX_OFFSET_M)
+        params = self.base.true_params
+        check_params_fields(params, PARAMS_FIELDS, "PayloadMass")
+        if np.shape(params.inertia) != (3,):
+            raise TypeError(
+                f"PayloadMass needs true_params.inertia as 3 diagonal values (kg m^2), got {params.inertia!r}"
+            )
+        try:
+            payload_params(params, self._mass, self._offset)  # the params' own checks, e.g. still able to hover
+        except ValueError as err:
+            raise ValueError(
+                f"mass {mass!r} kg at com_offset {self._offset.tolist()} m is not flyable: {err}"
+            ) from None
+        self._before: Any = None
+        self._loaded: Any = None
 
     @property
     def carrying(self) -> bool:
@@ -117,7 +145,7 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
         return self.wrench_detail()
 
     def wrench(self, t: float, state: State) -> tuple[Array, Array]:
-        on = _active(t, self._start, self._duration)
+        on = active_window(t, self._start, self._duration)
         if on and self._loaded is None:
             self._before = self.base.true_params
             self._loaded = payload_params(self._before, self._mass, self._offset)
@@ -131,9 +159,9 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
             self._before = self._loaded = None
         if self._loaded is None or not np.any(self._offset):
             return ZERO3, ZERO3
-        return ZERO3, payload_torque_body(state.rotation, self._mass, self._offset, self._loaded.g)
+        return ZERO3, payload_torque_body(state.rotation, self._mass, self._offset, gravity_of(self._loaded))
 
     def wrench_detail(self) -> dict[str, Any]:
         m = self._mass if self.carrying else 0.0
-        g = self.base.true_params.g
+        g = gravity_of(self.base.true_params)
         return {"added_mass_kg": m, "gravity_force_world": np.array([0.0, 0.0, -m * g])}

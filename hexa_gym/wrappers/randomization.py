@@ -2,38 +2,45 @@
 
 from __future__ import annotations
 
-import math
-from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from hexa_gym.params import HexarotorParams
 from hexa_gym.wrappers.base import Array, DisturbanceWrapper
+from hexa_gym.wrappers.checks import check_range
+from hexa_gym.wrappers.params import check_params_fields, replace_fields
+
+FIELDS_OF_RANGE = {
+    "mass": ("mass",),
+    "inertia": ("inertia",),
+    "k_f": ("k_f",),
+    "sigma": ("sigma",),
+    "motor_tau": ("tau_up", "tau_down"),
+}
+"""Params fields that each relative range scales (a zero range needs no field)."""
 
 
-def _check_relative(name: str, value: float) -> float:
-    v = float(value)
-    if not (math.isfinite(v) and 0.0 <= v < 1.0):
-        raise ValueError(f"{name} must be a relative half-width in [0, 1), got {value!r}")
-    return v
+def _check_relative(name: str, value: Any) -> float:
+    return check_range(name, value, 0.0, 1.0, "(a relative half-width)", high_open=True)
 
 
 def randomize_params(
-    params: HexarotorParams,
+    params: Any,
     rng: np.random.Generator,
     mass: float,
     inertia: float,
     k_f: float,
     sigma: float,
     motor_tau: float,
-) -> tuple[HexarotorParams, dict[str, Any]]:
+) -> tuple[Any, dict[str, Any]]:
     """Scale ``params`` by factors drawn uniformly in ``[1 - r, 1 + r]`` for each relative range.
 
     One factor each for the mass, k_f, sigma and both motor time constants (tau_up and tau_down
     scale together, one motor), and one per inertia axis. Draws exactly 7 uniforms from ``rng``,
-    in this order: mass, I_xx, I_yy, I_zz, k_f, sigma, motor tau. Returns the new params and the
+    in this order: mass, I_xx, I_yy, I_zz, k_f, sigma, motor tau, whatever the ranges. Only the
+    fields of non-zero ranges (:data:`FIELDS_OF_RANGE`) are read and changed, so ``params`` may be
+    any object with those (see :mod:`hexa_gym.wrappers.params`). Returns the new params and the
     factors.
     """
     u = rng.uniform(-1.0, 1.0, size=7)
@@ -42,15 +49,18 @@ def randomize_params(
     f_kf = 1.0 + k_f * float(u[4])
     f_sigma = 1.0 + sigma * float(u[5])
     f_tau = 1.0 + motor_tau * float(u[6])
-    new = replace(
-        params,
-        mass=params.mass * f_mass,
-        inertia=tuple(float(i * f) for i, f in zip(params.inertia, f_inertia)),
-        k_f=params.k_f * f_kf,
-        sigma=params.sigma * f_sigma,
-        tau_up=params.tau_up * f_tau,
-        tau_down=params.tau_down * f_tau,
-    )
+    changes: dict[str, Any] = {}
+    if mass:
+        changes["mass"] = params.mass * f_mass
+    if inertia:
+        changes["inertia"] = tuple(float(i * f) for i, f in zip(params.inertia, f_inertia))
+    if k_f:
+        changes["k_f"] = params.k_f * f_kf
+    if sigma:
+        changes["sigma"] = params.sigma * f_sigma
+    if motor_tau:
+        changes["tau_up"] = params.tau_up * f_tau
+        changes["tau_down"] = params.tau_down * f_tau
     factors = {
         "mass": f_mass,
         "inertia": f_inertia.copy(),
@@ -58,7 +68,7 @@ def randomize_params(
         "sigma": f_sigma,
         "motor_tau": f_tau,
     }
-    return new, factors
+    return (replace_fields(params, **changes) if changes else params), factors
 
 
 class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
@@ -86,7 +96,12 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
     >>> from hexa_gym.wrappers import ParameterRandomization
     >>> env = ParameterRandomization(gym.make("TiltedHexarotor-v0"), mass=0.2, inertia=0.3)
     >>> obs, info = env.reset(seed=1)
-    >>> info["disturbance"]["sources"]["ParameterRandomization"]["true_params"].mass  # kg
+    >>> true_mass = info["disturbance"]["sources"]["ParameterRandomization"]["true_params"].mass  # kg
+    >>> abs(true_mass / env.unwrapped.params.mass - 1.0) <= 0.2
+    True
+
+    Needs ``true_params`` and ``set_true_params``; the params may be any object with the fields
+    of the non-zero ranges (:data:`FIELDS_OF_RANGE`), see :mod:`hexa_gym.wrappers.params`.
     """
 
     uses_state = False
@@ -113,12 +128,19 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
             "sigma": _check_relative("sigma", sigma),
             "motor_tau": _check_relative("motor_tau", motor_tau),
         }
-        worst = self.base.true_params
-        try:  # heaviest airframe with the weakest rotors must still hover below omega_max
-            replace(worst, mass=worst.mass * (1 + self._ranges["mass"]), k_f=worst.k_f * (1 - self._ranges["k_f"]))
+        params = self.base.true_params
+        needed = [f for name, r in self._ranges.items() if r > 0.0 for f in FIELDS_OF_RANGE[name]]
+        check_params_fields(params, needed, "ParameterRandomization", hint="; give a range of 0 to leave it out")
+        worst = {}
+        if self._ranges["mass"]:
+            worst["mass"] = params.mass * (1 + self._ranges["mass"])
+        if self._ranges["k_f"]:
+            worst["k_f"] = params.k_f * (1 - self._ranges["k_f"])
+        try:  # heaviest airframe with the weakest rotors must still hover (the params' own check)
+            replace_fields(params, **worst)
         except ValueError as err:
             raise ValueError(f"mass and k_f ranges allow an airframe that cannot hover: {err}") from err
-        self.true_params: HexarotorParams | None = None
+        self.true_params: Any = None
         self.factors: dict[str, Any] = {}
 
     def on_reset(self) -> dict[str, Any]:

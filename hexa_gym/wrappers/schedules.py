@@ -10,18 +10,20 @@ from __future__ import annotations
 
 import inspect
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from functools import partial
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from numpy.typing import ArrayLike
 
 from hexa_gym.protocol import State
-from hexa_gym.wrappers.base import (
-    ZERO3,
-    Array,
-    WrenchWrapper,
+from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
+from hexa_gym.wrappers.checks import (
+    MAX_FORCE_N,
+    MAX_TORQUE_NM,
+    as_real,
     check_finite,
     check_nonnegative,
     check_vector3,
@@ -34,65 +36,86 @@ DEFAULT_PERIOD_S = 4.0 * math.pi
 """Period of eqs. 41/42 in s: cos(t/2) repeats every 4 pi s."""
 
 
-def _active(t: float, start: float, duration: float) -> bool:
-    """True on the closed window ``start <= t <= start + duration`` (times in s)."""
-    return start <= t <= start + duration
+def active_window(t: ArrayLike, start: float, duration: float) -> Any:
+    """True on the closed window ``start <= t <= start + duration`` (times in s); a bool for a
+    float ``t``, a bool array of the shape of ``t`` for an array."""
+    if isinstance(t, float | int):
+        return start <= t <= start + duration
+    tt = np.asarray(t, dtype=float)
+    return (start <= tt) & (tt <= start + duration)
+
+
+def _planar(t: ArrayLike, x: Array, y: Array, on: Any) -> Array:
+    """Stack (x, y, 0) on the last axis, zero where ``on`` is False: shape (3,) or t.shape + (3,)."""
+    out = np.stack([x, y, np.zeros_like(x)], axis=-1)
+    return out * np.asarray(on, dtype=float)[..., None]
 
 
 def wind_shear_force(
-    t: float,
+    t: ArrayLike,
     amplitude: float = 0.5,
     start: float = 31.0,
     duration: float = 14.0,
     period: float = DEFAULT_PERIOD_S,
 ) -> Array:
-    """Eq. 41: square-wave wind shear, force in N (world frame), shape (3,).
+    """Eq. 41: square-wave wind shear, force in N (world frame).
 
     ``f = A (sign(cos(w t)), sign(sin(w t)), 0)`` with ``w = 2 pi / period`` (rad/s) on
     ``start <= t <= start + duration`` (s), zero outside. The defaults (0.5 N, 31-45 s,
-    ``w`` = 1/2 rad/s) are the paper's.
+    ``w`` = 1/2 rad/s) are the paper's. ``t`` is a time in s (result shape (3,)) or an array of
+    times (result shape ``t.shape + (3,)``); a pure function, for plots, batched envs and domain
+    randomization alike.
     """
-    if not _active(t, start, duration):
-        return np.zeros(3)
+    tt = np.asarray(t, dtype=float)
     w = 2.0 * math.pi / period
-    return amplitude * np.array([np.sign(math.cos(w * t)), np.sign(math.sin(w * t)), 0.0])
+    return _planar(tt, amplitude * np.sign(np.cos(w * tt)), amplitude * np.sign(np.sin(w * tt)),
+                   active_window(tt, start, duration))  # fmt: skip
 
 
 def wind_blow_force(
-    t: float,
+    t: ArrayLike,
     amplitude: float = 0.5,
     start: float = 22.0,
     duration: float = 10.0,
     period: float = DEFAULT_PERIOD_S,
 ) -> Array:
-    """Eq. 42: rotating wind blow, force in N (world frame), shape (3,).
+    """Eq. 42: rotating wind blow, force in N (world frame).
 
     ``f = A (cos(w t), sin(w t), 0)`` with ``w = 2 pi / period`` (rad/s) on
     ``start <= t <= start + duration`` (s), zero outside. The defaults (0.5 N, 22-32 s,
-    ``w`` = 1/2 rad/s) are the paper's.
+    ``w`` = 1/2 rad/s) are the paper's. ``t``: a time in s or an array of times, as in
+    :func:`wind_shear_force`.
     """
-    if not _active(t, start, duration):
-        return np.zeros(3)
+    tt = np.asarray(t, dtype=float)
     w = 2.0 * math.pi / period
-    return amplitude * np.array([math.cos(w * t), math.sin(w * t), 0.0])
+    return _planar(tt, amplitude * np.cos(w * tt), amplitude * np.sin(w * tt), active_window(tt, start, duration))
 
 
-def payload_force(t: float, start: float, duration: float = 12.0, force_z: float = -5.0) -> Array:
+def payload_force(t: ArrayLike, start: float, duration: float = 12.0, force_z: float = -5.0) -> Array:
     """Section 5.2: a constant vertical force ``force_z`` (N, world z, default -5 N) on
-    ``start <= t <= start + duration`` (s), zero outside; shape (3,)."""
-    if not _active(t, start, duration):
-        return np.zeros(3)
-    return np.array([0.0, 0.0, force_z])
+    ``start <= t <= start + duration`` (s), zero outside; shape (3,), or ``t.shape + (3,)`` for
+    an array of times."""
+    tt = np.asarray(t, dtype=float)
+    on = np.asarray(active_window(tt, start, duration), dtype=float)
+    out = np.zeros(tt.shape + (3,))
+    out[..., 2] = force_z * on
+    return out
 
 
-def _check_window(start: float, duration: float) -> tuple[float, float]:
-    return check_finite("start (s)", start), check_nonnegative("duration", duration, "s", allow_inf=True)
+def check_window(start: Any, duration: Any) -> tuple[float, float]:
+    """Validated ``(start, duration)`` of a time window in s: start finite, duration in [0, inf]."""
+    return check_finite("start", start, "s"), check_nonnegative("duration", duration, "s", allow_inf=True)
 
 
-def _check_period(period: float) -> float:
-    p = float(period)
-    if not (math.isfinite(p) and p > 0.0):
-        raise ValueError(f"period must be in (0, inf) s, got {period!r}")
+MIN_PERIOD_S = 1e-9
+"""Shortest period accepted by the periodic winds, s (keeps ``2 pi / period`` finite)."""
+
+
+def check_period(period: Any) -> float:
+    """Validated period in s: finite and >= :data:`MIN_PERIOD_S`."""
+    p = as_real("period", period, "s")
+    if not (math.isfinite(p) and p >= MIN_PERIOD_S):
+        raise ValueError(f"period must be in [{MIN_PERIOD_S:g}, inf) s, got {period!r}")
     return p
 
 
@@ -119,9 +142,9 @@ class _PeriodicWind(_WindowedForce, gym.utils.RecordConstructorArgs):
             self, amplitude=amplitude, start=start, duration=duration, period=period, source=source
         )
         WrenchWrapper.__init__(self, env, source)
-        a = check_finite("amplitude (N)", amplitude)
-        s, d = _check_window(start, duration)
-        p = _check_period(period)
+        a = check_finite("amplitude", amplitude, "N", bound=MAX_FORCE_N)
+        s, d = check_window(start, duration)
+        p = check_period(period)
         self._fn = partial(self.force_fn, amplitude=a, start=s, duration=d, period=p)
 
 
@@ -228,8 +251,8 @@ class Payload(_WindowedForce, gym.utils.RecordConstructorArgs):
     ) -> None:
         gym.utils.RecordConstructorArgs.__init__(self, start=start, duration=duration, force_z=force_z, source=source)
         WrenchWrapper.__init__(self, env, source)
-        s, d = _check_window(start, duration)
-        fz = check_finite("force_z (N)", force_z)
+        s, d = check_window(start, duration)
+        fz = check_finite("force_z", force_z, "N", bound=MAX_FORCE_N)
         self._fn = partial(payload_force, start=s, duration=d, force_z=fz)
 
 
@@ -259,17 +282,21 @@ def _as_wrench(value: Any) -> tuple[Array, Array]:
     )
 
 
-def _check_table(table: Sequence[Sequence[Any]]) -> tuple[Array, Array, Array]:
+def _check_table(table: Any) -> tuple[Array, Array, Array]:
+    if isinstance(table, str | bytes) or not isinstance(table, Iterable):
+        raise TypeError(f"table must be a sequence of rows (t_start_s, force_xyz[, torque_xyz]), got {table!r}")
     rows = list(table)
     if not rows:
         raise ValueError("table must hold at least one row (t_start_s, force_xyz[, torque_xyz])")
     times, forces, torques = [], [], []
     for i, row in enumerate(rows):
-        if len(row) not in (2, 3):
+        if isinstance(row, str | bytes) or not isinstance(row, Sequence) or len(row) not in (2, 3):
             raise ValueError(f"table row {i} must be (t_start_s, force_xyz[, torque_xyz]), got {row!r}")
-        times.append(check_finite(f"table[{i}] start time (s)", row[0]))
-        forces.append(check_vector3(f"table[{i}] force", row[1], "N"))
-        torques.append(check_vector3(f"table[{i}] torque", row[2], "N m") if len(row) == 3 else ZERO3)
+        times.append(check_finite(f"table[{i}] start time", row[0], "s"))
+        forces.append(check_vector3(f"table[{i}] force", row[1], "N", bound=MAX_FORCE_N))
+        torques.append(
+            check_vector3(f"table[{i}] torque", row[2], "N m", bound=MAX_TORQUE_NM) if len(row) == 3 else ZERO3
+        )
     t = np.array(times)
     if np.any(np.diff(t) <= 0.0):
         raise ValueError(f"table start times must be strictly increasing, got {t.tolist()} s")

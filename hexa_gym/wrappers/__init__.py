@@ -1,4 +1,6 @@
-"""Composable disturbance wrappers that work on any env implementing :mod:`hexa_gym.protocol`.
+"""Composable disturbance wrappers that work on any env providing the few members of
+:mod:`hexa_gym.protocol` that each one needs (``requires``); :mod:`hexa_gym.wrappers.host` helps
+an env of one's own provide them.
 
 Stack them like any Gymnasium wrapper; external forces of stacked wrappers add up, and each
 wrapper adds what it applied to ``info["disturbance"]`` (see :mod:`hexa_gym.wrappers.base`)::
@@ -17,6 +19,7 @@ wrapper adds what it applied to ``info["disturbance"]`` (see :mod:`hexa_gym.wrap
 from hexa_gym.wrappers.base import DisturbanceWrapper, WrenchWrapper, add_disturbance_info
 from hexa_gym.wrappers.dryden import DrydenGust, DrydenWind, dryden_low_altitude
 from hexa_gym.wrappers.faults import MotorFault
+from hexa_gym.wrappers.host import ExternalWrenchMixin, WrenchRegistry, pybullet_true_state
 from hexa_gym.wrappers.payload import PayloadMass
 from hexa_gym.wrappers.randomization import ParameterRandomization
 from hexa_gym.wrappers.schedules import (
@@ -34,6 +37,7 @@ __all__ = [
     "DisturbanceWrapper",
     "DrydenGust",
     "DrydenWind",
+    "ExternalWrenchMixin",
     "MotorFault",
     "ParameterRandomization",
     "Payload",
@@ -42,10 +46,12 @@ __all__ = [
     "WindBlow",
     "WindShear",
     "WrenchSchedule",
+    "WrenchRegistry",
     "WrenchWrapper",
     "add_disturbance_info",
     "dryden_low_altitude",
     "payload_force",
+    "pybullet_true_state",
     "wind_blow_force",
     "wind_shear_force",
 ]

@@ -216,7 +216,7 @@ def test_wrench_schedule_function_of_time_and_state() -> None:
 def test_wrench_schedule_rejects_bad_output() -> None:
     env = WrenchSchedule(ToyPointMassEnv(), fn=lambda t: (np.inf, 0.0, 0.0))
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="non-finite or out-of-bounds wrench"):
+    with pytest.raises(ValueError, match="fn returned a non-finite or out-of-bounds wrench"):
         env.step(np.zeros(6))
     env = WrenchSchedule(ToyPointMassEnv(), fn=lambda t: np.zeros(4))
     env.reset(seed=0)

@@ -115,3 +115,29 @@ def test_wrapped_spec_records_constructor_args(env: gym.Env) -> None:
     spec = wrapped.spec
     assert spec is not None
     assert spec.additional_wrappers[-1].kwargs["amplitude"] == 0.3
+
+
+def test_gymnasium_check_env_passes_on_a_wrapped_stack() -> None:
+    """Wind + payload + fault + randomization + RotorS-like sensing still pass Gymnasium's checker
+    (fresh info objects every call, deterministic reset with a seed)."""
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("TiltedHexarotor-v0")
+    env = PayloadMass(WindShear(env, start=0.0), start=0.0)
+    env = ParameterRandomization(MotorFault(DrydenWind(env), rotor=1, fraction=0.3))
+    env = SensorNoise(env, preset="rotors")
+    check_env(env, skip_render_check=True)
+    env.close()
+
+
+def test_rotors_preset_on_the_real_env_holds_for_measurement_periods(hover_action: np.ndarray) -> None:
+    """At 250 Hz control, the 100 Hz preset delivers a new measurement at steps ceil(2.5 m)."""
+    env = SensorNoise(gym.make("TiltedHexarotor-v0"), preset="rotors")
+    obs, _ = env.reset(seed=0)
+    rows = [obs]
+    for _ in range(20):
+        rows.append(env.step(hover_action)[0])
+    env.close()
+    x = np.array(rows)[:, 0]
+    changes = [k for k in range(1, 21) if x[k] != x[k - 1]]
+    assert changes == [3, 5, 8, 10, 13, 15, 18, 20]

@@ -228,12 +228,10 @@ class WrenchWrapper(DisturbanceWrapper):
                 f"{type(self).__name__}: wrench must be a force and a torque of shape (3,), "
                 f"got {force.shape} and {torque.shape}"
             )
-        ok = np.all(np.abs(force) <= MAX_FORCE_N) and np.all(np.abs(torque) <= MAX_TORQUE_NM)  # False for NaN
-        if not ok:
+        if not (np.all(np.isfinite(force)) and np.all(np.isfinite(torque))):
             raise ValueError(
-                f"{type(self).__name__}: non-finite or out-of-bounds wrench at t = {t} s: force {force.tolist()} N, "
-                f"torque {torque.tolist()} N m (each axis must be finite and within {MAX_FORCE_N:g} N, "
-                f"{MAX_TORQUE_NM:g} N m)"
+                f"{type(self).__name__}: non-finite wrench at t = {t} s: force {force.tolist()} N, "
+                f"torque {torque.tolist()} N m"
             )
         self.base.set_external_wrench(self.source, force, torque)
         return force, torque, self.wrench_detail()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import gymnasium as gym
@@ -150,7 +151,8 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
 
     def detail(self) -> dict[str, Any]:
         """The episode's true params and factors, for ``info``."""
-        return {"true_params": self.true_params, "factors": self.factors}
+        factors = {k: np.array(v) if isinstance(v, np.ndarray) else v for k, v in self.factors.items()}
+        return {"true_params": copy.copy(self.true_params), "factors": factors}  # fresh objects every call
 
     def apply(self, t: float, state: Any) -> tuple[Array, Array, dict[str, Any]]:
         return np.zeros(3), np.zeros(3), self.detail()

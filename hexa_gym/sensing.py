@@ -57,10 +57,17 @@ def _channels(name: str, value: ArrayLike, nonnegative: bool) -> Array:
     return v
 
 
+MAX_DELAY_S = 10.0
+"""Longest accepted measurement delay, s (a sanity bound)."""
+
+
 def _real(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise ValueError(f"{name} must be a real number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValueError(f"{name} is too large, got {value!r}") from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,8 +84,8 @@ class SensingModel:
     bias_x1, bias_x2:
         Constant offsets added to every measurement, same units (any sign).
     delay_s:
-        Age of the measurement the controller gets, s, >= 0. A wrapper applying the model needs
-        it to be a whole number of control steps.
+        Age of the measurement the controller gets, s, in [0, 10]. A wrapper applying the model
+        needs it to be a whole number of control steps.
     rate_hz:
         Measurement rate in Hz (> 0): a new measurement every ``1 / rate_hz`` s, held in
         between. ``None``: a new measurement every control step.
@@ -111,8 +118,8 @@ class SensingModel:
         for f in fields(self)[:6]:
             object.__setattr__(self, f.name, _channels(f.name, getattr(self, f.name), not f.name.startswith("bias")))
         d = _real("delay_s", self.delay_s)
-        if not (math.isfinite(d) and d >= 0.0):
-            raise ValueError(f"delay_s must be in [0, inf) s, got {self.delay_s!r}")
+        if not (math.isfinite(d) and 0.0 <= d <= MAX_DELAY_S):
+            raise ValueError(f"delay_s must be in [0, {MAX_DELAY_S:g}] s, got {self.delay_s!r}")
         object.__setattr__(self, "delay_s", d)
         if self.rate_hz is not None:
             r = _real("rate_hz", self.rate_hz)

@@ -78,7 +78,9 @@ def test_presets_have_their_documented_figures() -> None:
 
 
 BAD_MODELS = [
-    ({"delay_s": -0.01}, r"delay_s must be in \[0, inf\) s"),
+    ({"delay_s": -0.01}, r"delay_s must be in \[0, 10\] s"),
+    ({"delay_s": 3600.0}, r"delay_s must be in \[0, 10\] s"),
+    ({"delay_s": 10**400}, "delay_s is too large"),
     ({"delay_s": math.nan}, "delay_s must be in"),
     ({"rate_hz": -5.0}, r"rate_hz must be in \(0, inf\) Hz"),
     ({"rate_hz": 0.0}, r"rate_hz must be in \(0, inf\) Hz"),
@@ -164,7 +166,7 @@ def test_held_measurement_keeps_its_noise() -> None:
 BAD_WRAPPERS = [
     ({"rate_hz": 200.0}, r"rate_hz must be at most the control rate 100 Hz"),
     ({"delay_s": 0.015}, r"delay_s must be a whole number of control steps of 0.01 s"),
-    ({"delay_s": -1.0}, r"delay_s must be in \[0, inf\)"),
+    ({"delay_s": -1.0}, r"delay_s must be in \[0, 10\]"),
     ({"std_x1": -1.0}, r"std_x1 must be in \[0, inf\)"),
     ({"preset": "rotors", "std_x1": 0.1}, "preset sets every noise field; do not also pass std_x1"),
     ({"model": SensingModel(), "preset": "ideal"}, "at most one of model and preset"),
@@ -252,6 +254,15 @@ def test_explicit_indices_perturb_only_those_entries() -> None:
     changed = obs - clean
     assert_allclose(changed[:, pos + rpy].std(axis=0), 0.01, rtol=0.2)
     assert_allclose(changed[:, vel + rates].std(axis=0), 0.02, rtol=0.2)
+
+
+def test_declared_layout_is_not_trusted_through_a_reshaping_wrapper() -> None:
+    stacked = gym.wrappers.TransformObservation(
+        SignalEnv(), lambda o: np.concatenate([o, o]), gym.spaces.Box(-np.inf, np.inf, (60,), np.float64)
+    )
+    with pytest.raises(ValueError, match=r"SignalEnv declares observation_layout for observations of shape \(30,\)"):
+        SensorNoise(stacked)
+    SensorNoise(stacked, x1_indices=slice(30, 36), x2_indices=slice(36, 42))  # explicit: fine
 
 
 def test_non_box_observation_is_rejected() -> None:

@@ -23,6 +23,7 @@ from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
 from hexa_gym.wrappers.checks import (
     MAX_FORCE_N,
     MAX_TORQUE_NM,
+    as_float_array,
     as_real,
     check_finite,
     check_nonnegative,
@@ -279,17 +280,18 @@ def _accepts_state(fn: WrenchFunction) -> bool:
 
 def _as_wrench(value: Any) -> tuple[Array, Array]:
     """Turn a force (3,), a wrench (6,) or a ``(force, torque)`` pair into two (3,) arrays."""
-    if isinstance(value, tuple | list) and len(value) == 2:
-        return np.asarray(value[0], dtype=float), np.asarray(value[1], dtype=float)
-    v = np.asarray(value, dtype=float)
+    allowed = "fn must return a force of shape (3,), a wrench of shape (6,) or a (force, torque) pair of real numbers"
+    try:
+        if isinstance(value, tuple | list) and len(value) == 2:
+            return as_float_array("fn's force", value[0]), as_float_array("fn's torque", value[1])
+        v = as_float_array("fn's wrench", value)
+    except TypeError:
+        raise ValueError(f"{allowed}, got {value!r}") from None
     if v.shape == (3,):
         return v, ZERO3
     if v.shape == (6,):
         return v[:3], v[3:]
-    raise ValueError(
-        "a wrench function must return a force of shape (3,), a wrench of shape (6,) or a "
-        f"(force, torque) pair, got shape {v.shape}"
-    )
+    raise ValueError(f"{allowed}, got shape {v.shape}")
 
 
 def _check_table(table: Any) -> tuple[Array, Array, Array]:

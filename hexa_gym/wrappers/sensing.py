@@ -12,7 +12,8 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.protocol import ObservationLayout, has_member, protocol_chain
 from hexa_gym.sensing import SensingModel
-from hexa_gym.wrappers.base import Array, DisturbanceMixin, add_disturbance_info
+from hexa_gym.wrappers.base import Array, DisturbanceMixin, add_disturbance_info, check_env
+from hexa_gym.wrappers.checks import check_range
 
 DEFAULT_STD_X1 = (0.01, 0.01, 0.01, 0.005, 0.005, 0.005)
 """Default noise std of x1 = (position m, Euler angles rad)."""
@@ -41,7 +42,17 @@ def _layout(env: gym.Env, x1_indices: Any, x2_indices: Any) -> ObservationLayout
         )
     if x1_indices is not None:
         return ObservationLayout.make(x1_indices, x2_indices, shape[0])
-    declared = _declared(env, "observation_layout")
+    declared, layer = None, None
+    for layer in protocol_chain(env):
+        if has_member(layer, "observation_layout"):
+            declared = layer.observation_layout
+            break
+    if declared is not None and getattr(layer.observation_space, "shape", None) != shape:
+        raise ValueError(
+            f"{type(layer).__name__} declares observation_layout for observations of shape "
+            f"{layer.observation_space.shape}, but a wrapper in between changed them to {shape}: pass x1_indices "
+            "and x2_indices for the observation SensorNoise sees"
+        )
     if declared is None:
         raise ValueError(
             "SensorNoise does not know where x1 = (position m, Euler angles rad) and x2 = (velocity m/s, Euler rates "
@@ -57,12 +68,7 @@ def _control_dt(env: gym.Env, control_dt: float | None) -> float | None:
     value = _declared(env, "control_dt") if control_dt is None else control_dt
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise ValueError(f"control_dt must be a number of seconds > 0, got {value!r}")
-    v = float(value)
-    if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"control_dt must be in (0, inf) s, got {value!r}")
-    return v
+    return check_range("control_dt", value, 0.0, math.inf, "s", low_open=True, high_open=True)
 
 
 class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
@@ -157,6 +163,7 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
             uniform_x1=uniform_x1, uniform_x2=uniform_x2, delay_s=delay_s, rate_hz=rate_hz, model=model,
             preset=preset, x1_indices=x1_indices, x2_indices=x2_indices, control_dt=control_dt,
         )  # fmt: skip
+        check_env(env, "SensorNoise")
         gym.ObservationWrapper.__init__(self, env)
         self._init_disturbance(env, source)
         self.model = self._make_model(

@@ -181,10 +181,13 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
         if self.control_dt is not None:
             m.check_rate(self.control_dt)
             self._delay = m.delay_steps(self.control_dt)
-        self._idx = self.layout.indices
+        idx = self.layout.indices
+        contiguous = bool(np.all(np.diff(idx) == 1))
+        self._idx: Any = slice(int(idx[0]), int(idx[0]) + 12) if contiguous else idx  # a slice is faster
         self._std = np.concatenate([m.std_x1, m.std_x2])
         self._half = np.concatenate([m.uniform_x1, m.uniform_x2])
         self._bias = np.concatenate([m.bias_x1, m.bias_x2])
+        self._any_uniform = bool(np.any(self._half))
         self._history: deque[Array] = deque(maxlen=self._delay + 1)
         self._held: Array = np.zeros(12)
         self._held_offset: Array = np.zeros(12)
@@ -224,7 +227,9 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
     def _sample(self, clean: Array) -> None:
         """Take a new measurement of the (already delayed) clean x1, x2."""
         rng = self.rng
-        offset = self._bias + self._std * rng.standard_normal(12) + self._half * rng.uniform(-1.0, 1.0, 12)
+        offset = self._bias + self._std * rng.standard_normal(12)
+        if self._any_uniform:
+            offset += self._half * rng.uniform(-1.0, 1.0, 12)
         self._held = clean + offset
         self._held_offset = offset
 

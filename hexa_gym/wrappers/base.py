@@ -10,8 +10,10 @@ No wrapper draws from the env's ``np_random``. Each random wrapper owns a genera
 (:attr:`DisturbanceMixin.rng`), re-derived at every ``reset(seed=s)`` from ``s`` and the
 wrapper's ``source`` name (:func:`stream_seed`: a ``numpy.random.SeedSequence`` whose spawn
 key is a hash of the name). Adding, removing or reordering other wrappers therefore leaves a
-wrapper's draws bit-identical; a ``reset()`` without a seed continues the stream, and a first
-reset without any seed draws fresh entropy (as Gymnasium envs do).
+wrapper's draws bit-identical (two wrappers of one kind are told apart by their names,
+``DrydenWind`` and ``DrydenWind#2``, numbered inside out); a ``reset()`` without a seed
+continues the stream, and a first reset without any seed draws fresh entropy (as Gymnasium envs
+do). A wrapper of one's own draws from ``self.rng`` in ``on_reset``/``apply``.
 
 What a wrapper applied is reported in ``info["disturbance"]``:
 
@@ -171,6 +173,8 @@ class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
     ``(force_world, torque_body)`` this wrapper set (zeros if it sets none) and a dict of
     detail for ``info["disturbance"]["sources"][self.source]``. A subclass that does not read
     the true state sets ``uses_state = False`` and is given ``None`` (saves an engine query).
+    Random draws come from :attr:`rng`; ``requires`` lists the protocol members used (default:
+    all of them).
     """
 
     uses_state: bool = True

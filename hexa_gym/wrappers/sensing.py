@@ -119,8 +119,9 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
         envs declare the 30-float layout of :mod:`hexa_gym.observation`); an env without one
         must pass them.
     control_dt:
-        Control step in s, needed for ``delay_s`` and ``rate_hz``; default the env's
-        ``control_dt`` attribute.
+        Time between two ``step`` calls of the wrapped env, s, needed for ``delay_s`` and
+        ``rate_hz``; default the ``control_dt`` attribute found along the chain (pass it if a
+        wrapper in between repeats actions).
     source:
         Key of this wrapper in ``info["disturbance"]["sources"]`` (default ``"SensorNoise"``),
         where ``"noise"`` (12,) is the offset (noise + bias) of the measurement shown, in the

@@ -65,7 +65,8 @@ MAX_OFFSET_M = 100.0
 class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
     """The payload of section 5.2 as extra mass in the engine for a time window.
 
-    The default ``mass`` is 5 N / g = 0.51 kg, the load whose weight is the paper's -5 N. At the
+    The default ``mass`` is 5 N / g = 0.51 kg, the load whose weight is the paper's -5 N (a
+    quarter of the weight of its 2.1 kg hexarotor: give your airframe's load). At the
     start of the window the wrapper reads the current true params, adds the load (see
     :func:`payload_params`) and sets them; at its end it takes the load off again. The
     controller's nominal params are untouched.

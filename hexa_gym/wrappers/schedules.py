@@ -167,7 +167,8 @@ class WindShear(_PeriodicWind):
     env:
         An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
     amplitude:
-        Force amplitude ``A`` in N (finite; default 0.5 N).
+        Force amplitude ``A`` in N, within +-1e6 N. Default 0.5 N, the paper's, sized for its
+        2.1 kg hexarotor (2.4 % of its weight): scale it to your airframe.
     start, duration:
         The force acts on ``start <= t <= start + duration`` (s); default 31 s and 14 s.
     period:
@@ -200,7 +201,8 @@ class WindShear(_PeriodicWind):
 class WindBlow(_PeriodicWind):
     """Rotating wind blow of eq. 42 as an external force in the world frame.
 
-    Parameters are those of :class:`WindShear`; the defaults are the paper's 0.5 N on 22-32 s
+    Parameters are those of :class:`WindShear`; the defaults are the paper's 0.5 N (sized for its
+    2.1 kg hexarotor) on 22-32 s
     (``start=22``, ``duration=10``) with period 4 pi s.
 
     Example
@@ -241,7 +243,8 @@ class Payload(_WindowedForce, gym.utils.RecordConstructorArgs):
     duration:
         How long it is carried, s (>= 0; default 12 s).
     force_z:
-        Vertical force in N, world z (default -5 N, i.e. downwards).
+        Vertical force in N, world z, within +-1e6 N (default -5 N, i.e. downwards: the paper's
+        load for its 2.1 kg hexarotor, a quarter of its weight; scale it to your airframe).
     source:
         Name of this wrapper's external-wrench source (default ``"Payload"``).
 

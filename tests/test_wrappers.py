@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import doctest
 import math
 
 import gymnasium as gym
@@ -504,10 +505,13 @@ def test_record_constructor_args() -> None:
     env = MotorFault(WindShear(ToyPointMassEnv(), amplitude=0.7), rotor=2, fraction=0.1)
     assert env._saved_kwargs["rotor"] == 2 and env._saved_kwargs["fraction"] == 0.1
     assert env.env._saved_kwargs["amplitude"] == 0.7
+    finder, runner = doctest.DocTestFinder(recurse=False), doctest.DocTestRunner()
     for name in ALL_WRAPPERS:
         cls = globals()[name]
         assert issubclass(cls, gym.utils.RecordConstructorArgs)
-        assert "Example" in cls.__doc__ and ">>>" in cls.__doc__
+        (example,) = finder.find(cls, globs={})  # the class docstring's example, run for real
+        assert example.examples, f"{name} has no docstring example"
+        assert runner.run(example).failed == 0, f"{name}'s docstring example fails"
 
 
 # ------------------------------------------------------------------------ independent random streams

@@ -65,7 +65,10 @@ NOMINAL = HexarotorParams()
 HOVER = NOMINAL.hover_speed
 DEFAULT_OPTIONS = {"task": Hover((0.0, 0.0, 1.0)), "duration": 10.0, "initial_state": "air"}
 
-XFAIL_WRAPPERS = pytest.mark.xfail(reason="fixed on branch wrappers (issue 11 #10)", strict=False)
+XFAIL_WRAPPERS = pytest.mark.xfail(
+    reason="wrappers outside wrappers/ (evaluation/scenarios.py, rl/domain.py; issue 12 moves them): not validated yet",
+    strict=False,
+)
 XFAIL_CONTROLLERS = pytest.mark.xfail(reason="fixed on the controllers branch (issue 11 #5, #11-#13)", strict=False)
 
 
@@ -270,7 +273,7 @@ def wrench_env():
     env.close()
 
 
-@budget(300)
+@budget(1000)
 @given(action=speed_actions)
 def test_step_speeds(speeds_env, action):
     env = speeds_env
@@ -281,7 +284,7 @@ def test_step_speeds(speeds_env, action):
         check_step(env.step(hover_command(env)), env.params.omega_max)
 
 
-@budget(300)
+@budget(1000)
 @given(action=wrench_actions)
 def test_step_wrench(wrench_env, action):
     env = wrench_env
@@ -302,7 +305,7 @@ def test_step_after_close_is_a_lifecycle_error():
 
 
 # ----------------------------------------------------------------------------- gym.make and reset options
-@budget(60)
+@budget(100)
 @given(kwargs=make_kwargs)
 def test_gym_make_keyword_arguments(kwargs):
     if isinstance(kwargs.get("render_mode"), (str, type(None))):
@@ -323,7 +326,7 @@ def test_gym_make_keyword_arguments(kwargs):
         env.close()
 
 
-@budget(150)
+@budget(300)
 @given(options=st.fixed_dictionaries({}, optional={"task": tasks, "duration": scalar(real_range(1e-3, 1e3)),
                                                    "initial_state": initial_states}))  # fmt: skip
 def test_reset_options_and_initial_state(speeds_env, options):
@@ -360,7 +363,7 @@ params_kwargs = st.fixed_dictionaries(
 )
 
 
-@budget(200)
+@budget(400)
 @given(kwargs=params_kwargs)
 def test_hexarotor_params(speeds_env, kwargs):
     ok, params = attempt(lambda: HexarotorParams(**kwargs), kwargs)
@@ -382,7 +385,7 @@ def test_hexarotor_params(speeds_env, kwargs):
             check_step(env.step(np.full(6, min(params.hover_speed, env.params.omega_max))))
 
 
-@budget(200)
+@budget(400)
 @given(
     kwargs=st.fixed_dictionaries(
         {},
@@ -454,7 +457,7 @@ WRAPPERS: dict[str, tuple[Callable, dict, dict]] = {
         "max_yaw_rad": scalar(real_range(0.0, 3.0)), "start_offset_m": scalar(real_range(0.0, 0.5))}),
 }  # fmt: skip
 # Found failing on this branch (before the wrappers branch): see the report of issue 11.
-WRAPPERS_XFAIL: set[str] = set(WRAPPERS)
+WRAPPERS_XFAIL = {"ModelMismatch", "RandomWindAndPayload", "RandomHoverTask"}
 
 
 def _check_wrapper(base: TiltedHexarotorEnv, name: str, data: st.DataObject) -> None:
@@ -470,13 +473,16 @@ def _check_wrapper(base: TiltedHexarotorEnv, name: str, data: st.DataObject) -> 
         return
     assert_finite(out[0], "observation")
     for _ in range(3):
-        _, _, term, trunc, _ = check_step(env.step(hover_command(base)), base.params.omega_max)
+        ok, out = attempt(lambda: env.step(hover_command(base)), names)  # e.g. a user fn returning NaN
+        if not ok:
+            return
+        _, _, term, trunc, _ = check_step(out, base.params.omega_max)
         if term or trunc:
             break
 
 
 @pytest.mark.parametrize("name", [n for n in WRAPPERS if n not in WRAPPERS_XFAIL])
-@budget(25)
+@budget(60)
 @given(data=st.data())
 def test_wrapper_constructors(speeds_env, name, data):
     _check_wrapper(speeds_env, name, data)
@@ -543,7 +549,7 @@ def _check_controller(name: str, data: st.DataObject) -> None:
 
 
 @pytest.mark.parametrize("name", [n for n in CONTROLLERS if n not in CONTROLLERS_XFAIL])
-@budget(40)
+@budget(80)
 @given(data=st.data())
 def test_controller_constructors(name, data):
     _check_controller(name, data)
@@ -591,7 +597,7 @@ def _check_predict(name: str, mode: str, obs: Any, episode_start: Any) -> None:
 
 
 @pytest.mark.parametrize(("name", "mode"), [p for p in POLICIES if p not in PREDICT_XFAIL])
-@budget(60)
+@budget(150)
 @given(obs=observations, episode_start=episode_starts)
 def test_controller_predict(name, mode, obs, episode_start):
     _check_predict(name, mode, obs, episode_start)
@@ -671,7 +677,7 @@ def test_residual_policy_load(checkpoint_dir, zip_kind, metadata):
         assert_finite(action, "action")
 
 
-@budget(30)
+@budget(50)
 @given(path=st.one_of(st.text(max_size=12), st.integers(), junk, st.just(""), st.just("\x00.zip")))
 def test_residual_policy_load_paths(checkpoint_dir, path):
     from hexa_gym.rl import ResidualPolicy
@@ -682,3 +688,13 @@ def test_residual_policy_load_paths(checkpoint_dir, path):
         assert ".zip" in str(exc) or ".json" in str(exc)
         return
     assert not ok or path is None  # nothing but None (the shipped checkpoint) loads from a random name
+
+
+# ----------------------------------------------------------------------------- regressions of other branches
+@XFAIL_CONTROLLERS
+def test_observer_gains_accept_numpy_scalars():
+    # issue 11 #5: controllers/gains.py checks isinstance(eps, (int, float)), which np.float32 is not
+    # (fix: hexa_gym.validation.positive("eps", eps, "s"), as HexarotorParams does).
+    gains = ObserverGains(eps=np.float32(0.03), boundary_layer=np.float64(1e-3), substeps=np.int64(2))
+    # the linear gains are beta_j = a_j / eps^j with the default a = (3, 3, 1)
+    np.testing.assert_allclose(gains.beta, [3 / 0.03, 3 / 0.03**2, 1 / 0.03**3], rtol=1e-6)

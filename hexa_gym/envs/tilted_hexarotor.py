@@ -229,8 +229,7 @@ class TiltedHexarotorEnv(gym.Env):
             t_max = f_max * (params.arm_length + params.sigma)
             high = np.array([f_max] * 3 + [t_max] * 3, dtype=np.float32)
             self.action_space = spaces.Box(-high, high, dtype=np.float32)
-            self._wrench_high = high.astype(np.float64)
-            self._wrench_low = -self._wrench_high
+            self._wrench_box = list(zip((-high).tolist(), high.tolist()))  # (low, high) per axis, plain floats
         self.observation_space = spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float64)
 
         self._client = p.connect(p.GUI if render_mode == "human" else p.DIRECT)
@@ -467,7 +466,9 @@ class TiltedHexarotorEnv(gym.Env):
         if a.shape != (n,):
             what = "rotor speeds in rad/s" if self.action_mode == "speeds" else "a body force (N) and torque (N m)"
             raise ValueError(f"action must have shape ({n},), {what}; got shape {a.shape}")
-        values = a.tolist() if a.dtype == np.float64 else a.astype(np.float64).tolist()
+        values = a.tolist()
+        if a.dtype.kind != "f":  # ints: the same floats an float64 array would give
+            values = [float(v) for v in values]
         if not math.isfinite(sum(values)):  # fast path; the sum also overflows for huge finite entries
             bad = [i for i, v in enumerate(values) if not math.isfinite(v)]
             if bad:
@@ -485,7 +486,7 @@ class TiltedHexarotorEnv(gym.Env):
             saturated = self._no_saturation if cmd_l == a else np.array(cmd_l) != np.array(a)
             n_clipped = int(np.count_nonzero(saturated))
         else:
-            a = np.clip(a, self._wrench_low, self._wrench_high).tolist()  # bounded before allocation (no overflow)
+            a = [lo if v < lo else (hi if v > hi else v) for v, (lo, hi) in zip(a, self._wrench_box)]  # no overflow
             result = self.allocator.wrench_to_speeds(np.array(a))
             cmd_l, saturated = result.speeds.tolist(), result.saturated
             n_clipped = int(np.count_nonzero(saturated))

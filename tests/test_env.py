@@ -554,7 +554,7 @@ def test_closed_env_says_it_is_closed():
 
 
 def test_human_render_without_a_display_raises_instead_of_ending_the_process(monkeypatch):
-    import hexa_gym.envs.tilted_hexarotor as module
+    import hexa_gym.envs.config as module
 
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.setattr(module.sys, "platform", "linux")

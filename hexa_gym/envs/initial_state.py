@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.trajectories import Reference
-from hexa_gym.validation import real_array
+from hexa_gym.params import HexarotorParams
+from hexa_gym.trajectories import Hover, Reference, sample_reference
+from hexa_gym.validation import positive, real_array
 
 Array = NDArray[np.float64]
 
@@ -106,3 +107,41 @@ def resolve(
             )
         speeds_arr = np.minimum(speeds_arr, omega_max)
     return InitialState(*parts, rotor_speeds=speeds_arr)
+
+
+def check_episode(
+    task: Any, duration: Any, spec: Any, params: HexarotorParams, bounds: list[list[float]]
+) -> tuple[Any, float]:
+    """``(task, duration in s)`` after checking the task, the duration and the start ``spec``.
+
+    ``task`` None is ``Hover((0, 0, 1))``; its reference at t = 0 must be finite, and the start it gives
+    with ``spec`` must lie above the ground and inside ``bounds`` (m). Errors name the argument.
+    """
+    if task is None:
+        task = Hover((0.0, 0.0, 1.0))
+    if not callable(getattr(task, "sample", None)):
+        raise TypeError(f"task must have a sample(t) -> Reference method, got {type(task).__name__}")
+    seconds = positive("duration", duration, "s")
+    check_spec(spec)
+    init = resolve(spec, sample_reference(task, 0.0), params.hover_speed, params.n_rotors, params.omega_max)
+    (x0, x1), (y0, y1), (z0, z1) = bounds
+    x, y, z = init.position.tolist()
+    if not (x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1):
+        raise ValueError(f"initial_state starts at {init.position.tolist()} m, outside bounds {bounds}")
+    return task, seconds
+
+
+def perturb(init: InitialState, noise: Array, rng: np.random.Generator) -> InitialState:
+    """``init`` with uniform noise of half-widths ``noise = (m, rad)`` on position and Euler angles.
+
+    Draws 3 uniforms from ``rng`` per non-zero half-width; the height never goes below the ground.
+    """
+    if not (noise[0] > 0 or noise[1] > 0):
+        return init
+    position, euler = init.position, init.euler
+    if noise[0] > 0:
+        position = position + rng.uniform(-1, 1, 3) * noise[0]
+        position[2] = max(position[2], GROUND_CLEARANCE)
+    if noise[1] > 0:
+        euler = euler + rng.uniform(-1, 1, 3) * noise[1]
+    return replace(init, position=position, euler=euler)

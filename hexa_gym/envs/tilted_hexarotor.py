@@ -1,17 +1,15 @@
 """``TiltedHexarotor-v0``: a passively tilted, fully actuated hexarotor in PyBullet.
 
 Engine glue only: the math lives in :mod:`hexa_gym.allocation`, :mod:`hexa_gym.kinematics` and
-:mod:`hexa_gym.params`, the observation layout in :mod:`hexa_gym.observation`, and the wrapper
-protocol in :mod:`hexa_gym.protocol`.
+:mod:`hexa_gym.params`, the observation layout in :mod:`hexa_gym.observation`, the wrapper
+protocol in :mod:`hexa_gym.protocol`; the checked settings in :mod:`hexa_gym.envs.config`, the start
+in :mod:`hexa_gym.envs.initial_state`, the reward in :mod:`hexa_gym.envs.reward` and the crash rule in
+:mod:`hexa_gym.envs.termination`.
 """
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import math
-import os
-import sys
 from importlib import resources
 from typing import Any, SupportsFloat
 
@@ -23,56 +21,24 @@ from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator, allocation_matrix, geometry_from_params
 from hexa_gym.envs import initial_state as start
+from hexa_gym.envs.actions import action_space, check_action
+from hexa_gym.envs.config import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
 from hexa_gym.envs.initial_state import GROUND_CLEARANCE
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
-from hexa_gym.kinematics import (
-    euler_from_rotation,
-    euler_rate_matrix,
-    euler_rates_from_body_rates,
-    matrix_from_quaternion,
-)
+from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_reason
+from hexa_gym.kinematics import euler_rate_matrix, matrix_from_quaternion
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
-from hexa_gym.trajectories import Hover, Reference, Trajectory, reference_vector, sample_reference
-from hexa_gym.validation import integer, positive, real, real_array
+from hexa_gym.trajectories import Reference, Trajectory, reference_vector
+from hexa_gym.validation import real_array
+from hexa_gym.wrappers.host import WrenchRegistry, pybullet_true_state
+
+__all__ = ["GROUND_CLEARANCE", "MAX_PHYSICS_HZ", "URDF_PATH", "TiltedHexarotorEnv", "display_available"]
 
 Array = NDArray[np.float64]
 
 URDF_PATH = str(resources.files("hexa_gym.envs") / "assets" / "tilted_hexarotor.urdf")
-
-MAX_PHYSICS_HZ = 10_000
-"""Highest physics rate in Hz (0.1 ms steps, 125 per motor time constant; above it a step gets slow)."""
-
-
-def display_available() -> bool:
-    """Whether PyBullet's GUI can open a window here.
-
-    On Linux the GUI needs an X display: without one, PyBullet's connect ends the whole process instead
-    of raising. ``DISPLAY`` must be set and, where libX11 is found, ``XOpenDisplay`` must succeed.
-    Other platforms always have a window system.
-    """
-    if not sys.platform.startswith("linux"):
-        return True
-    if not os.environ.get("DISPLAY"):
-        return False
-    lib = ctypes.util.find_library("X11")
-    if lib is None:
-        return True  # cannot probe: trust DISPLAY
-    x11 = ctypes.CDLL(lib)
-    x11.XOpenDisplay.restype = ctypes.c_void_p
-    x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
-    handle = x11.XOpenDisplay(None)
-    if not handle:
-        return False
-    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
-    x11.XCloseDisplay(handle)
-    return True
-
-
-def available_render_modes() -> list[str]:
-    """``["human", "rgb_array"]`` where a display is reachable, else ``["rgb_array"]``."""
-    return ["human", "rgb_array"] if display_available() else ["rgb_array"]
 
 
 class TiltedHexarotorEnv(gym.Env):
@@ -89,10 +55,14 @@ class TiltedHexarotorEnv(gym.Env):
 
     ## Action space
     ``action_mode="speeds"`` (default): ``Box(0, omega_max, (6,), float32)``, rotor speed commands in
-    rad/s. Commands outside the box are clipped and counted in ``info["n_clipped"]``.
+    rad/s. Commands outside the box (however large, if finite) are clipped and counted in
+    ``info["n_clipped"]``.
 
     ``action_mode="wrench"``: ``Box(-w_max, w_max, (6,), float32)``, a body force (N) and torque (N m),
-    allocated inside the env with the *nominal* params; ``info["saturated"]`` flags clipped rotors.
+    clipped to the box, then allocated inside the env with the *nominal* params; ``info["saturated"]``
+    flags clipped rotors.
+
+    Any real dtype is accepted; NaN/inf raise ``ValueError``, complex, bool or str entries ``TypeError``.
 
     ## Observation space
     ``Box(-inf, inf, (30,), float64)``; see :mod:`hexa_gym.observation`:
@@ -128,16 +98,22 @@ class TiltedHexarotorEnv(gym.Env):
     - ``initial_state``: ``"air"`` (at the task's pose at t = 0, rotors at hover speed), ``"ground"``
       (resting below the task's start, rotors stopped), or a dict with ``position``, ``euler``,
       ``velocity``, ``euler_rates`` and ``rotor_speeds`` (``"hover"``, ``"zero"`` or 6 values).
-    - ``physics_hz`` / ``control_hz``: rates in Hz (default 1000 / 250); ``physics_hz`` must be a
-      multiple of ``control_hz``.
+    - ``physics_hz`` / ``control_hz``: integer rates in Hz (default 1000 / 250); ``physics_hz`` is at most
+      10 kHz and a multiple of ``control_hz``.
     - ``params``: the *true* :class:`~hexa_gym.params.HexarotorParams` (default Table 1, corrected).
     - ``action_mode``: ``"speeds"`` or ``"wrench"``.
-    - ``render_mode``: ``None``, ``"human"`` (PyBullet GUI) or ``"rgb_array"``.
-    - ``reward_weights``, ``max_tilt_deg`` (default 60), ``bounds`` (``((xmin, xmax), (ymin, ymax),
+    - ``render_mode``: ``None``, ``"human"`` (PyBullet GUI; ``RuntimeError`` where no display is reachable,
+      and then ``metadata["render_modes"]`` lists only ``"rgb_array"``) or ``"rgb_array"``.
+    - ``reward_weights`` (a :class:`RewardWeights` or a mapping of some of its fields), ``max_tilt_deg`` (default 60), ``bounds`` (``((xmin, xmax), (ymin, ymax),
       (zmin, zmax))`` in m, default +-10, +-10, (-1, 20)), ``init_noise`` (half-widths in m and rad of a
       uniform perturbation of the initial position and attitude, drawn from ``np_random``; default 0).
 
     ``reset(options=...)`` accepts ``task``, ``duration`` and ``initial_state``; they persist.
+
+    Every argument is checked at construction (and each reset option at ``reset``): a bad value raises
+    ``ValueError`` / ``TypeError`` naming it, a start below the ground or outside ``bounds`` included, and
+    a task whose reference is not a finite :class:`~hexa_gym.trajectories.Reference` raises where it is
+    sampled. After :meth:`close`, ``reset``, ``step``, ``true_state`` and ``render`` raise ``RuntimeError``.
 
     ## Wrapper protocol
     ``sim_time``, ``set_external_wrench``, ``clear_external_wrench``, ``external_wrench``,
@@ -168,71 +144,37 @@ class TiltedHexarotorEnv(gym.Env):
     ) -> None:
         self._client: int | None = None
         self._needs_reset = True
-        self.physics_hz = integer("physics_hz", physics_hz, 1, MAX_PHYSICS_HZ, "Hz")
-        self.control_hz = integer("control_hz", control_hz, 1, self.physics_hz, "Hz (at most physics_hz)")
-        if self.physics_hz % self.control_hz != 0:
-            lower = self.physics_hz // self.control_hz * self.control_hz  # nearest multiples (O(1), any size)
-            raise ValueError(
-                f"physics_hz ({physics_hz}) must be a multiple of control_hz ({control_hz}), "
-                f"e.g. physics_hz={lower} or {lower + self.control_hz}"
-            )
-        if not (isinstance(action_mode, str) and action_mode in ("speeds", "wrench")):
-            raise ValueError(f"action_mode must be 'speeds' or 'wrench', got {action_mode!r}")
-        if render_mode is not None and not (isinstance(render_mode, str) and render_mode in ("human", "rgb_array")):
-            raise ValueError(f"render_mode must be None, 'human' or 'rgb_array', got {render_mode!r}")
-        if render_mode == "human" and not display_available():
-            raise RuntimeError(
-                "render_mode='human' needs a display for the PyBullet GUI, and none is reachable (DISPLAY is "
-                f"{os.environ.get('DISPLAY')!r}); use render_mode='rgb_array' or None on a headless machine"
-            )
+        cfg = EnvSettings(
+            physics_hz, control_hz, action_mode, render_mode, max_tilt_deg, bounds, init_noise, reward_weights
+        )
         # Render modes this machine can open (Gymnasium's check_env opens each listed one).
         self.metadata = {**type(self).metadata, "render_modes": available_render_modes()}
         if params is None:
             params = HexarotorParams()
         if not isinstance(params, HexarotorParams):
             raise TypeError(f"params must be a HexarotorParams, got {type(params).__name__}")
-        tilt = real("max_tilt_deg", max_tilt_deg, "a number in (0, 90] deg")
-        if not 0.0 < tilt <= 90.0:
-            raise ValueError(f"max_tilt_deg must be in (0, 90] deg, got {max_tilt_deg!r}")
-        self.bounds = real_array("bounds", bounds, (3, 2), allow_inf=True)
-        if not np.all(self.bounds[:, 0] < self.bounds[:, 1]):
-            raise ValueError(
-                f"bounds must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) with min < max, got {bounds!r}"
-            )
-        self._bounds_l = self.bounds.tolist()  # plain floats for the per-step check
-        noise = real_array("init_noise", init_noise, (2,))
-        if np.any(noise < 0) or noise[1] > math.pi:
-            raise ValueError(
-                f"init_noise must be two numbers: position >= 0 m and attitude in [0, pi] rad, got {init_noise!r}"
-            )
+        self.settings = cfg
+        self.physics_hz, self.control_hz, self.substeps = cfg.physics_hz, cfg.control_hz, cfg.substeps
+        self.physics_dt, self.control_dt = cfg.physics_dt, cfg.control_dt
+        self.action_mode, self.render_mode = cfg.action_mode, cfg.render_mode
+        self.reward_weights, self.max_tilt = cfg.reward_weights, cfg.max_tilt
+        self.bounds, self.init_noise = cfg.bounds, cfg.init_noise
+        self._bounds_l = cfg.bounds_list  # plain floats for the per-step check
 
         self.params = params  # nominal: what controllers and the wrench mixer are told
         try:
             self.allocator = Allocator(params)
         except ValueError as exc:
             raise ValueError(f"params give no usable wrench allocation (arm_length, alpha_deg): {exc}") from None
-        self.physics_dt = 1.0 / self.physics_hz
-        self.control_dt = 1.0 / self.control_hz
-        self.substeps = self.physics_hz // self.control_hz
-        self.action_mode = action_mode
-        self.render_mode = render_mode
-        self.reward_weights = RewardWeights.coerce(reward_weights)
-        self.max_tilt = math.radians(tilt)
-        self.init_noise = noise
         self._set_task(task, duration, initial_state)
 
-        n = params.n_rotors
-        if action_mode == "speeds":
-            self.action_space = spaces.Box(0.0, params.omega_max, (n,), np.float32)
-        else:
-            f_max = n * params.max_thrust
-            t_max = f_max * (params.arm_length + params.sigma)
-            high = np.array([f_max] * 3 + [t_max] * 3, dtype=np.float32)
-            self.action_space = spaces.Box(-high, high, dtype=np.float32)
-            self._wrench_box = list(zip((-high).tolist(), high.tolist()))  # (low, high) per axis, plain floats
+        self._n = n = params.n_rotors
+        self.action_space = action_space(params, self.action_mode)
+        # (low, high) per axis as plain floats: wrench commands are clipped to the box before allocation
+        self._wrench_box = list(zip(self.action_space.low.tolist(), self.action_space.high.tolist()))
         self.observation_space = spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float64)
 
-        self._client = p.connect(p.GUI if render_mode == "human" else p.DIRECT)
+        self._client = p.connect(p.GUI if self.render_mode == "human" else p.DIRECT)
         cid = self._client
         p.setGravity(0.0, 0.0, -params.g, physicsClientId=cid)
         p.setTimeStep(self.physics_dt, physicsClientId=cid)
@@ -242,8 +184,8 @@ class TiltedHexarotorEnv(gym.Env):
         self._engine_params: HexarotorParams | None = None
         self._apply_true_params(params)
         self._effectiveness = np.ones(n)
-        self._wrench_sources: dict[str, tuple[Array, Array]] = {}
-        self._ext = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # summed force_world (N) and torque_body (N m)
+        self._wrenches = WrenchRegistry()
+        self._ext = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # its sum as plain floats: force_world (N), torque_body (N m)
         self._time = 0.0
         self._steps = 0
         self._w: list[float] = [0.0] * n  # actual rotor speeds, rad/s
@@ -256,28 +198,10 @@ class TiltedHexarotorEnv(gym.Env):
 
     # ------------------------------------------------------------------ configuration
     def _set_task(self, task: Trajectory | None, duration: float, initial_state: str | dict[str, Any]) -> None:
-        """Validate and store the task, duration and start, all checked now rather than at ``reset()``."""
-        if task is None:
-            task = Hover((0.0, 0.0, 1.0))
-        if not callable(getattr(task, "sample", None)):
-            raise TypeError(f"task must have a sample(t) -> Reference method, got {type(task).__name__}")
-        seconds = positive("duration", duration, "s")
-        start.check_spec(initial_state)
-        init = start.resolve(
-            initial_state,
-            sample_reference(task, 0.0),
-            self.params.hover_speed,
-            self.params.n_rotors,
-            self.params.omega_max,
-        )
-        (x0, x1), (y0, y1), (z0, z1) = self._bounds_l
-        x, y, z = init.position.tolist()
-        if not (x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1):
-            raise ValueError(f"initial_state starts at {init.position.tolist()} m, outside bounds {self._bounds_l}")
-        self.task = task
-        self.duration = seconds
+        """Check and store the task, duration and start (checked now rather than at ``reset()``)."""
+        self.task, self.duration = start.check_episode(task, duration, initial_state, self.params, self._bounds_l)
         self.initial_state = initial_state
-        steps = seconds * self.control_hz
+        steps = self.duration * self.control_hz
         self._max_steps = max(1, round(steps)) if steps < 2.0**62 else math.inf  # 1e306 s: never truncates
 
     def _apply_true_params(self, params: HexarotorParams) -> None:
@@ -343,55 +267,33 @@ class TiltedHexarotorEnv(gym.Env):
         """Set the external force (N, world frame) and torque (N m, body frame) from ``source``.
 
         It persists until this source sets it again or :meth:`clear_external_wrench`; the wrenches of
-        different sources add up.
+        different sources add up (a :class:`~hexa_gym.wrappers.host.WrenchRegistry`).
         """
-        f = real_array(f"external force_world from {source!r}", force_world).reshape(-1)
-        t = real_array(f"external torque_body from {source!r}", torque_body).reshape(-1)
-        if f.shape != (3,) or t.shape != (3,):
-            raise ValueError(
-                f"external wrench from {source!r} must be a finite force (3,) and torque (3,), got {force_world!r}, {torque_body!r}"
-            )
-        self._wrench_sources[str(source)] = (f, t)
+        self._wrenches.set(source, force_world, torque_body)
         self._sum_wrench()
 
     def clear_external_wrench(self, source: str | None = None) -> None:
         """Remove the wrench of ``source``, or of every source when ``source`` is None."""
+        self._wrenches.clear(source)
         if source is None:
-            self._wrench_sources.clear()
+            self._ext = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         else:
-            self._wrench_sources.pop(str(source), None)
-        self._sum_wrench()
+            self._sum_wrench()
 
     def _sum_wrench(self) -> None:
-        total = np.zeros(6)
-        for f, t in self._wrench_sources.values():
-            total[:3] += f
-            total[3:] += t
-        self._ext = tuple(total.tolist())
+        force, torque = self._wrenches.total
+        self._ext = (*force.tolist(), *torque.tolist())
 
     @property
     def external_wrench(self) -> tuple[Array, Array]:
         """Summed external ``(force_world N, torque_body N m)``."""
-        e = np.array(self._ext)
-        return e[:3], e[3:]
+        return self._wrenches.total
 
     @property
     def true_state(self) -> State:
         """The true body state (no sensor noise)."""
         self._require_open()
-        pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
-        vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
-        R = np.array(matrix_from_quaternion(quat)).reshape(3, 3)
-        euler = euler_from_rotation(R)
-        omega_b = R.T @ np.asarray(ang)
-        return State(
-            position=np.asarray(pos),
-            euler=euler,
-            velocity=np.asarray(vel),
-            euler_rates=euler_rates_from_body_rates(euler, omega_b),
-            angular_velocity_body=omega_b,
-            rotation=R,
-        )
+        return pybullet_true_state(self._body, self._client)
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Array, dict[str, Any]]:
@@ -408,42 +310,35 @@ class TiltedHexarotorEnv(gym.Env):
                 options.get("initial_state", self.initial_state),
             )
         self._apply_true_params(self.params)
-        self.set_rotor_effectiveness(np.ones(self.params.n_rotors))
+        self._effectiveness = np.ones(self._n)
+        self._gain = [self._k_f] * self._n
         self.clear_external_wrench()
         self._time = 0.0
         self._steps = 0
 
-        ref = sample_reference(self.task, 0.0)
+        ref = self.task.sample(0.0)
+        if ref is not self._ref_cache[0]:  # a new reference: check it before it moves the body
+            reference_vector(ref, 0.0)
         init = start.resolve(
             self.initial_state, ref, self.true_params.hover_speed, self.params.n_rotors, self.params.omega_max
         )
-        position, euler, velocity, euler_rates, speeds = (
-            init.position,
-            init.euler,
-            init.velocity,
-            init.euler_rates,
-            init.rotor_speeds,
-        )
-        if self.init_noise[0] > 0:
-            position = position + self.np_random.uniform(-1, 1, 3) * self.init_noise[0]
-            position[2] = max(position[2], GROUND_CLEARANCE)  # the noise never starts it inside the ground
-        if self.init_noise[1] > 0:
-            euler = euler + self.np_random.uniform(-1, 1, 3) * self.init_noise[1]
+        init = start.perturb(init, self.init_noise, self.np_random)
+        position, euler, velocity, euler_rates = init.position, init.euler, init.velocity, init.euler_rates
         cid = self._client
         quat = p.getQuaternionFromEuler(euler.tolist())
         R = np.array(matrix_from_quaternion(quat)).reshape(3, 3)
         omega_world = R @ (euler_rate_matrix(euler) @ euler_rates)
         p.resetBasePositionAndOrientation(self._body, position.tolist(), quat, physicsClientId=cid)
         p.resetBaseVelocity(self._body, velocity.tolist(), omega_world.tolist(), physicsClientId=cid)
-        self._w = [float(v) for v in speeds]
+        self._w = [float(v) for v in init.rotor_speeds]
         self._thrust = [g * v * v for g, v in zip(self._gain, self._w)]
-        self._took_off = position[2] > GROUND_CLEARANCE + 0.1
+        self._took_off = position[2] > TAKE_OFF_HEIGHT
         self._needs_reset = False
         self._last_cmd = list(self._w)
         self._n_clipped = 0
         self._saturated = self._no_saturation
         self._obs = self._observe(ref)
-        if not np.isfinite(self._obs).all():
+        if not (math.isfinite(sum(self._obs.tolist())) or np.isfinite(self._obs).all()):
             self._needs_reset = True
             raise ValueError(
                 f"initial_state {self.initial_state!r} gives a non-finite start in the engine "
@@ -453,33 +348,11 @@ class TiltedHexarotorEnv(gym.Env):
             self.render()
         return self._obs.copy(), self._info(crashed=False, reason=None)
 
-    def _check_action(self, action: ArrayLike) -> list[float]:
-        """The action as a list of floats; ``TypeError`` for non-real entries, ``ValueError`` for a wrong
-        shape or a NaN/inf entry."""
-        try:
-            a = np.asarray(action)
-        except ValueError as exc:  # ragged nesting
-            raise ValueError(f"action must be {self.params.n_rotors} numbers, got {action!r} ({exc})") from None
-        if a.dtype.kind not in "fiu":  # complex, bool, str, object: not rotor speeds / a wrench
-            raise TypeError(f"action must hold real numbers, got dtype {a.dtype}: {action!r}")
-        n = self.params.n_rotors
-        if a.shape != (n,):
-            what = "rotor speeds in rad/s" if self.action_mode == "speeds" else "a body force (N) and torque (N m)"
-            raise ValueError(f"action must have shape ({n},), {what}; got shape {a.shape}")
-        values = a.tolist()
-        if a.dtype.kind != "f":  # ints: the same floats an float64 array would give
-            values = [float(v) for v in values]
-        if not math.isfinite(sum(values)):  # fast path; the sum also overflows for huge finite entries
-            bad = [i for i, v in enumerate(values) if not math.isfinite(v)]
-            if bad:
-                raise ValueError(f"action must be finite; entries {bad} are NaN or inf: {values}")
-        return values
-
     def step(self, action: ArrayLike) -> tuple[Array, SupportsFloat, bool, bool, dict[str, Any]]:
         if self._needs_reset:
             self._require_open()
             raise RuntimeError("call reset() before step() (and after an episode ends)")
-        a = self._check_action(action)
+        a = check_action(action, self._n, self.action_mode)
         if self.action_mode == "speeds":
             omega_max = self._omega_max
             cmd_l = [0.0 if v < 0.0 else (omega_max if v > omega_max else v) for v in a]
@@ -536,7 +409,7 @@ class TiltedHexarotorEnv(gym.Env):
             reason, obs = "numerical", self._obs.copy()
             values = obs.tolist()
         else:
-            reason = self._crash_reason(values)
+            reason, self._took_off = crash_reason(values, self.max_tilt, self._bounds_l, self._took_off)
         crashed = reason is not None
         self._obs = obs
         reward = tracking_reward(values, self._w, self._hover_speed, self._omega_max, self.reward_weights, crashed)
@@ -572,20 +445,6 @@ class TiltedHexarotorEnv(gym.Env):
         obs[:12] = (*pos, phi, theta, psi, *vel, bp + k * math.sin(theta), bq * cf - br * sf, k)
         obs[12:] = ref18
         return obs
-
-    def _crash_reason(self, obs: list[float]) -> str | None:
-        x, y, z, phi, theta = obs[:5]
-        if abs(phi) > self.max_tilt or abs(theta) > self.max_tilt:
-            return "tilt"
-        (x0, x1), (y0, y1), (z0, z1) = self._bounds_l
-        if not (x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1):
-            return "out_of_bounds"
-        if self._took_off:
-            if z < GROUND_CLEARANCE + 0.02:
-                return "ground_impact"
-        elif z > GROUND_CLEARANCE + 0.1:
-            self._took_off = True
-        return None
 
     def _info(self, crashed: bool, reason: str | None) -> dict[str, Any]:
         ext = self._ext

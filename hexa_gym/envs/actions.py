@@ -1,0 +1,52 @@
+"""The action of ``TiltedHexarotor-v0``: its space and the check every ``step`` runs on it.
+
+``action_mode="speeds"``: rotor speed commands in rad/s, ``Box(0, omega_max, (n,))``.
+``action_mode="wrench"``: a body force (N) and torque (N m), ``Box(-w_max, w_max, (6,))`` with
+``w_max`` the force ``n * max_thrust`` and the torque ``n * max_thrust * (L + sigma)``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from hexa_gym.params import HexarotorParams
+
+
+def action_space(params: HexarotorParams, mode: str) -> spaces.Box:
+    """The float32 action box of ``mode`` for the nominal ``params``."""
+    n = params.n_rotors
+    if mode == "speeds":
+        return spaces.Box(0.0, params.omega_max, (n,), np.float32)
+    f_max = n * params.max_thrust
+    t_max = f_max * (params.arm_length + params.sigma)
+    high = np.array([f_max] * 3 + [t_max] * 3, dtype=np.float32)
+    return spaces.Box(-high, high, dtype=np.float32)
+
+
+def check_action(action: Any, size: int, mode: str) -> list[float]:
+    """``action`` as ``size`` plain floats (the hot path: no copy beyond ``tolist``).
+
+    ``TypeError`` for entries that are not real numbers (complex, bool, str, None), ``ValueError``
+    for the wrong shape or a NaN/inf entry. Huge finite entries pass (the env clips them).
+    """
+    try:
+        a = np.asarray(action)
+    except ValueError as exc:  # ragged nesting
+        raise ValueError(f"action must be {size} numbers, got {action!r} ({exc})") from None
+    if a.dtype.kind not in "fiu":
+        raise TypeError(f"action must hold real numbers, got dtype {a.dtype}: {action!r}")
+    if a.shape != (size,):
+        what = "rotor speeds in rad/s" if mode == "speeds" else "a body force (N) and torque (N m)"
+        raise ValueError(f"action must have shape ({size},), {what}; got shape {a.shape}")
+    values = a.tolist()
+    if a.dtype.kind != "f":  # ints: the same floats a float64 array would give
+        values = [float(v) for v in values]
+    if not math.isfinite(sum(values)):  # fast path; the sum also overflows for huge finite entries
+        bad = [i for i, v in enumerate(values) if not math.isfinite(v)]
+        if bad:
+            raise ValueError(f"action must be finite; entries {bad} are NaN or inf: {values}")
+    return values

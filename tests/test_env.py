@@ -573,3 +573,17 @@ def test_default_check_env_with_render_checks_passes_headless(monkeypatch):
     env = gym.make("TiltedHexarotor-v0")
     check_env(env.unwrapped)  # opens every listed render mode through env.spec
     env.close()
+
+
+def test_a_display_variable_without_a_server_is_no_display(monkeypatch):
+    import ctypes.util
+
+    import hexa_gym.envs.config as module
+
+    if ctypes.util.find_library("X11") is None:
+        pytest.skip("libX11 is not installed: DISPLAY cannot be probed and is trusted")
+    monkeypatch.setattr(module.sys, "platform", "linux")
+    monkeypatch.setenv("DISPLAY", ":97")  # no X server listens there (a stale ssh -X variable, say)
+    assert not module.display_available()
+    with pytest.raises(RuntimeError, match="needs a display"):
+        TiltedHexarotorEnv(render_mode="human")

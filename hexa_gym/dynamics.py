@@ -183,3 +183,27 @@ def hover_authority(params: HexarotorParams) -> Array:
         with np.errstate(divide="ignore"):
             out[j] = float(np.min(np.where(col > 1e-12, room / col, np.inf)))
     return out
+
+
+def rigid_body_accelerations(force_world: tuple, torque_body: tuple, omega_body: tuple, mass, inertia: tuple, g: float):
+    """Newton-Euler for one free rigid body with a diagonal inertia, component by component.
+
+    .. math::  \\ddot p = F_w / m - g e_3, \\qquad I_b \\dot\\omega_b = \\tau_b - \\omega_b \\times I_b \\omega_b
+
+    the body-rate form of eq. 18 (what PyBullet integrates, gyroscopic term included). Every component is a
+    float (one vehicle) or an array of one shape (a batch); ``mass`` (kg) and the inertia diagonal
+    ``(I_xx, I_yy, I_zz)`` (kg m^2) broadcast against them.
+
+    Returns
+    -------
+    ``((ax, ay, az), (dp, dq, dr))``: world linear acceleration in m/s^2 and body angular acceleration in
+    rad/s^2.
+    """
+    fx, fy, fz = force_world
+    tx, ty, tz = torque_body
+    p, q, r = omega_body
+    ixx, iyy, izz = inertia
+    return (
+        (fx / mass, fy / mass, fz / mass - g),
+        ((tx - (izz - iyy) * q * r) / ixx, (ty - (ixx - izz) * r * p) / iyy, (tz - (iyy - ixx) * p * q) / izz),
+    )

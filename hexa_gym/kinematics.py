@@ -2,6 +2,12 @@
 
 Euler angles ``eta = (phi, theta, psi)`` are roll, pitch and yaw in the Z-Y-X convention:
 ``R_b(eta) = R_z(psi) R_y(theta) R_x(phi)`` (paper eq. 16) maps body vectors to the world frame.
+
+One state or many: the component kernels (:func:`matrix_from_quaternion`, :func:`euler_from_matrix`,
+:func:`euler_rates_from_body_components`, :func:`body_rates_from_euler_rates`,
+:func:`quaternion_from_euler`, :func:`integrate_quaternion`) take their inputs component by component.
+Pass plain floats for one vehicle (the PyBullet env's hot path, ``math`` functions, no array overhead) or
+arrays of shape (N,) for N vehicles (the vector engine, numpy ufuncs); the formula is written once.
 """
 
 from __future__ import annotations
@@ -12,6 +18,48 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
+
+COS_THETA_FLOOR = 1e-9
+"""Smallest ``|cos(theta)|`` used when dividing by it (the Euler-rate map is singular at theta = +-pi/2)."""
+
+
+class _ScalarOps:
+    """``math`` versions of the few functions the component kernels need (plain floats)."""
+
+    sin = staticmethod(math.sin)
+    cos = staticmethod(math.cos)
+    atan2 = staticmethod(math.atan2)
+    asin = staticmethod(math.asin)
+    sqrt = staticmethod(math.sqrt)
+
+    @staticmethod
+    def clip(x: float, lo: float, hi: float) -> float:
+        return lo if x < lo else (hi if x > hi else x)
+
+    @staticmethod
+    def floor_abs(x: float, floor: float) -> float:
+        """``x``, or ``floor`` where ``|x| <= floor``."""
+        return x if abs(x) > floor else floor
+
+
+class _ArrayOps:
+    """numpy versions of :class:`_ScalarOps` (arrays of any shape)."""
+
+    sin = staticmethod(np.sin)
+    cos = staticmethod(np.cos)
+    atan2 = staticmethod(np.arctan2)
+    asin = staticmethod(np.arcsin)
+    sqrt = staticmethod(np.sqrt)
+    clip = staticmethod(np.clip)
+
+    @staticmethod
+    def floor_abs(x: Array, floor: float) -> Array:
+        return np.where(np.abs(x) > floor, x, floor)
+
+
+def ops(x: object) -> type[_ScalarOps] | type[_ArrayOps]:
+    """The function set for ``x``: ``math`` for a plain float, numpy for an array."""
+    return _ScalarOps if isinstance(x, (float, int)) else _ArrayOps
 
 
 def rot_x(angle: float) -> Array:
@@ -59,10 +107,18 @@ def euler_from_rotation(R: ArrayLike) -> Array:
     ``theta`` is in [-pi/2, pi/2]; ``phi`` and ``psi`` in (-pi, pi].
     """
     R = np.asarray(R, dtype=float)
-    theta = -math.asin(max(-1.0, min(1.0, R[2, 0])))
-    phi = math.atan2(R[2, 1], R[2, 2])
-    psi = math.atan2(R[1, 0], R[0, 0])
-    return np.array([phi, theta, psi])
+    return np.array(euler_from_matrix(R.reshape(9).tolist()))
+
+
+def euler_from_matrix(r: tuple) -> tuple:
+    """Euler angles ``(phi, theta, psi)`` in rad from the 9 row-major entries of ``R_b`` (eq. 16 inverted).
+
+    Entries are floats (one state) or arrays of one shape (a batch). ``theta`` is in [-pi/2, pi/2];
+    ``phi`` and ``psi`` in (-pi, pi].
+    """
+    m = ops(r[0])
+    r00, _, _, r10, _, _, r20, r21, r22 = r
+    return m.atan2(r21, r22), -m.asin(m.clip(r20, -1.0, 1.0)), m.atan2(r10, r00)
 
 
 def euler_rate_matrix(eta: ArrayLike) -> Array:
@@ -93,11 +149,34 @@ def euler_rate_matrix_dot(eta: ArrayLike, eta_dot: ArrayLike) -> Array:
 
 def euler_rates_from_body_rates(eta: ArrayLike, omega_body: ArrayLike) -> Array:
     """``eta_dot = Omega(eta)^-1 omega_body`` in rad/s (closed form, no matrix solve)."""
-    phi, theta = float(eta[0]), float(eta[1])
     p, q, r = (float(v) for v in omega_body)
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, tt = math.cos(theta), math.tan(theta)
-    return np.array([p + (q * sf + r * cf) * tt, q * cf - r * sf, (q * sf + r * cf) / ct])
+    return np.array(euler_rates_from_body_components(float(eta[0]), float(eta[1]), p, q, r))
+
+
+def euler_rates_from_body_components(phi, theta, p, q, r) -> tuple:
+    """``eta_dot = Omega(eta)^-1 (p, q, r)`` in rad/s, component by component (floats or arrays).
+
+    ``cos(theta)`` is floored at :data:`COS_THETA_FLOOR` in magnitude, so the rates stay finite at gimbal lock.
+    """
+    m = ops(phi)
+    sf, cf = m.sin(phi), m.cos(phi)
+    st, ct = m.sin(theta), m.floor_abs(m.cos(theta), COS_THETA_FLOOR)
+    k = (q * sf + r * cf) / ct
+    return p + k * st, q * cf - r * sf, k
+
+
+def body_rates_from_world(r: tuple, wx, wy, wz) -> tuple:
+    """Body angular velocity ``R_b^T omega_world`` from the 9 entries of ``R_b`` (floats or arrays)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
+    return r00 * wx + r10 * wy + r20 * wz, r01 * wx + r11 * wy + r21 * wz, r02 * wx + r12 * wy + r22 * wz
+
+
+def body_rates_from_euler_rates(phi, theta, dphi, dtheta, dpsi) -> tuple:
+    """``Omega(eta) eta_dot``: body rates (p, q, r) in rad/s from Euler rates, component by component."""
+    m = ops(phi)
+    sf, cf = m.sin(phi), m.cos(phi)
+    st, ct = m.sin(theta), m.cos(theta)
+    return dphi - st * dpsi, cf * dtheta + ct * sf * dpsi, -sf * dtheta + ct * cf * dpsi
 
 
 def skew(v: ArrayLike) -> Array:
@@ -126,3 +205,43 @@ def matrix_from_quaternion(q: tuple[float, float, float, float]) -> tuple[float,
         2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),
         2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy),
     )  # fmt: skip
+
+
+def quaternion_from_euler(phi, theta, psi) -> tuple:
+    """Unit quaternion ``(x, y, z, w)`` of ``R_b(eta)`` (eq. 16, Z-Y-X), as PyBullet's ``getQuaternionFromEuler``."""
+    m = ops(phi)
+    cr, sr = m.cos(0.5 * phi), m.sin(0.5 * phi)
+    cp, sp = m.cos(0.5 * theta), m.sin(0.5 * theta)
+    cy, sy = m.cos(0.5 * psi), m.sin(0.5 * psi)
+    return (
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    )
+
+
+def integrate_quaternion(q: tuple, p, qr, r, dt: float) -> tuple:
+    """Rotate the body quaternion ``q = (x, y, z, w)`` by the body rates (p, q, r) rad/s held for ``dt`` s.
+
+    ``q <- q * exp(omega_b dt / 2)``, the exact rotation by ``|omega| dt`` about ``omega`` (what Bullet does
+    for a free base), then renormalised. Below 1e-3 rad/s the half-angle sine uses the Taylor series.
+    """
+    m = ops(p)
+    x, y, z, w = q
+    rate = m.sqrt(p * p + qr * qr + r * r)
+    half = 0.5 * dt * rate
+    small = rate < 1e-3
+    # sin(half) / rate, with its Taylor form at small rates (no 0 / 0)
+    safe = m.floor_abs(rate, 1e-3)
+    s = m.sin(half) / safe
+    taylor = 0.5 * dt - dt**3 / 48.0 * rate * rate
+    s = (taylor if small else s) if m is _ScalarOps else np.where(small, taylor, s)
+    c = m.cos(half)
+    dx, dy, dz = p * s, qr * s, r * s
+    nx = w * dx + x * c + y * dz - z * dy
+    ny = w * dy - x * dz + y * c + z * dx
+    nz = w * dz + x * dy - y * dx + z * c
+    nw = w * c - x * dx - y * dy - z * dz
+    inv = 1.0 / m.sqrt(nx * nx + ny * ny + nz * nz + nw * nw)
+    return nx * inv, ny * inv, nz * inv, nw * inv

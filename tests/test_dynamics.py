@@ -104,3 +104,28 @@ def test_expm_matches_closed_forms():
     )
     np.testing.assert_allclose(expm(np.diag([-50.0, 2.0])), np.diag(np.exp([-50.0, 2.0])), rtol=1e-12, atol=1e-30)
     np.testing.assert_allclose(expm(np.array([[0.0, 1.0], [0.0, 0.0]]) * 4.0), [[1.0, 4.0], [0.0, 1.0]], atol=1e-13)
+
+
+def test_body_rate_newton_euler_agrees_with_the_euler_coordinate_model():
+    """rigid_body_accelerations (I w_dot = tau - w x I w) and state_derivative (eq. 18, M eta_ddot + C eta_dot
+    = Omega^T tau) describe the same motion: eta_ddot = Omega^-1 (w_dot - Omega_dot eta_dot)."""
+    from hexa_gym.dynamics import rigid_body_accelerations, state_derivative
+    from hexa_gym.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
+
+    params = HexarotorParams()
+    eta = np.array([0.2, -0.3, 0.7])
+    eta_dot = np.array([0.5, -0.4, 1.1])
+    u = np.array([0.3, -0.2, 22.0, 0.05, -0.03, 0.02])
+    f_ext = np.array([0.4, 0.1, -0.3])
+    x1 = np.concatenate([[0.0, 0.0, 1.0], eta])
+    x2 = np.concatenate([[0.1, 0.2, 0.0], eta_dot])
+    _, x2_dot = state_derivative(x1, x2, u, params, force_world=f_ext)
+    Om = euler_rate_matrix(eta)
+    w = Om @ eta_dot
+    force = rotation_matrix(eta) @ u[:3] + f_ext
+    lin, ang = rigid_body_accelerations(
+        tuple(force.tolist()), tuple(u[3:].tolist()), tuple(w.tolist()), params.mass, params.inertia, params.g
+    )
+    assert_allclose(lin, x2_dot[:3], atol=1e-12)
+    eta_ddot = np.linalg.solve(Om, np.array(ang) - euler_rate_matrix_dot(eta, eta_dot) @ eta_dot)
+    assert_allclose(eta_ddot, x2_dot[3:], atol=1e-10)

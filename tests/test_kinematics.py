@@ -56,3 +56,52 @@ def test_skew_and_wrap() -> None:
     v, w = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.1, -0.7])
     assert_allclose(skew(v) @ w, np.cross(v, w))
     assert_allclose(wrap_angle([np.pi + 0.1, -np.pi - 0.1, 0.2]), [-np.pi + 0.1, np.pi - 0.1, 0.2], atol=1e-12)
+
+
+def test_component_kernels_serve_one_state_and_a_batch_alike():
+    """Floats (one vehicle) and (N,) arrays (a batch) give the same numbers from the one formula."""
+    from hexa_gym.kinematics import (
+        body_rates_from_euler_rates,
+        euler_from_matrix,
+        euler_rates_from_body_components,
+        matrix_from_quaternion,
+        quaternion_from_euler,
+    )
+
+    etas = np.array(ETAS).T  # (3, N)
+    rates = RNG.uniform(-1, 1, etas.shape)
+    q_batch = quaternion_from_euler(*etas)
+    R_batch = matrix_from_quaternion(q_batch)
+    eul_batch = euler_from_matrix(R_batch)
+    body_batch = body_rates_from_euler_rates(etas[0], etas[1], *rates)
+    back_batch = euler_rates_from_body_components(etas[0], etas[1], *body_batch)
+    for i, eta in enumerate(ETAS):
+        q = quaternion_from_euler(*eta.tolist())
+        assert_allclose(np.array(R_batch)[:, i], matrix_from_quaternion(q), atol=1e-14)
+        assert_allclose(np.array(matrix_from_quaternion(q)).reshape(3, 3), rotation_matrix(eta), atol=1e-12)
+        assert_allclose(np.array(eul_batch)[:, i], eta, atol=1e-10)
+        assert_allclose(np.array(body_batch)[:, i], euler_rate_matrix(eta) @ rates[:, i], atol=1e-12)
+        assert_allclose(np.array(back_batch)[:, i], rates[:, i], atol=1e-10)
+
+
+def test_quaternion_from_euler_matches_pybullet():
+    import pybullet as p
+
+    from hexa_gym.kinematics import quaternion_from_euler
+
+    for eta in ETAS:
+        assert_allclose(quaternion_from_euler(*eta.tolist()), p.getQuaternionFromEuler(eta.tolist()), atol=1e-12)
+
+
+@pytest.mark.parametrize("rates", [(3.0, -5.0, 8.0), (1e-5, 2e-5, -1e-5)])
+def test_integrate_quaternion_is_the_exact_rotation(rates):
+    """q exp(omega dt / 2) equals R(q) expm([omega]_x dt) (Rodrigues), for large and tiny rates."""
+    from hexa_gym.kinematics import integrate_quaternion, matrix_from_quaternion, quaternion_from_euler
+    from hexa_gym.linalg import expm
+
+    q0 = quaternion_from_euler(0.3, -0.2, 1.0)
+    dt = 0.01
+    q1 = integrate_quaternion(q0, *rates, dt)
+    R0 = np.array(matrix_from_quaternion(q0)).reshape(3, 3)
+    R1 = np.array(matrix_from_quaternion(q1)).reshape(3, 3)
+    assert_allclose(R1, R0 @ expm(skew(rates) * dt), atol=1e-12)

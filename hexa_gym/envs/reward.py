@@ -27,11 +27,14 @@ def tracking_reward(
     ----------
     obs:
         The observation as a list of 30 floats (:mod:`hexa_gym.observation`); errors are reference minus
-        state, the yaw error wrapped to [-pi, pi).
+        state, the yaw error wrapped to [-pi, pi). For a batch of N, an array of shape (30, N).
     speeds:
-        Actual rotor speeds in rad/s; ``u = (w - hover_speed) / omega_max``.
+        Actual rotor speeds in rad/s; ``u = (w - hover_speed) / omega_max``. For a batch, shape (n, N).
     crashed:
-        Subtract ``weights.crash`` (the step that terminates the episode).
+        Subtract ``weights.crash`` (the step that terminates the episode); a bool array for a batch.
+
+    One formula for one env (plain floats, the PyBullet env's hot path) and a batch (arrays,
+    :mod:`hexa_gym.vector`); ``hover_speed`` may be an (N,) array.
     """
     o = obs
     ex, ey, ez = o[12] - o[0], o[13] - o[1], o[14] - o[2]
@@ -40,9 +43,9 @@ def tracking_reward(
     effort = sum(((w - hover_speed) / omega_max) ** 2 for w in speeds) / len(speeds)
     r = (
         weights.alive
-        - weights.position * math.sqrt(ex * ex + ey * ey + ez * ez)
-        - weights.attitude * math.sqrt(ea[0] ** 2 + ea[1] ** 2 + ea[2] ** 2)
-        - weights.velocity * math.sqrt(evx * evx + evy * evy + evz * evz)
+        - weights.position * (ex * ex + ey * ey + ez * ez) ** 0.5
+        - weights.attitude * (ea[0] ** 2 + ea[1] ** 2 + ea[2] ** 2) ** 0.5
+        - weights.velocity * (evx * evx + evy * evy + evz * evz) ** 0.5
         - weights.effort * effort
     )
-    return r - weights.crash if crashed else r
+    return r - weights.crash * crashed

@@ -1,0 +1,44 @@
+"""The rotor model of ``TiltedHexarotor-v0``: a first-order speed lag and a quadratic thrust.
+
+Each rotor's speed ``w`` (rad/s) follows its command ``c`` with the time constant ``tau_up`` while rising
+and ``tau_down`` while falling. For a command held over a physics step ``dt`` the exact solution is
+
+.. math::  w \\leftarrow c + (w - c)\\, e^{-dt / \\tau}
+
+and the rotor gives the thrust ``k_f e w^2`` (N) along its tilted axis, ``e`` in [0, 1] being its
+effectiveness (1 healthy, 0 dead). Both engines (the PyBullet env and :mod:`hexa_gym.vector`) call these
+functions, with plain floats per rotor or with arrays of any shape.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def motor_decays(physics_dt: float, tau_up, tau_down) -> tuple:
+    """``(exp(-dt / tau_up), exp(-dt / tau_down))``: the per-step decay factors (floats or arrays, s)."""
+    if isinstance(tau_up, (float, int)) and isinstance(tau_down, (float, int)):
+        return math.exp(-physics_dt / tau_up), math.exp(-physics_dt / tau_down)
+    return np.exp(-physics_dt / np.asarray(tau_up, float)), np.exp(-physics_dt / np.asarray(tau_down, float))
+
+
+def rotor_speed_step(speed, command, decay_up, decay_down):
+    """Rotor speed (rad/s) one physics step after ``speed`` under a held ``command``: the exact first-order lag.
+
+    ``decay_up`` applies where the command is above the speed, ``decay_down`` elsewhere (see
+    :func:`motor_decays`). Floats give a float; arrays broadcast.
+    """
+    rising = command > speed
+    decay = (
+        (decay_up if rising else decay_down)
+        if rising is True or rising is False
+        else np.where(rising, decay_up, decay_down)
+    )
+    return command + (speed - command) * decay
+
+
+def rotor_thrust(gain, speed):
+    """Thrust in N of a rotor at ``speed`` rad/s: ``gain w^2`` with ``gain = k_f * effectiveness`` (N s^2)."""
+    return gain * speed * speed

@@ -1,0 +1,113 @@
+"""The vector engine's physics: N free rigid bodies with rotor lag, held in arrays (numpy, no Python loop per vehicle).
+
+State arrays are component-first, shape (k, N), so that unpacking gives one (N,) array per component and
+the component kernels of :mod:`hexa_gym.kinematics`, :mod:`hexa_gym.dynamics` and :mod:`hexa_gym.motor`
+run unchanged on a batch.
+
+Integration: semi-implicit (symplectic) Euler at the physics rate, as Bullet integrates a free base
+(``btMultiBody``): forces and the gyroscopic term at the current state give the accelerations; velocities are
+stepped first, then the position with the new velocity and the attitude by the exact rotation
+``q <- q exp(omega_b dt / 2)`` with the new body rates (:func:`hexa_gym.kinematics.integrate_quaternion`).
+The rotor speeds step before the forces, with the exact first-order lag, as in the PyBullet env.
+
+Ground: the plane z = 0 is a rule, not a contact solver: a body whose centre of mass falls below
+``GROUND_CLEARANCE`` is put back at that height at rest (velocity and angular velocity zero), as if it rested
+on its landing gear. PyBullet resolves the same contact with its solver (friction, a little penetration).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hexa_gym.dynamics import rigid_body_accelerations
+from hexa_gym.envs.initial_state import GROUND_CLEARANCE
+from hexa_gym.kinematics import integrate_quaternion, matrix_from_quaternion
+from hexa_gym.motor import rotor_speed_step, rotor_thrust
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class BatchState:
+    """Rigid-body and rotor state of N vehicles (component-first arrays, mutated in place by :func:`physics_step`).
+
+    Attributes
+    ----------
+    position: (3, N) m, world. velocity: (3, N) m/s, world. quaternion: (4, N) body-to-world (x, y, z, w).
+    omega_body: (3, N) rad/s, body. rotor_speeds: (n, N) rad/s. thrusts: (n, N) N (of the last sub-step).
+    """
+
+    position: Array
+    velocity: Array
+    quaternion: Array
+    omega_body: Array
+    rotor_speeds: Array
+    thrusts: Array
+
+    @classmethod
+    def zeros(cls, num_envs: int, n_rotors: int) -> BatchState:
+        q = np.zeros((4, num_envs))
+        q[3] = 1.0
+        z3 = np.zeros((3, num_envs))
+        zn = np.zeros((n_rotors, num_envs))
+        return cls(z3.copy(), z3.copy(), q, z3.copy(), zn.copy(), zn.copy())
+
+
+@dataclass
+class BatchModel:
+    """What the physics needs of the true params, per vehicle (see :class:`~hexa_gym.vector.params.BatchParams`).
+
+    ``allocation`` is one (6, n) matrix when every vehicle shares its geometry, else (6, n, N).
+    """
+
+    mass: Array  # (N,) kg
+    inertia: Array  # (3, N) kg m^2, diagonal
+    gain: Array  # (n, N) N s^2: k_f times rotor effectiveness
+    decay_up: Array  # (N,)
+    decay_down: Array  # (N,)
+    allocation: Array
+    g: float
+
+
+def body_wrench(model: BatchModel, thrusts: Array) -> Array:
+    """Body wrench (force N, torque N m), shape (6, N), of the rotor thrusts (n, N): ``F @ thrusts`` per vehicle."""
+    F = model.allocation
+    if F.ndim == 2:
+        return F @ thrusts
+    return np.einsum("ijn,jn->in", F, thrusts)
+
+
+def physics_step(
+    state: BatchState, command: Array, model: BatchModel, force_world: Array, torque_body: Array, dt: float
+) -> None:
+    """Advance every vehicle by one physics step of ``dt`` s (in place).
+
+    ``command``: rotor speed commands (n, N) rad/s, held over the step; ``force_world`` (3, N) N and
+    ``torque_body`` (3, N) N m: the external wrench.
+    """
+    w = state.rotor_speeds = rotor_speed_step(state.rotor_speeds, command, model.decay_up, model.decay_down)
+    thrusts = state.thrusts = rotor_thrust(model.gain, w)
+    u = body_wrench(model, thrusts)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = matrix_from_quaternion(state.quaternion)
+    fx, fy, fz, tx, ty, tz = u
+    ef, et = force_world, torque_body
+    force = (
+        r00 * fx + r01 * fy + r02 * fz + ef[0],
+        r10 * fx + r11 * fy + r12 * fz + ef[1],
+        r20 * fx + r21 * fy + r22 * fz + ef[2],
+    )
+    lin, ang = rigid_body_accelerations(
+        force, (tx + et[0], ty + et[1], tz + et[2]), state.omega_body, model.mass, model.inertia, model.g
+    )
+    state.velocity += dt * np.array(lin)
+    state.omega_body += dt * np.array(ang)
+    state.position += dt * state.velocity
+    state.quaternion = np.array(integrate_quaternion(state.quaternion, *state.omega_body, dt))
+    below = state.position[2] < GROUND_CLEARANCE
+    if below.any():
+        state.position[2, below] = GROUND_CLEARANCE
+        state.velocity[:, below] = 0.0
+        state.omega_body[:, below] = 0.0

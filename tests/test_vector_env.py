@@ -1,0 +1,141 @@
+"""TiltedHexarotorVectorEnv: Gymnasium 1.x vector semantics, per-env params and wrenches, bad input."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import hexa_gym  # noqa: F401
+from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
+from hexa_gym.params import HexarotorParams
+from hexa_gym.vector import BatchParams, TiltedHexarotorVectorEnv
+
+P = HexarotorParams()
+
+
+def hover(n: int) -> np.ndarray:
+    return np.full((n, 6), P.hover_speed)
+
+
+def test_make_vec_returns_the_vector_engine_by_default_and_by_name():
+    for mode in (None, "vector_entry_point"):
+        envs = gym.make_vec("TiltedHexarotor-v0", num_envs=3, vectorization_mode=mode, duration=1.0)
+        assert isinstance(envs, TiltedHexarotorVectorEnv)
+        obs, _ = envs.reset(seed=1)
+        assert obs.shape == (3, 30) and envs.observation_space.shape == (3, 30)
+        assert envs.action_space.shape == (3, 6)
+        assert envs.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+
+
+def test_next_step_autoreset_like_sync_vector_env():
+    """Episode end at step 5 (truncation); the next step resets that env: reward 0, not done, t = 0."""
+    envs = TiltedHexarotorVectorEnv(2, duration=5 / 250)
+    envs.reset(seed=0)
+    for _ in range(5):
+        obs, rew, term, trunc, info = envs.step(hover(2))
+    assert trunc.all() and not term.any()
+    assert_allclose(info["sim_time"], 5 / 250)
+    obs, rew, term, trunc, info = envs.step(hover(2) * 0.0)  # ignored: these envs reset
+    assert_allclose(rew, 0.0)
+    assert not (term.any() or trunc.any())
+    assert_allclose(info["sim_time"], 0.0)
+    assert_allclose(obs[:, :3], [[0, 0, 1]] * 2, atol=1e-12)
+    assert envs.just_reset.all()
+
+
+def test_crash_terminates_and_names_the_reason():
+    """Rotors stopped in the air: free fall from 1 m, ground impact after take-off height was cleared."""
+    envs = TiltedHexarotorVectorEnv(2, duration=5.0)
+    envs.reset(seed=0)
+    actions = hover(2)
+    actions[1] = 0.0
+    for _ in range(200):
+        obs, rew, term, trunc, info = envs.step(actions)
+        if term.any():
+            break
+    assert term.tolist() == [False, True]
+    assert info["crash_reason"][1] == "ground_impact"
+    # free fall with the motor lag: the impact comes after sqrt(2 * 0.88 / g) = 0.42 s
+    assert info["sim_time"][1] > np.sqrt(2 * 0.88 / P.g)
+    assert rew[1] < -5.0
+
+
+def test_seeding_matches_single_envs():
+    """reset(seed=s) starts vehicle i as TiltedHexarotorEnv.reset(seed=s + i) with the same init_noise."""
+    envs = TiltedHexarotorVectorEnv(3, init_noise=(0.2, 0.1))
+    obs, _ = envs.reset(seed=10)
+    for i in range(3):
+        single = TiltedHexarotorEnv(init_noise=(0.2, 0.1))
+        o, _ = single.reset(seed=10 + i)
+        assert_allclose(obs[i], o, atol=1e-12)
+        single.close()
+    assert not np.allclose(obs[0, :3], obs[1, :3])
+
+
+def test_per_env_mass_gives_its_own_acceleration():
+    """Same hover command, masses m0 and 1.2 m0: the heavier one accelerates down at g (1 - 1/1.2)."""
+    batch = BatchParams.from_arrays(P, 2, mass=[P.mass, 1.2 * P.mass])
+    envs = TiltedHexarotorVectorEnv(2, true_params=batch, initial_state={"rotor_speeds": [P.hover_speed] * 6})
+    envs.reset(seed=0)
+    for _ in range(25):  # 100 physics steps
+        envs.step(hover(2))
+    z = envs.true_state.position[:, 2]
+    a = -P.g * (1 - 1 / 1.2)
+    assert_allclose(z - 1.0, [0.0, a * 1e-6 * 100 * 101 / 2], rtol=1e-6, atol=1e-9)
+    envs.reset()  # true_params given at construction survive resets
+    assert_allclose(envs.true_params.mass, [P.mass, 1.2 * P.mass])
+
+
+def test_per_env_wrench_and_effectiveness():
+    envs = TiltedHexarotorVectorEnv(3)
+    envs.reset(seed=0)
+    envs.set_external_wrench("push", np.array([[0.21, 0, 0], [0, 0, 0], [0, 0, 0]]))
+    envs.set_rotor_effectiveness([0.0, 1, 1, 1, 1, 1], env_ids=[2])
+    for _ in range(25):
+        envs.step(hover(3))
+    s = envs.true_state
+    assert_allclose(s.position[0, 0], 0.1 * 1e-6 * 100 * 101 / 2, rtol=1e-6)
+    assert_allclose(s.position[1], [0, 0, 1], atol=1e-12)
+    assert np.linalg.norm(s.angular_velocity_body[2]) > 0.1  # a dead rotor spins the airframe
+    envs.reset()
+    assert_allclose(envs.external_wrench[0], 0.0)
+    assert_allclose(envs.rotor_effectiveness, 1.0)
+
+
+def test_wrench_mode_hovers_with_the_weight():
+    envs = TiltedHexarotorVectorEnv(2, action_mode="wrench")
+    envs.reset(seed=0)
+    w = np.zeros((2, 6))
+    w[:, 2] = P.mass * P.g
+    for _ in range(50):
+        obs, *_ = envs.step(w)
+    assert_allclose(obs[:, :3], [[0, 0, 1]] * 2, atol=1e-6)
+
+
+@pytest.mark.parametrize("num_envs", [0, -1, 2.5, True])
+def test_num_envs_must_be_a_positive_integer(num_envs):
+    with pytest.raises(ValueError, match="num_envs"):
+        TiltedHexarotorVectorEnv(num_envs)
+
+
+def test_bad_actions_and_arrays_raise_value_errors_naming_them():
+    envs = TiltedHexarotorVectorEnv(2)
+    envs.reset(seed=0)
+    with pytest.raises(ValueError, match="actions must have shape"):
+        envs.step(np.zeros((3, 6)))
+    bad = hover(2)
+    bad[1, 2] = np.nan
+    with pytest.raises(ValueError, match="actions must be finite"):
+        envs.step(bad)
+    with pytest.raises(ValueError, match="mass must have shape"):
+        BatchParams.from_arrays(P, 2, mass=[2.0, 2.0, 2.0])
+    with pytest.raises(ValueError, match="inertia must have shape"):
+        BatchParams.from_arrays(P, 2, inertia=[0.03, 0.04, 0.1])
+    with pytest.raises(ValueError, match="vehicle 1.*mass"):
+        BatchParams.from_arrays(P, 2, mass=[2.0, -1.0])
+    with pytest.raises(ValueError, match="force_world must have shape"):
+        envs.set_external_wrench("x", np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="true_params must hold 2"):
+        TiltedHexarotorVectorEnv(2, true_params=BatchParams.from_params(P, 3))

@@ -11,12 +11,17 @@ It measures, in one process:
   read per physics step), with no env around it;
 * ``env.step`` at 240 Hz physics with 240 Hz control, and at the default 1000 / 250 Hz;
 * ``env.reset``;
-* the RSS growth over ``--rss-steps`` env steps (default 1e5).
+* the RSS growth over ``--rss-steps`` env steps (default 1e5);
+* the vector engine (:class:`hexa_gym.vector.TiltedHexarotorVectorEnv`) at N = 1, 64 and 1024 vehicles
+  (1000 Hz physics, 250 Hz control), env only and with ADRC (``ADRCPolicy.predict`` on the whole batch) in
+  the loop, beside the single PyBullet env at the same rates.
 
 It prints median microseconds per step, their ratio, simulated seconds per wall second, reset time and
 RSS growth, and ends with one JSON line holding ``env_step_us``, ``floor_step_us``, ``ratio``,
-``reset_ms``, ``rss_growth_mb`` (and more). Targets (issue 2): ratio <= 1.5 at 240/240 Hz, reset <= 2 ms,
-RSS growth < 1 MB over 1e5 steps.
+``reset_ms``, ``rss_growth_mb``, ``single_steps_per_s``, ``vector_steps_per_s`` (N = 1024),
+``vector_adrc_steps_per_s`` (N = 1024), ``vector_speedup`` (vector over single) and more. Targets (issue 2):
+ratio <= 1.5 at 240/240 Hz, reset <= 2 ms, RSS growth < 1 MB over 1e5 steps; (issue 10): vector_speedup >= 50,
+vector_adrc_steps_per_s >= 250k.
 """
 
 from __future__ import annotations
@@ -32,8 +37,12 @@ import numpy as np
 import pybullet as p
 
 from hexa_gym.allocation import geometry_from_params
+from hexa_gym.controllers import ADRCPolicy
 from hexa_gym.envs.tilted_hexarotor import URDF_PATH, TiltedHexarotorEnv
 from hexa_gym.params import HexarotorParams
+from hexa_gym.vector import TiltedHexarotorVectorEnv
+
+VECTOR_SIZES = (1, 64, 1024)
 
 
 def _rss_mb() -> float:
@@ -133,6 +142,24 @@ def rss_growth(steps: int) -> float:
     return after - before
 
 
+def vector_steps_per_s(num_envs: int, steps: int, with_adrc: bool, repeats: int = 3) -> float:
+    """Median env-steps per second of the vector engine at 1000 / 250 Hz (``num_envs`` vehicles per step)."""
+    envs = TiltedHexarotorVectorEnv(num_envs, duration=1e6)
+    policy = ADRCPolicy() if with_adrc else None
+    action = np.full((num_envs, 6), envs.params.hover_speed)
+    obs, _ = envs.reset(seed=0)
+    chunk = max(1, steps // repeats)
+    samples = []
+    for _ in range(repeats + 1):  # the first chunk warms up (caches, allocator)
+        t0 = time.perf_counter()
+        for _ in range(chunk):
+            if policy is not None:
+                action, _ = policy.predict(obs)
+            obs, *_ = envs.step(action)
+        samples.append(time.perf_counter() - t0)
+    return num_envs * chunk / float(np.median(samples[1:]))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=50_000, help="steps per timing (default 5e4)")
@@ -146,6 +173,13 @@ def main() -> None:
     floor_default = 4 * floor_1000
     r_ms = reset_ms()
     rss = rss_growth(args.rss_steps)
+    single = 1e6 / env_default
+    vector = {}
+    for n in VECTOR_SIZES:
+        # same work per size in env-steps; ADRC is timed on fewer steps (its predict is the slow part)
+        steps = max(8, args.steps // 4 // n * 8)
+        vector[n] = (vector_steps_per_s(n, steps, False), vector_steps_per_s(n, max(4, steps // 8), True))
+    v_env, v_adrc = vector[VECTOR_SIZES[-1]]
 
     print(
         f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}"
@@ -160,6 +194,12 @@ def main() -> None:
     print(f"  sim speed             {rtf_default:8.0f} sim s / wall s")
     print(f"reset                   {r_ms:8.3f} ms (target <= 2)")
     print(f"RSS growth              {rss:8.3f} MB over {args.rss_steps} steps (target < 1)")
+    print("vector engine, 1000 Hz physics / 250 Hz control, env-steps per second")
+    print(f"  single PyBullet env   {single:10.0f}")
+    for n, (env_only, adrc) in vector.items():
+        print(f"  N = {n:<5d} env only {env_only:10.0f}   with ADRC {adrc:10.0f}   speedup {env_only / single:6.1f}")
+    print(f"  vector_speedup (N = 1024 over single) {v_env / single:.1f} (target >= 50)")
+    print(f"  with ADRC in the loop {v_adrc:10.0f} env-steps/s (target >= 250000)")
     print(
         json.dumps(
             {
@@ -174,6 +214,12 @@ def main() -> None:
                 "rss_growth_mb": round(rss, 4),
                 "rss_steps": args.rss_steps,
                 "targets_met": bool(env_240 / floor_240 <= 1.5 and r_ms <= 2.0 and rss < 1.0 and math.isfinite(rss)),
+                "single_steps_per_s": round(single, 1),
+                "vector_steps_per_s": round(v_env, 1),
+                "vector_adrc_steps_per_s": round(v_adrc, 1),
+                "vector_speedup": round(v_env / single, 2),
+                "vector_by_n": {str(n): {"env": round(a, 1), "adrc": round(b, 1)} for n, (a, b) in vector.items()},
+                "vector_targets_met": bool(v_env / single >= 50 and v_adrc >= 250_000),
             }
         )
     )

@@ -225,18 +225,13 @@ def integrate_quaternion(q: tuple, p, qr, r, dt: float) -> tuple:
     """Rotate the body quaternion ``q = (x, y, z, w)`` by the body rates (p, q, r) rad/s held for ``dt`` s.
 
     ``q <- q * exp(omega_b dt / 2)``, the exact rotation by ``|omega| dt`` about ``omega`` (what Bullet does
-    for a free base), then renormalised. Below 1e-3 rad/s the half-angle sine uses the Taylor series.
+    for a free base), then renormalised. The half-angle sine is taken as ``(dt / 2) sin(h) / h`` with
+    ``h = |omega| dt / 2 + 1e-300``, exact to rounding for every rate, zero included (no 0 / 0, no branch).
     """
     m = ops(p)
     x, y, z, w = q
-    rate = m.sqrt(p * p + qr * qr + r * r)
-    half = 0.5 * dt * rate
-    small = rate < 1e-3
-    # sin(half) / rate, with its Taylor form at small rates (no 0 / 0)
-    safe = m.floor_abs(rate, 1e-3)
-    s = m.sin(half) / safe
-    taylor = 0.5 * dt - dt**3 / 48.0 * rate * rate
-    s = (taylor if small else s) if m is _ScalarOps else np.where(small, taylor, s)
+    half = 0.5 * dt * m.sqrt(p * p + qr * qr + r * r) + 1e-300
+    s = 0.5 * dt * m.sin(half) / half
     c = m.cos(half)
     dx, dy, dz = p * s, qr * s, r * s
     nx = w * dx + x * c + y * dz - z * dy

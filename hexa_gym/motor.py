@@ -24,19 +24,29 @@ def motor_decays(physics_dt: float, tau_up, tau_down) -> tuple:
     return np.exp(-physics_dt / np.asarray(tau_up, float)), np.exp(-physics_dt / np.asarray(tau_down, float))
 
 
+def lag_decay(speed, command, decay_up, decay_down):
+    """The decay factor that applies: ``decay_up`` where the command is above the speed, else ``decay_down``.
+
+    Under a held command the speed moves monotonically towards it, so the factor stays the same for every
+    physics step of a control step. Floats give a float; arrays broadcast.
+    """
+    rising = command > speed
+    if rising is True or rising is False:
+        return decay_up if rising else decay_down
+    return np.where(rising, decay_up, decay_down)
+
+
+def first_order_lag(speed, command, decay):
+    """``c + (w - c) decay``: the speed (rad/s) one physics step later, exact for a held command."""
+    return command + (speed - command) * decay
+
+
 def rotor_speed_step(speed, command, decay_up, decay_down):
     """Rotor speed (rad/s) one physics step after ``speed`` under a held ``command``: the exact first-order lag.
 
-    ``decay_up`` applies where the command is above the speed, ``decay_down`` elsewhere (see
-    :func:`motor_decays`). Floats give a float; arrays broadcast.
+    ``decay_up`` / ``decay_down`` come from :func:`motor_decays`. Floats give a float; arrays broadcast.
     """
-    rising = command > speed
-    decay = (
-        (decay_up if rising else decay_down)
-        if rising is True or rising is False
-        else np.where(rising, decay_up, decay_down)
-    )
-    return command + (speed - command) * decay
+    return first_order_lag(speed, command, lag_decay(speed, command, decay_up, decay_down))
 
 
 def rotor_thrust(gain, speed):

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from hexa_gym.dynamics import rigid_body_accelerations
 from hexa_gym.envs.initial_state import GROUND_CLEARANCE
 from hexa_gym.kinematics import integrate_quaternion, matrix_from_quaternion
-from hexa_gym.motor import rotor_speed_step, rotor_thrust
+from hexa_gym.motor import first_order_lag, lag_decay, rotor_thrust
 
 Array = NDArray[np.float64]
 
@@ -80,15 +80,36 @@ def body_wrench(model: BatchModel, thrusts: Array) -> Array:
     return np.einsum("ijn,jn->in", F, thrusts)
 
 
-def physics_step(
-    state: BatchState, command: Array, model: BatchModel, force_world: Array, torque_body: Array, dt: float
+def control_step(
+    state: BatchState,
+    command: Array,
+    model: BatchModel,
+    force_world: Array,
+    torque_body: Array,
+    dt: float,
+    substeps: int,
 ) -> None:
-    """Advance every vehicle by one physics step of ``dt`` s (in place).
+    """Advance every vehicle by ``substeps`` physics steps of ``dt`` s under held rotor commands (in place).
 
-    ``command``: rotor speed commands (n, N) rad/s, held over the step; ``force_world`` (3, N) N and
-    ``torque_body`` (3, N) N m: the external wrench.
+    ``command``: rotor speed commands (n, N) rad/s; ``force_world`` (3, N) N and ``torque_body`` (3, N) N m:
+    the external wrench, held too.
     """
-    w = state.rotor_speeds = rotor_speed_step(state.rotor_speeds, command, model.decay_up, model.decay_down)
+    decay = lag_decay(state.rotor_speeds, command, model.decay_up, model.decay_down)  # fixed while held
+    for _ in range(substeps):
+        physics_step(state, command, decay, model, force_world, torque_body, dt)
+
+
+def physics_step(
+    state: BatchState,
+    command: Array,
+    decay: Array,
+    model: BatchModel,
+    force_world: Array,
+    torque_body: Array,
+    dt: float,
+) -> None:
+    """Advance every vehicle by one physics step of ``dt`` s (in place); ``decay``: the motor lag factor (n, N)."""
+    w = state.rotor_speeds = first_order_lag(state.rotor_speeds, command, decay)
     thrusts = state.thrusts = rotor_thrust(model.gain, w)
     u = body_wrench(model, thrusts)
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = matrix_from_quaternion(state.quaternion)

@@ -31,7 +31,7 @@ from hexa_gym.motor import motor_decays
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import HexarotorParams
 from hexa_gym.trajectories import Hover, Trajectory
-from hexa_gym.vector.engine import BatchModel, BatchState, physics_step
+from hexa_gym.vector.engine import BatchModel, BatchState, control_step
 from hexa_gym.vector.params import BatchParams, allocation_matrices
 from hexa_gym.vector.protocol import BatchedProtocol
 
@@ -336,9 +336,8 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         if done.any():
             cmd[:, done] = self._command[:, done]
         self._command = cmd
-        s, model, dt = self._state, self._model, self.physics_dt
-        for _ in range(self.substeps):
-            physics_step(s, cmd, model, self._ext_f, self._ext_t, dt)
+        s = self._state
+        control_step(s, cmd, self._model, self._ext_f, self._ext_t, self.physics_dt, self.substeps)
         self._steps += 1
         obs = self._observe()  # (N, 30)
         finite = np.isfinite(obs).all(axis=1)

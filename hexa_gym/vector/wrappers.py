@@ -235,15 +235,22 @@ class VectorSensorNoise(_ResetAware):
     """Gaussian noise and a bias on the measured x1, x2 (first 12 entries) of every observation.
 
     The batched :class:`~hexa_gym.wrappers.SensorNoise`: ``offset = bias + std * n``, ``n`` standard normal (12,)
-    drawn from each vehicle's own generator.
+    drawn from each vehicle's own generator. ``std`` and ``bias``: a scalar, (12,) for every vehicle or (N, 12)
+    per vehicle, in m, rad, m/s, rad/s (the x1, x2 layout of :mod:`hexa_gym.observation`).
     """
 
     def __init__(self, env: VectorEnv, std: ArrayLike, bias: ArrayLike = 0.0) -> None:
         super().__init__(env)
-        self._std = np.broadcast_to(np.asarray(std, dtype=float), (12,)).copy()
-        self._bias = np.broadcast_to(np.asarray(bias, dtype=float), (12,)).copy()
-        if not (np.all(np.isfinite(self._std)) and np.all(self._std >= 0) and np.all(np.isfinite(self._bias))):
-            raise ValueError("std must be 12 finite values >= 0 and bias 12 finite values")
+        N = self.env.unwrapped.num_envs
+        values = []
+        for name, value in (("std", std), ("bias", bias)):
+            v = np.asarray(value, dtype=float)
+            if v.shape not in ((), (12,), (N, 12)) or not np.all(np.isfinite(v)):
+                raise ValueError(f"{name} must be finite, a scalar, (12,) or ({N}, 12); got shape {v.shape}")
+            values.append(np.broadcast_to(v, (N, 12)).copy())
+        self._std, self._bias = values
+        if np.any(self._std < 0):
+            raise ValueError("std must be >= 0")
 
     def on_reset(self, ids: NDArray[np.intp]) -> None:
         pass

@@ -110,6 +110,7 @@ def test_adrc_under_wind_shear_matches_pybullet():
     assert abs(lat_vec - lat_pb) <= 0.1 * lat_pb
     rms = np.sqrt(np.mean(np.sum((pb - vec) ** 2, axis=1)))
     assert rms < 1e-3
+    assert rms < 1e-9  # the same semi-implicit Euler step: measured 1.6e-15 m (rounding only)
     single.close()
 
 

@@ -165,10 +165,20 @@ def euler_rates_from_body_components(phi, theta, p, q, r) -> tuple:
     return p + k * st, q * cf - r * sf, k
 
 
-def body_rates_from_world(r: tuple, wx, wy, wz) -> tuple:
-    """Body angular velocity ``R_b^T omega_world`` from the 9 entries of ``R_b`` (floats or arrays)."""
+def rotate(r: tuple, x, y, z) -> tuple:
+    """``R v``: a body vector (x, y, z) in world axes, from the 9 row-major entries of ``R_b`` (floats or arrays)."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
-    return r00 * wx + r10 * wy + r20 * wz, r01 * wx + r11 * wy + r21 * wz, r02 * wx + r12 * wy + r22 * wz
+    return r00 * x + r01 * y + r02 * z, r10 * x + r11 * y + r12 * z, r20 * x + r21 * y + r22 * z
+
+
+def rotate_back(r: tuple, x, y, z) -> tuple:
+    """``R^T v``: a world vector (x, y, z) in body axes (floats or arrays)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
+    return r00 * x + r10 * y + r20 * z, r01 * x + r11 * y + r21 * z, r02 * x + r12 * y + r22 * z
+
+
+body_rates_from_world = rotate_back
+"""Body angular velocity ``R_b^T omega_world`` (an alias of :func:`rotate_back`)."""
 
 
 def body_rates_from_euler_rates(phi, theta, dphi, dtheta, dpsi) -> tuple:

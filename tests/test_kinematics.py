@@ -105,3 +105,13 @@ def test_integrate_quaternion_is_the_exact_rotation(rates):
     R0 = np.array(matrix_from_quaternion(q0)).reshape(3, 3)
     R1 = np.array(matrix_from_quaternion(q1)).reshape(3, 3)
     assert_allclose(R1, R0 @ expm(skew(rates) * dt), atol=1e-12)
+
+
+def test_rotate_and_rotate_back_are_R_and_R_transpose():
+    from hexa_gym.kinematics import matrix_from_quaternion, quaternion_from_euler, rotate, rotate_back
+
+    v = np.array([0.3, -1.2, 2.0])
+    for eta in ETAS:
+        r = matrix_from_quaternion(quaternion_from_euler(*eta.tolist()))
+        assert_allclose(rotate(r, *v), rotation_matrix(eta) @ v, atol=1e-12)
+        assert_allclose(rotate_back(r, *v), rotation_matrix(eta).T @ v, atol=1e-12)

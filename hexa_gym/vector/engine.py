@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from hexa_gym.dynamics import rigid_body_accelerations
 from hexa_gym.envs.initial_state import GROUND_CLEARANCE
-from hexa_gym.kinematics import integrate_quaternion, matrix_from_quaternion
+from hexa_gym.kinematics import integrate_quaternion, matrix_from_quaternion, rotate
 from hexa_gym.motor import first_order_lag, lag_decay, rotor_thrust
 
 Array = NDArray[np.float64]
@@ -112,14 +112,10 @@ def physics_step(
     w = state.rotor_speeds = first_order_lag(state.rotor_speeds, command, decay)
     thrusts = state.thrusts = rotor_thrust(model.gain, w)
     u = body_wrench(model, thrusts)
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = matrix_from_quaternion(state.quaternion)
     fx, fy, fz, tx, ty, tz = u
     ef, et = force_world, torque_body
-    force = (
-        r00 * fx + r01 * fy + r02 * fz + ef[0],
-        r10 * fx + r11 * fy + r12 * fz + ef[1],
-        r20 * fx + r21 * fy + r22 * fz + ef[2],
-    )
+    gx, gy, gz = rotate(matrix_from_quaternion(state.quaternion), fx, fy, fz)
+    force = (gx + ef[0], gy + ef[1], gz + ef[2])
     lin, ang = rigid_body_accelerations(
         force, (tx + et[0], ty + et[1], tz + et[2]), state.omega_body, model.mass, model.inertia, model.g
     )

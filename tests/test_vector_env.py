@@ -139,3 +139,23 @@ def test_bad_actions_and_arrays_raise_value_errors_naming_them():
         envs.set_external_wrench("x", np.zeros((3, 3)))
     with pytest.raises(ValueError, match="true_params must hold 2"):
         TiltedHexarotorVectorEnv(2, true_params=BatchParams.from_params(P, 3))
+
+
+def test_same_outputs_as_sync_vector_env_of_pybullet_envs_across_an_autoreset():
+    """gym.make_vec(..., "sync") of PyBullet envs and the vector engine: same obs, rewards, flags, through the
+    truncation at step 20, the autoreset step and after (random commands, init noise, per-env seeds)."""
+    kwargs = {"duration": 20 / 250, "init_noise": (0.05, 0.02)}
+    sync = gym.make_vec("TiltedHexarotor-v0", num_envs=2, vectorization_mode="sync", **kwargs)
+    vec = gym.make_vec("TiltedHexarotor-v0", num_envs=2, vectorization_mode="vector_entry_point", **kwargs)
+    o1, _ = sync.reset(seed=3)
+    o2, _ = vec.reset(seed=3)
+    assert_allclose(o2, o1, atol=1e-12)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        a = P.hover_speed + rng.uniform(-20, 20, (2, 6))
+        o1, r1, t1, tr1, _ = sync.step(a)
+        o2, r2, t2, tr2, _ = vec.step(a)
+        assert_allclose(o2, o1, atol=1e-9)
+        assert_allclose(r2, r1, atol=1e-9)
+        assert t2.tolist() == t1.tolist() and tr2.tolist() == tr1.tolist()
+    sync.close()

@@ -164,12 +164,15 @@ def plot(grid: str, maps: dict[str, tuple[np.ndarray, np.ndarray]], path: Path) 
     names = list(maps)
     fig, axes = plt.subplots(2, len(names), figsize=(3.8 * len(names), 7.0), squeeze=False, layout="constrained")
     extent = (ax_x.low, ax_x.high, ax_y.low, ax_y.high)
-    rms_all = np.concatenate([maps[n][1].ravel() for n in names])
-    vmax = float(np.nanmax(rms_all)) if np.isfinite(rms_all).any() else 1.0
+    from matplotlib.colors import LogNorm
+
+    rms_all = 1e3 * np.concatenate([maps[n][1].ravel() for n in names])  # mm
+    finite = rms_all[np.isfinite(rms_all) & (rms_all > 0)]
+    norm = LogNorm(vmin=max(float(finite.min()), 0.1), vmax=float(finite.max())) if finite.size else None
     for j, name in enumerate(names):
         crash, rms = maps[name]
         im0 = axes[0, j].imshow(crash, origin="lower", extent=extent, aspect="auto", vmin=0, vmax=1, cmap="Reds")
-        im1 = axes[1, j].imshow(1e3 * rms, origin="lower", extent=extent, aspect="auto", vmin=0, vmax=1e3 * vmax)
+        im1 = axes[1, j].imshow(1e3 * rms, origin="lower", extent=extent, aspect="auto", norm=norm)
         axes[0, j].set_title(f"{name}: crash rate")
         axes[1, j].set_title(f"{name}: RMS error (mm)")
         for row in (0, 1):
@@ -177,7 +180,7 @@ def plot(grid: str, maps: dict[str, tuple[np.ndarray, np.ndarray]], path: Path) 
             axes[row, j].set_ylabel(ax_y.label)
     fig.colorbar(im0, ax=axes[0, :].tolist(), shrink=0.8)
     fig.colorbar(im1, ax=axes[1, :].tolist(), shrink=0.8)
-    fig.suptitle(f"Robustness map: {grid} (median RMS over survivors; vector engine)")
+    fig.suptitle(f"Robustness map: {grid} (median RMS over survivors, log scale; white: all crashed)")
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -192,7 +195,16 @@ def main() -> None:
     parser.add_argument("--grids", nargs="+", default=list(GRIDS), choices=list(GRIDS))
     parser.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--replot", action="store_true", help="only redraw the PNGs from DIR/robustness.json")
     args = parser.parse_args()
+    if args.replot:
+        record = json.loads((args.out / "robustness.json").read_text())
+        for g, rec in record["grids"].items():
+            maps = {
+                c: (_none_nan(r["crash_rate_map"]), _none_nan(r["rms_map_m"])) for c, r in rec["controllers"].items()
+            }
+            plot(g, maps, args.out / rec["png"])
+        return
     if args.airframes < args.cells**2:
         parser.error(f"--airframes must be >= cells^2 = {args.cells**2} (one airframe per cell at least)")
     args.out.mkdir(parents=True, exist_ok=True)
@@ -239,6 +251,10 @@ def main() -> None:
         for c, r in rec["controllers"].items():
             rms = "n/a" if r["median_rms_m"] is None else f"{1e3 * r['median_rms_m']:.1f} mm"
             print(f"  {g:13s} {c:12s} crash rate {r['crash_rate']:6.1%}   median RMS {rms}   ({r['wall_s']} s)")
+
+
+def _none_nan(rows: list) -> np.ndarray:
+    return np.array([[np.nan if v is None else v for v in row] for row in rows], dtype=float)
 
 
 def _nan_none(a: np.ndarray) -> list:

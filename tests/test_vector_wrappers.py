@@ -90,3 +90,22 @@ def test_motor_fault_switches_on_and_off_at_its_times():
     assert_allclose(eff[:5], 1.0)
     assert_allclose(eff[5:11], 0.6)
     assert_allclose(eff[11:], 1.0)
+
+
+def test_dryden_wind_matches_the_single_env_wrapper_per_vehicle():
+    """Vehicle i under VectorDrydenWind flies as a single env under DrydenWind reset with seed s + i."""
+    from hexa_gym.vector.wrappers import VectorDrydenWind
+    from hexa_gym.wrappers import DrydenWind
+
+    vector = VectorDrydenWind(TiltedHexarotorVectorEnv(2), w20=8.0)
+    obs, _ = vector.reset(seed=11)
+    for _ in range(100):
+        obs, *_ = vector.step(hover(2))
+    for i in range(2):
+        single = DrydenWind(TiltedHexarotorEnv(), w20=8.0)
+        single.reset(seed=11 + i)
+        for _ in range(100):
+            o, *_ = single.step(np.full(6, P.hover_speed))
+        assert_allclose(obs[i, :12], o[:12], atol=1e-9)
+        single.close()
+    assert np.linalg.norm(obs[0, :3] - obs[1, :3]) > 1e-3  # each vehicle its own gusts

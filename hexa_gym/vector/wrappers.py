@@ -2,7 +2,8 @@
 
 Each wrapper is the batched twin of one in :mod:`hexa_gym.wrappers` and calls the same pure function for its
 physics (:func:`~hexa_gym.wrappers.schedules.wind_shear_force`, ``wind_blow_force``, ``payload_force``,
-:func:`~hexa_gym.wrappers.randomization.randomize_params`); schedules of time are evaluated once per distinct vehicle time.
+:func:`~hexa_gym.wrappers.randomization.randomize_params`, :class:`~hexa_gym.wrappers.dryden.DrydenGust`,
+:func:`~hexa_gym.wrappers.dryden.drag_force`); schedules of time are evaluated once per distinct vehicle time.
 Random draws come from each vehicle's own generator (``env.unwrapped.np_randoms[i]``), so vehicle ``i`` of
 ``reset(seed=s)`` sees what a single env reset with ``seed=s + i`` would.
 
@@ -21,7 +22,8 @@ import numpy as np
 from gymnasium.vector import VectorEnv, VectorWrapper
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.wrappers.base import check_finite, check_nonnegative
+from hexa_gym.wrappers.base import check_finite, check_nonnegative, check_vector3
+from hexa_gym.wrappers.dryden import AIR_DENSITY, KNOT, DrydenGust, drag_force, dryden_low_altitude
 from hexa_gym.wrappers.randomization import _check_relative, randomize_params
 from hexa_gym.wrappers.schedules import (
     DEFAULT_PERIOD_S,
@@ -269,3 +271,65 @@ class VectorSensorNoise(_ResetAware):
     def step(self, actions: ArrayLike):
         obs, reward, terminated, truncated, info = super().step(actions)
         return self._noisy(obs), reward, terminated, truncated, info
+
+
+class VectorDrydenWind(_ResetAware):
+    """Dryden turbulence plus mean wind as drag on every vehicle (the batched :class:`~hexa_gym.wrappers.DrydenWind`).
+
+    Arguments are the single-env wrapper's. Each vehicle has its own :class:`~hexa_gym.wrappers.dryden.DrydenGust`
+    filter state, drawn and driven from its own generator; the filters step in a Python loop over vehicles (about
+    10 us per vehicle per control step: the price of reusing the single-env filter unchanged), the drag is array code.
+    """
+
+    def __init__(
+        self,
+        env: VectorEnv,
+        w20: float = 15.0 * KNOT,
+        altitude: float = 2.0,
+        direction_deg: float = 0.0,
+        include_mean_wind: bool = True,
+        airspeed: float | None = None,
+        drag_coefficients: ArrayLike = (1.0, 1.0, 1.2),
+        areas_m2: ArrayLike = (0.04, 0.04, 0.09),
+        air_density: float = AIR_DENSITY,
+        relative_to_body: bool = True,
+        source: str | None = None,
+    ) -> None:
+        super().__init__(env)
+        spec = dryden_low_altitude(float(altitude), float(w20))
+        if not math.isfinite(direction_deg):
+            raise ValueError(f"direction_deg must be a finite number, got {direction_deg!r}")
+        v = spec["mean_wind"] if airspeed is None else float(airspeed)
+        N = self.env.unwrapped.num_envs
+        self._gusts = [DrydenGust(spec["sigma"], spec["length"], v) for _ in range(N)]
+        self._cd = check_vector3("drag_coefficients", drag_coefficients, "1")
+        self._area = check_vector3("areas_m2", areas_m2, "m^2")
+        if np.any(self._cd < 0) or np.any(self._area < 0) or not (math.isfinite(air_density) and air_density > 0):
+            raise ValueError("drag_coefficients and areas_m2 must be >= 0 and air_density in (0, inf) kg/m^3")
+        self._rho = float(air_density)
+        psi = math.radians(direction_deg)
+        # columns: u (along the mean wind), v (horizontal, to its left), w (up), in world axes
+        self._axes = np.array([[math.cos(psi), -math.sin(psi), 0.0], [math.sin(psi), math.cos(psi), 0.0], [0, 0, 1.0]])
+        self._mean_world = self._axes @ np.array([spec["mean_wind"] if include_mean_wind else 0.0, 0.0, 0.0])
+        self._relative = bool(relative_to_body)
+        self._uvw = np.zeros((N, 3))
+        self._t_last = np.full(N, np.nan)  # NaN: no step since the vehicle's reset
+        self.source = source or "DrydenWind"
+
+    def on_reset(self, ids: NDArray[np.intp]) -> None:
+        rngs = self.env.unwrapped.np_randoms
+        for i in ids.tolist():
+            self._uvw[i] = self._gusts[i].reset(rngs[i])
+        self._t_last[ids] = np.nan
+
+    def step(self, actions: ArrayLike):
+        base = self.env.unwrapped
+        t = base.sim_time
+        rngs = base.np_randoms
+        for i in np.flatnonzero(t > self._t_last).tolist():  # NaN compares False: the first step holds the draw
+            self._uvw[i] = self._gusts[i].step(float(t[i] - self._t_last[i]), rngs[i])
+        self._t_last = t.astype(float)
+        wind = self._mean_world + self._uvw @ self._axes.T
+        v_rel = wind - base.true_state.velocity if self._relative else wind
+        base.set_external_wrench(self.source, drag_force(v_rel, self._cd, self._area, self._rho))
+        return super().step(actions)

@@ -142,9 +142,9 @@ def rss_growth(steps: int) -> float:
     return after - before
 
 
-def vector_steps_per_s(num_envs: int, steps: int, with_adrc: bool, repeats: int = 3) -> float:
+def vector_steps_per_s(num_envs: int, steps: int, with_adrc: bool, repeats: int = 3, engine: str = "auto") -> float:
     """Median env-steps per second of the vector engine at 1000 / 250 Hz (``num_envs`` vehicles per step)."""
-    envs = TiltedHexarotorVectorEnv(num_envs, duration=1e6)
+    envs = TiltedHexarotorVectorEnv(num_envs, duration=1e6, engine=engine)
     policy = ADRCPolicy() if with_adrc else None
     action = np.full((num_envs, 6), envs.params.hover_speed)
     obs, _ = envs.reset(seed=0)
@@ -160,6 +160,34 @@ def vector_steps_per_s(num_envs: int, steps: int, with_adrc: bool, repeats: int 
     return num_envs * chunk / float(np.median(samples[1:]))
 
 
+def interleaved(single_steps: int, rounds: int = 5) -> tuple[float, float, float]:
+    """Env-steps per second of the single PyBullet env and of the vector engine at N = 1024 (default kernel, then
+    numpy), measured in alternating chunks so that a shared machine loads all three alike; medians over rounds."""
+    n = VECTOR_SIZES[-1]
+    single = TiltedHexarotorEnv(duration=1e6)
+    hover = np.full(6, single.params.hover_speed, dtype=np.float32)
+    single.reset(seed=0)
+    engines = [TiltedHexarotorVectorEnv(n, duration=1e6), TiltedHexarotorVectorEnv(n, duration=1e6, engine="numpy")]
+    for envs in engines:
+        envs.reset(seed=0)
+        envs.step(np.full((n, 6), single.params.hover_speed))  # warm up (and compile the numba kernel)
+    vector_steps = max(2, single_steps // n * 4)
+    rates: list[list[float]] = [[], [], []]
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        for _ in range(single_steps):
+            single.step(hover)
+        rates[0].append(single_steps / (time.perf_counter() - t0))
+        for k, envs in enumerate(engines):
+            action = np.full((n, 6), single.params.hover_speed)
+            t0 = time.perf_counter()
+            for _ in range(vector_steps):
+                envs.step(action)
+            rates[k + 1].append(n * vector_steps / (time.perf_counter() - t0))
+    single.close()
+    return tuple(float(np.median(r)) for r in rates)  # type: ignore[return-value]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=50_000, help="steps per timing (default 5e4)")
@@ -173,13 +201,16 @@ def main() -> None:
     floor_default = 4 * floor_1000
     r_ms = reset_ms()
     rss = rss_growth(args.rss_steps)
-    single = 1e6 / env_default
     vector = {}
-    for n in VECTOR_SIZES:
+    for n in VECTOR_SIZES[:-1]:
         # same work per size in env-steps; ADRC is timed on fewer steps (its predict is the slow part)
         steps = max(8, args.steps // 4 // n * 8)
         vector[n] = (vector_steps_per_s(n, steps, False), vector_steps_per_s(n, max(4, steps // 8), True))
-    v_env, v_adrc = vector[VECTOR_SIZES[-1]]
+    engine = TiltedHexarotorVectorEnv(1).engine
+    single, v_env, v_numpy = interleaved(args.steps // 4)  # the speedup: both sides under the same load
+    n = VECTOR_SIZES[-1]
+    vector[n] = (v_env, vector_steps_per_s(n, max(4, args.steps // 4 // n), True))
+    v_adrc = vector[n][1]
 
     print(
         f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}"
@@ -194,10 +225,11 @@ def main() -> None:
     print(f"  sim speed             {rtf_default:8.0f} sim s / wall s")
     print(f"reset                   {r_ms:8.3f} ms (target <= 2)")
     print(f"RSS growth              {rss:8.3f} MB over {args.rss_steps} steps (target < 1)")
-    print("vector engine, 1000 Hz physics / 250 Hz control, env-steps per second")
+    print(f"vector engine ({engine} kernel), 1000 Hz physics / 250 Hz control, env-steps per second")
     print(f"  single PyBullet env   {single:10.0f}")
     for n, (env_only, adrc) in vector.items():
         print(f"  N = {n:<5d} env only {env_only:10.0f}   with ADRC {adrc:10.0f}   speedup {env_only / single:6.1f}")
+    print(f"  N = 1024 with the numpy kernel {v_numpy:10.0f}   speedup {v_numpy / single:6.1f}")
     print(f"  vector_speedup (N = 1024 over single) {v_env / single:.1f} (target >= 50)")
     print(f"  with ADRC in the loop {v_adrc:10.0f} env-steps/s (target >= 250000)")
     print(
@@ -218,6 +250,9 @@ def main() -> None:
                 "vector_steps_per_s": round(v_env, 1),
                 "vector_adrc_steps_per_s": round(v_adrc, 1),
                 "vector_speedup": round(v_env / single, 2),
+                "vector_engine": engine,
+                "vector_numpy_steps_per_s": round(v_numpy, 1),
+                "vector_numpy_speedup": round(v_numpy / single, 2),
                 "vector_by_n": {str(n): {"env": round(a, 1), "adrc": round(b, 1)} for n, (a, b) in vector.items()},
                 "vector_targets_met": bool(v_env / single >= 50 and v_adrc >= 250_000),
             }

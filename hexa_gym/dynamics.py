@@ -207,3 +207,12 @@ def rigid_body_accelerations(force_world: tuple, torque_body: tuple, omega_body:
         (fx / mass, fy / mass, fz / mass - g),
         ((tx - (izz - iyy) * q * r) / ixx, (ty - (ixx - izz) * r * p) / iyy, (tz - (iyy - ixx) * p * q) / izz),
     )
+
+
+def semi_implicit_euler(x, v, a, dt: float) -> tuple:
+    """One semi-implicit (symplectic) Euler step: ``v' = v + a dt``, then ``x' = x + v' dt`` (as Bullet steps a body).
+
+    Floats or arrays; returns ``(x', v')``.
+    """
+    v_new = v + a * dt
+    return x + v_new * dt, v_new

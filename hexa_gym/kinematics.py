@@ -238,15 +238,14 @@ def integrate_quaternion(q: tuple, p, qr, r, dt: float) -> tuple:
     for a free base), then renormalised. The half-angle sine is taken as ``(dt / 2) sin(h) / h`` with
     ``h = |omega| dt / 2 + 1e-300``, exact to rounding for every rate, zero included (no 0 / 0, no branch).
     """
-    m = ops(p)
-    x, y, z, w = q
-    half = 0.5 * dt * m.sqrt(p * p + qr * qr + r * r) + 1e-300
-    s = 0.5 * dt * m.sin(half) / half
-    c = m.cos(half)
+    x, y, z, w = q  # numpy functions: floats, arrays, and numba (the vector engine's optional kernel) alike
+    half = 0.5 * dt * np.sqrt(p * p + qr * qr + r * r) + 1e-300
+    s = 0.5 * dt * np.sin(half) / half
+    c = np.cos(half)
     dx, dy, dz = p * s, qr * s, r * s
     nx = w * dx + x * c + y * dz - z * dy
     ny = w * dy - x * dz + y * c + z * dx
     nz = w * dz + x * dy - y * dx + z * c
     nw = w * c - x * dx - y * dy - z * dz
-    inv = 1.0 / m.sqrt(nx * nx + ny * ny + nz * nz + nw * nw)
+    inv = 1.0 / np.sqrt(nx * nx + ny * ny + nz * nz + nw * nw)
     return nx * inv, ny * inv, nz * inv, nw * inv

@@ -159,3 +159,20 @@ def test_same_outputs_as_sync_vector_env_of_pybullet_envs_across_an_autoreset():
         assert_allclose(r2, r1, atol=1e-9)
         assert t2.tolist() == t1.tolist() and tr2.tolist() == tr1.tolist()
     sync.close()
+
+
+def test_numba_kernel_takes_the_numpy_step():
+    """engine="numba" compiles the same kernels: the same states as engine="numpy" (per-env params, wrench, fault)."""
+    pytest.importorskip("numba")
+    batch = BatchParams.from_arrays(P, 3, mass=[2.1, 2.3, 1.9], alpha_deg=[20.0, 18.0, 22.0])
+    runs = []
+    for engine in ("numpy", "numba"):
+        envs = TiltedHexarotorVectorEnv(3, true_params=batch, engine=engine, initial_state="ground")
+        envs.reset(seed=0)
+        envs.set_external_wrench("w", np.array([[0.3, 0, 0], [0, -0.2, 0], [0, 0, 0]]), (0.0, 0.01, 0.0))
+        envs.set_rotor_effectiveness([1, 1, 0.7, 1, 1, 1], env_ids=[1])
+        rng = np.random.default_rng(1)
+        for _ in range(200):
+            obs, *_ = envs.step(1.02 * P.hover_speed + rng.uniform(-20, 20, (3, 6)))
+        runs.append(obs)
+    assert_allclose(runs[1], runs[0], atol=1e-9)

@@ -1,5 +1,9 @@
 """The vector engine's physics: N free rigid bodies with rotor lag, held in arrays (numpy, no Python loop per vehicle).
 
+With numba installed, :func:`control_step` can instead run the same kernels compiled in one loop
+(:mod:`hexa_gym.vector._numba`): about twice the env steps per second at N = 1024, after about 3 s of
+compilation on first use (cached on disk afterwards).
+
 State arrays are component-first, shape (k, N), so that unpacking gives one (N,) array per component and
 the component kernels of :mod:`hexa_gym.kinematics`, :mod:`hexa_gym.dynamics` and :mod:`hexa_gym.motor`
 run unchanged on a batch.
@@ -22,12 +26,20 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.dynamics import rigid_body_accelerations
+from hexa_gym.dynamics import rigid_body_accelerations, semi_implicit_euler
 from hexa_gym.envs.initial_state import GROUND_CLEARANCE
 from hexa_gym.kinematics import integrate_quaternion, matrix_from_quaternion, rotate
 from hexa_gym.motor import first_order_lag, lag_decay, rotor_thrust
 
 Array = NDArray[np.float64]
+
+try:  # the optional compiled loop over the same kernels (pip install numba)
+    from hexa_gym.vector import _numba
+except ImportError:  # pragma: no cover - depends on the environment
+    _numba = None
+
+HAVE_NUMBA = _numba is not None
+"""Whether the optional numba kernel is available (``engine="auto"`` then uses it)."""
 
 
 @dataclass
@@ -88,13 +100,24 @@ def control_step(
     torque_body: Array,
     dt: float,
     substeps: int,
+    use_numba: bool = False,
 ) -> None:
     """Advance every vehicle by ``substeps`` physics steps of ``dt`` s under held rotor commands (in place).
 
     ``command``: rotor speed commands (n, N) rad/s; ``force_world`` (3, N) N and ``torque_body`` (3, N) N m:
-    the external wrench, held too.
+    the external wrench, held too. ``use_numba``: run the compiled loop of :mod:`hexa_gym.vector._numba` (the
+    same kernels, needs numba) instead of the numpy array code.
     """
     decay = lag_decay(state.rotor_speeds, command, model.decay_up, model.decay_down)  # fixed while held
+    if use_numba:
+        F = model.allocation if model.allocation.ndim == 3 else model.allocation[:, :, None]
+        s = state
+        _numba.control_step_loop(
+            s.position, s.velocity, s.quaternion, s.omega_body, s.rotor_speeds, s.thrusts, command,
+            np.broadcast_to(decay, command.shape), model.gain, F, model.mass, model.inertia, force_world,
+            torque_body, model.g, dt, substeps, GROUND_CLEARANCE,
+        )  # fmt: skip
+        return
     for _ in range(substeps):
         physics_step(state, command, decay, model, force_world, torque_body, dt)
 
@@ -119,9 +142,8 @@ def physics_step(
     lin, ang = rigid_body_accelerations(
         force, (tx + et[0], ty + et[1], tz + et[2]), state.omega_body, model.mass, model.inertia, model.g
     )
-    state.velocity += dt * np.array(lin)
-    state.omega_body += dt * np.array(ang)
-    state.position += dt * state.velocity
+    state.position, state.velocity = semi_implicit_euler(state.position, state.velocity, np.array(lin), dt)
+    state.omega_body = state.omega_body + np.array(ang) * dt
     state.quaternion = np.array(integrate_quaternion(state.quaternion, *state.omega_body, dt))
     below = state.position[2] < GROUND_CLEARANCE
     if below.any():

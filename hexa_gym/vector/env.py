@@ -31,7 +31,7 @@ from hexa_gym.motor import motor_decays
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import HexarotorParams
 from hexa_gym.trajectories import Hover, Trajectory
-from hexa_gym.vector.engine import BatchModel, BatchState, control_step
+from hexa_gym.vector.engine import HAVE_NUMBA, BatchModel, BatchState, control_step
 from hexa_gym.vector.params import BatchParams, allocation_matrices
 from hexa_gym.vector.protocol import BatchedProtocol
 
@@ -47,7 +47,8 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
     ``reward_weights``, ``max_tilt_deg``, ``bounds``, ``init_noise``) plus ``num_envs`` (>= 1). ``params``
     is the *nominal* airframe (action space, wrench mixer, what every reset restores); pass
     ``true_params`` (a :class:`HexarotorParams`, a sequence of N, or a :class:`BatchParams`) to simulate
-    other airframes from the start; resets keep them.
+    other airframes from the start; resets keep them. ``engine``: ``"numpy"`` (array code), ``"numba"`` (the same
+    kernels compiled in one loop, needs numba) or ``"auto"`` (default: numba when it is installed).
 
     Observations ``(N, 30)``, actions ``(N, 6)``, rewards, terminations and truncations ``(N,)``.
     Autoreset follows Gymnasium 1.x's default (``AutoresetMode.NEXT_STEP``): the step after an episode
@@ -81,7 +82,13 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         max_tilt_deg: float = 60.0,
         bounds: tuple[tuple[float, float], ...] = ((-10.0, 10.0), (-10.0, 10.0), (-1.0, 20.0)),
         init_noise: tuple[float, float] = (0.0, 0.0),
+        engine: str = "auto",
     ) -> None:
+        if engine not in ("auto", "numpy", "numba"):
+            raise ValueError(f"engine must be 'auto', 'numpy' or 'numba', got {engine!r}")
+        if engine == "numba" and not HAVE_NUMBA:
+            raise ValueError("engine='numba' needs numba (pip install numba); use 'numpy' or 'auto'")
+        self.engine = "numba" if engine == "numba" or (engine == "auto" and HAVE_NUMBA) else "numpy"
         if not (isinstance(num_envs, (int, np.integer)) and not isinstance(num_envs, bool) and num_envs >= 1):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         for name, rate in (("physics_hz", physics_hz), ("control_hz", control_hz)):
@@ -337,7 +344,9 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
             cmd[:, done] = self._command[:, done]
         self._command = cmd
         s = self._state
-        control_step(s, cmd, self._model, self._ext_f, self._ext_t, self.physics_dt, self.substeps)
+        control_step(
+            s, cmd, self._model, self._ext_f, self._ext_t, self.physics_dt, self.substeps, self.engine == "numba"
+        )
         self._steps += 1
         obs = self._observe()  # (N, 30)
         finite = np.isfinite(obs).all(axis=1)

@@ -278,7 +278,7 @@ class VectorDrydenWind(_ResetAware):
 
     Arguments are the single-env wrapper's. Each vehicle has its own :class:`~hexa_gym.wrappers.dryden.DrydenGust`
     filter state, drawn and driven from its own generator; the filters step in a Python loop over vehicles (about
-    10 us per vehicle per control step: the price of reusing the single-env filter unchanged), the drag is array code.
+    35 us per vehicle per control step: the price of reusing the single-env filter unchanged), the drag is array code.
     """
 
     def __init__(

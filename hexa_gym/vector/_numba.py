@@ -1,0 +1,68 @@
+"""Optional numba kernel of :func:`hexa_gym.vector.engine.control_step`: the same kernels, compiled, one loop.
+
+It compiles the very functions the numpy path calls (:mod:`hexa_gym.motor`, :mod:`hexa_gym.kinematics`,
+:mod:`hexa_gym.dynamics`) with ``numba.njit`` and runs them per vehicle in one compiled loop, so no formula is
+written a second time; only the loop order differs (vehicle by vehicle instead of array by array). Compiled on
+first use and cached on disk (``cache=True``); importing this module fails without numba, and the engine then
+uses numpy.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from hexa_gym import dynamics, kinematics, motor
+
+_lag = numba.njit(motor.first_order_lag, cache=True)
+_thrust = numba.njit(motor.rotor_thrust, cache=True)
+_matrix = numba.njit(kinematics.matrix_from_quaternion, cache=True)
+_rotate = numba.njit(kinematics.rotate, cache=True)
+_accelerations = numba.njit(dynamics.rigid_body_accelerations, cache=True)
+_euler_step = numba.njit(dynamics.semi_implicit_euler, cache=True)
+_integrate = numba.njit(kinematics.integrate_quaternion, cache=True)
+
+
+@numba.njit(cache=True)
+def control_step_loop(
+    pos, vel, quat, omega, w, thrusts, cmd, decay, gain, F, mass, inertia, ef, et, g, dt, substeps, clearance
+):  # noqa: E501
+    """In place, for every vehicle i: ``substeps`` physics steps (see :func:`hexa_gym.vector.engine.physics_step`).
+
+    Arrays are component-first (k, N); ``F`` is (6, n, N) or (6, n, 1) when the geometry is shared.
+    """
+    n, N = w.shape
+    per_vehicle = F.shape[2] > 1
+    u = np.empty(6)
+    for i in range(N):
+        f = i if per_vehicle else 0
+        for _ in range(substeps):
+            u[:] = 0.0
+            for j in range(n):
+                wj = _lag(w[j, i], cmd[j, i], decay[j, i])
+                tj = _thrust(gain[j, i], wj)
+                w[j, i] = wj
+                thrusts[j, i] = tj
+                for k in range(6):
+                    u[k] += F[k, j, f] * tj
+            r = _matrix((quat[0, i], quat[1, i], quat[2, i], quat[3, i]))
+            gx, gy, gz = _rotate(r, u[0], u[1], u[2])
+            lin, ang = _accelerations(
+                (gx + ef[0, i], gy + ef[1, i], gz + ef[2, i]),
+                (u[3] + et[0, i], u[4] + et[1, i], u[5] + et[2, i]),
+                (omega[0, i], omega[1, i], omega[2, i]),
+                mass[i],
+                (inertia[0, i], inertia[1, i], inertia[2, i]),
+                g,
+            )
+            for k in range(3):
+                pos[k, i], vel[k, i] = _euler_step(pos[k, i], vel[k, i], lin[k], dt)
+                omega[k, i] = omega[k, i] + ang[k] * dt
+            q = _integrate((quat[0, i], quat[1, i], quat[2, i], quat[3, i]), omega[0, i], omega[1, i], omega[2, i], dt)
+            for k in range(4):
+                quat[k, i] = q[k]
+            if pos[2, i] < clearance:  # the ground rule of hexa_gym.vector.engine
+                pos[2, i] = clearance
+                for k in range(3):
+                    vel[k, i] = 0.0
+                    omega[k, i] = 0.0

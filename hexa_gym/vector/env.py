@@ -217,32 +217,6 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
             g=self._true.g,
         )
 
-    def _ids(self, env_ids: ArrayLike | None) -> NDArray[np.intp]:
-        if env_ids is None:
-            return np.arange(self.num_envs)
-        ids = np.asarray(env_ids)
-        if ids.dtype == bool:
-            if ids.shape != (self.num_envs,):
-                raise ValueError(f"env_ids as a mask must have shape ({self.num_envs},), got {ids.shape}")
-            return np.flatnonzero(ids)
-        ids = ids.astype(np.intp).reshape(-1)
-        if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
-            raise ValueError(f"env_ids must be in [0, {self.num_envs}), got {env_ids!r}")
-        return ids
-
-    def _per_env(self, name: str, value: ArrayLike, width: int) -> Array:
-        """``value`` as a finite (width, N) array; (width,) broadcasts to every vehicle."""
-        v = np.asarray(value, dtype=float)
-        if v.shape == (width,):
-            v = np.broadcast_to(v[:, None], (width, self.num_envs))
-        elif v.shape == (self.num_envs, width):
-            v = v.T
-        else:
-            raise ValueError(f"{name} must have shape ({width},) or ({self.num_envs}, {width}), got {v.shape}")
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} must be finite")
-        return np.ascontiguousarray(v)
-
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         options = dict(options or {})

@@ -22,6 +22,32 @@ Array = NDArray[np.float64]
 class BatchedProtocol:
     """Mixin: the batched protocol members over the vector env's arrays (``_state``, ``_ext_f``, ...)."""
 
+    def _ids(self, env_ids: ArrayLike | None) -> NDArray[np.intp]:
+        if env_ids is None:
+            return np.arange(self.num_envs)
+        ids = np.asarray(env_ids)
+        if ids.dtype == bool:
+            if ids.shape != (self.num_envs,):
+                raise ValueError(f"env_ids as a mask must have shape ({self.num_envs},), got {ids.shape}")
+            return np.flatnonzero(ids)
+        ids = ids.astype(np.intp).reshape(-1)
+        if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
+            raise ValueError(f"env_ids must be in [0, {self.num_envs}), got {env_ids!r}")
+        return ids
+
+    def _per_env(self, name: str, value: ArrayLike, width: int) -> Array:
+        """``value`` as a finite (width, N) array; (width,) broadcasts to every vehicle."""
+        v = np.asarray(value, dtype=float)
+        if v.shape == (width,):
+            v = np.broadcast_to(v[:, None], (width, self.num_envs))
+        elif v.shape == (self.num_envs, width):
+            v = v.T
+        else:
+            raise ValueError(f"{name} must have shape ({width},) or ({self.num_envs}, {width}), got {v.shape}")
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"{name} must be finite")
+        return np.ascontiguousarray(v)
+
     @property
     def sim_time(self) -> Array:
         """Simulated time in s of each vehicle since its last reset, shape (N,)."""

@@ -7,6 +7,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
+import numpy as np
+
 from hexa_gym.validation import real
 
 MAX_WEIGHT = 1e6
@@ -52,6 +54,13 @@ class RewardWeights:
         raise TypeError(f"{name} must be a RewardWeights or a mapping of its fields, got {type(weights).__name__}")
 
 
+def _norm3(a, b, c):
+    """Euclidean norm of (a, b, c) without overflowing the squares: ``math.hypot`` for floats, ``numpy.hypot`` for arrays."""
+    if isinstance(a, float):
+        return math.hypot(a, b, c)
+    return np.hypot(np.hypot(a, b), c)
+
+
 def tracking_reward(
     obs: list[float], speeds: list[float], hover_speed: float, omega_max: float, weights: RewardWeights, crashed: bool
 ) -> float:
@@ -61,11 +70,14 @@ def tracking_reward(
     ----------
     obs:
         The observation as a list of 30 floats (:mod:`hexa_gym.observation`); errors are reference minus
-        state, the yaw error wrapped to [-pi, pi).
+        state, the yaw error wrapped to [-pi, pi). For a batch of N, an array of shape (30, N).
     speeds:
-        Actual rotor speeds in rad/s; ``u = (w - hover_speed) / omega_max``.
+        Actual rotor speeds in rad/s; ``u = (w - hover_speed) / omega_max``. For a batch, shape (n, N).
     crashed:
-        Subtract ``weights.crash`` (the step that terminates the episode).
+        Subtract ``weights.crash`` (the step that terminates the episode); a bool array for a batch.
+
+    One formula for one env (plain floats, the PyBullet env's hot path) and a batch (arrays,
+    :mod:`hexa_gym.vector`); ``hover_speed`` may be an (N,) array.
     """
     o = obs
     ex, ey, ez = o[12] - o[0], o[13] - o[1], o[14] - o[2]
@@ -74,9 +86,9 @@ def tracking_reward(
     effort = sum(((w - hover_speed) / omega_max) ** 2 for w in speeds) / len(speeds)
     r = (
         weights.alive
-        - weights.position * math.hypot(ex, ey, ez)  # hypot: no overflow of the squares
-        - weights.attitude * math.hypot(ea[0], ea[1], ea[2])
-        - weights.velocity * math.hypot(evx, evy, evz)
+        - weights.position * _norm3(ex, ey, ez)
+        - weights.attitude * _norm3(ea[0], ea[1], ea[2])
+        - weights.velocity * _norm3(evx, evy, evz)
         - weights.effort * effort
     )
-    return r - weights.crash if crashed else r
+    return r - weights.crash * crashed

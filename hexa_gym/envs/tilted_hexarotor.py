@@ -25,7 +25,7 @@ from hexa_gym.envs.actions import action_space, check_action
 from hexa_gym.envs.config import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
 from hexa_gym.envs.initial_state import GROUND_CLEARANCE
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
-from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_reason
+from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_flags, crash_reason
 from hexa_gym.kinematics import euler_rate_matrix, matrix_from_quaternion
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import HexarotorParams
@@ -409,7 +409,8 @@ class TiltedHexarotorEnv(gym.Env):
             reason, obs = "numerical", self._obs.copy()
             values = obs.tolist()
         else:
-            reason, self._took_off = crash_reason(values, self.max_tilt, self._bounds_l, self._took_off)
+            tilt, out, impact, self._took_off = crash_flags(*values[:5], self._bounds_l, self.max_tilt, self._took_off)
+            reason = crash_reason(tilt, out, impact)
         crashed = reason is not None
         self._obs = obs
         reward = tracking_reward(values, self._w, self._hover_speed, self._omega_max, self.reward_weights, crashed)

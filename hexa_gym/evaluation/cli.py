@@ -4,20 +4,30 @@
 
     python experiments/compare.py                                  # every scenario x policy
     python experiments/compare.py --scenarios paper_wind_shear paper_smc_comparison --policies adrc smc
-    python experiments/compare.py --quick --out /tmp/quick         # shortened durations (tests)
+    python experiments/compare.py --quick                          # shortened durations, into runs/quick/
+    python experiments/compare.py --backend ray --address 127.0.0.1:6379   # one Ray task per run, on a cluster
 
-Names are checked, and ``--out`` is created and test-written, before any simulation starts.
-Outputs under ``--out`` (default ``results/``): ``summary.json``, ``metrics.csv``, ``report.md``,
-``README_table.md``, ``timing.json``, ``figures/*.png`` and ``logs/*.npz``.
+Names, seeds and ``--out`` are checked before any simulation starts.
+Outputs under ``--out`` (default ``results/``; ``runs/quick/`` with ``--quick``): ``summary.json``,
+``metrics.csv``, ``report.md``, ``README_table.md``, ``timing.json``, ``figures/*.png``, ``logs/*.npz``
+and, written last, ``COMPLETE``.
+
+Outputs are written into a hidden folder beside ``--out`` and renamed into place only once all are
+written, so ``--out`` always holds one whole sweep: an interrupted run leaves the previous output as
+it was. A rerun replaces a previous output whole (no stale logs or figures); an existing ``--out``
+that is neither empty nor a compare.py output (no ``summary.json``) is refused.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import shlex
+import shutil
 import sys
 import time
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
@@ -31,33 +41,74 @@ from hexa_gym.evaluation.report import (
     write_report,
     write_summary,
 )
-from hexa_gym.evaluation.runner import Job, run_sweep, versions
+from hexa_gym.evaluation.runner import BACKENDS, Job, run_sweep, versions
 from hexa_gym.evaluation.scenarios import SCENARIO_NAMES, get_scenario
+
+QUICK_OUT = Path("runs/quick")
+"""Where ``--quick`` writes without ``--out`` (``results/`` holds the full sweep only)."""
+
+COMPLETE = "COMPLETE"
+"""Written last into a finished output folder (the command and the UTC time it finished)."""
 
 
 def check_names(kind: str, given: list[str] | None, valid: tuple[str, ...]) -> list[str]:
     """``given`` (``None``: all of ``valid``), in ``valid``'s order; ``ValueError`` lists the valid names."""
-    if not given:
+    plural = {"scenario": "scenarios", "policy": "policies"}.get(kind, kind + "s")
+    if given is None:
         return list(valid)
-    names = [n for g in given for n in g.split(",") if n]
+    names = [n.strip() for g in given for n in g.split(",") if n.strip()]
+    if not names:
+        raise ValueError(f"--{plural} got no names ({given!r}); valid {plural}: {', '.join(valid)}")
     unknown = [n for n in names if n not in valid]
     if unknown:
-        plural = {"scenario": "scenarios", "policy": "policies"}.get(kind, kind + "s")
         raise ValueError(f"unknown {kind} {', '.join(map(repr, unknown))}; valid {plural}: {', '.join(valid)}")
     return [v for v in valid if v in names]
 
 
+def check_seeds(seeds: list[int] | None) -> list[int] | None:
+    """``seeds`` if each is an integer >= 0 and none repeats (a repeat would overwrite its own log)."""
+    if seeds is None:
+        return None
+    bad = [s for s in seeds if s < 0]
+    if bad:
+        raise ValueError(f"--seeds must be integers >= 0, got {', '.join(map(str, bad))}")
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"--seeds must not repeat, got {' '.join(map(str, seeds))}")
+    return seeds
+
+
 def check_out_dir(out: Path) -> Path:
-    """Create ``out`` and prove it is writable; ``OSError`` subclasses become ``ValueError``."""
+    """Check that ``out`` may be (re)written and create the staging folder beside it; returns the staging folder.
+
+    ``out`` must not exist, be empty, or hold a previous compare.py output (``summary.json``), which
+    the finished sweep replaces. Anything else, or a parent that is not writable, is a ``ValueError``.
+    """
+    out = Path(out).absolute()
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {str(out)!r} is not writable: it exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / "summary.json").is_file():
+        raise ValueError(
+            f"--out {str(out)!r} is not empty and holds no compare.py output (no summary.json); a sweep replaces "
+            "its --out whole, so choose a new or empty folder"
+        )
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write_test"
-        probe.write_text("ok")
-        probe.unlink()
-        (out / "logs").mkdir(exist_ok=True)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        staging = out.parent / f".{out.name}.partial-{os.getpid()}"
+        shutil.rmtree(staging, ignore_errors=True)
+        (staging / "logs").mkdir(parents=True)
     except OSError as exc:
         raise ValueError(f"--out {str(out)!r} is not writable: {exc}") from exc
-    return out
+    return staging
+
+
+def publish(staging: Path, out: Path) -> None:
+    """Replace ``out`` by the finished ``staging`` folder (two renames; the old output is then deleted)."""
+    out = Path(out).absolute()
+    old = out.parent / f".{out.name}.old-{os.getpid()}"
+    if out.exists():
+        out.rename(old)
+    staging.rename(out)
+    shutil.rmtree(old, ignore_errors=True)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -70,8 +121,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--seeds", nargs="+", type=int, metavar="K", help="seeds for every scenario (default: each scenario's own)"
     )
-    p.add_argument("--workers", type=int, default=2, help="processes (default 2; 1 runs in this process)")
-    p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default results/)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=2,
+        help="processes, or CPUs of a local Ray (default 2; 1 runs in this process; ignored with --address)",
+    )
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="processes",
+        help="local processes (default) or Ray, one task per run (needs the ray extra)",
+    )
+    p.add_argument(
+        "--address",
+        metavar="HOST:PORT",
+        help="join the Ray cluster there (what `ray start --head` prints; 'auto': the local one); implies --backend ray",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        help=f"output folder, replaced whole at the end (default results/; {QUICK_OUT}/ with --quick)",
+    )
     p.add_argument("--quick", action="store_true", help="shortened durations (for tests; not the paper's timings)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar")
     p.add_argument(
@@ -84,20 +155,33 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the comparison; returns the exit status (argument errors exit with status 2)."""
+    """Run the comparison; returns the exit status (argument errors exit with status 2, a lost cluster 1)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.address:
+        args.backend = "ray"
     try:
         scenarios = check_names("scenario", args.scenarios, SCENARIO_NAMES)
         policies = check_names("policy", args.policies, POLICY_NAMES)
+        args.seeds = check_seeds(args.seeds)
         if args.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
-        out = check_out_dir(args.out)
+        if args.backend == "ray":
+            from hexa_gym.evaluation.ray_backend import require_ray, split_address
+
+            require_ray()
+            if args.address:
+                split_address(args.address)
+        if args.out is None:
+            args.out = QUICK_OUT if args.quick else Path("results")
+            if args.quick:
+                print(f"[compare] --quick without --out: writing to {QUICK_OUT}/ (results/ is for full runs)",
+                      file=sys.stderr)  # fmt: skip
         if args.readme is not None:
             text = args.readme.read_text() if args.readme.is_file() else ""
             if README_START not in text or README_END not in text:
                 raise ValueError(f"--readme {args.readme} has no results block ({README_START} ... {README_END})")
-    except ValueError as exc:
+    except (ValueError, RuntimeError) as exc:
         parser.error(str(exc))
     skipped = []
     for name in list(policies):
@@ -106,16 +190,38 @@ def main(argv: list[str] | None = None) -> int:
             print(f"[compare] {reason}", file=sys.stderr)
             skipped.append(reason)
             policies.remove(name)
+    if not policies:
+        parser.error("no policy left to run: " + "; ".join(skipped))
+    try:
+        staging = check_out_dir(args.out)
+    except ValueError as exc:
+        parser.error(str(exc))
+    try:
+        return _sweep_and_write(args, scenarios, policies, skipped, staging)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)  # gone after publish; left only by an error or Ctrl-C
+
+
+def _sweep_and_write(
+    args: argparse.Namespace, scenarios: list[str], policies: list[str], skipped: list[str], staging: Path
+) -> int:
     jobs = [
-        Job(s, p, seed, args.quick, str(out / "logs"))
+        Job(s, p, seed, args.quick, str(staging / "logs"))
         for s in scenarios
         for p in policies
         for seed in (args.seeds or get_scenario(s, args.quick).seeds)
     ]
-    print(f"[compare] {len(jobs)} runs: {len(scenarios)} scenarios x {len(policies)} policies, "
-          f"{args.workers} worker(s) -> {out}", file=sys.stderr)  # fmt: skip
+    where = f"Ray cluster at {args.address}" if args.address else f"{args.workers} worker(s), {args.backend}"
+    print(f"[compare] {len(jobs)} runs: {len(scenarios)} scenarios x {len(policies)} policies on {where} "
+          f"-> {args.out}", file=sys.stderr)  # fmt: skip
     t0 = time.perf_counter()
-    runs, walls = run_sweep(jobs, workers=args.workers, progress=not args.no_progress)
+    try:
+        runs, walls = run_sweep(
+            jobs, workers=args.workers, progress=not args.no_progress, backend=args.backend, address=args.address
+        )
+    except ConnectionError as exc:
+        print(f"[compare] error: {exc}", file=sys.stderr)
+        return 1
     sweep_s = time.perf_counter() - t0
     for r in runs:
         if r["metrics"]["crashed"]:
@@ -123,8 +229,25 @@ def main(argv: list[str] | None = None) -> int:
             print(f"[compare] {r['scenario']} / {r['policy']} / seed {r['seed']}: crashed at "
                   f"{m['crash_time_s']:.3f} s ({m['crash_reason']}){' - ' + r['error'] if r.get('error') else ''}",
                   file=sys.stderr)  # fmt: skip
-    write_outputs(out, runs, scenarios, policies, skipped, args, sweep_s, walls, t0)
+    write_outputs(staging, runs, scenarios, policies, skipped, args, sweep_s, walls, t0)
+    publish(staging, args.out)
+    if getattr(args, "readme", None) is not None:
+        path = _update_readme_atomically(args.readme, Path(args.out) / "README_table.md")
+        print(f"[compare] wrote {path}", file=sys.stderr)
+    print(f"[compare] outputs in {args.out}/ (complete)", file=sys.stderr)
     return 0
+
+
+def _update_readme_atomically(readme: Path, table: Path) -> Path:
+    """:func:`update_readme` on a copy beside ``readme``, then renamed over it."""
+    tmp = readme.with_name(f".{readme.name}.partial-{os.getpid()}")
+    shutil.copy2(readme, tmp)
+    try:
+        update_readme(tmp, table)
+        os.replace(tmp, readme)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return readme
 
 
 def write_outputs(
@@ -138,7 +261,7 @@ def write_outputs(
     walls: dict[str, float],
     t0: float,
 ) -> None:
-    """Write every output file and print where they are."""
+    """Write every output file into ``out`` (the staging folder), ``COMPLETE`` last, and list them."""
     from hexa_gym.evaluation.plots import make_figures
 
     paths = [write_summary(out, runs, versions(), args.quick), write_csv(out, runs)]
@@ -153,11 +276,22 @@ def write_outputs(
     }
     paths.append(write_report(out, runs, scenarios, policies, figures, meta))
     paths.append(write_readme_table(out, runs, scenarios, policies, figures))
-    if getattr(args, "readme", None) is not None:
-        paths.append(update_readme(args.readme, paths[-1]))
-    timing = {"sweep_wall_s": round(sweep_s, 2), "total_wall_s": round(time.perf_counter() - t0, 2),
-              "workers": args.workers, "runs_wall_s": {k: round(v, 2) for k, v in sorted(walls.items())}}  # fmt: skip
+    final = getattr(args, "out", None)
+    if final is not None:  # the table links its figures by paths from here: point them at --out, not the staging
+        stage_rel, final_rel = (
+            os.path.relpath(Path(d).absolute(), Path.cwd()).replace(os.sep, "/") for d in (out, final)
+        )
+        paths[-1].write_text(paths[-1].read_text().replace(f"{stage_rel}/", f"{final_rel}/"))
+    timing = {
+        "sweep_wall_s": round(sweep_s, 2),
+        "total_wall_s": round(time.perf_counter() - t0, 2),
+        "workers": args.workers,
+        "backend": getattr(args, "backend", "processes"),
+        "runs_wall_s": {k: (round(v, 2) if v == v else None) for k, v in sorted(walls.items())},  # NaN: run lost
+    }
     (out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")
+    finished = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    (out / COMPLETE).write_text(f"{cmd}\nfinished {finished}, {len(runs)} runs\n")
     for pth in [*paths, *figures]:
-        print(f"[compare] wrote {pth}", file=sys.stderr)
+        print(f"[compare] wrote {pth.name if pth.parent == out else pth.relative_to(out)}", file=sys.stderr)
     print(f"[compare] done in {timing['total_wall_s']:.1f} s (sweep {sweep_s:.1f} s)", file=sys.stderr)

@@ -19,7 +19,9 @@ from __future__ import annotations
 import os
 import time
 import traceback
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -31,6 +33,9 @@ import numpy as np
 from hexa_gym.evaluation.metrics import RunLog, clean_for_json, compute_metrics
 from hexa_gym.evaluation.policies import PHYSICS_HZ, POLICIES, describe_policy
 from hexa_gym.evaluation.scenarios import Scenario, get_scenario
+
+WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
+"""Environment of every worker process (processes and Ray backends alike): one BLAS thread each."""
 
 DIVERGENCE_M = 5.0
 """A run whose position error exceeds this (m) is stopped and recorded as diverged."""
@@ -171,8 +176,12 @@ def _stack(cols: dict[str, list[Any]]) -> dict[str, np.ndarray]:
     return out
 
 
-def run_one(job: Job) -> dict[str, Any]:
-    """Run one job, save its log and return its summary entry (never raises)."""
+def _worker_init() -> None:
+    os.environ.update(WORKER_ENV)
+
+
+def execute(job: Job) -> tuple[dict[str, Any], RunLog]:
+    """Run one job and return its summary entry and its log; writes nothing and never raises."""
     scenario = get_scenario(job.scenario, job.quick)
     spec = POLICIES[job.policy]
     config: dict[str, Any] = {"control_hz": spec.control_hz, "physics_hz": PHYSICS_HZ}
@@ -183,15 +192,20 @@ def run_one(job: Job) -> dict[str, Any]:
         config["policy"] = describe_policy(policy)
         log = fly(env, tap, policy, job.seed)
     except Exception as exc:  # includes PolicyUnavailable, which the CLI checks for before the sweep
-        empty = _stack({k: [] for k in RunLog._ARRAYS})
-        log = RunLog(**empty, crashed=True, crash_time_s=0.0, crash_reason="error",
-                     error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=4)}")  # fmt: skip
+        log = _error_log(f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=4)}")
     finally:
         if env is not None:
             env.close()
-    Path(job.log_dir).mkdir(parents=True, exist_ok=True)
-    path = Path(job.log_dir) / f"{job.stem}.npz"
-    log.save(path)
+    return _entry(job, log, config), log
+
+
+def _error_log(error: str) -> RunLog:
+    empty = _stack({k: [] for k in RunLog._ARRAYS})
+    return RunLog(**empty, crashed=True, crash_time_s=0.0, crash_reason="error", error=error)
+
+
+def _entry(job: Job, log: RunLog, config: dict[str, Any]) -> dict[str, Any]:
+    scenario = get_scenario(job.scenario, job.quick)
     metrics, events = compute_metrics(
         log,
         events_s=scenario.events_s,
@@ -205,56 +219,95 @@ def run_one(job: Job) -> dict[str, Any]:
         "metrics": metrics,
         "events": events,
         "config": config,
-        "log": f"{Path(job.log_dir).name}/{path.name}",
+        "log": f"{Path(job.log_dir).name}/{job.stem}.npz",
     }
     if log.error:
         entry["error"] = log.error.splitlines()[0]
     return clean_for_json(entry)
 
 
-def _worker_init() -> None:
-    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-        os.environ[var] = "1"
-    os.environ.setdefault("MPLBACKEND", "Agg")
+def save_log(job: Job, log: RunLog) -> Path:
+    """Write ``log`` to ``<job.log_dir>/<job.stem>.npz``."""
+    Path(job.log_dir).mkdir(parents=True, exist_ok=True)
+    path = Path(job.log_dir) / f"{job.stem}.npz"
+    log.save(path)
+    return path
 
 
-def _timed(job: Job) -> tuple[dict[str, Any], float]:
+def run_one(job: Job) -> dict[str, Any]:
+    """Run one job, save its log and return its summary entry (never raises)."""
+    entry, log = execute(job)
+    save_log(job, log)
+    return entry
+
+
+def _timed(job: Job) -> tuple[dict[str, Any], RunLog, float]:
     t0 = time.perf_counter()
-    return run_one(job), time.perf_counter() - t0
+    entry, log = execute(job)
+    return entry, log, time.perf_counter() - t0
 
 
 def run_sweep(
-    jobs: list[Job], workers: int = 2, progress: bool = True
+    jobs: list[Job],
+    workers: int = 2,
+    progress: bool = True,
+    backend: str = "processes",
+    address: str | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, float]]:
-    """Run ``jobs`` on ``workers`` processes (1: in this process) with a tqdm bar.
+    """Run ``jobs`` with a tqdm bar and save each run's log (in this process, wherever the run was).
 
+    ``backend="processes"``: ``workers`` local processes (1: in this process). ``backend="ray"``:
+    one Ray task per job (:mod:`hexa_gym.evaluation.ray_backend`), on the cluster at ``address``
+    or on a local Ray with ``workers`` CPUs. A run whose worker died is recorded as an error run.
     Returns the entries in the order of ``jobs`` and the wall time of each run (s, by stem).
     """
     from tqdm.auto import tqdm
 
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
     order = sorted(range(len(jobs)), key=lambda i: -jobs[i].cost())
+    if backend == "ray":
+        from hexa_gym.evaluation.ray_backend import ray_map
+
+        completed = ray_map(_timed, [jobs[i] for i in order], workers=workers, address=address)
+    else:
+        completed = _process_map(_timed, [jobs[i] for i in order], workers=workers)
     results: dict[int, dict[str, Any]] = {}
     walls: dict[str, float] = {}
-    bar = tqdm(total=len(jobs), desc="runs", unit="run", disable=not progress)
-    if workers <= 1:
-        for i in order:
-            results[i], walls[jobs[i].stem] = _timed(jobs[i])
-            bar.set_postfix_str(jobs[i].stem, refresh=False)
+    with tqdm(total=len(jobs), desc="runs", unit="run", disable=not progress) as bar:
+        for k, outcome in completed:
+            job = jobs[order[k]]
+            if isinstance(outcome, BaseException):  # the worker died: recorded, the sweep goes on
+                log = _error_log(f"{type(outcome).__name__}: {outcome}")
+                entry, wall = _entry(job, log, {}), float("nan")
+            else:
+                entry, log, wall = outcome
+            save_log(job, log)
+            results[order[k]], walls[job.stem] = entry, wall
+            bar.set_postfix_str(job.stem, refresh=False)
             bar.update()
-    else:
-        import multiprocessing as mp
-
-        with ProcessPoolExecutor(
-            max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_worker_init
-        ) as ex:
-            futures = {ex.submit(_timed, jobs[i]): i for i in order}
-            for fut in as_completed(futures):
-                i = futures[fut]
-                results[i], walls[jobs[i].stem] = fut.result()
-                bar.set_postfix_str(jobs[i].stem, refresh=False)
-                bar.update()
-    bar.close()
     return [results[i] for i in range(len(jobs))], walls
+
+
+BACKENDS = ("processes", "ray")
+"""Where :func:`run_sweep` runs the jobs."""
+
+
+def _process_map(fn: Any, jobs: list[Job], workers: int) -> Iterator[tuple[int, Any]]:
+    """``(k, fn(jobs[k]))`` as they complete, on ``workers`` spawned processes (1: here, in order)."""
+    if workers <= 1:
+        for k, job in enumerate(jobs):
+            yield k, fn(job)
+        return
+    import multiprocessing as mp
+
+    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_worker_init) as ex:
+        futures = {ex.submit(fn, job): k for k, job in enumerate(jobs)}
+        for fut in as_completed(futures):
+            try:
+                yield futures[fut], fut.result()
+            except BrokenProcessPool as exc:
+                yield futures[fut], exc
 
 
 def versions() -> dict[str, str]:

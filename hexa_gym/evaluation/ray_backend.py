@@ -1,0 +1,120 @@
+"""The Ray backend of :func:`~hexa_gym.evaluation.runner.run_sweep`: one Ray task per run.
+
+Ray does the scheduling; this module only opens the session and hands back results as they
+complete. Without an address a local Ray starts with ``workers`` CPUs and is shut down at the end;
+with one (``ray start --head`` prints it) the sweep joins that cluster and uses all its CPUs. A Ray
+session already open in this process (``ray.is_initialized()``) is used as it is and left open.
+
+Every task ships this process's ``hexa_gym`` package (Ray ``py_modules``), so the nodes run the
+same code as the driver; they need the same Python packages installed (``pip install -e ".[ray]"``).
+Tasks return the run's entry and its log, and the driver writes the logs, so nothing is written on
+the nodes and the outputs are the same as with local processes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import socket
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+from hexa_gym.evaluation.runner import WORKER_ENV
+
+RAY_EXTRA_HINT = (
+    "Ray is not installed; install the ray extra: pip install -e \".[ray]\" (or pip install 'hexa_gym[ray]')"
+)
+"""What ``--backend ray`` says when ``import ray`` fails."""
+
+CONNECT_TIMEOUT_S = 5.0
+"""How long the TCP probe of ``--address`` waits before the address is called unreachable (s)."""
+
+
+def require_ray() -> Any:
+    """``import ray``, or ``RuntimeError`` naming the ``ray`` extra."""
+    try:
+        import ray
+    except ImportError as exc:
+        raise RuntimeError(RAY_EXTRA_HINT) from exc
+    return ray
+
+
+def split_address(address: str) -> tuple[str, int] | None:
+    """``(host, port)`` of a Ray address (``host:port``, ``ray://host:port``); ``None`` for ``auto``/``local``."""
+    if address in ("auto", "local"):
+        return None
+    hostport = address.split("://", 1)[-1].rstrip("/")
+    host, _, port = hostport.rpartition(":")
+    if not host:
+        host, port = hostport, "10001" if address.startswith("ray://") else "6379"
+    if not port.isdigit() or not (0 < int(port) < 65536):
+        raise ValueError(f"--address {address!r} must look like HOST:PORT (e.g. 127.0.0.1:6379), got port {port!r}")
+    return host.strip("[]"), int(port)
+
+
+def check_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    """Fail fast with ``ConnectionError`` if nothing listens at ``address`` (a TCP connect, ``timeout_s``)."""
+    target = split_address(address)
+    if target is None:
+        return
+    try:
+        with socket.create_connection(target, timeout=timeout_s):
+            pass
+    except OSError as exc:
+        raise ConnectionError(
+            f"no Ray cluster reachable at --address {address} ({exc}); start one with `ray start --head` "
+            "and pass the address it prints"
+        ) from exc
+
+
+def runtime_env() -> dict[str, Any]:
+    """The Ray job's runtime env: this process's ``hexa_gym`` package and one BLAS thread per worker."""
+    import hexa_gym
+
+    return {"py_modules": [str(Path(hexa_gym.__file__).parent)], "env_vars": dict(WORKER_ENV)}
+
+
+@contextlib.contextmanager
+def ray_session(address: str | None, workers: int) -> Iterator[Any]:
+    """An open Ray session: the one already open, the cluster at ``address``, or a local one.
+
+    A session this opens ships :func:`runtime_env`; one already open must import the same
+    ``hexa_gym`` on its workers (open it with this function, e.g. ``with ray_session(None, 2): ...``).
+    """
+    ray = require_ray()
+    if ray.is_initialized():
+        yield ray
+        return
+    opts: dict[str, Any] = {"include_dashboard": False, "logging_level": "WARNING", "runtime_env": runtime_env()}
+    if address:
+        check_reachable(address)
+        try:
+            ray.init(address=address, **opts)
+        except ConnectionError as exc:  # Ray gives up after about 20 s
+            raise ConnectionError(f"could not join the Ray cluster at --address {address}: {exc}") from exc
+    else:
+        ray.init(num_cpus=workers, **opts)
+    try:
+        yield ray
+    finally:
+        ray.shutdown()
+
+
+def ray_map(
+    fn: Callable[[Any], Any], items: list[Any], workers: int = 2, address: str | None = None
+) -> Iterator[tuple[int, Any]]:
+    """``(k, fn(items[k]))`` as the Ray tasks complete; a task that failed inside Ray yields its exception.
+
+    Tasks are submitted in the order of ``items`` (put the longest first); each asks for one CPU.
+    """
+    with ray_session(address, workers) as ray:
+        task = ray.remote(fn).options(num_cpus=1)
+        refs = {task.remote(item): k for k, item in enumerate(items)}
+        pending = list(refs)
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            for ref in done:
+                try:
+                    yield refs[ref], ray.get(ref)
+                except ray.exceptions.RayError as exc:  # worker or node died (after Ray's own retries)
+                    yield refs[ref], exc

@@ -30,6 +30,26 @@ CONNECT_TIMEOUT_S = 5.0
 """How long the TCP probe of ``--address`` waits before the address is called unreachable (s)."""
 
 
+TOKEN_PATH = Path.home() / ".ray" / "auth_token"
+"""Where ``ray start --head`` saves the cluster's authentication token (copy it to the other nodes)."""
+
+
+def _use_token_if_available() -> None:
+    """Authenticate with the cluster's token when one is at hand and ``RAY_AUTH_MODE`` is not set.
+
+    Ray does this itself for ``address="auto"`` only; an explicit address would otherwise connect
+    without the token and be refused after about 20 s. (Ray's own helper; Ray without token
+    authentication has no such module and needs nothing.)
+    """
+    try:
+        from ray._private.authentication.authentication_token_setup import (
+            maybe_enable_token_auth_if_token_available,
+        )
+    except ImportError:
+        return
+    maybe_enable_token_auth_if_token_available(warn_if_disabled=False)
+
+
 def require_ray() -> Any:
     """``import ray``, or ``RuntimeError`` naming the ``ray`` extra."""
     try:
@@ -88,10 +108,15 @@ def ray_session(address: str | None, workers: int) -> Iterator[Any]:
     opts: dict[str, Any] = {"include_dashboard": False, "logging_level": "WARNING", "runtime_env": runtime_env()}
     if address:
         check_reachable(address)
+        _use_token_if_available()
         try:
             ray.init(address=address, **opts)
         except ConnectionError as exc:  # Ray gives up after about 20 s
-            raise ConnectionError(f"could not join the Ray cluster at --address {address}: {exc}") from exc
+            raise ConnectionError(
+                f"could not join the Ray cluster at --address {address}: {exc}. If the cluster uses token "
+                f"authentication (`ray start --head` does by default), its token must be in {TOKEN_PATH} "
+                "or RAY_AUTH_TOKEN on this machine"
+            ) from exc
     else:
         ray.init(num_cpus=workers, **opts)
     try:

@@ -1,12 +1,13 @@
-"""Run scenario x policy x seed, in parallel processes, logging every run at the control rate.
+"""Run scenario x policy x seed, on local processes or Ray, logging every run at the control rate.
 
 Each run builds ``gym.make("TiltedHexarotor-v0", ...)`` with the scenario's task, duration and
 initial state and the policy's control rate, stacks the scenario's wrappers, and flies the policy
 until the episode ends. A crash (the env's termination), a divergence (position error above
 ``divergence_m``) or an exception is recorded with its time and reason; it never stops the sweep.
 
-Every run writes ``<log_dir>/<scenario>__<policy>__seed<k>.npz`` (a
-:class:`~hexa_gym.evaluation.metrics.RunLog`) and returns one summary entry::
+A run (:func:`execute`) returns its log (a :class:`~hexa_gym.evaluation.metrics.RunLog`) and one
+summary entry, and :func:`run_sweep` writes the log to ``<log_dir>/<scenario>__<policy>__seed<k>.npz``
+in the calling process, so a run on a remote Ray node writes nothing there. The entry::
 
     {"scenario", "policy", "seed", "metrics": {...}, "events": [...], "config": {...}, "log": "logs/..."}
 

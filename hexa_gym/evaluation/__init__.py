@@ -2,7 +2,7 @@
 
 * :mod:`~hexa_gym.evaluation.scenarios`: :func:`get_scenario` by name (``SCENARIO_NAMES``).
 * :mod:`~hexa_gym.evaluation.policies`: the compared policies by name (``POLICY_NAMES``).
-* :mod:`~hexa_gym.evaluation.runner`: :func:`run_sweep` over scenario x policy x seed (processes or Ray).
+* :mod:`~hexa_gym.evaluation.runner`: :func:`run_sweep` over scenario x policy x seed in processes.
 * :mod:`~hexa_gym.evaluation.metrics`: :class:`RunLog` and :func:`compute_metrics` (keys carry units).
 * :mod:`~hexa_gym.evaluation.plots`, :mod:`~hexa_gym.evaluation.report`: figures and markdown.
 * :mod:`~hexa_gym.evaluation.cli`: ``python experiments/compare.py``.

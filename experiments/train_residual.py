@@ -44,9 +44,19 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--heldout", type=int, default=30, help="held-out randomized episodes in the evaluation (default 30)"
     )
+    parser.add_argument(
+        "--tune", type=int, nargs="?", const=8, metavar="TRIALS",
+        help="Ray Tune search (lr, residual scale, action penalty; ASHA) with TRIALS trials (default 8) into --out",
+    )  # fmt: skip
     args = parser.parse_args(argv)
     if args.timesteps <= 0 or args.n_envs <= 0:
         parser.error("--timesteps and --n-envs must be positive")
+    if args.tune is not None:
+        from hexa_gym.rl.tune import tune_residual  # needs the ray extra
+
+        path, record = tune_residual(out=args.out, num_samples=args.tune, base_name=args.base, seed=args.seed)
+        print(f"best trial: {record['tune']}\nits checkpoint (ResidualPolicy.load): {path}")
+        return
 
     from hexa_gym.rl import ResidualPolicy
     from hexa_gym.rl.evaluate import compare_residual, format_table

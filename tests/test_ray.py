@@ -52,3 +52,30 @@ def test_a_task_whose_worker_dies_is_yielded_as_an_error(local_ray):
     got = dict(ray_map(square_or_die, [1, 2, 3]))
     assert got[0] == 1 and got[2] == 9
     assert isinstance(got[1], local_ray.exceptions.RayError)
+
+
+def test_tune_search_returns_a_loadable_best_checkpoint(local_ray, tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from hexa_gym.rl import ResidualPolicy
+    from hexa_gym.rl.tune import METRIC, tune_residual
+
+    zip_path, record = tune_residual(
+        out=tmp_path, num_samples=2, iterations=2, steps_per_iteration=128, val_episodes=1, cpus=2
+    )
+    policy = ResidualPolicy.load(zip_path)
+    hp = record["tune"]
+    np.testing.assert_allclose(policy.config.action_penalty, hp["action_penalty"])
+    np.testing.assert_allclose(policy.config.scale[0], 3.0 * hp["residual_scale"])  # default force scale 3 N
+    assert 1e-4 <= hp["learning_rate"] <= 1e-3 and 0.5 <= hp["residual_scale"] <= 1.5
+    # the best is the lowest score any trial reported at any round, read back from Tune's own logs
+    reported = [
+        json.loads(line)[METRIC]
+        for f in (tmp_path / "residual_tune").glob("*/result.json")
+        for line in f.read_text().splitlines()
+    ]
+    assert hp["trials"] == 2 and 2 <= len(reported) <= 4
+    assert hp[METRIC] == min(reported)
+    obs = np.zeros(30)
+    obs[2] = obs[14] = 1.0  # at z = 1 m with a z = 1 m reference (position 0:3, reference pose 12:18)
+    action, _ = policy.predict(obs, deterministic=True)
+    assert action.shape == (6,) and np.all(np.isfinite(action))

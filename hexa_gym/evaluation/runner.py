@@ -80,7 +80,9 @@ class _TruthTap(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-def make_env(scenario: Scenario, control_hz: int, physics_hz: int = PHYSICS_HZ) -> tuple[gym.Env, _TruthTap]:
+def make_env(
+    scenario: Scenario, control_hz: int, physics_hz: int = PHYSICS_HZ, render_mode: str | None = None
+) -> tuple[gym.Env, _TruthTap]:
     """The scenario's env at ``control_hz`` with its wrappers, and the truth tap inside them."""
     import hexa_gym  # noqa: F401  (registers the env id)
 
@@ -91,6 +93,7 @@ def make_env(scenario: Scenario, control_hz: int, physics_hz: int = PHYSICS_HZ) 
         initial_state=scenario.initial_state,
         physics_hz=physics_hz,
         control_hz=control_hz,
+        render_mode=render_mode,
         disable_env_checker=True,
     )
     tap = _TruthTap(base)

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import json
+import os
 import socket
+import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -60,6 +63,34 @@ def test_unreachable_address_fails_fast(tmp_path, capsys):
     assert time.perf_counter() - t0 < 30.0
     assert f"no Ray cluster reachable at --address 127.0.0.1:{port}" in capsys.readouterr().err
     assert not (tmp_path / "out").exists() and list(tmp_path.iterdir()) == []  # no staging folder left
+
+
+def test_an_address_where_ray_does_not_answer_fails_within_30_s(tmp_path):
+    pytest.importorskip("ray")
+    from hexa_gym.evaluation import ray_backend
+
+    assert ray_backend.CONNECT_TIMEOUT_S + ray_backend.JOIN_TIMEOUT_S < 30.0
+    # in a child process: the abandoned join thread must not outlive the test; a 3 s deadline keeps it short
+    code = (
+        "import sys; import hexa_gym.evaluation.ray_backend as rb; rb.JOIN_TIMEOUT_S = 3.0; "
+        "from hexa_gym.evaluation.cli import main; sys.exit(main(sys.argv[1:]))"
+    )
+    with socket.socket() as server:  # accepts TCP connections and never answers
+        server.bind(("127.0.0.1", 0))
+        server.listen()
+        port = server.getsockname()[1]
+        env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1]), "RAY_AUTH_MODE": "disabled"}
+        t0 = time.perf_counter()
+        done = subprocess.run(
+            [sys.executable, "-c", code, *TINY, "--address", f"127.0.0.1:{port}", "--out", str(tmp_path / "out")],
+            env=env, capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+        wall = time.perf_counter() - t0
+    assert done.returncode == 1, done.stderr[-2000:]
+    assert f"could not join the Ray cluster at --address 127.0.0.1:{port}: TimeoutError: no answer within 3 s" in (
+        done.stderr
+    )
+    assert wall < 30.0
 
 
 def test_rerun_replaces_stale_output_whole(tmp_path):

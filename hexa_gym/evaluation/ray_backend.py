@@ -14,7 +14,9 @@ the nodes and the outputs are the same as with local processes.
 from __future__ import annotations
 
 import contextlib
+import os
 import socket
+import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -25,6 +27,12 @@ RAY_EXTRA_HINT = (
     "Ray is not installed; install the ray extra: pip install -e \".[ray]\" (or pip install 'hexa_gym[ray]')"
 )
 """What ``--backend ray`` says when ``import ray`` fails."""
+
+JOIN_TIMEOUT_S = 20.0
+"""How long joining the cluster at ``--address`` may take before it is given up (s)."""
+
+JOIN_TRIES = 10
+"""How many times (about 1 s apart) Ray tries to join the cluster at ``--address`` before giving up."""
 
 CONNECT_TIMEOUT_S = 5.0
 """How long the TCP probe of ``--address`` waits before the address is called unreachable (s)."""
@@ -94,6 +102,29 @@ def runtime_env() -> dict[str, Any]:
     return {"py_modules": [str(Path(hexa_gym.__file__).parent)], "env_vars": dict(WORKER_ENV)}
 
 
+def _init_within(ray: Any, timeout_s: float, **kwargs: Any) -> None:
+    """``ray.init(**kwargs)``, or ``TimeoutError`` after ``timeout_s``.
+
+    Ray's own retries can take more than a minute against a port that accepts connections and never
+    answers, so the join runs in a daemon thread (Ray supports that) and is abandoned at the deadline.
+    """
+    outcome: dict[str, BaseException] = {}
+
+    def join() -> None:
+        try:
+            ray.init(**kwargs)
+        except BaseException as exc:  # handed to the caller's thread
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=join, name="ray-join", daemon=True)
+    thread.start()
+    thread.join(timeout_s)
+    if thread.is_alive():
+        raise TimeoutError(f"no answer within {timeout_s:g} s")
+    if "error" in outcome:
+        raise outcome["error"]
+
+
 @contextlib.contextmanager
 def ray_session(address: str | None, workers: int) -> Iterator[Any]:
     """An open Ray session: the one already open, the cluster at ``address``, or a local one.
@@ -109,11 +140,14 @@ def ray_session(address: str | None, workers: int) -> Iterator[Any]:
     if address:
         check_reachable(address)
         _use_token_if_available()
+        # Ray tries to reach the cluster once a second, 20 times by default; this variable is its knob
+        os.environ.setdefault("RAY_gcs_server_port_wait_time_s", str(JOIN_TRIES))
         try:
-            ray.init(address=address, **opts)
-        except ConnectionError as exc:  # Ray gives up after about 20 s
+            _init_within(ray, JOIN_TIMEOUT_S, address=address, **opts)
+        except Exception as exc:  # ConnectionError, or Ray's AuthenticationError when a token is missing
             raise ConnectionError(
-                f"could not join the Ray cluster at --address {address}: {exc}. If the cluster uses token "
+                f"could not join the Ray cluster at --address {address}: {type(exc).__name__}: {exc}. "
+                "If the cluster uses token "
                 f"authentication (`ray start --head` does by default), its token must be in {TOKEN_PATH} "
                 "or RAY_AUTH_TOKEN on this machine"
             ) from exc

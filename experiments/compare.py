@@ -4,11 +4,13 @@ Usage::
 
     python experiments/compare.py                      # the default set (<= 10 min on 2 cores)
     python experiments/compare.py --scenarios paper_smc_comparison --policies adrc smc
-    python experiments/compare.py --quick --out /tmp/q # shortened durations, for tests
+    python experiments/compare.py --quick              # shortened durations, for tests (into runs/quick/)
+    python experiments/compare.py --backend ray        # one Ray task per run (--address HOST:PORT: a cluster)
     python experiments/compare.py --help
 
-Writes ``summary.json``, ``metrics.csv``, ``report.md``, ``README_table.md``, ``figures/`` and
-``logs/`` under ``--out`` (default ``results/``). See :mod:`hexa_gym.evaluation.cli`.
+Writes ``summary.json``, ``metrics.csv``, ``report.md``, ``README_table.md``, ``timing.json``,
+``figures/``, ``logs/`` and ``COMPLETE`` under ``--out`` (default ``results/``), replacing it whole
+once all are written. See :mod:`hexa_gym.evaluation.cli`.
 """
 
 from __future__ import annotations

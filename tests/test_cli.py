@@ -33,10 +33,11 @@ def no_sweep(monkeypatch):
         (["--policies", ""], "--policies got no names"),
         (["--workers", "0"], "--workers must be >= 1"),
         (["--address", "127.0.0.1:notaport"], "must look like HOST:PORT"),
+        (["--backend", "processes", "--address", "127.0.0.1:6379"], "--address joins a Ray cluster"),
     ],
 )
 def test_bad_arguments_exit_2_before_simulating(argv, match, tmp_path, capsys, no_sweep):
-    if "--address" in argv:
+    if "--address" in argv and "processes" not in argv:
         pytest.importorskip("ray")
     with pytest.raises(SystemExit) as err:
         main([*argv, "--out", str(tmp_path / "out")])

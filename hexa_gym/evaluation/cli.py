@@ -130,7 +130,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--backend",
         choices=BACKENDS,
-        default="processes",
         help="local processes (default) or Ray, one task per run (needs the ray extra)",
     )
     p.add_argument(
@@ -158,8 +157,9 @@ def main(argv: list[str] | None = None) -> int:
     """Run the comparison; returns the exit status (argument errors exit with status 2, a lost cluster 1)."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.address:
-        args.backend = "ray"
+    if args.address and args.backend == "processes":
+        parser.error("--address joins a Ray cluster: it needs --backend ray (or no --backend)")
+    args.backend = "ray" if args.address else (args.backend or "processes")
     try:
         scenarios = check_names("scenario", args.scenarios, SCENARIO_NAMES)
         policies = check_names("policy", args.policies, POLICY_NAMES)

@@ -141,6 +141,8 @@ def test_complete_marker_is_written_last(tmp_path):
     newest = max(files, key=lambda p: p.stat().st_mtime_ns)
     assert newest == out / COMPLETE
     assert "finished" in (out / COMPLETE).read_text() and "1 runs" in (out / COMPLETE).read_text()
+    table = (out / "README_table.md").read_text()  # its links name the final folder, not the staging one
+    assert ".partial" not in table and "out/report.md" in table
 
 
 def test_quick_without_out_keeps_results_untouched(tmp_path, monkeypatch, capsys):

@@ -46,8 +46,8 @@ def _use_token_if_available() -> None:
     """Authenticate with the cluster's token when one is at hand and ``RAY_AUTH_MODE`` is not set.
 
     Ray does this itself for ``address="auto"`` only; an explicit address would otherwise connect
-    without the token and be refused after about 20 s. (Ray's own helper; Ray without token
-    authentication has no such module and needs nothing.)
+    without the token and be refused. (Ray's own helper; a Ray without token authentication has no
+    such module and needs nothing.)
     """
     try:
         from ray._private.authentication.authentication_token_setup import (

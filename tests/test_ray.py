@@ -79,3 +79,23 @@ def test_tune_search_returns_a_loadable_best_checkpoint(local_ray, tmp_path):
     obs[2] = obs[14] = 1.0  # at z = 1 m with a z = 1 m reference (position 0:3, reference pose 12:18)
     action, _ = policy.predict(obs, deterministic=True)
     assert action.shape == (6,) and np.all(np.isfinite(action))
+
+
+def test_train_residual_tune_flag_runs_the_search(tmp_path, monkeypatch, capsys):
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "experiments" / "train_residual.py"
+    spec = importlib.util.spec_from_file_location("train_residual_script", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    calls = []
+
+    def fake_search(**kwargs):
+        calls.append(kwargs)
+        return tmp_path / "best" / "residual_ppo_smc.zip", {"tune": {"val_score_m": 0.1}}
+
+    monkeypatch.setattr("hexa_gym.rl.tune.tune_residual", fake_search)
+    module.main(["--tune", "3", "--base", "smc", "--seed", "7", "--out", str(tmp_path)])
+    assert calls == [{"out": str(tmp_path), "num_samples": 3, "base_name": "smc", "seed": 7}]
+    assert "residual_ppo_smc.zip" in capsys.readouterr().out

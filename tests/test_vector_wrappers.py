@@ -7,8 +7,10 @@ from numpy.testing import assert_allclose
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
 from hexa_gym.params import HexarotorParams
+from hexa_gym.sensing import SensingModel
 from hexa_gym.vector import TiltedHexarotorVectorEnv
 from hexa_gym.vector.wrappers import (
+    VectorDrydenWind,
     VectorMotorFault,
     VectorParameterRandomization,
     VectorPayload,
@@ -17,7 +19,7 @@ from hexa_gym.vector.wrappers import (
     VectorWindShear,
     VectorWrenchSchedule,
 )
-from hexa_gym.wrappers import ParameterRandomization, SensorNoise, WindShear
+from hexa_gym.wrappers import DrydenWind, ParameterRandomization, SensorNoise, WindShear
 
 P = HexarotorParams()
 
@@ -66,17 +68,6 @@ def test_parameter_randomization_draws_what_a_single_env_with_seed_s_plus_i_draw
     assert len(set(masses.tolist())) == 3
 
 
-def test_sensor_noise_per_vehicle_stream():
-    std = [0.01] * 6 + [0.05] * 6
-    vector = VectorSensorNoise(TiltedHexarotorVectorEnv(2), std=std)
-    obs, _ = vector.reset(seed=7)
-    for i in range(2):
-        single = SensorNoise(TiltedHexarotorEnv(), std_x1=std[:6], std_x2=std[6:])
-        o, _ = single.reset(seed=7 + i)
-        assert_allclose(obs[i], o, atol=1e-12)
-        single.close()
-
-
 def test_motor_fault_switches_on_and_off_at_its_times():
     envs = TiltedHexarotorVectorEnv(2)
     fault = VectorMotorFault(envs, rotor=2, fraction=0.4, start=0.02, duration=0.02)
@@ -92,20 +83,139 @@ def test_motor_fault_switches_on_and_off_at_its_times():
     assert_allclose(eff[11:], 1.0)
 
 
-def test_dryden_wind_matches_the_single_env_wrapper_per_vehicle():
-    """Vehicle i under VectorDrydenWind flies as a single env under DrydenWind reset with seed s + i."""
-    from hexa_gym.vector.wrappers import VectorDrydenWind
-    from hexa_gym.wrappers import DrydenWind
+CLIMB = 1.02 * P.hover_speed  # rad/s: a slow climb, so that a delayed measurement differs from a fresh one
 
-    vector = VectorDrydenWind(TiltedHexarotorVectorEnv(2), w20=8.0)
-    obs, _ = vector.reset(seed=11)
-    for _ in range(100):
-        obs, *_ = vector.step(hover(2))
-    for i in range(2):
-        single = DrydenWind(TiltedHexarotorEnv(), w20=8.0)
-        single.reset(seed=11 + i)
-        for _ in range(100):
-            o, *_ = single.step(np.full(6, P.hover_speed))
-        assert_allclose(obs[i, :12], o[:12], atol=1e-9)
+
+def single_run(env, steps):
+    """Observations of a single env stepped ``steps`` times at ``CLIMB``, reset without a seed where the vector
+    engine autoresets (the step after an episode ends: Gymnasium 1.x's next-step autoreset)."""
+    out, done = [], False
+    for _ in range(steps):
+        if done:
+            o, _ = env.reset()
+            done = False
+        else:
+            o, _, terminated, truncated, _ = env.step(np.full(6, CLIMB))
+            done = terminated or truncated
+        out.append(o)
+    return np.array(out)
+
+
+def vector_run(env, steps):
+    return np.array([env.step(np.full((env.num_envs, 6), CLIMB))[0] for _ in range(steps)]).transpose(1, 0, 2)
+
+
+ROTORS_DELAYED = SensingModel.preset("rotors").replace(delay_s=0.008)  # 100 Hz with hold, 2 control steps late
+
+
+def test_sensor_noise_rotors_preset_with_delay_matches_the_single_env_per_vehicle():
+    """Vehicle i measures what SensorNoise on a single env reset with seed 7 + i measures, step by step,
+    across two seedless autoresets (0.1 s episodes, 60 steps): the same rate, hold, delay and noise stream."""
+    vector = VectorSensorNoise(TiltedHexarotorVectorEnv(3, duration=0.1), model=ROTORS_DELAYED)
+    obs0, _ = vector.reset(seed=7)
+    obs = vector_run(vector, 60)
+    for i in range(3):
+        single = SensorNoise(TiltedHexarotorEnv(duration=0.1), model=ROTORS_DELAYED)
+        o0, _ = single.reset(seed=7 + i)
+        assert_allclose(obs0[i], o0, atol=1e-9)
+        assert_allclose(obs[i], single_run(single, 60), atol=1e-9)
         single.close()
-    assert np.linalg.norm(obs[0, :3] - obs[1, :3]) > 1e-3  # each vehicle its own gusts
+    # 100 Hz at 250 Hz control: a measurement is held for 2 or 3 steps, so x changes on fewer than half the steps
+    changes = np.count_nonzero(np.diff(obs[0, :25, 0]))
+    assert 8 <= changes <= 12
+    assert not np.allclose(obs[0, :, :12], obs[1, :, :12])
+
+
+def test_sensor_noise_preset_and_per_vehicle_levels():
+    """``preset=`` is the named model; an (N, 6) std gives vehicle i what a single env with row i gets."""
+    envs = TiltedHexarotorVectorEnv(2)
+    assert VectorSensorNoise(envs, preset="rotors").models[1] == SensingModel.preset("rotors")
+    std_x1 = np.array([[0.01] * 6, [0.0] * 6])
+    vector = VectorSensorNoise(TiltedHexarotorVectorEnv(2), std_x1=std_x1, std_x2=0.02, uniform_x2=0.01)
+    vector.reset(seed=3)
+    obs = vector_run(vector, 5)
+    for i in range(2):
+        single = SensorNoise(TiltedHexarotorEnv(), std_x1=std_x1[i], std_x2=0.02, uniform_x2=0.01)
+        single.reset(seed=3 + i)
+        assert_allclose(obs[i], single_run(single, 5), atol=1e-9)
+        single.close()
+    with np.testing.assert_raises(ValueError):
+        VectorSensorNoise(envs, std_x1=np.zeros((3, 6)))
+    with np.testing.assert_raises(ValueError):
+        VectorSensorNoise(envs, model=[SensingModel(), SensingModel(rate_hz=50.0)])
+
+
+def test_dryden_wind_matches_the_single_env_wrapper_per_vehicle():
+    """Vehicle i under VectorDrydenWind flies as a single env under DrydenWind reset with seed s + i, with the
+    airframe's own areas and drag coefficients, across a seedless autoreset (0.2 s episodes, 80 steps)."""
+    kw = {"w20": 8.0, "area": (0.03, 0.05, 0.08), "drag_coefficients": (1.1, 0.9, 1.3)}
+    vector = VectorDrydenWind(TiltedHexarotorVectorEnv(2, duration=0.2), **kw)
+    vector.reset(seed=11)
+    obs = vector_run(vector, 80)
+    for i in range(2):
+        single = DrydenWind(TiltedHexarotorEnv(duration=0.2), **kw)
+        single.reset(seed=11 + i)
+        assert_allclose(obs[i, :, :12], single_run(single, 80)[:, :12], atol=1e-9)
+        single.close()
+    assert np.linalg.norm(obs[0, 40, :3] - obs[1, 40, :3]) > 1e-3  # each vehicle its own gusts
+    assert_allclose(vector.setup.area, kw["area"])
+
+
+def gusts(env, steps):
+    env.reset(seed=21)
+    out = []
+    for _ in range(steps):
+        env.step(hover(env.num_envs))
+        out.append(env.gust_uvw.copy() if isinstance(env, VectorDrydenWind) else env.env.gust_uvw.copy())
+    return np.array(out)
+
+
+def test_adding_a_wrapper_leaves_the_other_wrappers_draws_bit_identical():
+    """DrydenWind's gusts and SensorNoise's offsets do not depend on which other random wrappers are stacked."""
+    alone = VectorDrydenWind(TiltedHexarotorVectorEnv(3))
+    stacked = VectorSensorNoise(
+        VectorDrydenWind(VectorParameterRandomization(TiltedHexarotorVectorEnv(3), mass=0.3)), std_x1=0.0, std_x2=0.0
+    )
+    g1, g2 = gusts(alone, 20), gusts(stacked, 20)
+    np.testing.assert_array_equal(g1, g2)
+    assert np.ptp(g1) > 0.0
+
+    noise_alone = VectorSensorNoise(TiltedHexarotorVectorEnv(3))
+    noise_stacked = VectorSensorNoise(VectorDrydenWind(VectorParameterRandomization(TiltedHexarotorVectorEnv(3))))
+    for env in (noise_alone, noise_stacked):
+        env.reset(seed=4)
+        env.step(hover(3))
+    np.testing.assert_array_equal(noise_alone.noise, noise_stacked.noise)
+    assert np.all(noise_alone.noise != 0.0)
+
+
+def test_two_wrappers_of_one_kind_have_their_own_names_and_streams():
+    inner = VectorDrydenWind(TiltedHexarotorVectorEnv(1))
+    outer = VectorDrydenWind(inner)
+    assert (inner.source, outer.source) == ("DrydenWind", "DrydenWind#2")
+    outer.reset(seed=0)
+    assert not np.allclose(inner.gust_uvw, outer.gust_uvw)
+
+
+def test_wrappers_never_draw_from_the_engines_generators():
+    envs = TiltedHexarotorVectorEnv(2, duration=0.05)
+    wrapped = VectorSensorNoise(VectorDrydenWind(VectorParameterRandomization(envs)))
+    wrapped.reset(seed=1)
+    before = [g.bit_generator.state for g in envs.np_randoms]
+    vector_run(wrapped, 30)  # two autoresets
+    wrapped.reset()
+    assert [g.bit_generator.state for g in envs.np_randoms] == before
+
+
+def test_seedless_reset_continues_each_vehicles_stream():
+    """reset(seed=s) then reset(): vehicle i draws what a single env draws on reset(seed=s + i) then reset()."""
+    vector = VectorParameterRandomization(TiltedHexarotorVectorEnv(2), mass=0.2)
+    vector.reset(seed=5)
+    vector.reset()
+    masses = vector.env.unwrapped.true_params.mass
+    for i in range(2):
+        single = ParameterRandomization(TiltedHexarotorEnv(), mass=0.2)
+        single.reset(seed=5 + i)
+        _, info = single.reset()
+        assert_allclose(masses[i], info["disturbance"]["sources"]["ParameterRandomization"]["true_params"].mass)
+        single.close()

@@ -30,6 +30,7 @@ from hexa_gym.kinematics import (
 from hexa_gym.motor import motor_decays
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import HexarotorParams
+from hexa_gym.protocol import HEXA_GYM_LAYOUT
 from hexa_gym.trajectories import Hover, Trajectory
 from hexa_gym.vector.engine import HAVE_NUMBA, BatchModel, BatchState, control_step
 from hexa_gym.vector.params import BatchParams, allocation_matrices
@@ -60,11 +61,13 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
     (source, force_world (N, 3) or (3,), torque_body)``, ``clear_external_wrench``, ``external_wrench``,
     ``true_state`` (a :class:`State` of (N, ...) arrays), ``true_params`` (a :class:`BatchParams`),
     ``set_true_params(params, env_ids=None)``, ``rotor_effectiveness`` (N, n), ``set_rotor_effectiveness
-    (values, env_ids=None)``, ``np_randoms`` (one generator per vehicle) and ``just_reset`` (N,) bool: the
-    vehicles the last ``reset``/``step`` call reset (wrappers re-apply their effects there).
+    (values, env_ids=None)``, ``np_randoms`` (one generator per vehicle, for the start noise only: wrappers
+    keep their own streams) and ``just_reset`` (N,) bool: the vehicles the last ``reset``/``step`` call reset
+    (wrappers re-apply their effects there). ``observation_layout``: where x1, x2 sit in each observation.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    observation_layout = HEXA_GYM_LAYOUT  # where x1, x2 are in each vehicle's observation (for VectorSensorNoise)
 
     def __init__(
         self,

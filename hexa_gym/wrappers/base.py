@@ -93,11 +93,14 @@ def add_disturbance_info(
     return out
 
 
-def _unique_source(env: gym.Env, wanted: str) -> str:
-    """Return ``wanted``, or ``wanted#2``, ``wanted#3``... if an inner wrapper already uses it."""
+def unique_source(env: Any, wanted: str) -> str:
+    """Return ``wanted``, or ``wanted#2``, ``wanted#3``... if an inner wrapper already uses it.
+
+    ``env``: the env being wrapped, a ``gymnasium.Wrapper`` chain or a ``gymnasium.vector.VectorWrapper`` chain.
+    """
     taken: set[str] = set()
     e: Any = env
-    while isinstance(e, gym.Wrapper):
+    while isinstance(e, gym.Wrapper | gym.vector.VectorWrapper):
         name = vars(e).get("source")
         if isinstance(name, str):
             taken.add(name)
@@ -148,7 +151,7 @@ class DisturbanceMixin:
             raise ValueError(f"source must be a non-empty string, got {source!r}")
         members = tuple(self.requires if requires is None else requires)
         self.base = find_protocol(env, members, type(self).__name__)
-        self.source = _unique_source(env, source or type(self).__name__)
+        self.source = unique_source(env, source or type(self).__name__)
         self._rng = None
 
     @property

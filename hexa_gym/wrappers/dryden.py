@@ -46,6 +46,7 @@ The force acts at the centre of mass (no torque), and the attitude is taken as n
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -205,6 +206,65 @@ def drag_force(v_rel: Array, drag_coefficients: Array, areas_m2: Array, air_dens
     return 0.5 * air_density * drag_coefficients * areas_m2 * np.abs(v_rel) * v_rel
 
 
+@dataclass(frozen=True)
+class DrydenSetup:
+    """The checked settings of :class:`DrydenWind` (see :func:`dryden_setup`)."""
+
+    spec_values: dict[str, Any]
+    """:func:`dryden_low_altitude`'s intensities, length scales and mean wind."""
+    airspeed: float
+    """``V`` of the shaping filters, m/s."""
+    drag_coefficients: Array
+    """``Cd`` per world axis, (3,)."""
+    area: Array
+    """Projected areas (A_x, A_y, A_z), m^2."""
+    air_density: float
+    """``rho``, kg/m^3."""
+    axes: Array
+    """Columns: the u, v, w gust axes in world axes, (3, 3)."""
+    mean_world: Array
+    """Mean wind in world axes, m/s, (3,) (zero without the mean wind)."""
+
+
+def dryden_setup(
+    w20: Any = 15.0 * KNOT,
+    altitude: Any = 2.0,
+    direction_deg: Any = 0.0,
+    include_mean_wind: Any = True,
+    airspeed: Any = None,
+    drag_coefficients: ArrayLike = DEFAULT_DRAG_COEFFICIENTS,
+    area: ArrayLike | None = None,
+    air_density: Any = AIR_DENSITY,
+    areas_m2: ArrayLike | None = None,
+) -> DrydenSetup:
+    """Check :class:`DrydenWind`'s arguments (same names, units and defaults) and derive its settings.
+
+    Every bad value raises a ``ValueError`` or ``TypeError`` naming the argument.
+    """
+    spec = dryden_low_altitude(altitude, w20)
+    direction = as_real("direction_deg", direction_deg, "deg")
+    if not math.isfinite(direction):
+        raise ValueError(f"direction_deg must be a finite number of degrees, got {direction_deg!r}")
+    with_mean = check_flag("include_mean_wind", include_mean_wind)
+    v = check_range("airspeed", spec["mean_wind"] if airspeed is None else airspeed, 0.0, 1e6, "m/s")
+    if area is not None and areas_m2 is not None:
+        raise ValueError("give at most one of area and areas_m2 (its former name)")
+    cd = check_vector3("drag_coefficients", drag_coefficients, "1")
+    name = "areas_m2" if areas_m2 is not None else "area"
+    area_m2 = check_vector3(name, DEFAULT_AREA_M2 if area is None and areas_m2 is None else (
+        area if area is not None else areas_m2), "m^2")  # fmt: skip
+    if np.any(cd < 0) or np.any(cd > 10.0):
+        raise ValueError(f"drag_coefficients must be in [0, 10], got {cd.tolist()}")
+    if np.any(area_m2 < 0) or np.any(area_m2 > 100.0):
+        raise ValueError(f"{name} must be in [0, 100] m^2 per axis, got {area_m2.tolist()}")
+    rho = check_range("air_density", air_density, 0.0, 10.0, "kg/m^3", low_open=True)
+    psi = math.radians(direction)
+    # columns: u (along the mean wind), v (horizontal, to its left), w (up), in world axes
+    axes = np.array([[math.cos(psi), -math.sin(psi), 0.0], [math.sin(psi), math.cos(psi), 0.0], [0, 0, 1.0]])
+    mean = spec["mean_wind"] if with_mean else 0.0
+    return DrydenSetup(spec, v, cd, area_m2, rho, axes, axes @ np.array([mean, 0.0, 0.0]))
+
+
 class DrydenWind(WrenchWrapper, gym.utils.RecordConstructorArgs):
     """Dryden turbulence plus mean wind, applied as an aerodynamic drag force (see module doc).
 
@@ -280,29 +340,13 @@ class DrydenWind(WrenchWrapper, gym.utils.RecordConstructorArgs):
         needs = ("sim_time", "set_external_wrench") + (("true_state",) if self._relative else ())
         WrenchWrapper.__init__(self, env, source, requires=needs)
         self.uses_state = self._relative
-        self.spec_values = dryden_low_altitude(altitude, w20)
-        direction = as_real("direction_deg", direction_deg, "deg")
-        if not math.isfinite(direction):
-            raise ValueError(f"direction_deg must be a finite number of degrees, got {direction_deg!r}")
-        with_mean = check_flag("include_mean_wind", include_mean_wind)
-        v = self.spec_values["mean_wind"] if airspeed is None else airspeed
-        self.gust = DrydenGust(self.spec_values["sigma"], self.spec_values["length"], v)
-        if area is not None and areas_m2 is not None:
-            raise ValueError("give at most one of area and areas_m2 (its former name)")
-        self._cd = check_vector3("drag_coefficients", drag_coefficients, "1")
-        name = "areas_m2" if areas_m2 is not None else "area"
-        self._area = check_vector3(name, DEFAULT_AREA_M2 if area is None and areas_m2 is None else (
-            area if area is not None else areas_m2), "m^2")  # fmt: skip
-        if np.any(self._cd < 0) or np.any(self._cd > 10.0):
-            raise ValueError(f"drag_coefficients must be in [0, 10], got {self._cd.tolist()}")
-        if np.any(self._area < 0) or np.any(self._area > 100.0):
-            raise ValueError(f"{name} must be in [0, 100] m^2 per axis, got {self._area.tolist()}")
-        self._rho = check_range("air_density", air_density, 0.0, 10.0, "kg/m^3", low_open=True)
-        psi = math.radians(direction)
-        # columns: u (along the mean wind), v (horizontal, to its left), w (up), in world axes
-        self._axes = np.array([[math.cos(psi), -math.sin(psi), 0.0], [math.sin(psi), math.cos(psi), 0.0], [0, 0, 1.0]])
-        mean = self.spec_values["mean_wind"] if with_mean else 0.0
-        self._mean_world = self._axes @ np.array([mean, 0.0, 0.0])
+        setup = dryden_setup(
+            w20, altitude, direction_deg, include_mean_wind, airspeed, drag_coefficients, area, air_density, areas_m2
+        )
+        self.spec_values = setup.spec_values
+        self.gust = DrydenGust(setup.spec_values["sigma"], setup.spec_values["length"], setup.airspeed)
+        self._cd, self._area, self._rho = setup.drag_coefficients, setup.area, setup.air_density
+        self._axes, self._mean_world = setup.axes, setup.mean_world
         self._t_last: float | None = None
         self._uvw = np.zeros(3)
         self._wind = self._mean_world.copy()

@@ -26,6 +26,28 @@ def _check_relative(name: str, value: Any) -> float:
     return check_range(name, value, 0.0, 1.0, "(a relative half-width)", high_open=True)
 
 
+def relative_ranges(mass: Any, inertia: Any, k_f: Any, sigma: Any, motor_tau: Any) -> dict[str, float]:
+    """The checked relative half-widths of :class:`ParameterRandomization`, each in [0, 1), by field name."""
+    ranges = {"mass": mass, "inertia": inertia, "k_f": k_f, "sigma": sigma, "motor_tau": motor_tau}
+    return {name: _check_relative(name, value) for name, value in ranges.items()}
+
+
+def check_randomizable(params: Any, ranges: dict[str, float], who: str = "ParameterRandomization") -> None:
+    """Check that ``params`` has the fields the non-zero ``ranges`` scale and that the heaviest airframe with
+    the weakest rotors the ranges allow can still hover (the params' own check); else an error naming them."""
+    needed = [f for name, r in ranges.items() if r > 0.0 for f in FIELDS_OF_RANGE[name]]
+    check_params_fields(params, needed, who, hint="; give a range of 0 to leave it out")
+    worst = {}
+    if ranges["mass"]:
+        worst["mass"] = params.mass * (1 + ranges["mass"])
+    if ranges["k_f"]:
+        worst["k_f"] = params.k_f * (1 - ranges["k_f"])
+    try:
+        replace_fields(params, **worst)
+    except ValueError as err:
+        raise ValueError(f"mass and k_f ranges allow an airframe that cannot hover: {err}") from err
+
+
 def randomize_params(
     params: Any,
     rng: np.random.Generator,
@@ -122,25 +144,8 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
             self, mass=mass, inertia=inertia, k_f=k_f, sigma=sigma, motor_tau=motor_tau, source=source
         )
         DisturbanceWrapper.__init__(self, env, source)
-        self._ranges = {
-            "mass": _check_relative("mass", mass),
-            "inertia": _check_relative("inertia", inertia),
-            "k_f": _check_relative("k_f", k_f),
-            "sigma": _check_relative("sigma", sigma),
-            "motor_tau": _check_relative("motor_tau", motor_tau),
-        }
-        params = self.base.true_params
-        needed = [f for name, r in self._ranges.items() if r > 0.0 for f in FIELDS_OF_RANGE[name]]
-        check_params_fields(params, needed, "ParameterRandomization", hint="; give a range of 0 to leave it out")
-        worst = {}
-        if self._ranges["mass"]:
-            worst["mass"] = params.mass * (1 + self._ranges["mass"])
-        if self._ranges["k_f"]:
-            worst["k_f"] = params.k_f * (1 - self._ranges["k_f"])
-        try:  # heaviest airframe with the weakest rotors must still hover (the params' own check)
-            replace_fields(params, **worst)
-        except ValueError as err:
-            raise ValueError(f"mass and k_f ranges allow an airframe that cannot hover: {err}") from err
+        self._ranges = relative_ranges(mass, inertia, k_f, sigma, motor_tau)
+        check_randomizable(self.base.true_params, self._ranges)
         self.true_params: Any = None
         self.factors: dict[str, Any] = {}
 

@@ -281,7 +281,7 @@ def _accepts_state(fn: WrenchFunction) -> bool:
     return True
 
 
-def _as_wrench(value: Any) -> tuple[Array, Array]:
+def as_wrench(value: Any) -> tuple[Array, Array]:
     """Turn a force (3,), a wrench (6,) or a ``(force, torque)`` pair into two (3,) arrays."""
     allowed = "fn must return a force of shape (3,), a wrench of shape (6,) or a (force, torque) pair of real numbers"
     try:
@@ -372,7 +372,7 @@ class WrenchSchedule(WrenchWrapper, gym.utils.RecordConstructorArgs):
 
     def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
         if self._fn is not None:
-            force, torque = _as_wrench(self._fn(t, state) if self._with_state else self._fn(t))
+            force, torque = as_wrench(self._fn(t, state) if self._with_state else self._fn(t))
             if force.shape == torque.shape == (3,) and not (
                 np.all(np.abs(force) <= MAX_FORCE_N) and np.all(np.abs(torque) <= MAX_TORQUE_NM)
             ):

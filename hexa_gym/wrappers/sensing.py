@@ -21,6 +21,72 @@ DEFAULT_STD_X2 = (0.05, 0.05, 0.05, 0.02, 0.02, 0.02)
 """Default noise std of x2 = (velocity m/s, Euler rates rad/s)."""
 
 
+def make_sensing_model(
+    std_x1: Any = None, std_x2: Any = None, bias_x1: Any = None, bias_x2: Any = None,
+    uniform_x1: Any = None, uniform_x2: Any = None, delay_s: Any = None, rate_hz: Any = None,
+    model: Any = None, preset: Any = None,
+) -> SensingModel:  # fmt: skip
+    """The :class:`SensingModel` that :class:`SensorNoise`'s arguments describe.
+
+    ``model`` or ``preset`` (at most one) sets every field and excludes the individual ones; otherwise the
+    fields given (not None) replace those of ``SensingModel(std_x1=DEFAULT_STD_X1, std_x2=DEFAULT_STD_X2)``.
+    """
+    individual = {
+        "std_x1": std_x1, "std_x2": std_x2, "bias_x1": bias_x1, "bias_x2": bias_x2,
+        "uniform_x1": uniform_x1, "uniform_x2": uniform_x2, "delay_s": delay_s, "rate_hz": rate_hz,
+    }  # fmt: skip
+    given = sorted(k for k, v in individual.items() if v is not None)
+    if model is not None and preset is not None:
+        raise ValueError("give at most one of model and preset")
+    if model is not None or preset is not None:
+        which = "model" if model is not None else "preset"
+        if given:
+            raise ValueError(f"{which} sets every noise field; do not also pass {', '.join(given)}")
+        if model is not None and not isinstance(model, SensingModel):
+            raise TypeError(f"model must be a hexa_gym.sensing.SensingModel, got {type(model).__name__}")
+        return model if model is not None else SensingModel.preset(preset)
+    values = {
+        "std_x1": DEFAULT_STD_X1,
+        "std_x2": DEFAULT_STD_X2,
+        **{k: v for k, v in individual.items() if v is not None},
+    }
+    return SensingModel(**values)
+
+
+def sensor_offset(std: Array, half_width: Array, bias: Array, normal: Array, uniform: Array | None = None) -> Array:
+    """Offset of a measurement from the truth: ``bias + std * normal (+ half_width * uniform)``, per channel.
+
+    ``normal``: standard normal draws, ``uniform``: draws on [-1, 1] (None: no uniform noise); any shapes that
+    broadcast, e.g. (12,) for one measurement of x1, x2 or (N, 12) for N vehicles. Units those of x1, x2.
+    """
+    offset = bias + std * normal
+    if uniform is not None:
+        offset += half_width * uniform
+    return offset
+
+
+def measurement_due(step: Any, delay_steps: int, control_dt: float, rate_hz: float | None, next_sample_s: Any) -> Any:
+    """Whether a new measurement is taken at control step ``step`` (counted from reset).
+
+    Always at step 0 (the reset measurement); later, once the delayed sample index ``j = step - delay_steps``
+    is > 0 and its time ``j * control_dt`` has reached ``next_sample_s`` (every step when ``rate_hz`` is None).
+    Scalars give a bool, arrays (one entry per vehicle) a bool array.
+    """
+    j = step - delay_steps
+    due = rate_hz is None or j * control_dt >= next_sample_s - 1e-9 * control_dt
+    return (step == 0) | ((j > 0) & due)
+
+
+def next_sample_s(step: Any, control_dt: float, rate_hz: float) -> Any:
+    """After a measurement at control step ``step``, the time in s of the next one: the next multiple of
+    ``1 / rate_hz`` after ``step * control_dt``. Scalar or array (per vehicle)."""
+    period = 1.0 / rate_hz
+    t = step * control_dt
+    if np.ndim(t) == 0:
+        return (math.floor(t / period + 1e-9) + 1) * period
+    return (np.floor(t / period + 1e-9) + 1.0) * period
+
+
 def _declared(env: gym.Env, name: str) -> Any:
     """The attribute ``name`` of the first layer of the chain that statically has it, else None."""
     for layer in protocol_chain(env):
@@ -167,7 +233,7 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
         check_env(env, "SensorNoise")
         gym.ObservationWrapper.__init__(self, env)
         self._init_disturbance(env, source)
-        self.model = self._make_model(
+        self.model = make_sensing_model(
             std_x1, std_x2, bias_x1, bias_x2, uniform_x1, uniform_x2, delay_s, rate_hz, model, preset
         )
         self.layout = _layout(env, x1_indices, x2_indices)
@@ -198,39 +264,13 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
         self._last = np.zeros(12)
         self._age_s = 0.0
 
-    @staticmethod
-    def _make_model(
-        std_x1: Any, std_x2: Any, bias_x1: Any, bias_x2: Any, uniform_x1: Any, uniform_x2: Any,
-        delay_s: Any, rate_hz: Any, model: Any, preset: Any,
-    ) -> SensingModel:  # fmt: skip
-        individual = {
-            "std_x1": std_x1, "std_x2": std_x2, "bias_x1": bias_x1, "bias_x2": bias_x2,
-            "uniform_x1": uniform_x1, "uniform_x2": uniform_x2, "delay_s": delay_s, "rate_hz": rate_hz,
-        }  # fmt: skip
-        given = sorted(k for k, v in individual.items() if v is not None)
-        if model is not None and preset is not None:
-            raise ValueError("give at most one of model and preset")
-        if model is not None or preset is not None:
-            which = "model" if model is not None else "preset"
-            if given:
-                raise ValueError(f"{which} sets every noise field; do not also pass {', '.join(given)}")
-            if model is not None and not isinstance(model, SensingModel):
-                raise TypeError(f"model must be a hexa_gym.sensing.SensingModel, got {type(model).__name__}")
-            return model if model is not None else SensingModel.preset(preset)
-        values = {
-            "std_x1": DEFAULT_STD_X1,
-            "std_x2": DEFAULT_STD_X2,
-            **{k: v for k, v in individual.items() if v is not None},
-        }
-        return SensingModel(**values)
-
     # ------------------------------------------------------------------ measurement
     def _sample(self, clean: Array) -> None:
         """Take a new measurement of the (already delayed) clean x1, x2."""
         rng = self.rng
-        offset = self._bias + self._std * rng.standard_normal(12)
-        if self._any_uniform:
-            offset += self._half * rng.uniform(-1.0, 1.0, 12)
+        normal = rng.standard_normal(12)
+        uniform = rng.uniform(-1.0, 1.0, 12) if self._any_uniform else None
+        offset = sensor_offset(self._std, self._half, self._bias, normal, uniform)
         self._held = clean + offset
         self._held_offset = offset
 
@@ -241,8 +281,7 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
         # which is history[0]; a new measurement is taken when j reaches the next sample time.
         j = self._step - self._delay
         dt = self.control_dt or 0.0
-        due = self.model.rate_hz is None or j * dt >= self._next_sample_s - 1e-9 * dt
-        if self._step == 0 or (j > 0 and due):
+        if measurement_due(self._step, self._delay, dt, self.model.rate_hz, self._next_sample_s):
             self._sample(self._history[0])
             self._held_step = max(j, 0)
             self._schedule(self._held_step)
@@ -256,10 +295,7 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
         """After a measurement at ``step``, the time of the next one, s."""
         if self.model.rate_hz is None or self.control_dt is None:
             return
-        period = 1.0 / self.model.rate_hz
-        t = step * self.control_dt
-        k = math.floor(t / period + 1e-9) + 1
-        self._next_sample_s = k * period
+        self._next_sample_s = next_sample_s(step, self.control_dt, self.model.rate_hz)
 
     def observation(self, observation: Any) -> Any:
         """The observation with x1, x2 replaced by the current measurement (see the class doc)."""

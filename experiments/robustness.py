@@ -37,7 +37,7 @@ from tqdm import tqdm
 from hexa_gym.params import HexarotorParams
 from hexa_gym.vector import BatchParams, TiltedHexarotorVectorEnv
 from hexa_gym.vector.wrappers import VectorSensorNoise
-from hexa_gym.wrappers.schedules import wind_shear_force
+from hexa_gym.wrappers import wind_shear_force
 from hexa_gym.wrappers.sensing import DEFAULT_STD_X1, DEFAULT_STD_X2
 
 CONTROLLERS = ("adrc", "smc", "pd", "rl_residual")
@@ -104,8 +104,8 @@ def run_job(grid: str, controller: str, airframes: int, cells: int, duration: fl
     envs = TiltedHexarotorVectorEnv(airframes, duration=duration, true_params=true_params(grid, x, y, nominal))
     wind = x if grid == "wind_noise" else np.full(airframes, NOMINAL_WIND_N)
     noise = y if grid == "wind_noise" else np.zeros(airframes)
-    std = np.outer(noise, np.concatenate([DEFAULT_STD_X1, DEFAULT_STD_X2]))
-    noisy = VectorSensorNoise(envs, std=std)
+    # per-vehicle levels; vehicle i's noise comes from its own stream (seed + i), as SensorNoise's would
+    noisy = VectorSensorNoise(envs, std_x1=np.outer(noise, DEFAULT_STD_X1), std_x2=np.outer(noise, DEFAULT_STD_X2))
     policy = build_policy(controller)
     obs, _ = noisy.reset(seed=seed)
     alive = np.ones(airframes, dtype=bool)

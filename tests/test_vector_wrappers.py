@@ -219,3 +219,14 @@ def test_seedless_reset_continues_each_vehicles_stream():
         _, info = single.reset()
         assert_allclose(masses[i], info["disturbance"]["sources"]["ParameterRandomization"]["true_params"].mass)
         single.close()
+
+
+def test_sensor_noise_reset_mask_measures_only_the_reset_vehicles():
+    """A masked reset takes a new (reset) measurement for the vehicles reset; the others keep what they showed."""
+    vector = VectorSensorNoise(TiltedHexarotorVectorEnv(2))
+    vector.reset(seed=0)
+    shown, *_ = vector.step(np.full((2, 6), CLIMB))
+    obs, _ = vector.reset(options={"reset_mask": np.array([True, False])})
+    assert_allclose(obs[1], shown[1], atol=0.0)
+    assert_allclose(obs[0, :3], [0.0, 0.0, 1.0], atol=0.05)  # the start pose plus 1 cm noise
+    assert vector.measurement_age_s.tolist() == [0.0, 0.0]

@@ -171,12 +171,15 @@ class VectorSensorNoise(VectorDisturbance):
             if self._rate is not None:
                 self._next_s[sel] = next_sample_s(j, dt, self._rate)
         self.measurement_age_s[ids] = (k - self._held_step[ids]) * dt
-        if self._out is None:
+        if len(ids) == len(self._step):  # every vehicle: whole-array copies (faster)
             self._out = np.array(obs, dtype=np.float64)
-        self._out[ids] = obs[ids]
-        rows = self._out[ids]
-        rows[:, self._idx] = self._held[ids]
-        self._out[ids] = rows
+            self._out[:, self._idx] = self._held
+        else:
+            if self._out is None:
+                self._out = np.array(obs, dtype=np.float64)
+            rows = np.array(obs[ids], dtype=np.float64)
+            rows[:, self._idx] = self._held[ids]
+            self._out[ids] = rows
         self._step[ids] += 1
 
     def on_reset(self, ids: NDArray[np.intp]) -> None:

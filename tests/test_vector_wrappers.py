@@ -230,3 +230,38 @@ def test_sensor_noise_reset_mask_measures_only_the_reset_vehicles():
     assert_allclose(obs[1], shown[1], atol=0.0)
     assert_allclose(obs[0, :3], [0.0, 0.0, 1.0], atol=0.05)  # the start pose plus 1 cm noise
     assert vector.measurement_age_s.tolist() == [0.0, 0.0]
+
+
+def test_a_list_of_seeds_reseeds_some_vehicles_and_continues_the_others():
+    """reset(seed=[3, None]) after reset(seed=0): vehicle 0 draws as a single env reset with seed 3, vehicle 1
+    as a single env reset with seed 1 and then without a seed."""
+    vector = VectorDrydenWind(TiltedHexarotorVectorEnv(2))
+    vector.reset(seed=0)
+    vector.reset(seed=[3, None])
+    for i, seeds in enumerate(([3], [1, None])):
+        single = DrydenWind(TiltedHexarotorEnv())
+        for s in seeds:
+            _, info = single.reset(seed=s)
+        np.testing.assert_array_equal(vector.gust_uvw[i], info["disturbance"]["sources"]["DrydenWind"]["gust_uvw"])
+        single.close()
+
+
+def test_bad_arguments_name_the_argument():
+    envs = TiltedHexarotorVectorEnv(2)
+    for kwargs, name in (
+        ({"area": (-1.0, 0.0, 0.0)}, "area"),
+        ({"drag_coefficients": (1.0, 1.0)}, "drag_coefficients"),
+        ({"w20": -1.0}, "w20"),
+    ):
+        with np.testing.assert_raises_regex(ValueError, name):
+            VectorDrydenWind(envs, **kwargs)
+    with np.testing.assert_raises_regex(TypeError, "relative_to_body"):
+        VectorDrydenWind(envs, relative_to_body=1)
+    with np.testing.assert_raises_regex(ValueError, "preset"):
+        VectorSensorNoise(envs, preset="rotors", std_x1=0.1)
+    with np.testing.assert_raises_regex(ValueError, "rate_hz"):
+        VectorSensorNoise(envs, rate_hz=1000.0)  # above the 250 Hz control rate
+    with np.testing.assert_raises_regex(ValueError, "mass"):
+        VectorParameterRandomization(envs, mass=1.5)
+    with np.testing.assert_raises_regex(TypeError, "VectorEnv"):
+        VectorWindShear(TiltedHexarotorEnv())

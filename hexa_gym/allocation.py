@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from itertools import product
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,6 +28,15 @@ Array = NDArray[np.float64]
 
 DEFAULT_MAX_CONDITION = 1.0e3
 """Largest condition number of ``F`` accepted by :class:`Allocator` (default 14.7 at 20 deg)."""
+
+DEFAULT_PRIORITY: tuple[float, float, float, float, float, float] = (1.0, 1.0, 100.0, 30.0, 30.0, 0.3)
+"""Weights of the saturated allocation on the *normalised* wrench error (fx, fy, fz, tx, ty, tz).
+
+The wrench is normalised by the weight ``m g`` (forces) and ``m g L`` (torques), so each weight
+compares like with like. When the rotors cannot give the requested wrench, the thrust (z force)
+is kept first, then roll and pitch torque (they hold the attitude, hence every force direction),
+then the lateral force; the yaw torque, whose authority is smallest and least urgent, gives way first."""
+_MAX_PDAS_ITER = 12
 
 
 @dataclass(frozen=True)
@@ -116,28 +126,169 @@ def allocation_matrix(geometry: RotorGeometry) -> Array:
 
 @dataclass(frozen=True)
 class AllocationResult:
-    """Outcome of :meth:`Allocator.wrench_to_speeds`.
+    """Outcome of :meth:`Allocator.wrench_to_speeds`, for one wrench (shapes below) or a batch (a leading ``m``).
 
     Attributes
     ----------
     speeds:
         Rotor speeds in rad/s, shape (n,), within [0, omega_max].
     thrusts:
-        Thrusts in N after clipping, shape (n,).
+        Thrusts in N, shape (n,), within [0, T_max]: the unconstrained ``F^+ u`` when it is
+        feasible, else the prioritised box-constrained least-squares solution.
     saturated:
-        Boolean mask, shape (n,): True where the unclipped thrust was below 0 or above the maximum.
+        Boolean mask, shape (n,): True where a rotor sits at 0 or at ``T_max``.
     achieved_wrench:
-        ``F @ thrusts``: the wrench the clipped thrusts actually give, shape (6,).
+        ``F @ thrusts``: the wrench the rotors actually give, shape (6,).
+    requested_wrench:
+        The wrench asked for, shape (6,).
     """
 
     speeds: Array
     thrusts: Array
     saturated: NDArray[np.bool_]
     achieved_wrench: Array
+    requested_wrench: Array
+
+
+def box_least_squares(
+    H: Array, c: Array, upper: float, x0: Array | None = None, max_iter: int = _MAX_PDAS_ITER
+) -> Array:
+    """Exact minimiser of ``1/2 x^T H x - c^T x`` over ``0 <= x <= upper``, for each row of ``c``.
+
+    ``H`` (n, n) is symmetric positive definite, ``c`` has shape (n,) or (m, n). A primal-dual
+    active-set iteration (Hintermueller, Ito and Kunisch 2002) runs on every row at once: the
+    variables whose bound is active are fixed there, the rest solve the reduced linear system, and
+    the active sets are re-guessed from ``x - grad / diag(H)`` until they repeat and the KKT
+    conditions hold. Rows where that does not happen within ``max_iter`` iterations (it can cycle
+    for a general ``H``) are finished by :func:`_primal_active_set`, which is finite for a strictly
+    convex problem. ``x0`` is the unconstrained minimiser ``H^-1 c`` if already known.
+    """
+    if c.ndim == 1:
+        return _pdas_one(H, c, upper, np.linalg.solve(H, c) if x0 is None else x0, max_iter)
+    C = c
+    m, n = C.shape
+    X = np.linalg.solve(H, C.T).T if x0 is None else x0.copy()
+    d = np.diag(H)
+    lo = X < 0.0
+    hi = X > upper
+    eye = np.eye(n)
+    done = np.zeros(m, dtype=bool)
+    for _ in range(max_iter):
+        active = lo | hi
+        M = np.where(active[:, :, None], eye, H)
+        rhs = np.where(lo, 0.0, np.where(hi, upper, C))
+        X = np.linalg.solve(M, rhs[:, :, None])[:, :, 0]
+        grad = X @ H - C  # H symmetric
+        v = X - grad / d
+        new_lo = np.where(active, v < 0.0, X < 0.0)
+        new_hi = np.where(active, v > upper, X > upper)
+        done = np.all(new_lo == lo, axis=1) & np.all(new_hi == hi, axis=1)
+        lo, hi = new_lo, new_hi
+        if done.all():
+            break
+    tol = 1e-9 * (1.0 + np.abs(C).max(axis=1))
+    grad = X @ H - C
+    ok = done & np.all(X >= -1e-12, axis=1) & np.all(X <= upper * (1 + 1e-12), axis=1)
+    ok &= np.all(np.where(lo, grad >= -tol[:, None], True) & np.where(hi, grad <= tol[:, None], True), axis=1)
+    ok &= np.all(np.where(lo | hi, True, np.abs(grad) <= tol[:, None] * 1e3), axis=1)
+    for i in np.flatnonzero(~ok):
+        X[i] = _primal_active_set(H, C[i], upper)
+    return np.clip(X, 0.0, upper)
+
+
+def _pdas_one(H: Array, c: Array, upper: float, x: Array, max_iter: int) -> Array:
+    """:func:`box_least_squares` for one problem (the same iteration on 1-D arrays: fewer numpy calls)."""
+    d = np.diag(H)
+    eye = np.eye(c.shape[0])
+    lo, hi = x < 0.0, x > upper
+    for _ in range(max_iter):
+        active = lo | hi
+        x = np.linalg.solve(np.where(active[:, None], eye, H), np.where(lo, 0.0, np.where(hi, upper, c)))
+        grad = H @ x - c
+        v = x - grad / d
+        new_lo = np.where(active, v < 0.0, x < 0.0)
+        new_hi = np.where(active, v > upper, x > upper)
+        if (new_lo == lo).all() and (new_hi == hi).all():
+            tol = 1e-9 * (1.0 + float(np.abs(c).max()))
+            free = ~active
+            if (
+                x.min() >= -1e-12
+                and x.max() <= upper * (1 + 1e-12)
+                and (grad[lo] >= -tol).all()
+                and (grad[hi] <= tol).all()
+                and (np.abs(grad[free]) <= 1e3 * tol).all()
+            ):
+                return np.clip(x, 0.0, upper)
+            break
+        lo, hi = new_lo, new_hi
+    return _primal_active_set(H, c, upper)
+
+
+def _primal_active_set(H: Array, c: Array, upper: float) -> Array:
+    """Textbook primal active-set method (Nocedal and Wright, Algorithm 16.3) for one bounded QP."""
+    n = c.shape[0]
+    x = np.clip(np.linalg.solve(H, c), 0.0, upper)
+    fixed = (x <= 0.0) | (x >= upper)
+    tol = 1e-12 * (1.0 + float(np.max(np.abs(c))))
+    for _ in range(10 * n + 10):
+        free = ~fixed
+        target = x.copy()  # minimiser with the fixed variables held where they are
+        if free.any():
+            rhs = c[free] - H[np.ix_(free, fixed)] @ x[fixed]
+            target[free] = np.linalg.solve(H[np.ix_(free, free)], rhs)
+        p = target - x
+        alpha, block = 1.0, -1
+        for i in np.flatnonzero(free):
+            if p[i] < 0.0 and x[i] + alpha * p[i] < 0.0:
+                alpha, block = -x[i] / p[i], i
+            elif p[i] > 0.0 and x[i] + alpha * p[i] > upper:
+                alpha, block = (upper - x[i]) / p[i], i
+        if block >= 0:  # a bound blocks the step: stop there and fix it
+            x = x + alpha * p
+            x[block] = 0.0 if p[block] < 0.0 else upper
+            fixed[block] = True
+            continue
+        x = target
+        g = H @ x - c
+        mult = np.where(x <= 0.0, g, -g)  # >= 0 at the optimum for a variable held at its bound
+        mult[free] = np.inf
+        j = int(np.argmin(mult))
+        if not fixed.any() or mult[j] >= -tol:
+            return x
+        fixed[j] = False
+    raise RuntimeError("the active-set allocation did not converge (a degenerate problem)")  # pragma: no cover
+
+
+def brute_force_box_least_squares(H: Array, c: Array, upper: float) -> Array:
+    """Reference solution for tests: try every (free, at 0, at upper) pattern, keep the best feasible one."""
+    n = c.shape[0]
+    best, best_cost = None, math.inf
+    for pattern in product((0, 1, 2), repeat=n):
+        pat = np.array(pattern)
+        x = np.where(pat == 1, 0.0, np.where(pat == 2, upper, 0.0))
+        free = pat == 0
+        if free.any():
+            rhs = c[free] - H[np.ix_(free, ~free)] @ x[~free]
+            x[free] = np.linalg.solve(H[np.ix_(free, free)], rhs)
+        if np.all(x >= -1e-12) and np.all(x <= upper + 1e-12):
+            cost = 0.5 * x @ H @ x - c @ x
+            if cost < best_cost:
+                best, best_cost = x, cost
+    return np.asarray(best)
 
 
 class Allocator:
-    """Wrench <-> thrust <-> rotor-speed maps for one airframe (eqs. 37-39, corrected).
+    """Wrench <-> thrust <-> rotor-speed maps for one airframe (eqs. 37-39, corrected), saturation-aware.
+
+    A requested wrench ``u`` maps to ``F^+ u`` (eq. 38) when those thrusts lie in ``[0, T_max]``.
+    Otherwise the rotors get the thrusts that minimise the prioritised wrench error
+
+    .. math:: \\min_{0 \\le f \\le T_{max}} \\; \\| W N^{-1} (F f - u) \\|^2
+
+    (``N`` normalises forces by ``m g`` and torques by ``m g L``, ``W = diag(priority)``,
+    :data:`DEFAULT_PRIORITY`), solved exactly by :func:`box_least_squares`. Clipping each rotor
+    on its own instead (eq. 39) distorts the wrench: a roll request that drives one rotor below
+    zero also adds a net upward force. Both one wrench (6,) and a batch (m, 6) are accepted.
 
     Raises ``ValueError`` if the allocation matrix is rank deficient or its condition number
     exceeds ``max_condition`` (for example ``alpha = 0``: coplanar rotors give no lateral force).
@@ -156,6 +307,7 @@ class Allocator:
         params: HexarotorParams,
         geometry: RotorGeometry | None = None,
         max_condition: float = DEFAULT_MAX_CONDITION,
+        priority: ArrayLike = DEFAULT_PRIORITY,
     ) -> None:
         self.params = params
         self.geometry = geometry_from_params(params) if geometry is None else geometry
@@ -173,34 +325,72 @@ class Allocator:
                 f"{max_condition:.3g}); increase the tilt angle "
                 "or pass a larger max_condition"
             )
+        w = np.asarray(priority, dtype=float)
+        if w.shape != (6,) or not np.all(np.isfinite(w)) or not np.all(w > 0.0):
+            raise ValueError(f"priority must be 6 finite weights > 0 (fx, fy, fz, tx, ty, tz), got {priority!r}")
         self.matrix: Array = F
         self.condition_number = cond
         self.pinv: Array = np.linalg.pinv(F)
         self.k_f = params.k_f
         self.omega_max = params.omega_max
-        self.max_thrust = params.max_thrust
+        self.max_thrust = float(params.max_thrust)
+        weight = params.mass * params.g
+        scale = np.array([weight] * 3 + [weight * params.arm_length] * 3)
+        self.priority = w
+        A = (w / scale)[:, None] * F  # weighted, normalised wrench error per unit thrust
+        n = F.shape[1]
+        # more rotors than wrench components: a tiny pull towards F^+ u makes the solution unique
+        self._H: Array = A.T @ A + (1e-9 * np.trace(A.T @ A) / n * np.eye(n) if n > 6 else 0.0)
+        self._AtA = A.T @ A
+        self._Wsq = (w / scale) ** 2
 
     @property
     def n_rotors(self) -> int:
         return self.geometry.n_rotors
 
     def thrusts_to_wrench(self, thrusts: ArrayLike) -> Array:
-        """Body wrench (force N, torque N m), shape (6,), from thrusts in N, shape (n,)."""
-        return self.matrix @ np.asarray(thrusts, dtype=float)
+        """Body wrench (force N, torque N m), shape (6,) or (m, 6), from thrusts in N, shape (n,) or (m, n)."""
+        return np.asarray(thrusts, dtype=float) @ self.matrix.T
 
     def speeds_to_wrench(self, speeds: ArrayLike) -> Array:
         """Body wrench from rotor speeds in rad/s: ``F (k_f omega^2)``."""
         w = np.asarray(speeds, dtype=float)
-        return self.matrix @ (self.k_f * w * w)
+        return (self.k_f * w * w) @ self.matrix.T
 
     def wrench_to_thrusts(self, wrench: ArrayLike) -> Array:
-        """Unclipped thrusts in N (possibly negative), shape (n,): ``F^+ wrench`` (eq. 38)."""
-        return self.pinv @ np.asarray(wrench, dtype=float)
+        """Unclipped thrusts in N (possibly negative), shape (n,) or (m, n): ``F^+ wrench`` (eq. 38)."""
+        return np.asarray(wrench, dtype=float) @ self.pinv.T
+
+    def feasible_thrusts(self, wrench: ArrayLike) -> Array:
+        """Thrusts in N within ``[0, T_max]`` that give ``wrench`` or, if none can, the prioritised nearest wrench.
+
+        Exactly ``F^+ wrench`` where that is feasible. ``wrench``: shape (6,) or (m, 6).
+        """
+        u = np.asarray(wrench, dtype=float)
+        raw = u @ self.pinv.T
+        T = self.max_thrust
+        if u.ndim == 1:
+            if raw.min() >= 0.0 and raw.max() <= T:
+                return raw
+            return box_least_squares(self._H, self._c(raw, u), T, raw if self.n_rotors == 6 else None)
+        bad = np.flatnonzero((raw.min(axis=1) < 0.0) | (raw.max(axis=1) > T))
+        if bad.size:
+            raw = raw.copy()
+            x0 = raw[bad] if self.n_rotors == 6 else None
+            raw[bad] = box_least_squares(self._H, self._c(raw[bad], u[bad]), T, x0)
+        return raw
+
+    def _c(self, raw: Array, u: Array) -> Array:
+        """Linear term ``A^T W u`` of the allocation QP (``= H F^+ u`` when F is square)."""
+        return (u * self._Wsq) @ self.matrix if self.n_rotors != 6 else raw @ self._AtA
 
     def wrench_to_speeds(self, wrench: ArrayLike) -> AllocationResult:
-        """Rotor speeds in rad/s for a body wrench, clipping thrusts to [0, k_f omega_max^2] (eq. 39)."""
-        raw = self.pinv @ np.asarray(wrench, dtype=float)
-        thrusts = np.clip(raw, 0.0, self.max_thrust)
-        saturated = (raw < 0.0) | (raw > self.max_thrust)
+        """Rotor speeds in rad/s for a body wrench (6,) or a batch (m, 6): :meth:`feasible_thrusts`, then
+        ``omega = sqrt(f / k_f)`` (eq. 39)."""
+        u = np.asarray(wrench, dtype=float)
+        if u.shape[-1:] != (6,) or u.ndim > 2:
+            raise ValueError(f"wrench must have shape (6,) or (m, 6) (force N, torque N m), got {u.shape}")
+        thrusts = self.feasible_thrusts(u)
+        saturated = (thrusts <= 0.0) | (thrusts >= self.max_thrust)
         speeds = np.sqrt(thrusts / self.k_f)
-        return AllocationResult(speeds, thrusts, saturated, self.matrix @ thrusts)
+        return AllocationResult(speeds, thrusts, saturated, thrusts @ self.matrix.T, u)

@@ -81,3 +81,80 @@ def test_other_rotor_counts_work():
     assert alloc.matrix.shape == (6, 8)
     res = alloc.wrench_to_speeds([0, 0, p8.weight, 0, 0, 0])
     np.testing.assert_allclose(res.speeds, p8.hover_speed, rtol=1e-9)
+
+
+# ----------------------------------------------------------------------------- saturation-aware allocation
+from hexa_gym.allocation import box_least_squares, brute_force_box_least_squares  # noqa: E402
+
+
+def _random_wrenches(params, n, seed=0):
+    rng = np.random.default_rng(seed)
+    return np.column_stack(
+        [
+            rng.normal(0, 3, (n, 2)),
+            rng.uniform(2, 3 * params.weight, n),
+            rng.normal(0, 1.5, (n, 2)),
+            rng.normal(0, 1, n),
+        ]
+    )
+
+
+def test_feasible_wrench_gives_exactly_the_unconstrained_solution(alloc, params):
+    U = _random_wrenches(params, 400)
+    raw = U @ alloc.pinv.T
+    feasible = (raw.min(axis=1) >= 0) & (raw.max(axis=1) <= params.max_thrust)
+    assert feasible.sum() > 50
+    np.testing.assert_array_equal(alloc.feasible_thrusts(U[feasible]), raw[feasible])
+    for u in U[feasible][:20]:
+        np.testing.assert_array_equal(alloc.feasible_thrusts(u), u @ alloc.pinv.T)
+
+
+def test_infeasible_wrench_matches_brute_force_and_kkt(alloc, params):
+    U = _random_wrenches(params, 400, seed=1)
+    raw = U @ alloc.pinv.T
+    bad = (raw.min(axis=1) < 0) | (raw.max(axis=1) > params.max_thrust)
+    U = U[bad][:60]
+    T = params.max_thrust
+    # the weighted problem built independently: min || diag(w / scale) (F f - u) ||^2
+    scale = np.array([params.weight] * 3 + [params.weight * params.arm_length] * 3)
+    A = (alloc.priority / scale)[:, None] * alloc.matrix
+    H = A.T @ A
+    batch = alloc.feasible_thrusts(U)
+    for u, fb in zip(U, batch):
+        c = A.T @ ((alloc.priority / scale) * u)
+        ref = brute_force_box_least_squares(H, c, T)
+        np.testing.assert_allclose(fb, ref, atol=1e-7)
+        np.testing.assert_allclose(alloc.feasible_thrusts(u), ref, atol=1e-7)
+        g = H @ fb - c  # KKT: gradient >= 0 at 0, <= 0 at T_max, = 0 inside
+        at0, atT = fb <= 1e-12, fb >= T - 1e-12
+        assert at0.any() or atT.any()
+        assert np.all(g[at0] >= -1e-6) and np.all(g[atT] <= 1e-6)
+        np.testing.assert_allclose(g[~(at0 | atT)], 0.0, atol=1e-6)
+        assert np.all(fb >= 0) and np.all(fb <= T)
+
+
+def test_saturated_allocation_keeps_thrust_and_gives_up_yaw(alloc, params):
+    """A yaw request beyond authority: per-rotor clipping changes fz; the prioritised solve keeps it."""
+    u = np.array([0.0, 0.0, params.weight, 0.0, 0.0, 3.0])
+    clipped = np.clip(u @ alloc.pinv.T, 0, params.max_thrust) @ alloc.matrix.T
+    res = alloc.wrench_to_speeds(u)
+    assert res.saturated.any()
+    assert abs(clipped[2] - params.weight) > 1.0  # the naive clip distorts the thrust by > 1 N
+    np.testing.assert_allclose(res.achieved_wrench[2], params.weight, atol=0.05)
+    np.testing.assert_allclose(res.achieved_wrench[3:5], 0.0, atol=0.02)
+    assert 0 < res.achieved_wrench[5] < 3.0  # yaw gives way
+    np.testing.assert_array_equal(res.requested_wrench, u)
+
+
+def test_box_least_squares_finishes_cycling_rows_with_the_active_set_method(alloc, params):
+    U = _random_wrenches(params, 200, seed=2)
+    raw = U @ alloc.pinv.T
+    bad = (raw.min(axis=1) < 0) | (raw.max(axis=1) > params.max_thrust)
+    C = raw[bad] @ alloc._AtA
+    one_iteration = box_least_squares(alloc._H, C, params.max_thrust, raw[bad], max_iter=1)
+    np.testing.assert_allclose(one_iteration, alloc.feasible_thrusts(U[bad]), atol=1e-7)
+
+
+def test_bad_wrench_shape_raises(alloc):
+    with pytest.raises(ValueError, match="wrench must have shape"):
+        alloc.wrench_to_speeds(np.zeros(5))

@@ -244,12 +244,46 @@ def test_sb3_evaluate_policy_runs_adrc() -> None:
 
 
 def test_paper_smc_loses_control_e11() -> None:
-    """Table 1 + sign as printed: the attitude chatter saturates the rotors and SMC loses hover."""
+    """Table 1 + sign as printed: the attitude gains ask far more torque than the rotors have (E11).
+
+    The rotors sit at a limit nearly all the time and SMC does not hold the hover: with the
+    prioritised allocation thrust and roll/pitch are kept, so it no longer falls, but yaw (the
+    first to give way) runs off and the position drifts by tens of centimetres.
+    """
     env = gym.make("TiltedHexarotor-v0", task=Hover((0.0, 0.0, 2.0)), duration=5.0)
     policy = SMCPolicy.from_env(env, gains="paper")
     obs, _ = env.reset(seed=0)
     terminated = truncated = False
+    errors, saturated = [], []
     while not (terminated or truncated):
         obs, _, terminated, truncated, _ = env.step(policy.predict(obs)[0])
-    assert terminated  # leaves the flight volume or crashes well before 5 s
+        errors.append(np.linalg.norm(obs[12:15] - obs[0:3]))
+        saturated.append(policy.saturated)
+    assert terminated or max(errors) > 0.2
+    assert np.mean(saturated) > 0.9
     env.close()
+
+
+def test_yaw_step_keeps_position_with_prioritised_allocation() -> None:
+    """Issue 9: a 90 deg yaw step at (0, 0, 2) m asks more yaw torque than the rotors have.
+
+    Clipping rotor by rotor turned that into a 13.7 cm altitude dip; the prioritised allocation
+    lets yaw give way and keeps the thrust, so the position error stays below 3 cm throughout.
+    """
+    task = YawSetPoint((0.0, 0.0, 2.0), math.radians(90.0), start=(0.0, 0.0, 2.0, 0.0, 0.0, 0.0), t0=1.0)
+    env = gym.make("TiltedHexarotor-v0", task=task, duration=6.0, initial_state="air")
+    policy = ADRCPolicy.from_env(env)
+    obs, _ = env.reset(seed=0)
+    errors, saturated, start, done = [], [], True, False
+    while not done:
+        action, _ = policy.predict(obs, episode_start=start)
+        start = False
+        obs, _, terminated, truncated, info = env.step(action)
+        assert not terminated
+        done = truncated
+        errors.append(np.linalg.norm(obs[12:15] - obs[0:3]))
+        saturated.append(bool(info["saturated"].any()))
+    env.close()
+    assert any(saturated)  # the step does saturate the rotors ...
+    assert max(errors) < 0.03  # ... and the position holds
+    assert abs(obs[5] - math.radians(90.0)) < math.radians(1.0)

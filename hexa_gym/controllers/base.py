@@ -79,9 +79,7 @@ class ClassicalPolicy(ABC):
         self._mass = float(self.params.mass)
         self._inertia = np.asarray(self.params.inertia, dtype=float)
         self._inertia_l = [float(v) for v in self.params.inertia]
-        self._pinv = self.allocator.pinv
         self._F = self.allocator.matrix
-        self._max_thrust = float(self.params.max_thrust)
         self._inv_k_f = 1.0 / float(self.params.k_f)
         self._memories: list[Any] = [self._new_memory()]
 
@@ -176,6 +174,22 @@ class ClassicalPolicy(ABC):
         """Body wrench (N, N m) the law asked for at the last step of the first env, before saturation."""
         return np.array(self.memory.last_wrench)
 
+    @property
+    def requested_wrench(self) -> Array:
+        """Same as :attr:`last_wrench`: the wrench (N, N m) requested at the last step of the first env."""
+        return np.array(self.memory.last_wrench)
+
+    @property
+    def delivered_wrench(self) -> Array:
+        """Body wrench (N, N m) the allocated thrusts give at the last step of the first env (after saturation)."""
+        return np.array(self.memory.last_achieved)
+
+    @property
+    def saturated(self) -> bool:
+        """Whether the rotors could not give the requested wrench at the last step of the first env."""
+        req, got = self.memory.last_wrench, self.memory.last_achieved
+        return bool(np.max(np.abs(np.subtract(req, got))) > 1e-9 * (1.0 + float(np.max(np.abs(req)))))
+
     # --------------------------------------------------------------- subclass hooks
     @abstractmethod
     def _new_memory(self) -> Any:
@@ -246,14 +260,14 @@ class ClassicalPolicy(ABC):
         e2 = [ol[18 + i] - ol[6 + i] for i in range(6)]
         return e1, e2
 
-    def _allocate(self, u: Array) -> tuple[Array, Array]:
-        """Action and the wrench the clipped thrusts actually give (eqs. 38-39).
+    def _allocate(self, u: list[float] | Array) -> tuple[Array, Array]:
+        """Action and the wrench the rotors actually give (eqs. 38-39, saturation-aware).
 
-        Thrusts ``F^+ u`` are clipped to ``[0, k_f omega_max^2]``; the speeds are
-        ``sqrt(f / k_f)``: :meth:`hexa_gym.allocation.Allocator.wrench_to_speeds`, inlined for speed.
-        Returns ``(action, achieved_wrench)``.
+        The thrusts are :meth:`hexa_gym.allocation.Allocator.feasible_thrusts`: exactly ``F^+ u``
+        when that lies in ``[0, T_max]``, else the prioritised box-constrained least-squares
+        solution (thrust and roll/pitch kept first). Returns ``(action, achieved_wrench)``.
         """
-        thrusts = np.minimum(np.maximum(self._pinv @ np.asarray(u, dtype=float), 0.0), self._max_thrust)
+        thrusts = self.allocator.feasible_thrusts(np.asarray(u, dtype=float))
         achieved = self._F @ thrusts
         if self.action_mode == "wrench":
             return achieved, achieved

@@ -30,6 +30,7 @@ Array = NDArray[np.float64]
 class _SMCMemory:
     last_surface: Array = field(default_factory=lambda: np.zeros(6))
     last_wrench: Array = field(default_factory=lambda: np.zeros(6))
+    last_achieved: Array = field(default_factory=lambda: np.zeros(6))
 
 
 class SMCPolicy(ClassicalPolicy):
@@ -112,9 +113,10 @@ class SMCPolicy(ClassicalPolicy):
         if self.feedforward:
             a = [a[i] + ol[24 + i] for i in range(6)]
         u, _ = self._wrench_from_accel(a, ol[3:6])
-        action, _ = self._allocate(u)
+        action, achieved = self._allocate(u)
         memory.last_surface = np.array(s)
         memory.last_wrench = np.array(u)
+        memory.last_achieved = achieved
         return action
 
     @property

@@ -400,12 +400,15 @@ class TiltedHexarotorEnv(gym.Env):
         if self.action_mode == "speeds":
             omega_max = self._omega_max
             cmd_l = [0.0 if v < 0.0 else (omega_max if v > omega_max else v) for v in a]
-            saturated = self._no_saturation if cmd_l == a else np.array(cmd_l) != np.array(a)
-            n_clipped = int(np.count_nonzero(saturated))
+            n_clipped = 0 if cmd_l == a else sum(c != v for c, v in zip(cmd_l, a))
+        else:  # prioritised, saturation-aware allocation (hexa_gym.allocation)
+            cmd_l = self.allocator.wrench_to_speeds(np.array(a)).speeds.tolist()
+            n_clipped = sum(1 for v in cmd_l if v <= 0.0 or v >= self._omega_max)
+        # honest saturation: a rotor whose command sits at 0 or w_max, whoever clipped it
+        if min(cmd_l) > 0.0 and max(cmd_l) < self._omega_max:
+            saturated = self._no_saturation
         else:
-            result = self.allocator.wrench_to_speeds(np.array(a))
-            cmd_l, saturated = result.speeds.tolist(), result.saturated
-            n_clipped = int(np.count_nonzero(saturated))
+            saturated = np.array([v <= 0.0 or v >= self._omega_max for v in cmd_l])
         self._last_cmd, self._n_clipped, self._saturated = cmd_l, n_clipped, saturated
 
         cid, body = self._client, self._body

@@ -112,6 +112,42 @@ class ADRCPolicy(ClassicalPolicy):
         self._on_after_steps = int(math.ceil(self.observer_on_after_s / self.control_dt - 1e-9))
         self._x3_prior = np.array([0.0, 0.0, -self.params.g, 0.0, 0.0, 0.0]) if self.gravity_prior else np.zeros(6)
         self.stability_margins = self._check_sampled_stability()
+        self.tuning: Any = None  # set by for_sensing
+
+    @classmethod
+    def for_sensing(cls, model: Any, observer_gains: ObserverGains | None = None, **kwargs: Any) -> ADRCPolicy:
+        """An ADRC whose observer time scale eps suits the sensing model ``model``.
+
+        ``model``: a :class:`hexa_gym.sensing.SensingModel` or a preset name. eps minimises the
+        predicted position error from the noise plus a stated 0.5 N force step, keeping the
+        rotor-thrust noise within the hover thrust (:func:`hexa_gym.controllers.tuning.choose_eps`).
+        Other keyword arguments go to the constructor (``params``, ``control_dt``, ``gains`` ...);
+        the choice is in :attr:`tuning`. ``ValueError`` for NaN or negative noise, rate or delay.
+        """
+        from hexa_gym.controllers.tuning import observer_gains_for
+
+        gains = resolve_feedback(kwargs.get("gains", "default"))
+        params = kwargs.get("params") or HexarotorParams()
+        dt = kwargs.get("control_dt") or 1.0 / float(kwargs.get("control_hz", 250.0))
+        og, tuning = observer_gains_for(model, observer_gains, gains=gains, params=params, control_dt=dt)
+        policy = cls(observer_gains=og, **kwargs)
+        policy.tuning = tuning
+        return policy
+
+    @classmethod
+    def from_env_for_sensing(cls, env: Any, model: Any, **kwargs: Any) -> ADRCPolicy:
+        """:meth:`from_env` with eps from :meth:`for_sensing`."""
+        from hexa_gym.controllers.tuning import observer_gains_for
+
+        base = env.unwrapped if hasattr(env, "unwrapped") else env
+        params = kwargs.get("params") or base.params
+        gains = resolve_feedback(kwargs.get("gains", "default"))
+        og, tuning = observer_gains_for(
+            model, kwargs.pop("observer_gains", None), gains=gains, params=params, control_dt=float(base.control_dt)
+        )
+        policy = cls.from_env(env, observer_gains=og, **kwargs)
+        policy.tuning = tuning
+        return policy
 
     def _check_sampled_stability(self) -> dict[str, float]:
         """Spectral radius per channel of the sampled loop with motor lag (NOTES E9); warn if >= 1."""

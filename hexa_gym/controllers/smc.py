@@ -79,6 +79,47 @@ class SMCPolicy(ClassicalPolicy):
         super().__init__(params, control_hz, control_dt, action_mode, dtype)
         if not self._sign:
             self._check_sampled_stability()
+        self.tuning: Any = None  # set by for_sensing
+
+    @classmethod
+    def from_env_for_sensing(cls, env: Any, model: Any, **kwargs: Any) -> SMCPolicy:
+        """:meth:`from_env` with the boundary layer phi chosen for the sensing model ``model``.
+
+        The same rule and knowledge as :meth:`ADRCPolicy.for_sensing`
+        (:func:`hexa_gym.controllers.tuning.choose_boundary_layer`); the choice is in :attr:`tuning`.
+        """
+        from dataclasses import replace
+
+        from hexa_gym.controllers.tuning import choose_boundary_layer
+
+        base = env.unwrapped if hasattr(env, "unwrapped") else env
+        params = kwargs.get("params") or base.params
+        gains = kwargs.pop("gains", "default")
+        gains = SMCGains.scaled_to_authority(params) if gains == "default" else gains
+        if not isinstance(gains, SMCGains):
+            raise ValueError(f"gains must be an SMCGains or 'default' for a tuned boundary layer, got {gains!r}")
+        tuning = choose_boundary_layer(model, gains, params, float(base.control_dt))
+        policy = cls.from_env(env, gains=replace(gains, phi=(tuning.value,) * 6), **kwargs)
+        policy.tuning = tuning
+        return policy
+
+    @classmethod
+    def for_sensing(cls, model: Any, **kwargs: Any) -> SMCPolicy:
+        """An SMC whose boundary layer suits ``model`` (see :meth:`from_env_for_sensing`)."""
+        from dataclasses import replace
+
+        from hexa_gym.controllers.tuning import choose_boundary_layer
+
+        params = kwargs.get("params") or HexarotorParams()
+        dt = kwargs.get("control_dt") or 1.0 / float(kwargs.get("control_hz", 250.0))
+        gains = kwargs.pop("gains", "default")
+        gains = SMCGains.scaled_to_authority(params) if gains == "default" else gains
+        if not isinstance(gains, SMCGains):
+            raise ValueError(f"gains must be an SMCGains or 'default' for a tuned boundary layer, got {gains!r}")
+        tuning = choose_boundary_layer(model, gains, params, dt)
+        policy = cls(gains=replace(gains, phi=(tuning.value,) * 6), **kwargs)
+        policy.tuning = tuning
+        return policy
 
     def _check_sampled_stability(self) -> None:
         """Warn if the linear loop inside the boundary layer is unstable at this rate (NOTES E9)."""

@@ -1,0 +1,236 @@
+"""What measurement noise and a stated disturbance do to one sampled control channel, and the
+observer bandwidth (or SMC boundary layer) that balances them: pure numpy.
+
+The channel is the one of :mod:`~hexa_gym.controllers.stability`: a double integrator driven
+through the motor lag, a zero-order hold at ``dt``, the feedback ``u = -kp y - kd v - x3_hat``
+(ADRC, eq. 29 at a set point) fed by the linear part of the ESO (eq. 30, first-order hold of the
+measured pose), or the SMC boundary-layer law (eq. 43 inside the layer, no observer). What the
+controller sees is the measurement of :class:`hexa_gym.sensing.SensingModel`: the pose ``y`` and
+rate ``v``, ``delay`` control steps old, refreshed every ``hold`` steps and held in between, with
+white noise of variance ``var_y``, ``var_v`` added at each refresh. Attitude noise also turns the
+thrust: it enters the lateral channels as an acceleration noise of ``g sigma_eta`` (``var_a``).
+
+Everything is linear and periodic with period ``hold``, so the steady covariance of the
+closed-loop state follows from a discrete Lyapunov equation on the lifted (one-period) system,
+:func:`discrete_lyapunov`, and the response to a force step from a deterministic run of the same
+matrices. :func:`predicted_error` gives both; :func:`choose_eps` and :func:`choose_boundary_layer`
+minimise ``sqrt(noise RMS^2 + step peak^2)`` over a grid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
+from hexa_gym.linalg import expm
+
+Array = NDArray[np.float64]
+
+DESIGN_STEP_N = 0.5
+"""Force step (N) the tuning rule is designed against: the size of the paper's wind (eqs. 41-42).
+Stated, never taken from a scenario: every policy is tuned knowing the sensing model only."""
+DESIGN_HORIZON_S = 3.0
+"""How long after the design step its peak deviation is looked for, s."""
+EPS_GRID_S: tuple[float, ...] = tuple(float(v) for v in np.round(np.geomspace(0.03, 0.3, 31), 5))
+"""Candidate observer time scales eps, s. The grid starts at the default 0.03 s, whose robustness to an
+input-effectiveness error (0.23x-4x, :mod:`~hexa_gym.controllers.gains`) was checked: a faster observer
+is never proposed, so perfect sensing gets the default back."""
+
+
+def discrete_lyapunov(A: Array, Q: Array, tol: float = 1e-13, max_iter: int = 60) -> Array:
+    """``P = A P A^T + Q`` for a Schur-stable ``A`` (doubling: ``P = sum_k A^k Q A^kT``).
+
+    Raises ``ValueError`` if ``A`` has a spectral radius >= 1 (no steady covariance).
+    """
+    if float(np.max(np.abs(np.linalg.eigvals(A)))) >= 1.0:
+        raise ValueError("the closed loop is unstable (spectral radius >= 1): no steady-state covariance")
+    P, Ak = Q.copy(), A.copy()
+    for _ in range(max_iter):
+        step = Ak @ P @ Ak.T
+        P = P + step
+        Ak = Ak @ Ak
+        if np.max(np.abs(step)) <= tol * max(1.0, float(np.max(np.abs(P)))):
+            break
+    return 0.5 * (P + P.T)
+
+
+@dataclass(frozen=True)
+class ChannelNoise:
+    """Measurement noise of one channel, per refresh (variances in the channel's units squared).
+
+    ``var_y`` (m^2 or rad^2) on the pose, ``var_v`` ((m/s)^2, (rad/s)^2) on its rate, ``var_a``
+    ((m/s^2)^2) acceleration noise per control step (attitude noise turning the thrust).
+    ``delay`` whole control steps; ``refresh`` the periodic pattern of control steps at which a
+    new measurement arrives (``(True,)``: every step; 250 Hz control with a 100 Hz sensor:
+    ``(True, False, True, False, False)``).
+    """
+
+    var_y: float = 0.0
+    var_v: float = 0.0
+    var_a: float = 0.0
+    delay: int = 0
+    refresh: tuple[bool, ...] = (True,)
+
+
+def refresh_pattern(rate_hz: float | None, control_dt: float) -> tuple[bool, ...]:
+    """Control steps (one period) at which a ``rate_hz`` sensor delivers a new measurement.
+
+    Step ``k`` refreshes when ``floor(k dt rate)`` increases (step 0 always does); ``None`` or a
+    rate at the control rate gives ``(True,)``. The period is at most 50 steps (the rate is
+    rounded to make it so).
+    """
+    if rate_hz is None or rate_hz * control_dt >= 1.0 - 1e-9:
+        return (True,)
+    ratio = rate_hz * control_dt  # measurements per control step
+    for period in range(1, 51):
+        if abs(ratio * period - round(ratio * period)) < 1e-6:
+            break
+    ticks = np.floor(np.arange(period + 1) * ratio + 1e-9)
+    return (True,) + tuple(bool(ticks[k] > ticks[k - 1]) for k in range(1, period))
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Predicted position error of one channel: ``noise_rms`` (steady RMS from the noise) and
+    ``step_peak`` (peak deviation after the design step), both in the channel's units; ``command_rms``
+    is the RMS of the noise in the commanded acceleration (m/s^2 or rad/s^2); ``radius`` the spectral
+    radius of the one-period loop."""
+
+    noise_rms: float
+    step_peak: float
+    command_rms: float
+    radius: float
+
+    @property
+    def total(self) -> float:
+        return math.hypot(self.noise_rms, self.step_peak)
+
+
+def _loop_matrices(
+    kp: float,
+    kd: float,
+    dt: float,
+    tau: float,
+    beta: tuple[float, float, float] | None,
+    delay: int,
+    refresh: bool,
+    switching: tuple[float, float] | None = None,
+) -> tuple[Array, Array, Array, Array]:
+    """One control step of the noisy channel: ``s+ = T s + E n + Bw d``, ``u = Cu s + Du n``.
+
+    State ``s = [pos, vel, acc (3), history of (pos, vel) (2 delay), z_prev (3), u_prev, held (y, v)]``;
+    noise ``n = (n_y, n_v, n_a)``; ``d`` an acceleration disturbance. ``switching = (kp_eq, kd_eq)``
+    replaces the ADRC law by the linear SMC law inside the boundary layer (no observer).
+    """
+    Ap = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / tau]])
+    Bp = np.array([[0.0, 0.0], [0.0, 1.0], [1.0 / tau, 0.0]])  # columns: command, disturbance acceleration
+    Ad, Bd = zoh_discretize(Ap, Bp, dt)
+    nh = 2 * delay
+    i_hist, i_z, i_u, i_h = 3, 3 + nh, 6 + nh, 7 + nh
+    ns = 9 + nh
+    nn = 3
+    width = ns + nn  # linear maps as rows over [s, n]
+    # delayed noise-free measurement (pos, vel)
+    meas = np.zeros((2, width))
+    if delay == 0:
+        meas[0, 0] = meas[1, 1] = 1.0
+    else:
+        meas[0, i_hist + nh - 2] = meas[1, i_hist + nh - 1] = 1.0
+    if refresh:
+        held = meas.copy()
+        held[0, ns] = held[1, ns + 1] = 1.0
+    else:
+        held = np.zeros((2, width))
+        held[0, i_h] = held[1, i_h + 1] = 1.0
+    z = np.zeros((3, width))
+    if switching is None:
+        Ao, Bo = observer_matrices(beta)  # type: ignore[arg-type]
+        Phi, G = zoh_discretize(Ao, Bo[:, :2], dt)
+        big = np.zeros((5, 5))
+        big[:3, :3] = Ao
+        big[:3, 3] = Bo[:, 0]
+        big[3, 4] = 1.0
+        Gr = expm(big * dt)[:3, 4] / dt
+        z[:, i_z : i_z + 3] = Phi
+        z[:, i_h] += G[:, 0] - Gr
+        z += np.outer(Gr, held[0])
+        z[:, i_u] += G[:, 1]
+        u = -kp * held[0] - kd * held[1] - z[2]
+    else:
+        kp_eq, kd_eq = switching
+        u = -kp_eq * held[0] - kd_eq * held[1]
+    rows = np.zeros((ns, width))
+    rows[0:3, 0:3] = Ad
+    rows[0:3] += np.outer(Bd[:, 0], u)
+    rows[0:3, ns + 2] += Bd[:, 1]  # acceleration noise enters like a disturbance
+    if delay:
+        rows[i_hist, 0] = rows[i_hist + 1, 1] = 1.0  # newest (pos, vel)
+        for j in range(2, nh):
+            rows[i_hist + j, i_hist + j - 2] = 1.0
+    rows[i_z : i_z + 3] = z
+    rows[i_u] = u
+    rows[i_h : i_h + 2] = held
+    T, E = rows[:, :ns], rows[:, ns:]
+    Bw = np.zeros((ns, 1))
+    Bw[0:3, 0] = Bd[:, 1]
+    return T, E, Bw, u[None, :]
+
+
+def predicted_error(
+    kp: float,
+    kd: float,
+    dt: float,
+    tau: float,
+    noise: ChannelNoise,
+    beta: tuple[float, float, float] | None = None,
+    step: float = 0.0,
+    horizon_s: float = DESIGN_HORIZON_S,
+    switching: tuple[float, float] | None = None,
+) -> Prediction:
+    """Noise RMS and design-step peak for one channel (see the module docstring).
+
+    Parameters
+    ----------
+    kp, kd:
+        Feedback gains (1/s^2, 1/s) of the ADRC law; ignored when ``switching`` is given.
+    dt, tau:
+        Control period and motor time constant, s.
+    noise:
+        :class:`ChannelNoise` of the channel.
+    beta:
+        Observer gains ``(beta1, beta2, beta3)`` (ADRC); ``None`` with ``switching`` for SMC.
+    step:
+        Acceleration step (m/s^2) whose peak deviation is reported, e.g. ``DESIGN_STEP_N / m``.
+    switching:
+        ``(kp lam / phi, kp / phi + kd)``: the SMC law inside its boundary layer.
+    """
+    pattern = tuple(bool(v) for v in noise.refresh) or (True,)
+    hold = len(pattern)
+    mats = [_loop_matrices(kp, kd, dt, tau, beta, int(noise.delay), r, switching) for r in pattern]
+    Sigma = np.diag([noise.var_y, noise.var_v, noise.var_a])
+    ns = mats[0][0].shape[0]
+    A_per, Q_per = np.eye(ns), np.zeros((ns, ns))
+    for T, E, _, _ in mats:  # lift one period: s_{k+hold} = A_per s_k + noise
+        A_per = T @ A_per
+        Q_per = T @ Q_per @ T.T + E @ Sigma @ E.T
+    radius = float(np.max(np.abs(np.linalg.eigvals(A_per)))) ** (1.0 / hold)
+    if radius >= 1.0:
+        return Prediction(math.inf, math.inf, math.inf, radius)
+    P = discrete_lyapunov(A_per, Q_per)
+    var_pos, var_u = 0.0, 0.0
+    for T, E, _, Cu in mats:  # average over the phases of the period
+        var_pos += P[0, 0]
+        var_u += float((Cu[:, :ns] @ P @ Cu[:, :ns].T)[0, 0] + (Cu[:, ns:] @ Sigma @ Cu[:, ns:].T)[0, 0])
+        P = T @ P @ T.T + E @ Sigma @ E.T
+    peak = 0.0
+    if step:
+        s = np.zeros(ns)
+        for k in range(int(round(horizon_s / dt))):
+            T, _, Bw, _ = mats[k % hold]
+            s = T @ s + Bw[:, 0] * step
+            peak = max(peak, abs(float(s[0])))
+    return Prediction(math.sqrt(var_pos / hold), peak, math.sqrt(var_u / hold), radius)

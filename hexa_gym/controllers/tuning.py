@@ -1,0 +1,237 @@
+"""Tuning rules from a sensing model: the ADRC observer time scale eps and the SMC boundary layer.
+
+Both rules know the same things: the airframe's nominal params, the control rate, the feedback
+gains and the sensing model (:class:`hexa_gym.sensing.SensingModel`), never the disturbance a
+scenario will apply. Each candidate is scored with :func:`hexa_gym.controllers.noise.predicted_error`
+on the position channels (x, y, z):
+
+* ``noise_rms_m``: the predicted steady RMS of the 3-D position error from the measurement noise
+  (discrete Lyapunov equation of the sampled loop with motor lag, delay and sample-and-hold);
+* ``step_peak_m``: the largest peak deviation after a stated force step of
+  :data:`~hexa_gym.controllers.noise.DESIGN_STEP_N` (0.5 N, the paper's wind) along x, y or z;
+* ``total_m = sqrt(noise_rms^2 + step_peak^2 + offset^2)`` (``offset``: SMC's known gravity offset in z);
+* ``thrust_std_n``: the predicted noise in the rotor thrusts, from the noise in the commanded
+  acceleration of all six channels mapped through the allocation (channels taken independent).
+
+A candidate is admissible when its sampled loop is stable in every channel and
+``THRUST_SIGMAS * thrust_std_n`` stays below the hover thrust per rotor (else noise alone would
+drive rotors to zero, which the prioritised allocation can only soften); the rule returns the
+admissible candidate with the smallest ``total_m`` (the least noisy one if none is admissible).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hexa_gym.allocation import Allocator
+from hexa_gym.controllers.gains import FeedbackGains, ObserverGains, SMCGains
+from hexa_gym.controllers.noise import (
+    DESIGN_STEP_N,
+    EPS_GRID_S,
+    ChannelNoise,
+    Prediction,
+    predicted_error,
+    refresh_pattern,
+)
+from hexa_gym.params import HexarotorParams
+
+THRUST_SIGMAS = 3.0
+"""How many standard deviations of thrust noise must fit between the hover thrust and zero."""
+PHI_GRID: tuple[float, ...] = tuple(float(v) for v in np.round(np.geomspace(0.05, 20.0, 40), 4))
+"""Candidate SMC boundary-layer widths phi (m/s, rad/s)."""
+
+
+def _check_positive(name: str, value: Any, allow_zero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number, got {value!r}") from None
+    if not math.isfinite(v) or v < 0.0 or (v == 0.0 and not allow_zero):
+        raise ValueError(f"{name} must be a finite number {'>=' if allow_zero else '>'} 0, got {value!r}")
+    return v
+
+
+def resolve_model(model: Any) -> Any:
+    """A :class:`hexa_gym.sensing.SensingModel`, or a preset name (``"rotors"``, ``"mocap"``, ``"ideal"``)."""
+    if isinstance(model, str):
+        from hexa_gym.sensing import SensingModel
+
+        return SensingModel.preset(model)
+    if not all(hasattr(model, a) for a in ("variance_x1", "variance_x2", "delay_s", "rate_hz")):
+        raise TypeError(f"model must be a SensingModel or a preset name, got {type(model).__name__}")
+    return model
+
+
+def channel_noises(model: Any, control_dt: float, g: float = 9.81) -> tuple[ChannelNoise, ...]:
+    """The six :class:`ChannelNoise` (x, y, z, roll, pitch, yaw) of a sensing model at ``control_dt`` s.
+
+    ``model`` needs ``variance_x1``, ``variance_x2`` (6,), ``delay_s`` and ``rate_hz``, as
+    :class:`hexa_gym.sensing.SensingModel` has. Roll noise turns the thrust towards y and pitch
+    noise towards x: an acceleration noise of ``g sigma`` in those channels.
+    """
+    model = resolve_model(model)
+    v1 = np.asarray(model.variance_x1, dtype=float)
+    v2 = np.asarray(model.variance_x2, dtype=float)
+    for name, v in (("variance_x1", v1), ("variance_x2", v2)):
+        if v.shape != (6,) or not np.all(np.isfinite(v)) or np.any(v < 0):
+            raise ValueError(f"model.{name} must be 6 finite values >= 0, got {v!r}")
+    dt = _check_positive("control_dt", control_dt)
+    delay = int(round(_check_positive("model.delay_s", model.delay_s, allow_zero=True) / dt))
+    pattern = refresh_pattern(model.rate_hz, dt)
+    var_a = (g * g * v1[4], g * g * v1[3], 0.0)  # pitch noise tilts the thrust along x, roll along y
+    return tuple(
+        ChannelNoise(float(v1[i]), float(v2[i]), float(var_a[i]) if i < 3 else 0.0, delay, pattern) for i in range(6)
+    )
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One scored candidate (eps in s, or phi in m/s); figures in m and N (see the module docstring)."""
+
+    value: float
+    noise_rms_m: float
+    step_peak_m: float
+    total_m: float
+    thrust_std_n: float
+    stable: bool
+    admissible: bool
+
+
+@dataclass(frozen=True)
+class Tuning:
+    """What a rule chose (``value``) and every candidate it scored, for the trade-off plot and the report."""
+
+    parameter: str
+    value: float
+    chosen: Candidate
+    candidates: tuple[Candidate, ...]
+
+    def describe(self) -> dict[str, float | str]:
+        c = self.chosen
+        return {"parameter": self.parameter, "value": self.value, "predicted_noise_rms_m": c.noise_rms_m,
+                "predicted_step_peak_m": c.step_peak_m, "predicted_total_m": c.total_m,
+                "predicted_thrust_std_n": c.thrust_std_n}  # fmt: skip
+
+
+def _thrust_std(cmd_rms: list[float], params: HexarotorParams, allocator: Allocator) -> float:
+    """Largest rotor-thrust noise std (N) from per-channel commanded-acceleration noise (independent)."""
+    scale = np.array([params.mass] * 3 + list(params.inertia))  # acceleration -> force / torque (near hover)
+    wrench_std = scale * np.asarray(cmd_rms)
+    return float(np.max(np.sqrt((allocator.pinv**2) @ wrench_std**2)))
+
+
+def _score(preds: list[Prediction], value: float, params: HexarotorParams, alloc: Allocator, offset: float = 0.0):
+    stable = all(p.radius < 1.0 for p in preds)
+    if not stable:
+        return Candidate(value, math.inf, math.inf, math.inf, math.inf, False, False)
+    noise = math.sqrt(sum(p.noise_rms**2 for p in preds[:3]))
+    peak = max(p.step_peak for p in preds[:3])
+    thrust = _thrust_std([p.command_rms for p in preds], params, alloc)
+    ok = THRUST_SIGMAS * thrust <= params.hover_thrust
+    return Candidate(value, noise, peak, math.sqrt(noise**2 + peak**2 + offset**2), thrust, True, ok)
+
+
+def _pick(parameter: str, cands: list[Candidate]) -> Tuning:
+    good = [c for c in cands if c.admissible]
+    if good:
+        best = min(good, key=lambda c: c.total_m)
+    else:
+        best = min(cands, key=lambda c: (c.thrust_std_n, c.total_m))
+    return Tuning(parameter, best.value, best, tuple(cands))
+
+
+def _taus(params: HexarotorParams) -> tuple[float, ...]:
+    return (params.tau_up, params.tau_down)
+
+
+def choose_eps(
+    model: Any,
+    gains: FeedbackGains | None = None,
+    params: HexarotorParams | None = None,
+    control_dt: float = 1.0 / 250.0,
+    step_n: float = DESIGN_STEP_N,
+    grid: tuple[float, ...] = EPS_GRID_S,
+    coefficients: tuple[float, float, float] = (3.0, 3.0, 1.0),
+) -> Tuning:
+    """The ADRC observer time scale eps (s) for a sensing model (see the module docstring).
+
+    Raises ``ValueError`` naming the argument for a NaN or negative ``control_dt``, ``step_n``
+    or grid value, or a model with NaN / negative noise.
+    """
+    gains = FeedbackGains() if gains is None else gains
+    params = HexarotorParams() if params is None else params
+    dt = _check_positive("control_dt", control_dt)
+    step = _check_positive("step_n", step_n, allow_zero=True)
+    noises = channel_noises(model, dt, params.g)
+    alloc = Allocator(params)
+    cands = []
+    for eps in grid:
+        _check_positive("grid (eps, s)", eps)
+        beta = (coefficients[0] / eps, coefficients[1] / eps**2, coefficients[2] / eps**3)
+        preds = []
+        for i in range(6):
+            acc = step / params.mass if i < 3 else 0.0
+            worst = None
+            for tau in _taus(params):
+                p = predicted_error(gains.kp[i], gains.kd[i], dt, tau, noises[i], beta, step=acc)
+                worst = p if worst is None or p.total > worst.total or p.radius >= 1.0 else worst
+            preds.append(worst)
+        cands.append(_score(preds, float(eps), params, alloc))
+    return _pick("eps_s", cands)
+
+
+def choose_boundary_layer(
+    model: Any,
+    gains: SMCGains | None = None,
+    params: HexarotorParams | None = None,
+    control_dt: float = 1.0 / 250.0,
+    step_n: float = DESIGN_STEP_N,
+    grid: tuple[float, ...] = PHI_GRID,
+) -> Tuning:
+    """The SMC boundary layer phi (the same for every channel, m/s and rad/s) for a sensing model.
+
+    Inside the layer eq. 43 is the linear law ``kp lam / phi e1 + (kp / phi + kd) e2``; a wider
+    layer passes less noise but rejects the step less and leaves the gravity offset
+    ``g phi / (kp_z lam_z)`` in z (counted in ``total_m``). Same criterion as :func:`choose_eps`.
+    """
+    params = HexarotorParams() if params is None else params
+    gains = SMCGains.scaled_to_authority(params) if gains is None else gains
+    dt = _check_positive("control_dt", control_dt)
+    step = _check_positive("step_n", step_n, allow_zero=True)
+    noises = channel_noises(model, dt, params.g)
+    alloc = Allocator(params)
+    cands = []
+    for phi in grid:
+        _check_positive("grid (phi)", phi)
+        preds = []
+        for i in range(6):
+            acc = step / params.mass if i < 3 else 0.0
+            eq = (gains.kp[i] * gains.lam[i] / phi, gains.kp[i] / phi + gains.kd[i])
+            worst = None
+            for tau in _taus(params):
+                p = predicted_error(0.0, 0.0, dt, tau, noises[i], None, step=acc, switching=eq)
+                worst = p if worst is None or p.total > worst.total or p.radius >= 1.0 else worst
+            preds.append(worst)
+        offset = params.g * phi / (gains.kp[2] * gains.lam[2])
+        cands.append(_score(preds, float(phi), params, alloc, offset))
+    return _pick("phi", cands)
+
+
+def observer_gains_for(model: Any, base: ObserverGains | None = None, **kwargs: Any) -> tuple[ObserverGains, Tuning]:
+    """:class:`ObserverGains` like ``base`` (default ``ObserverGains()``) with eps from :func:`choose_eps`.
+
+    The sign gains ``k`` are scaled down if needed to keep ``k3 < 1/eps`` (eq. 27).
+    """
+    from dataclasses import replace
+
+    base = ObserverGains() if base is None else base
+    tuning = choose_eps(model, coefficients=base.coefficients, **kwargs)
+    eps = tuning.value
+    k = base.k
+    if not k[2] < 1.0 / eps:
+        k = tuple(v * 0.5 / (eps * k[2]) for v in k)  # type: ignore[assignment]
+    return replace(base, eps=eps, k=k), tuning

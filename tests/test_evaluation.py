@@ -15,6 +15,7 @@ from hexa_gym.evaluation.scenarios import flyable_frequency
 EXPECTED_SCENARIOS = {
     "paper_tracking", "paper_tracking_stress", "paper_wind_shear", "paper_wind_blow", "paper_payload",
     "paper_smc_comparison", "dryden", "sensor_noise", "model_mismatch", "motor_fault", "combined",
+    "realistic_tracking", "realistic_wind_shear", "realistic_wind_blow", "realistic_payload",
 }  # fmt: skip
 DOCUMENTED_KEYS = {
     "rms_position_error_m", "max_position_error_m", "steady_state_position_error_m", "max_lateral_deviation_m",
@@ -40,6 +41,39 @@ def test_names_and_paper_timings():
     assert stress.task.segments[2].f_t == 0.5
     with pytest.raises(ValueError, match="valid scenarios: paper_tracking"):
         get_scenario("hover")
+
+
+def test_realistic_cases_repeat_the_paper_cases_with_rotors_sensing():
+    from hexa_gym.wrappers import SensorNoise
+
+    for name in ("tracking", "wind_shear", "wind_blow", "payload"):
+        paper, real = get_scenario(f"paper_{name}"), get_scenario(f"realistic_{name}")
+        assert real.paper_case == paper.name and real.sensing == "rotors"
+        assert real.task is not None and real.duration_s == paper.duration_s and real.events_s == paper.events_s
+        assert real.wrappers[:-1] == paper.wrappers
+        assert real.wrappers[-1].factory is SensorNoise and real.wrappers[-1].kwargs == {"preset": "rotors"}
+        assert real.claims == paper.claims
+    assert get_scenario("sensor_noise").wrappers[0].kwargs == {}  # SensorNoise defaults
+
+
+def test_policies_are_told_the_sensing_model_only():
+    import gymnasium as gym
+
+    from hexa_gym.evaluation.policies import sensing_model_of
+    from hexa_gym.sensing import SensingModel
+    from hexa_gym.wrappers import SensorNoise, WindShear
+
+    env = SensorNoise(WindShear(gym.make("TiltedHexarotor-v0")), preset="rotors")
+    assert sensing_model_of(env) == SensingModel.preset("rotors")
+    adrc = POLICIES["adrc"].build(env, 0.0)
+    smc = POLICIES["smc"].build(env, 0.0)
+    assert adrc.observer_gains.eps > 0.03 and adrc.tuning is not None
+    assert smc.tuning is not None and smc.gains.phi[0] == smc.tuning.value
+    plain = gym.make("TiltedHexarotor-v0")
+    assert sensing_model_of(plain) is None
+    assert POLICIES["adrc"].build(plain, 0.0).observer_gains.eps == 0.03
+    env.close()
+    plain.close()
 
 
 @pytest.mark.parametrize("argv, match", [

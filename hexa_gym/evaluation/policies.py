@@ -9,6 +9,12 @@ name                policy
 ``pd``              PD with gravity/Coriolis compensation, the ADRC's feedback gains, no observer
 ``rl_residual``     the shipped PPO residual on its base controller (skipped if unavailable)
 ==================  ==========================================================================
+
+Knowledge of the sensor: where the scenario's env has a ``SensorNoise`` wrapper, every policy is
+told its :class:`~hexa_gym.sensing.SensingModel` (as a datasheet would), never the disturbance:
+the ADRCs get eps from :meth:`ADRCPolicy.from_env_for_sensing`, SMC its boundary layer from
+:meth:`SMCPolicy.from_env_for_sensing`; PD has no noise-relevant parameter (its gains are the
+ADRC's). With perfect sensing every policy keeps its defaults.
 """
 
 from __future__ import annotations
@@ -47,14 +53,31 @@ class PolicyUnavailable(RuntimeError):
     """A policy that cannot be built here (e.g. no RL checkpoint); the sweep skips it."""
 
 
+def sensing_model_of(env: Any) -> Any:
+    """The :class:`~hexa_gym.sensing.SensingModel` of the outermost ``SensorNoise`` in ``env``'s
+    wrapper chain, or ``None`` when there is none or it is ideal."""
+    from hexa_gym.wrappers import SensorNoise
+
+    e = env
+    while e is not None:
+        if isinstance(e, SensorNoise):
+            model = e.model
+            return None if model.is_ideal else model
+        e = getattr(e, "env", None)
+    return None
+
+
 def _adrc(gains: str) -> Callable[[Any, float], Any]:
     def build(env: Any, observer_on_after_s: float) -> Any:
         import warnings
 
         from hexa_gym.controllers import ADRCPolicy
 
+        model = sensing_model_of(env)
         with warnings.catch_warnings():  # Table 1's gains warn about 250 Hz; these runs are at 1 kHz
             warnings.simplefilter("ignore", RuntimeWarning)
+            if model is not None:
+                return ADRCPolicy.from_env_for_sensing(env, model, gains=gains, observer_on_after_s=observer_on_after_s)
             return ADRCPolicy.from_env(env, gains=gains, observer_on_after_s=observer_on_after_s)
 
     return build
@@ -63,6 +86,9 @@ def _adrc(gains: str) -> Callable[[Any, float], Any]:
 def _smc(env: Any, observer_on_after_s: float) -> Any:
     from hexa_gym.controllers import SMCPolicy
 
+    model = sensing_model_of(env)
+    if model is not None:
+        return SMCPolicy.from_env_for_sensing(env, model)
     return SMCPolicy.from_env(env)
 
 
@@ -146,5 +172,10 @@ def describe_policy(policy: Any) -> dict[str, Any]:
             "k": list(og.k),
             "coefficients": list(og.coefficients),
             "on_after_s": getattr(policy, "observer_on_after_s", 0.0),
+        }
+    tuning = getattr(policy, "tuning", None)
+    if tuning is not None:
+        out["tuned_for_sensing"] = {
+            k: (round(v, 6) if isinstance(v, float) else v) for k, v in tuning.describe().items()
         }
     return out

@@ -106,35 +106,94 @@ def _crash_text(runs: list[Run]) -> str:
     return f"{len(crashed)}/{len(runs)}: {times}"
 
 
+def _claim_cell(c: PaperClaim, sel: list[Run]) -> tuple[str, str]:
+    """Our value (text) and the verdict for claim ``c`` over the runs ``sel``."""
+    if not sel:
+        return "not run", ""
+    crashed = any(r["metrics"]["crashed"] for r in sel)
+    ours = _claim_value(c, sel)
+    v = verdict(c, ours, crashed and c.kind != "report")
+    shown = _fmt(ours, c.unit)
+    if crashed:
+        shown += f" (crash: {_crash_text(sel)})"
+    return shown, v
+
+
 def paper_tables(runs: list[Run], scenarios: list[str], quick: bool) -> tuple[list[str], dict[str, list[str]]]:
-    """Markdown lines of the paper-vs-ours section and the claims grouped by verdict."""
+    """Markdown lines of the paper-vs-ours section and the claims grouped by verdict.
+
+    Each ``paper_*`` case gets one row per claim with the paper's number, ours with ideal sensing
+    and ours in its ``realistic_*`` twin (RotorS-like sensing) side by side. A realistic case whose
+    paper case was not run gets its own table.
+    """
     lines: list[str] = []
     tally: dict[str, list[str]] = {"beats": [], "matches": [], "falls short": [], "differs": []}
+    ran = set(scenarios)
     for name in scenarios:
         sc = get_scenario(name, quick)
-        if not sc.claims:
+        if not sc.claims or (sc.paper_case and sc.paper_case in ran):
             continue
-        lines += [f"### `{name}`", "", f"- paper's set-up: {sc.paper_setup}", f"- paper's result: {sc.paper_result}",
-                  f"- ours: {sc.description}", "",
-                  "| quantity | paper | ours | policy | verdict | note |", "|---|---|---|---|---|---|"]  # fmt: skip
+        twin = name.replace("paper_", "realistic_") if name.startswith("paper_") else None
+        twin = twin if twin in ran else None
+        real_sc = get_scenario(twin, quick) if twin else None
+        lines += [f"### `{name}`" + (f" and `{twin}`" if twin else ""), "",
+                  f"- paper's set-up: {sc.paper_setup}", f"- paper's result: {sc.paper_result}",
+                  f"- ours: {sc.description}"]  # fmt: skip
+        if real_sc is not None:
+            lines.append(f"- realistic sensing: `{twin}`: {real_sc.description}")
+        lines += ["", "| quantity | paper | ours, ideal sensing | verdict | ours, realistic sensing | verdict | policy "
+                  "| note |", "|---|---|---|---|---|---|---|---|"]  # fmt: skip
         for c in sc.claims:
             # the paper used Table 1's gains: show our default-gain ADRC and the Table 1 preset side by side
             for pol in (c.policy, "adrc_paper_gains") if c.policy == "adrc" else (c.policy,):
                 sel = _select(runs, name, pol)
-                if not sel:
+                sel_real = _select(runs, twin, pol) if twin else []
+                if not sel and not sel_real:
                     continue
-                crashed = any(r["metrics"]["crashed"] for r in sel)
-                ours = _claim_value(c, sel)
-                v = verdict(c, ours, crashed and c.kind != "report")
-                shown = _fmt(ours, c.unit)
-                if crashed:
-                    shown += f" (crash: {_crash_text(sel)})"
-                lines.append(f"| {c.label} | {c.paper_text} | {shown} | `{pol}` | **{v}** | {c.note} |")
-                key = next((k for k in tally if v.startswith(k)), None)
-                if key:
-                    tally[key].append(f"`{name}` / `{pol}`: {c.label} (paper {c.paper_text}, ours {shown})")
+                shown, v = _claim_cell(c, sel)
+                shown_r, v_r = _claim_cell(c, sel_real) if twin else ("-", "")
+                lines.append(f"| {c.label} | {c.paper_text} | {shown} | **{v}** | {shown_r} | **{v_r}** | `{pol}` "
+                             f"| {c.note} |")  # fmt: skip
+                for case, val, ver in ((name, shown, v), (twin, shown_r, v_r)):
+                    key = next((k for k in tally if ver.startswith(k)), None) if ver else None
+                    if key:
+                        tally[key].append(f"`{case}` / `{pol}`: {c.label} (paper {c.paper_text}, ours {val})")
         lines.append("")
     return lines, tally
+
+
+TARGETS: tuple[tuple[str, str, str, str, float], ...] = (
+    ("sensor_noise", "adrc", "rms_position_error_m", "ADRC RMS position error, SensorNoise defaults", 0.01),
+    ("sensor_noise", "adrc", "saturation_fraction", "ADRC steps with a rotor at a limit", 0.05),
+    ("realistic_wind_shear", "adrc", "max_lateral_deviation_m", "ADRC max x-y deviation (paper +/-15 cm)", 0.03),
+    ("realistic_wind_blow", "adrc", "max_lateral_deviation_m", "ADRC max x-y deviation (paper +/-5 cm)", 0.01),
+    ("realistic_payload", "adrc", "max_deviation_m", "ADRC peaks when the load comes and goes (paper 20 cm)", 0.04),
+)
+"""Realistic-sensing targets: (scenario, policy, metric, what, upper bound in the metric's unit)."""
+
+
+def targets_section(runs: list[Run]) -> list[str]:
+    """Markdown: each realistic-sensing target, our figure (mean over seeds, worst seed) and whether it holds."""
+    lines = ["| target | bound | ours (mean) | worst seed | holds |", "|---|---|---|---|---|"]
+    for scen, pol, key, what, bound in TARGETS:
+        sel = _select(runs, scen, pol)
+        if not sel:
+            continue
+        vals = [r["metrics"].get(key) for r in sel]
+        unit = "%" if key == "saturation_fraction" else "m"
+        scale = 100.0 if unit == "%" else 1.0
+        mean, worst = _mean(vals), max((v for v in vals if v is not None), default=None)
+        ok = worst is not None and worst <= bound and not any(r["metrics"]["crashed"] for r in sel)
+        b, m, w = (_fmt(None if v is None else v * scale, unit) for v in (bound, mean, worst))
+        lines.append(f"| `{scen}`: {what} | <= {b} | {m} | {w} | {'yes' if ok else '**no**'} |")
+    adrc, pd = _select(runs, "sensor_noise", "adrc"), _select(runs, "sensor_noise", "pd")
+    if adrc and pd:
+        a = _mean([r["metrics"]["rms_position_error_m"] for r in adrc])
+        b = _mean([r["metrics"]["rms_position_error_m"] for r in pd])
+        ok = a is not None and b is not None and a <= b
+        lines.append(f"| `sensor_noise`: ADRC RMS at most PD's | <= {_fmt(b, 'm')} | {_fmt(a, 'm')} | - | "
+                     f"{'yes' if ok else '**no**'} |")  # fmt: skip
+    return lines if len(lines) > 2 else []
 
 
 COLUMNS: tuple[tuple[str, str, str], ...] = (
@@ -176,15 +235,26 @@ def comparison_table(runs: list[Run], scenarios: list[str], policies: list[str])
 
 
 def gains_section(runs: list[Run], policies: list[str], descriptions: dict[str, str]) -> list[str]:
-    """Markdown: the rates and gains of each policy, read from the runs' configs."""
+    """Markdown: the rates and gains of each policy, per scenario where they differ (sensing-tuned)."""
     lines: list[str] = []
     for p in policies:
         sel = [r for r in runs if r["policy"] == p and r.get("config", {}).get("policy")]
         if not sel:
             continue
+        groups: dict[str, list[str]] = {}
+        for r in sel:
+            key = json.dumps(r["config"]["policy"], sort_keys=True)
+            if r["scenario"] not in groups.setdefault(key, []):
+                groups[key].append(r["scenario"])
         cfg = sel[0]["config"]
-        lines += [f"- `{p}`: {descriptions.get(p, '')}; control {cfg['control_hz']} Hz, physics {cfg['physics_hz']} Hz",
-                  f"  - `{json.dumps(cfg['policy'], sort_keys=True)}`"]  # fmt: skip
+        lines.append(
+            f"- `{p}`: {descriptions.get(p, '')}; control {cfg['control_hz']} Hz, physics {cfg['physics_hz']} Hz"
+        )
+        for key, scen in groups.items():
+            tuned = json.loads(key).get("tuned_for_sensing")
+            what = f" tuned for the scenario's sensing: {tuned['parameter']} = {tuned['value']:g}" if tuned else ""
+            where = "every scenario" if len(groups) == 1 else ", ".join(f"`{s}`" for s in scen)
+            lines.append(f"  - {where}{what}: `{key}`")
     return lines
 
 
@@ -216,6 +286,13 @@ def write_report(
               "Errors are position-error norms |p_d - p| of the true state.", ""]  # fmt: skip
     paper, tally = paper_tables(runs, scenarios, quick)
     lines += paper
+    targets = targets_section(runs)
+    if targets:
+        lines += ["### Realistic-sensing targets", "",
+                  "Every policy is told the scenario's sensing model (never its disturbance): the ADRC's observer "
+                  "time scale eps and SMC's boundary layer come from the noise-propagation rule "
+                  "(`hexa_gym.controllers.tuning`); the chosen values are listed under *Gains and rates*.", "",
+                  *targets, ""]  # fmt: skip
     lines += ["### Where we match, beat and fall short", ""]
     for k in ("beats", "matches", "differs", "falls short"):
         for item in tally[k]:

@@ -115,21 +115,29 @@ class ADRCPolicy(ClassicalPolicy):
         self.tuning: Any = None  # set by for_sensing
 
     @classmethod
-    def for_sensing(cls, model: Any, observer_gains: ObserverGains | None = None, **kwargs: Any) -> ADRCPolicy:
+    def for_sensing(
+        cls, model: Any, observer_gains: ObserverGains | None = None, design_step_n: float = 0.5, **kwargs: Any
+    ) -> ADRCPolicy:
         """An ADRC whose observer time scale eps suits the sensing model ``model``.
 
         ``model``: a :class:`hexa_gym.sensing.SensingModel` or a preset name. eps minimises the
         predicted position error from the noise plus a stated 0.5 N force step, keeping the
         rotor-thrust noise within the hover thrust (:func:`hexa_gym.controllers.tuning.choose_eps`).
-        Other keyword arguments go to the constructor (``params``, ``control_dt``, ``gains`` ...);
-        the choice is in :attr:`tuning`. ``ValueError`` for NaN or negative noise, rate or delay.
+        ``design_step_n`` is that step in N. Other keyword arguments go to the constructor
+        (``params``, ``control_dt``, ``gains`` ...); the choice is in :attr:`tuning`.
+        ``ValueError`` naming the argument for NaN or negative noise, rate, delay, step or period.
         """
         from hexa_gym.controllers.tuning import observer_gains_for
 
         gains = resolve_feedback(kwargs.get("gains", "default"))
         params = kwargs.get("params") or HexarotorParams()
-        dt = kwargs.get("control_dt") or 1.0 / float(kwargs.get("control_hz", 250.0))
-        og, tuning = observer_gains_for(model, observer_gains, gains=gains, params=params, control_dt=dt)
+        dt = kwargs.get("control_dt")
+        if dt is None:
+            hz = kwargs.get("control_hz", 250.0)
+            dt = 1.0 / hz if isinstance(hz, (int, float)) and hz > 0 else float("nan")
+        og, tuning = observer_gains_for(
+            model, observer_gains, gains=gains, params=params, control_dt=dt, step_n=design_step_n
+        )
         policy = cls(observer_gains=og, **kwargs)
         policy.tuning = tuning
         return policy

@@ -169,28 +169,29 @@ def box_least_squares(
     m, n = C.shape
     X = np.linalg.solve(H, C.T).T if x0 is None else x0.copy()
     d = np.diag(H)
-    lo = X < 0.0
-    hi = X > upper
     eye = np.eye(n)
-    done = np.zeros(m, dtype=bool)
+    lo, hi = X < 0.0, X > upper
+    todo = np.arange(m)  # rows whose active sets still change
+    converged = np.zeros(m, dtype=bool)
     for _ in range(max_iter):
-        active = lo | hi
+        Ct, lt, ht = C[todo], lo[todo], hi[todo]
+        active = lt | ht
         M = np.where(active[:, :, None], eye, H)
-        rhs = np.where(lo, 0.0, np.where(hi, upper, C))
-        X = np.linalg.solve(M, rhs[:, :, None])[:, :, 0]
-        grad = X @ H - C  # H symmetric
-        v = X - grad / d
-        new_lo = np.where(active, v < 0.0, X < 0.0)
-        new_hi = np.where(active, v > upper, X > upper)
-        done = np.all(new_lo == lo, axis=1) & np.all(new_hi == hi, axis=1)
-        lo, hi = new_lo, new_hi
-        if done.all():
+        Xt = np.linalg.solve(M, np.where(lt, 0.0, np.where(ht, upper, Ct))[:, :, None])[:, :, 0]
+        v = Xt - (Xt @ H - Ct) / d  # H symmetric
+        new_lo = np.where(active, v < 0.0, Xt < 0.0)
+        new_hi = np.where(active, v > upper, Xt > upper)
+        same = np.all(new_lo == lt, axis=1) & np.all(new_hi == ht, axis=1)
+        X[todo], lo[todo], hi[todo] = Xt, new_lo, new_hi
+        converged[todo[same]] = True
+        todo = todo[~same]
+        if todo.size == 0:
             break
-    tol = 1e-9 * (1.0 + np.abs(C).max(axis=1))
+    tol = 1e-9 * (1.0 + np.abs(C).max(axis=1))[:, None]
     grad = X @ H - C
-    ok = done & np.all(X >= -1e-12, axis=1) & np.all(X <= upper * (1 + 1e-12), axis=1)
-    ok &= np.all(np.where(lo, grad >= -tol[:, None], True) & np.where(hi, grad <= tol[:, None], True), axis=1)
-    ok &= np.all(np.where(lo | hi, True, np.abs(grad) <= tol[:, None] * 1e3), axis=1)
+    ok = converged & np.all(X >= -1e-12, axis=1) & np.all(X <= upper * (1 + 1e-12), axis=1)
+    ok &= np.all(np.where(lo, grad >= -tol, True) & np.where(hi, grad <= tol, True), axis=1)
+    ok &= np.all(np.where(lo | hi, True, np.abs(grad) <= 1e3 * tol), axis=1)
     for i in np.flatnonzero(~ok):
         X[i] = _primal_active_set(H, C[i], upper)
     return np.clip(X, 0.0, upper)

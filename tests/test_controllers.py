@@ -287,3 +287,91 @@ def test_yaw_step_keeps_position_with_prioritised_allocation() -> None:
     assert any(saturated)  # the step does saturate the rotors ...
     assert max(errors) < 0.03  # ... and the position holds
     assert abs(obs[5] - math.radians(90.0)) < math.radians(1.0)
+
+
+# ----------------------------------------------------------------------------- batches (array code)
+def _obs_sequence(n_envs: int, steps: int, seed: int = 0) -> np.ndarray:
+    """Smooth hover-like observations (steps, n_envs, 30), one yaw near +pi to exercise the wrap."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(steps)[:, None] * 0.004
+    out = np.zeros((steps, n_envs, 30))
+    phase = rng.uniform(0, 2 * np.pi, (n_envs, 6))
+    amp = np.array([0.05, 0.05, 0.05, 0.05, 0.05, 0.1])
+    for k in range(n_envs):
+        x1 = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.3 * k]) + amp * np.sin(2.0 * t + phase[k])
+        x2 = amp * 2.0 * np.cos(2.0 * t + phase[k])
+        out[:, k] = [build_observation(a, b, (0.2, 0.0, 2.0, 0.0, 0.0, np.pi - 0.05), np.zeros(6), np.zeros(6))
+                     for a, b in zip(x1, x2)]  # fmt: skip
+    return out
+
+
+@pytest.mark.parametrize("cls", [ADRCPolicy, SMCPolicy, PDPolicy], ids=lambda c: c.__name__)
+def test_a_batch_equals_one_policy_per_env(cls) -> None:
+    n, steps = 4, 120
+    seq = _obs_sequence(n, steps)
+    batch = cls(observer_on_after_s=0.1) if cls is ADRCPolicy else cls()
+    singles = [cls(observer_on_after_s=0.1) if cls is ADRCPolicy else cls() for _ in range(n)]
+    for j in range(steps):
+        starts = np.zeros(n, dtype=bool) if j else np.ones(n, dtype=bool)
+        if j == 60:
+            starts[2] = True  # env 2 starts a new episode mid-way
+        actions, _ = batch.predict(seq[j], episode_start=starts)
+        expected = [p.predict(seq[j, k], episode_start=bool(starts[k]))[0] for k, p in enumerate(singles)]
+        assert_allclose(actions, np.array(expected), rtol=1e-9, atol=1e-4)  # rad/s; sqrt of ~1e-15 N near 0
+    assert_allclose(batch.last_wrench, singles[0].last_wrench, rtol=1e-9, atol=1e-9)
+    if cls is ADRCPolicy:
+        assert_allclose(batch.disturbance_estimate, singles[0].disturbance_estimate, rtol=1e-9, atol=1e-9)
+
+
+def test_batch_and_single_bad_episode_start() -> None:
+    policy = PDPolicy()
+    with pytest.raises(ValueError, match="episode_start must be a bool"):
+        policy.predict(hover_obs(), episode_start=[True, False, True])
+    with pytest.raises(ValueError, match="episode_start must be a bool or have shape \\(2,\\)"):
+        policy.predict(np.stack([hover_obs()] * 2), episode_start=[True, False, True])
+
+
+# ----------------------------------------------------------------------------- hardening (issue 11)
+def test_smeso_with_three_channels_works_and_bad_angle_channels_are_named() -> None:
+    """Issue 11 #11: SMESO(n_channels=3) raised IndexError (its default angle channels were 3-5)."""
+    from hexa_gym.controllers import SMESO
+
+    obs = SMESO(n_channels=3)
+    obs.reset(x1=np.zeros(3))
+    obs.update(np.full(3, 0.01), np.zeros(3))
+    assert obs.x3_hat.shape == (3,) and np.all(np.isfinite(obs.x3_hat))
+    with pytest.raises(ValueError, match="angle_channels"):
+        SMESO(n_channels=3, angle_channels=(3,))
+    with pytest.raises(ValueError, match="n_channels"):
+        SMESO(n_channels=0)
+
+
+@pytest.mark.parametrize("cls", [ADRCPolicy, SMCPolicy, PDPolicy], ids=lambda c: c.__name__)
+@pytest.mark.parametrize("value", [1e308, 6e307, -1e7])
+def test_huge_finite_observation_is_rejected_not_turned_into_nan(cls, value) -> None:
+    """Issue 11 #12: PD at 1e308 and ADRC at 6e307 returned NaN actions silently."""
+    policy = cls()
+    policy.predict(hover_obs(), episode_start=True)
+    obs = hover_obs()
+    obs[0] = value
+    with pytest.raises(ValueError, match="x exceed"):
+        policy.predict(obs)
+    with pytest.raises(ValueError, match="x exceed"):
+        policy.predict(np.stack([hover_obs(), obs]))
+
+
+@pytest.mark.parametrize("dtype", [np.int8, np.int64, bool, "U3"])
+def test_non_float_action_dtype_is_rejected(dtype) -> None:
+    """Issue 11 #13: ADRCPolicy(dtype=np.int8) returned speeds wrapped to -115."""
+    with pytest.raises(TypeError, match="dtype must be a floating-point dtype"):
+        ADRCPolicy(dtype=dtype)
+    assert PDPolicy(dtype=np.float32).predict(hover_obs())[0].dtype == np.float32
+
+
+def test_pd_warns_for_sampled_unstable_gains_like_adrc() -> None:
+    """Issue 11 #18: Table 1's attitude gains are unstable at 250 Hz with the motor lag (NOTES E9)."""
+    with pytest.warns(RuntimeWarning, match="PDPolicy: at 250 Hz .* unstable in channel"):
+        PDPolicy(gains="paper")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        PDPolicy()

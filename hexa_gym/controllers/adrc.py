@@ -18,7 +18,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.controllers.base import ClassicalPolicy
+from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, _View
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, resolve_feedback
 from hexa_gym.controllers.observers import SMESO, LinearESO
 from hexa_gym.controllers.stability import worst_spectral_radius
@@ -35,6 +35,41 @@ class _ADRCMemory:
     last_wrench: list[float] = field(default_factory=lambda: [0.0] * 6)
     last_achieved: Array = field(default_factory=lambda: np.zeros(6))
     last_eta: list[float] = field(default_factory=lambda: [0.0] * 3)
+
+
+@dataclass
+class _ADRCBatch:
+    """Memory of ``n`` envs: one observer with the 6 n channels stacked env by env."""
+
+    observer: SMESO
+    steps: NDArray[np.int64]  # (n,)
+    last_bu: Array  # (n, 6)
+    last_wrench: Array  # (n, 6)
+    last_achieved: Array  # (n, 6)
+    last_eta: Array  # (n, 3)
+
+
+class _ObserverSlice:
+    """Env ``k``'s six channels of a stacked batch observer (read-only estimates)."""
+
+    def __init__(self, observer: SMESO, k: int) -> None:
+        self._observer, self._cols = observer, slice(6 * k, 6 * k + 6)
+
+    @property
+    def x1_hat(self) -> Array:
+        return self._observer._Z[0, self._cols].copy()
+
+    @property
+    def x2_hat(self) -> Array:
+        return self._observer._Z[1, self._cols].copy()
+
+    @property
+    def x3_hat(self) -> Array:
+        return self._observer._Z[2, self._cols].copy()
+
+    @property
+    def _Z(self) -> Array:
+        return self._observer._Z[:, self._cols]
 
 
 class ADRCPolicy(ClassicalPolicy):
@@ -178,28 +213,75 @@ class ADRCPolicy(ClassicalPolicy):
         cls = LinearESO if self.observer_kind == "linear" else SMESO
         return _ADRCMemory(observer=cls(self.observer_gains, self.control_dt))
 
+    def _law(self, o: Any, x3: Any, active: Any, ops: Any) -> list[Any]:
+        """Eq. 29 on observation columns: ``kp x1~ + kd x2~ + x2d_dot - active x3_hat`` (floats or arrays)."""
+        e1, e2 = self._errors(o, ops)
+        kp, kd = self._kp_l, self._kd_l
+        return [kp[i] * e1[i] + kd[i] * e2[i] + o[24 + i] - active * x3[i] for i in range(6)]
+
     def _act(self, obs: Array, memory: _ADRCMemory) -> Array:
         observer = memory.observer
         if memory.steps == 0:
             observer.reset(x1=obs[0:6], x2=obs[6:12], x3=self._x3_prior)
         else:
             observer.update(obs[0:6], memory.last_bu)
-        ol = obs.tolist()
-        e1, e2 = self._errors(ol)
-        kp, kd = self._kp_l, self._kd_l
-        if memory.steps >= self._on_after_steps:  # eq. 29: v - x3_hat + x2d_dot
-            x3 = observer._Z[2].tolist()
-            a = [kp[i] * e1[i] + kd[i] * e2[i] + ol[24 + i] - x3[i] for i in range(6)]
-        else:
-            a = [kp[i] * e1[i] + kd[i] * e2[i] + ol[24 + i] for i in range(6)]
+        o = obs.tolist()
+        active = 1.0 if memory.steps >= self._on_after_steps else 0.0  # observer in the feedback yet?
+        a = self._law(o, observer._Z[2].tolist(), active, SCALAR_OPS)
         memory.steps += 1
-        eta = ol[3:6]
+        eta = o[3:6]
         u, cache = self._wrench_from_accel(a, eta)
         action, achieved = self._allocate(u)
         memory.last_bu = self._accel_from_wrench(achieved.tolist(), cache)
         memory.last_wrench = u
         memory.last_achieved = achieved
         memory.last_eta = eta
+        return action
+
+    # ------------------------------------------------------------------ batch
+    def _new_batch(self, n: int) -> _ADRCBatch:
+        cls = LinearESO if self.observer_kind == "linear" else SMESO
+        angles = tuple(6 * k + i for k in range(n) for i in (3, 4, 5))
+        observer = cls(self.observer_gains, self.control_dt, n_channels=6 * n, angle_channels=angles)
+        z = np.zeros((n, 6))
+        return _ADRCBatch(observer, np.zeros(n, dtype=np.int64), z.copy(), z.copy(), z.copy(), np.zeros((n, 3)))
+
+    def _reset_batch(self, batch: _ADRCBatch, mask: Any) -> None:
+        batch.steps[mask] = 0
+
+    def _batch_view(self, batch: _ADRCBatch) -> _View:
+        return _View(
+            observer=_ObserverSlice(batch.observer, 0),
+            steps=int(batch.steps[0]),
+            last_bu=batch.last_bu[0],
+            last_wrench=batch.last_wrench[0],
+            last_achieved=batch.last_achieved[0],
+            last_eta=batch.last_eta[0],
+        )
+
+    def _act_batch(self, obs: Array, batch: _ADRCBatch) -> Array:
+        n = obs.shape[0]
+        observer = batch.observer
+        fresh = batch.steps == 0
+        if fresh.all():
+            observer.reset(x1=obs[:, 0:6].reshape(-1), x2=obs[:, 6:12].reshape(-1), x3=np.tile(self._x3_prior, n))
+        else:
+            observer.update(obs[:, 0:6].reshape(-1), batch.last_bu.reshape(-1))
+            if fresh.any():
+                cols = (6 * np.flatnonzero(fresh)[:, None] + np.arange(6)).reshape(-1)
+                k = int(fresh.sum())
+                observer.reset_channels(
+                    cols, obs[fresh, 0:6].reshape(-1), obs[fresh, 6:12].reshape(-1), np.tile(self._x3_prior, k)
+                )
+        o = obs.T
+        active = (batch.steps >= self._on_after_steps).astype(float)
+        a = self._law(o, observer._Z[2].reshape(n, 6).T, active, ARRAY_OPS)
+        batch.steps += 1
+        u, cache = self._wrench_from_accel(a, o[3:6], ARRAY_OPS)
+        batch.last_wrench = np.stack(u, axis=1)
+        action, batch.last_achieved = self._allocate(batch.last_wrench)
+        batch.last_bu = np.stack(self._accel_from_wrench(batch.last_achieved.T, cache), axis=1)
+        batch.last_eta = obs[:, 3:6].copy()
         return action
 
     # ------------------------------------------------------------------ logging

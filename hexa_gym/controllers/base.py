@@ -4,9 +4,15 @@ A policy maps the env's observation (:mod:`hexa_gym.observation`) to rotor speed
 rad/s (or to a body wrench for envs built with ``action_mode="wrench"``). Every classical law
 here computes a desired acceleration ``a`` (6,) in the paper's coordinates, turns it into the
 body wrench ``u = B2(eta)^-1 a`` (eq. 23 and after) with the *nominal* params it was given, and
-allocates it to rotor speeds (eqs. 38-39). Internal state (observer estimates, step counters)
-lives in one "memory" per env, so a batch of observations from a vectorised env, shape
-``(n_envs, 30)``, is handled env by env.
+allocates it to rotor speeds (eqs. 38-39, saturation-aware). Internal state (observer estimates,
+step counters) lives in a "memory": one observation (30,) uses a memory of floats, a batch from a
+vectorised env, shape ``(n_envs, 30)``, one memory of arrays with a leading (or channel-stacked)
+env axis, so a batch costs array operations, not a Python loop over envs.
+
+**One formula for both.** The laws are written once, on "columns": ``o[k]`` is observation entry
+``k``, a float for one env (a list of floats) or an array of shape (n_envs,) (rows of ``obs.T``).
+Only ``+ - * /`` and the functions of :class:`_Ops` appear in them (``math`` for floats, numpy for
+arrays), so the same lines serve a single env (fast scalar Python) and a batch.
 """
 
 from __future__ import annotations
@@ -28,6 +34,48 @@ DEFAULT_CONTROL_HZ = 250.0
 """The env's default control rate in Hz."""
 
 _TWO_PI = 2.0 * math.pi
+OBS_LIMIT = 1.0e6
+"""Largest magnitude accepted in an observation entry (m, rad, m/s ...); beyond it the laws overflow."""
+
+
+class _Ops:
+    """The few functions the laws use, for one env (floats, ``math``)."""
+
+    sin = staticmethod(math.sin)
+    cos = staticmethod(math.cos)
+
+    @staticmethod
+    def wrap(e: float) -> float:
+        """Angle in rad wrapped to [-pi, pi)."""
+        return e if -math.pi <= e < math.pi else e - _TWO_PI * math.floor((e + math.pi) / _TWO_PI)
+
+    @staticmethod
+    def clip1(v: float) -> float:
+        return -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
+
+    @staticmethod
+    def sign(v: float) -> float:
+        return float((v > 0.0) - (v < 0.0))
+
+
+class _ArrayOps:
+    """The same functions for a batch (numpy arrays of shape (n_envs,))."""
+
+    sin = staticmethod(np.sin)
+    cos = staticmethod(np.cos)
+
+    @staticmethod
+    def wrap(e: Array) -> Array:
+        return e - _TWO_PI * np.floor((e + math.pi) / _TWO_PI)
+
+    @staticmethod
+    def clip1(v: Array) -> Array:
+        return np.clip(v, -1.0, 1.0)
+
+    sign = staticmethod(np.sign)
+
+
+SCALAR_OPS, ARRAY_OPS = _Ops(), _ArrayOps()
 
 
 class ClassicalPolicy(ABC):
@@ -74,7 +122,15 @@ class ClassicalPolicy(ABC):
             raise ValueError(f"action_mode must be 'speeds' or 'wrench', got {action_mode!r}")
         self.control_dt = dt
         self.action_mode = action_mode
-        self.dtype = np.dtype(dtype)
+        try:
+            self.dtype = np.dtype(dtype)
+        except TypeError as exc:
+            raise TypeError(f"dtype must be a floating-point dtype (float32, float64), got {dtype!r}") from exc
+        if not np.issubdtype(self.dtype, np.floating):
+            raise TypeError(
+                f"dtype must be a floating-point dtype (float32, float64), got {self.dtype}: "
+                "rotor speeds of up to 1500 rad/s would wrap around or be truncated"
+            )
         self.allocator = Allocator(self.params)
         self._mass = float(self.params.mass)
         self._inertia = np.asarray(self.params.inertia, dtype=float)
@@ -82,6 +138,8 @@ class ClassicalPolicy(ABC):
         self._F = self.allocator.matrix
         self._inv_k_f = 1.0 / float(self.params.k_f)
         self._memories: list[Any] = [self._new_memory()]
+        self._batch: Any = None  # memory of arrays for a batch of observations
+        self._batched = False  # whether the last call was a batch
 
     # --------------------------------------------------------------- construction
     @classmethod
@@ -135,30 +193,41 @@ class ClassicalPolicy(ABC):
             if obs.shape[0] != OBS_SIZE:
                 raise ValueError(f"observation must have shape ({OBS_SIZE},) or (n_envs, {OBS_SIZE}), got {obs.shape}")
             self._check_finite(obs)
-            if len(self._memories) != 1:
-                self._memories = [self._new_memory()]
-            if episode_start is not None and bool(np.any(episode_start)):
+            start = False
+            if episode_start is not None:
+                es = np.asarray(episode_start)
+                if es.size != 1:
+                    raise ValueError(
+                        f"episode_start must be a bool (or one value) for a single observation, got shape {es.shape}"
+                    )
+                start = bool(es.reshape(-1)[0])
+            if self._batched:
+                self._memories, self._batched = [self._new_memory()], False
+            if start:
                 self._memories[0] = self._new_memory()
             return self._act(obs, self._memories[0]).astype(self.dtype, copy=False), state
-        if obs.ndim != 2 or obs.shape[1] != OBS_SIZE:
+        if obs.ndim != 2 or obs.shape[1] != OBS_SIZE or obs.shape[0] < 1:
             raise ValueError(f"observation must have shape ({OBS_SIZE},) or (n_envs, {OBS_SIZE}), got {obs.shape}")
         n = obs.shape[0]
         self._check_finite(obs)
-        if len(self._memories) != n:
-            self._memories = [self._new_memory() for _ in range(n)]
-        starts = (
-            np.zeros(n, dtype=bool) if episode_start is None else np.broadcast_to(np.asarray(episode_start, bool), (n,))
-        )
-        actions = []
-        for i in range(n):
-            if starts[i]:
-                self._memories[i] = self._new_memory()
-            actions.append(self._act(obs[i], self._memories[i]))
-        return np.stack(actions).astype(self.dtype, copy=False), state
+        if episode_start is None:
+            starts = np.zeros(n, dtype=bool)
+        else:
+            es = np.asarray(episode_start, dtype=bool)
+            if es.size not in (1, n):
+                raise ValueError(f"episode_start must be a bool or have shape ({n},) for {n} envs, got {es.shape}")
+            starts = np.broadcast_to(es.reshape(-1), (n,))
+        if not self._batched or self._batch is None or self._batch_size(self._batch) != n:
+            self._batch, self._batched = self._new_batch(n), True
+        elif starts.any():
+            self._reset_batch(self._batch, starts)
+        return self._act_batch(obs, self._batch).astype(self.dtype, copy=False), state
 
     def reset(self) -> None:
         """Clear the internal state of every env."""
-        self._memories = [self._new_memory() for _ in self._memories]
+        self._memories = [self._new_memory()]
+        if self._batch is not None:
+            self._batch = self._new_batch(self._batch_size(self._batch))
 
     def __call__(self, observation: ArrayLike) -> Array:
         """``predict(observation)[0]``."""
@@ -166,8 +235,8 @@ class ClassicalPolicy(ABC):
 
     @property
     def memory(self) -> Any:
-        """Internal state of the first (or only) env."""
-        return self._memories[0]
+        """Internal state of the first (or only) env (a view of env 0 of the batch after a batched call)."""
+        return self._batch_view(self._batch) if self._batched else self._memories[0]
 
     @property
     def last_wrench(self) -> Array:
@@ -199,24 +268,53 @@ class ClassicalPolicy(ABC):
     def _act(self, obs: Array, memory: Any) -> Array:
         """Action for one validated observation of shape (30,)."""
 
+    @abstractmethod
+    def _new_batch(self, n: int) -> Any:
+        """Fresh internal state for ``n`` envs (arrays)."""
+
+    @abstractmethod
+    def _reset_batch(self, batch: Any, mask: NDArray[np.bool_]) -> None:
+        """Reset the envs where ``mask`` (n,) is True."""
+
+    @abstractmethod
+    def _act_batch(self, obs: Array, batch: Any) -> Array:
+        """Actions (n, n_rotors) for validated observations (n, 30)."""
+
+    @staticmethod
+    def _batch_size(batch: Any) -> int:
+        return int(batch.last_wrench.shape[0])
+
+    def _batch_view(self, batch: Any) -> Any:
+        """What :attr:`memory` shows after a batched call: env 0's entries."""
+        return _View(last_wrench=batch.last_wrench[0], last_achieved=batch.last_achieved[0])
+
     # --------------------------------------------------------------- shared math
     @staticmethod
     def _check_finite(obs: Array) -> None:
-        if not math.isfinite(float(obs.sum())) and not np.all(np.isfinite(obs)):
+        """``ValueError`` naming the fields that are NaN, inf or beyond :data:`OBS_LIMIT` in magnitude."""
+        if not float(np.abs(obs).max()) <= OBS_LIMIT:  # NaN fails too
             flat = obs.reshape(-1, OBS_SIZE)
-            bad = [FIELD_NAMES[j] for j in sorted(set((np.flatnonzero(~np.isfinite(flat)) % OBS_SIZE).tolist()))]
-            raise ValueError(f"observation has non-finite entries: {', '.join(bad)}")
+            nonfinite = sorted(set((np.flatnonzero(~np.isfinite(flat)) % OBS_SIZE).tolist()))
+            if nonfinite:
+                bad = [FIELD_NAMES[j] for j in nonfinite]
+                raise ValueError(f"observation has non-finite entries: {', '.join(bad)}")
+            huge = sorted(set((np.flatnonzero(np.abs(flat) > OBS_LIMIT) % OBS_SIZE).tolist()))
+            raise ValueError(
+                f"observation entries {', '.join(FIELD_NAMES[j] for j in huge)} exceed {OBS_LIMIT:g} in magnitude "
+                "(m, rad, m/s, rad/s): not a state this airframe can be in"
+            )
 
-    def _wrench_from_accel(self, a: list[float], eta: list[float]) -> tuple[list[float], tuple[float, ...]]:
-        """``u = B2(eta)^-1 a = (m R_b^T a_p, I_b Omega a_eta)`` in N and N m (closed form, floats).
+    def _wrench_from_accel(self, a: Any, eta: Any, ops: Any = SCALAR_OPS) -> tuple[list[Any], tuple[Any, ...]]:
+        """``u = B2(eta)^-1 a = (m R_b^T a_p, I_b Omega a_eta)`` in N and N m (closed form).
 
-        Returns the wrench and a cache of ``R_b`` (row-major, 9 entries) and ``(sin phi, cos phi,
-        sin theta, cos theta)`` for :meth:`_accel_from_wrench`.
+        ``a`` (6 entries) and ``eta`` (3) are floats (``ops = SCALAR_OPS``) or arrays of shape (n,)
+        (``ARRAY_OPS``). Returns the wrench (6 entries) and a cache of ``R_b`` (row-major, 9 entries)
+        and ``(sin phi, cos phi, sin theta, cos theta)`` for :meth:`_accel_from_wrench`.
         """
-        phi, theta, psi = eta
-        sf, cf = math.sin(phi), math.cos(phi)
-        st, ct = math.sin(theta), math.cos(theta)
-        sp, cp = math.sin(psi), math.cos(psi)
+        phi, theta, psi = eta[0], eta[1], eta[2]
+        sf, cf = ops.sin(phi), ops.cos(phi)
+        st, ct = ops.sin(theta), ops.cos(theta)
+        sp, cp = ops.sin(psi), ops.cos(psi)
         r00, r01, r02 = cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf
         r10, r11, r12 = sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf
         r20, r21, r22 = -st, ct * sf, ct * cf
@@ -233,8 +331,8 @@ class ClassicalPolicy(ABC):
         ]
         return u, (r00, r01, r02, r10, r11, r12, r20, r21, r22, sf, cf, st, ct)
 
-    def _accel_from_wrench(self, u: list[float], cache: tuple[float, ...]) -> list[float]:
-        """``B2(eta) u = (R_b u_f / m, Omega^-1 I_b^-1 u_tau)`` in m/s^2 and rad/s^2 (closed form)."""
+    def _accel_from_wrench(self, u: Any, cache: tuple[Any, ...]) -> list[Any]:
+        """``B2(eta) u = (R_b u_f / m, Omega^-1 I_b^-1 u_tau)`` in m/s^2 and rad/s^2 (closed form, floats or arrays)."""
         r00, r01, r02, r10, r11, r12, r20, r21, r22, sf, cf, st, ct = cache
         fx, fy, fz, tx, ty, tz = u
         inv_m = 1.0 / self._mass
@@ -251,13 +349,12 @@ class ClassicalPolicy(ABC):
         ]
 
     @staticmethod
-    def _errors(ol: list[float]) -> tuple[list[float], list[float]]:
-        """``x1~ = x1d - x1`` (angles wrapped to [-pi, pi)) and ``x2~ = x2d - x2`` from a listed observation."""
-        e1 = [ol[12 + i] - ol[i] for i in range(6)]
+    def _errors(o: Any, ops: Any = SCALAR_OPS) -> tuple[list[Any], list[Any]]:
+        """``x1~ = x1d - x1`` (angles wrapped to [-pi, pi)) and ``x2~ = x2d - x2`` from observation columns ``o``."""
+        e1 = [o[12 + i] - o[i] for i in range(6)]
         for i in (3, 4, 5):
-            if not -math.pi <= e1[i] < math.pi:
-                e1[i] -= _TWO_PI * math.floor((e1[i] + math.pi) / _TWO_PI)
-        e2 = [ol[18 + i] - ol[6 + i] for i in range(6)]
+            e1[i] = ops.wrap(e1[i])
+        e2 = [o[18 + i] - o[6 + i] for i in range(6)]
         return e1, e2
 
     def _allocate(self, u: list[float] | Array) -> tuple[Array, Array]:
@@ -268,7 +365,14 @@ class ClassicalPolicy(ABC):
         solution (thrust and roll/pitch kept first). Returns ``(action, achieved_wrench)``.
         """
         thrusts = self.allocator.feasible_thrusts(np.asarray(u, dtype=float))
-        achieved = self._F @ thrusts
+        achieved = thrusts @ self._F.T
         if self.action_mode == "wrench":
             return achieved, achieved
         return np.sqrt(thrusts * self._inv_k_f), achieved
+
+
+class _View:
+    """Env 0 of a batch memory, with the attribute names of a single-env memory."""
+
+    def __init__(self, **values: Any) -> None:
+        self.__dict__.update(values)

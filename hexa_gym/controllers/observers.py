@@ -39,6 +39,11 @@ Array = NDArray[np.float64]
 _TWO_PI = 2.0 * math.pi
 
 
+def _wrap(a: Array) -> Array:
+    """Angles in rad wrapped to [-pi, pi) (array code)."""
+    return a - _TWO_PI * np.floor((a + math.pi) / _TWO_PI)
+
+
 def _ramp_columns(Ao: Array, b: Array, h: float) -> Array:
     """Response after ``h`` of ``z_dot = Ao z + b y`` to ``y(s) = s`` (first-order hold), shape (3, 1)."""
     big = np.zeros((5, 5))
@@ -77,17 +82,27 @@ class SMESO:
         gains: ObserverGains | None = None,
         dt: float = 1.0 / 250.0,
         n_channels: int = 6,
-        angle_channels: tuple[int, ...] = (3, 4, 5),
+        angle_channels: tuple[int, ...] | None = None,
     ) -> None:
         self.gains = ObserverGains() if gains is None else gains
         if not isinstance(self.gains, ObserverGains):
             raise TypeError(f"gains must be an ObserverGains, got {type(gains).__name__}")
-        if not (math.isfinite(dt) and dt > 0.0):
+        if not (isinstance(dt, (int, float, np.integer, np.floating)) and math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be a finite number > 0 s, got {dt!r}")
+        if isinstance(n_channels, bool) or not isinstance(n_channels, (int, np.integer)) or n_channels < 1:
+            raise ValueError(f"n_channels must be an integer >= 1, got {n_channels!r}")
         self.dt = float(dt)
         self.n_channels = int(n_channels)
+        if angle_channels is None:  # the paper's x1 = (p, eta): channels 3-5 are angles
+            angle_channels = (3, 4, 5) if self.n_channels == 6 else ()
+        idx = [int(i) for i in angle_channels]
+        if any(not 0 <= i < self.n_channels for i in idx):
+            raise ValueError(
+                f"angle_channels must be channel indices in [0, {self.n_channels - 1}] (n_channels={self.n_channels}), "
+                f"got {tuple(angle_channels)!r}"
+            )
         self._angles = np.zeros(self.n_channels, dtype=bool)
-        self._angles[list(angle_channels)] = True
+        self._angles[idx] = True
         self._any_angle = bool(self._angles.any())
         self.substeps = int(self.gains.substeps)
         h = self.dt / self.substeps
@@ -112,6 +127,8 @@ class SMESO:
         self._Z = self._S[:3]
         self._y_prev = np.zeros(self.n_channels)
         self._angle_idx = [int(i) for i in np.flatnonzero(self._angles)]
+        self._angle_arr = np.flatnonzero(self._angles)
+        self._vector_wrap = len(self._angle_idx) > 6  # many envs stacked: wrap in array code
         self.initialized = False
         if self.use_sign and delta > 0.0:
             # inside the layer the held sat term is an explicit linear gain: check the sampled error map
@@ -134,6 +151,20 @@ class SMESO:
         self._y_prev[:] = self._S[0]
         self.initialized = x1 is not None
 
+    def reset_channels(
+        self, channels: ArrayLike, x1: ArrayLike, x2: ArrayLike | None = None, x3: ArrayLike | None = None
+    ) -> None:
+        """Set the estimates of some channels only (the others keep theirs): ``x1`` (and ``x2``, ``x3``, default 0)."""
+        c = np.asarray(channels, dtype=int)
+        S = self._S
+        S[:, c] = 0.0
+        S[0, c] = x1
+        if x2 is not None:
+            S[1, c] = x2
+        if x3 is not None:
+            S[2, c] = x3
+        self._y_prev[c] = S[0, c]
+
     def update(self, y: ArrayLike, bu: ArrayLike) -> None:
         """Advance one control step with the newest measured pose ``y`` and the last input.
 
@@ -153,7 +184,11 @@ class SMESO:
         S[3] = y_prev
         S[4] = y
         S[4] -= y_prev  # pose change over the step
-        if self._angle_idx:  # unwrap angles next to the estimate (rarely needed)
+        if self._vector_wrap:
+            ai = self._angle_arr
+            S[3, ai] = S[0, ai] + _wrap(S[3, ai] - S[0, ai])
+            S[4, ai] = _wrap(S[4, ai])
+        elif self._angle_idx:  # unwrap angles next to the estimate (rarely needed)
             d0, dy, zl = (S[3] - S[0]).tolist(), S[4].tolist(), S[0].tolist()
             for i in self._angle_idx:
                 if not -math.pi <= d0[i] < math.pi:
@@ -177,7 +212,9 @@ class SMESO:
             S[:3] = M @ S
             if j + 1 < self._steps:
                 S[3] += h * S[4]
-        if self._angle_idx:  # keep the angle estimates in [-pi, pi)
+        if self._vector_wrap:
+            S[0, self._angle_arr] = _wrap(S[0, self._angle_arr])
+        elif self._angle_idx:  # keep the angle estimates in [-pi, pi)
             zl = S[0].tolist()
             for i in self._angle_idx:
                 if not -math.pi <= zl[i] < math.pi:

@@ -9,15 +9,16 @@ action, a constant external force ``F`` (N) leaves the position offset ``F / (m 
 
 from __future__ import annotations
 
-import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.controllers.base import ClassicalPolicy
-from hexa_gym.controllers.gains import FeedbackGains, resolve_feedback
+from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy
+from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, resolve_feedback
+from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.params import HexarotorParams
 
 Array = NDArray[np.float64]
@@ -27,6 +28,12 @@ Array = NDArray[np.float64]
 class _PDMemory:
     last_wrench: Array = field(default_factory=lambda: np.zeros(6))
     last_achieved: Array = field(default_factory=lambda: np.zeros(6))
+
+
+@dataclass
+class _PDBatch:
+    last_wrench: Array  # (n, 6)
+    last_achieved: Array  # (n, 6)
 
 
 class PDPolicy(ClassicalPolicy):
@@ -56,27 +63,55 @@ class PDPolicy(ClassicalPolicy):
         self._kd_l = list(self.gains.kd)
         super().__init__(params, control_hz, control_dt, action_mode, dtype)
         self._g = float(self.params.g)
+        self.stability_margins = self._check_sampled_stability()
+
+    def _check_sampled_stability(self) -> dict[str, float]:
+        """Spectral radius per channel of the sampled loop with motor lag (NOTES E9); warn if >= 1, like ADRC."""
+        taus = (self.params.tau_up, self.params.tau_down)
+        radii = {
+            ch: worst_spectral_radius(p, d, self.control_dt, taus)
+            for ch, p, d in zip(CHANNELS, self.gains.kp, self.gains.kd)
+        }
+        bad = [f"{ch} ({r:.3f})" for ch, r in radii.items() if r >= 1.0]
+        if bad:
+            warnings.warn(
+                f"PDPolicy: at {1.0 / self.control_dt:.0f} Hz with motor lags {taus} s the sampled loop is "
+                f"unstable in channel(s) {', '.join(bad)} (spectral radius >= 1; NOTES E9)",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        return radii
 
     def _new_memory(self) -> _PDMemory:
         return _PDMemory()
 
+    def _new_batch(self, n: int) -> _PDBatch:
+        return _PDBatch(np.zeros((n, 6)), np.zeros((n, 6)))
+
+    def _reset_batch(self, batch: _PDBatch, mask: Any) -> None:
+        batch.last_wrench[mask] = 0.0
+        batch.last_achieved[mask] = 0.0
+
     def desired_acceleration(self, obs: Array) -> list[float]:
         """``v - delta_1 + x2d_dot`` in m/s^2 and rad/s^2 (6 floats), for one observation (30,)."""
-        ol = obs.tolist()
-        e1, e2 = self._errors(ol)
-        d1 = self._delta_1(ol[3:6], ol[9:12])
-        kp, kd = self._kp_l, self._kd_l
-        return [kp[i] * e1[i] + kd[i] * e2[i] + ol[24 + i] - d1[i] for i in range(6)]
+        return self._law(obs.tolist(), SCALAR_OPS)
 
-    def _delta_1(self, eta: list[float], eta_dot: list[float]) -> list[float]:
-        """:func:`hexa_gym.dynamics.delta_1` in closed form for a diagonal inertia (floats).
+    def _law(self, o: Any, ops: Any) -> list[Any]:
+        """``v - delta_1 + x2d_dot`` on observation columns (floats, or arrays (n,) for a batch)."""
+        e1, e2 = self._errors(o, ops)
+        d1 = self._delta_1(o[3:6], o[9:12], ops)
+        kp, kd = self._kp_l, self._kd_l
+        return [kp[i] * e1[i] + kd[i] * e2[i] + o[24 + i] - d1[i] for i in range(6)]
+
+    def _delta_1(self, eta: Any, eta_dot: Any, ops: Any = SCALAR_OPS) -> list[Any]:
+        """:func:`hexa_gym.dynamics.delta_1` in closed form for a diagonal inertia (floats or arrays).
 
         ``M^-1 C eta_dot = Omega^-1 [I^-1 (w x I w) + Omega_dot eta_dot]`` with ``w = Omega eta_dot``.
         """
-        phi, theta, _ = eta
-        dphi, dth, dpsi = eta_dot
-        sf, cf = math.sin(phi), math.cos(phi)
-        st, ct = math.sin(theta), math.cos(theta)
+        phi, theta = eta[0], eta[1]
+        dphi, dth, dpsi = eta_dot[0], eta_dot[1], eta_dot[2]
+        sf, cf = ops.sin(phi), ops.cos(phi)
+        st, ct = ops.sin(theta), ops.cos(theta)
         I0, I1, I2 = self._inertia_l
         w0, w1, w2 = dphi - st * dpsi, cf * dth + ct * sf * dpsi, -sf * dth + ct * cf * dpsi
         b0 = (I2 - I1) * w1 * w2 / I0 - ct * dth * dpsi
@@ -86,10 +121,18 @@ class PDPolicy(ClassicalPolicy):
         return [0.0, 0.0, -self._g, -(b0 + k * st), -(b1 * cf - b2 * sf), -k]
 
     def _act(self, obs: Array, memory: _PDMemory) -> Array:
-        u, _ = self._wrench_from_accel(self.desired_acceleration(obs), obs[3:6].tolist())
+        o = obs.tolist()
+        u, _ = self._wrench_from_accel(self._law(o, SCALAR_OPS), o[3:6])
         action, achieved = self._allocate(u)
         memory.last_wrench = np.array(u)
         memory.last_achieved = achieved
+        return action
+
+    def _act_batch(self, obs: Array, batch: _PDBatch) -> Array:
+        o = obs.T  # o[k]: entry k of every env, shape (n,)
+        u, _ = self._wrench_from_accel(self._law(o, ARRAY_OPS), o[3:6], ARRAY_OPS)
+        batch.last_wrench = np.stack(u, axis=1)
+        action, batch.last_achieved = self._allocate(batch.last_wrench)
         return action
 
     def steady_state_offset(self, force_world: Any) -> Array:

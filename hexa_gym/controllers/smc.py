@@ -18,7 +18,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.controllers.base import ClassicalPolicy
+from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy
 from hexa_gym.controllers.gains import CHANNELS, SMCGains
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.params import HexarotorParams
@@ -31,6 +31,13 @@ class _SMCMemory:
     last_surface: Array = field(default_factory=lambda: np.zeros(6))
     last_wrench: Array = field(default_factory=lambda: np.zeros(6))
     last_achieved: Array = field(default_factory=lambda: np.zeros(6))
+
+
+@dataclass
+class _SMCBatch:
+    last_surface: Array  # (n, 6)
+    last_wrench: Array  # (n, 6)
+    last_achieved: Array  # (n, 6)
 
 
 class SMCPolicy(ClassicalPolicy):
@@ -141,23 +148,47 @@ class SMCPolicy(ClassicalPolicy):
     def _new_memory(self) -> _SMCMemory:
         return _SMCMemory()
 
-    def _act(self, obs: Array, memory: _SMCMemory) -> Array:
-        ol = obs.tolist()
-        e1, e2 = self._errors(ol)
+    def _new_batch(self, n: int) -> _SMCBatch:
+        return _SMCBatch(np.zeros((n, 6)), np.zeros((n, 6)), np.zeros((n, 6)))
+
+    def _reset_batch(self, batch: _SMCBatch, mask: Any) -> None:
+        for arr in (batch.last_surface, batch.last_wrench, batch.last_achieved):
+            arr[mask] = 0.0
+
+    def _batch_view(self, batch: _SMCBatch) -> _SMCMemory:
+        return _SMCMemory(batch.last_surface[0], batch.last_wrench[0], batch.last_achieved[0])
+
+    def _law(self, o: Any, ops: Any) -> tuple[list[Any], list[Any]]:
+        """Eq. 43 on observation columns: the desired acceleration and the surface ``s`` (floats or arrays)."""
+        e1, e2 = self._errors(o, ops)
         kp, kd, lam, inv_phi = self._kp_l, self._kd_l, self._lam_l, self._inv_phi_l
         s = [lam[i] * e1[i] + e2[i] for i in range(6)]
         if self._sign:
-            sw = [(v > 0.0) - (v < 0.0) for v in s]
+            sw = [ops.sign(v) for v in s]
         else:
-            sw = [min(1.0, max(-1.0, s[i] * inv_phi[i])) for i in range(6)]
+            sw = [ops.clip1(s[i] * inv_phi[i]) for i in range(6)]
         a = [kp[i] * sw[i] + kd[i] * e2[i] for i in range(6)]
         if self.feedforward:
-            a = [a[i] + ol[24 + i] for i in range(6)]
-        u, _ = self._wrench_from_accel(a, ol[3:6])
+            a = [a[i] + o[24 + i] for i in range(6)]
+        return a, s
+
+    def _act(self, obs: Array, memory: _SMCMemory) -> Array:
+        o = obs.tolist()
+        a, s = self._law(o, SCALAR_OPS)
+        u, _ = self._wrench_from_accel(a, o[3:6])
         action, achieved = self._allocate(u)
         memory.last_surface = np.array(s)
         memory.last_wrench = np.array(u)
         memory.last_achieved = achieved
+        return action
+
+    def _act_batch(self, obs: Array, batch: _SMCBatch) -> Array:
+        o = obs.T
+        a, s = self._law(o, ARRAY_OPS)
+        u, _ = self._wrench_from_accel(a, o[3:6], ARRAY_OPS)
+        batch.last_surface = np.stack(s, axis=1)
+        batch.last_wrench = np.stack(u, axis=1)
+        action, batch.last_achieved = self._allocate(batch.last_wrench)
         return action
 
     @property

@@ -116,3 +116,32 @@ def test_for_sensing_bad_input_names_the_argument():
         ADRCPolicy.for_sensing("gazebo")
     with pytest.raises(TypeError, match="model must be a SensingModel"):
         ADRCPolicy.for_sensing(0.01)
+
+
+def test_channel_eps_observer_equals_one_observer_per_time_scale():
+    from hexa_gym.controllers import SMESO
+
+    eps = (0.06, 0.06, 0.035, 0.06, 0.06, 0.06)
+    mixed = SMESO(ObserverGains(eps=0.06, channel_eps=eps), DT)
+    slow, fast = SMESO(ObserverGains(eps=0.06), DT), SMESO(ObserverGains(eps=0.035), DT)
+    rng = np.random.default_rng(0)
+    for o in (mixed, slow, fast):
+        o.reset(x1=np.zeros(6))
+    for _ in range(50):
+        y, bu = rng.normal(0, 0.01, 6), rng.normal(0, 0.1, 6)
+        for o in (mixed, slow, fast):
+            o.update(y, bu)
+    assert_allclose(mixed.x3_hat[[0, 1, 3, 4, 5]], slow.x3_hat[[0, 1, 3, 4, 5]], rtol=1e-12, atol=1e-12)
+    assert_allclose(mixed.x3_hat[2], fast.x3_hat[2], rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="channel_eps"):
+        ObserverGains(channel_eps=(0.03, 0.03, -1.0, 0.03, 0.03, 0.03))
+
+
+def test_rotors_tuning_gives_z_a_faster_observer_and_keeps_lateral_gains_within_authority():
+    policy = ADRCPolicy.for_sensing("rotors")
+    og = policy.observer_gains
+    assert og.channel_eps is not None and og.channel_eps[2] < og.eps
+    kp_lat = policy.gains.kp[0]
+    assert 9.0 <= kp_lat and kp_lat * 0.1 <= 1.786  # weakest lateral acceleration at hover, m/s^2 (NOTES E8)
+    given = ADRCPolicy.for_sensing("rotors", gains=ADRCPolicy().gains)
+    assert given.gains == ADRCPolicy().gains  # explicit gains are kept, only eps is chosen

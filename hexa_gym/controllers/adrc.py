@@ -153,42 +153,45 @@ class ADRCPolicy(ClassicalPolicy):
     def for_sensing(
         cls, model: Any, observer_gains: ObserverGains | None = None, design_step_n: float = 0.5, **kwargs: Any
     ) -> ADRCPolicy:
-        """An ADRC whose observer time scale eps suits the sensing model ``model``.
+        """An ADRC whose observer time scale eps (and, with the default gains, lateral bandwidth) suits ``model``.
 
         ``model``: a :class:`hexa_gym.sensing.SensingModel` or a preset name. eps minimises the
-        predicted position error from the noise plus a stated 0.5 N force step, keeping the
-        rotor-thrust noise within the hover thrust (:func:`hexa_gym.controllers.tuning.choose_eps`).
-        ``design_step_n`` is that step in N. Other keyword arguments go to the constructor
-        (``params``, ``control_dt``, ``gains`` ...); the choice is in :attr:`tuning`.
-        ``ValueError`` naming the argument for NaN or negative noise, rate, delay, step or period.
+        predicted position error from the noise plus a stated force step of ``design_step_n`` N,
+        keeping the rotor-thrust noise within the hover thrust; z may get a faster eps
+        (:func:`hexa_gym.controllers.tuning.observer_gains_for`). With ``gains="default"`` (the
+        default) the lateral feedback bandwidth is chosen with it, within the lateral authority;
+        given gains are kept. Other keyword arguments go to the constructor (``params``,
+        ``control_dt`` ...); the choice is in :attr:`tuning`. ``ValueError`` naming the argument for
+        NaN or negative noise, rate, delay, step or period.
         """
-        from hexa_gym.controllers.tuning import observer_gains_for
-
-        gains = resolve_feedback(kwargs.get("gains", "default"))
         params = kwargs.get("params") or HexarotorParams()
         dt = kwargs.get("control_dt")
         if dt is None:
             hz = kwargs.get("control_hz", 250.0)
             dt = 1.0 / hz if isinstance(hz, (int, float)) and hz > 0 else float("nan")
-        og, tuning = observer_gains_for(
-            model, observer_gains, gains=gains, params=params, control_dt=dt, step_n=design_step_n
-        )
-        policy = cls(observer_gains=og, **kwargs)
-        policy.tuning = tuning
-        return policy
+        return cls._tuned(model, observer_gains, design_step_n, params, dt, None, kwargs)
 
     @classmethod
-    def from_env_for_sensing(cls, env: Any, model: Any, **kwargs: Any) -> ADRCPolicy:
-        """:meth:`from_env` with eps from :meth:`for_sensing`."""
-        from hexa_gym.controllers.tuning import observer_gains_for
-
+    def from_env_for_sensing(cls, env: Any, model: Any, design_step_n: float = 0.5, **kwargs: Any) -> ADRCPolicy:
+        """:meth:`from_env` with the gains of :meth:`for_sensing`."""
         base = env.unwrapped if hasattr(env, "unwrapped") else env
         params = kwargs.get("params") or base.params
-        gains = resolve_feedback(kwargs.get("gains", "default"))
-        og, tuning = observer_gains_for(
-            model, kwargs.pop("observer_gains", None), gains=gains, params=params, control_dt=float(base.control_dt)
+        og = kwargs.pop("observer_gains", None)
+        return cls._tuned(model, og, design_step_n, params, float(base.control_dt), env, kwargs)
+
+    @classmethod
+    def _tuned(
+        cls, model: Any, og: Any, step_n: float, params: HexarotorParams, dt: float, env: Any, kwargs: dict[str, Any]
+    ) -> ADRCPolicy:
+        from hexa_gym.controllers.tuning import observer_gains_for
+
+        gains = kwargs.pop("gains", "default")
+        fb, og, tuning = observer_gains_for(model, og, gains, params=params, control_dt=dt, step_n=step_n)
+        policy = (
+            cls(gains=fb, observer_gains=og, **kwargs)
+            if env is None
+            else cls.from_env(env, gains=fb, observer_gains=og, **kwargs)
         )
-        policy = cls.from_env(env, observer_gains=og, **kwargs)
         policy.tuning = tuning
         return policy
 
@@ -196,8 +199,8 @@ class ADRCPolicy(ClassicalPolicy):
         """Spectral radius per channel of the sampled loop with motor lag (NOTES E9); warn if >= 1."""
         taus = (self.params.tau_up, self.params.tau_down)
         radii = {
-            ch: worst_spectral_radius(p, d, self.control_dt, taus, self.observer_gains.beta)
-            for ch, p, d in zip(CHANNELS, self.gains.kp, self.gains.kd)
+            ch: worst_spectral_radius(p, d, self.control_dt, taus, self.observer_gains.channel_beta(i))
+            for i, (ch, p, d) in enumerate(zip(CHANNELS, self.gains.kp, self.gains.kd))
         }
         bad = [f"{ch} ({r:.3f})" for ch, r in radii.items() if r >= 1.0]
         if bad:

@@ -150,6 +150,10 @@ class ObserverGains:
     boundary_layer:
         Width ``delta`` (m or rad) of a boundary layer that replaces ``sign(e)`` by
         ``sat(e / delta)``; 0 gives the printed ``sign``. Default 1e-3 (1 mm, 1 mrad).
+    channel_eps:
+        Optional time scale per channel (x, y, z, roll, pitch, yaw), s, overriding ``eps``
+        there (``None``: ``eps`` everywhere). The sensing tuning rule uses it to give z, whose
+        force costs the rotors little, a faster observer than the lateral channels.
 
     Notes
     -----
@@ -166,8 +170,16 @@ class ObserverGains:
     coefficients: tuple[float, float, float] = (3.0, 3.0, 1.0)
     substeps: int = 1
     boundary_layer: float = 1e-3
+    channel_eps: tuple[float, float, float, float, float, float] | None = None
 
     def __post_init__(self) -> None:
+        if self.channel_eps is not None:
+            ce = as_vector6("channel_eps", self.channel_eps)
+            if not all(v > 0.0 for v in ce):
+                raise ValueError(f"channel_eps must be 6 finite numbers > 0 s, got {self.channel_eps!r}")
+            object.__setattr__(self, "channel_eps", ce)
+            for v in ce:  # every channel obeys the same conditions as eps
+                replace(self, eps=v, channel_eps=None)
         if not (isinstance(self.eps, (int, float)) and math.isfinite(self.eps) and self.eps > 0.0):
             raise ValueError(f"eps must be a finite number > 0 s, got {self.eps!r}")
         k = tuple(float(v) for v in self.k)
@@ -212,6 +224,17 @@ class ObserverGains:
         """Poles of the linear error dynamics, shape (3,) complex (rad/s)."""
         b1, b2, b3 = self.beta
         return np.roots([1.0, b1, b2, b3])
+
+    @property
+    def eps_per_channel(self) -> tuple[float, ...]:
+        """The time scale of each channel (x, y, z, roll, pitch, yaw), s."""
+        return tuple(self.channel_eps) if self.channel_eps is not None else (float(self.eps),) * 6
+
+    def channel_beta(self, channel: int) -> tuple[float, float, float]:
+        """Linear gains of one channel (index 0-5): ``(a1/eps_i, a2/eps_i^2, a3/eps_i^3)``."""
+        a1, a2, a3 = self.coefficients
+        e = self.eps_per_channel[channel]
+        return (a1 / e, a2 / e**2, a3 / e**3)
 
 
 def _sat_or_sign(value: str) -> str:

@@ -105,23 +105,27 @@ class SMESO:
         self._angles[idx] = True
         self._any_angle = bool(self._angles.any())
         self.substeps = int(self.gains.substeps)
-        h = self.dt / self.substeps
-        Ao, Bo = observer_matrices(self.gains.beta)
-        Bo[:, 2] = np.asarray(self.gains.k)
-        Phi, G = zoh_discretize(Ao, Bo, h)
-        self._Phi = Phi
-        self._G_sign = G[:, 2].copy()
         delta = self.gains.boundary_layer if self.use_sign else 0.0
         self._inv_layer = 1.0 / delta if delta > 0.0 else 0.0
         # stacked buffer S (7, n): rows 0-2 the estimates Z = (x1_hat, x2_hat, x3_hat), 3 the pose at
         # the start of the (sub)step, 4 its rate over the step, 5 B2 u, 6 sw(e); Z+ = M @ S
         self._steps = self.substeps if self.use_sign else 1
-        hs = h if self.use_sign else self.dt
-        Phi_s, G_s = zoh_discretize(Ao, Bo, hs)
-        self._M = np.hstack(
-            [Phi_s, G_s[:, 0:1], _ramp_columns(Ao, Bo[:, 0], hs), G_s[:, 1:2], G_s[:, 2:3] * self.use_sign]
+        self._h = self.dt / self.substeps if self.use_sign else self.dt
+        if self.gains.channel_eps is None:
+            eps = np.full(self.n_channels, float(self.gains.eps))
+        elif self.n_channels % 6 == 0:  # x1 = (p, eta), or several of them stacked
+            eps = np.tile(np.asarray(self.gains.channel_eps, dtype=float), self.n_channels // 6)
+        else:
+            raise ValueError(
+                f"gains.channel_eps gives 6 time scales (x, y, z, roll, pitch, yaw); n_channels={self.n_channels} "
+                "is not a multiple of 6: use a scalar eps"
+            )
+        values = sorted(set(eps.tolist()))  # one step matrix per distinct time scale
+        self._groups = (
+            None if len(values) == 1 else [(self._step_matrix(v, delta), np.flatnonzero(eps == v)) for v in values]
         )
-        self._h = hs
+        self._M = self._step_matrix(values[0], delta) if self._groups is None else self._groups[0][0]
+        Ao, Bo = observer_matrices(self.gains.beta)
         self._Phi_step = zoh_discretize(Ao, Bo[:, :2], self.dt)[0]
         self._S = np.zeros((7, self.n_channels))
         self._Z = self._S[:3]
@@ -130,9 +134,17 @@ class SMESO:
         self._angle_arr = np.flatnonzero(self._angles)
         self._vector_wrap = len(self._angle_idx) > 6  # many envs stacked: wrap in array code
         self.initialized = False
+
+    def _step_matrix(self, eps: float, delta: float) -> Array:
+        """``M`` (3, 7) of one (sub)step for time scale ``eps`` s; checks the boundary layer's sampled stability."""
+        a1, a2, a3 = self.gains.coefficients
+        Ao, Bo = observer_matrices((a1 / eps, a2 / eps**2, a3 / eps**3))
+        Bo[:, 2] = np.asarray(self.gains.k)
+        h = self.dt / self.substeps
         if self.use_sign and delta > 0.0:
             # inside the layer the held sat term is an explicit linear gain: check the sampled error map
-            A_err = Phi - np.outer(self._G_sign / delta, [1.0, 0.0, 0.0])
+            Phi, G = zoh_discretize(Ao, Bo, h)
+            A_err = Phi - np.outer(G[:, 2] / delta, [1.0, 0.0, 0.0])
             radius = float(np.max(np.abs(np.linalg.eigvals(A_err))))
             if radius >= 1.0:
                 raise ValueError(
@@ -140,6 +152,11 @@ class SMESO:
                     f"the sampled error dynamics have spectral radius {radius:.3f} >= 1 (k1 h / delta = "
                     f"{self.gains.k[0] * h / delta:.3g}); widen boundary_layer, lower k or raise substeps"
                 )
+        hs = self._h
+        Phi_s, G_s = zoh_discretize(Ao, Bo, hs)
+        return np.hstack(
+            [Phi_s, G_s[:, 0:1], _ramp_columns(Ao, Bo[:, 0], hs), G_s[:, 1:2], G_s[:, 2:3] * self.use_sign]
+        )
 
     # ------------------------------------------------------------------ state
     def reset(self, x1: ArrayLike | None = None, x2: ArrayLike | None = None, x3: ArrayLike | None = None) -> None:
@@ -198,7 +215,7 @@ class SMESO:
         S[4] *= 1.0 / self.dt  # rate of the interpolated pose
         S[5] = bu
         self._y_prev = np.array(y, dtype=float)
-        M = self._M
+        M, groups = self._M, self._groups
         inv_layer = self._inv_layer
         h = self._h
         for j in range(self._steps):
@@ -209,7 +226,11 @@ class SMESO:
                     np.minimum(np.maximum(e, -1.0, out=e), 1.0, out=S[6])
                 else:
                     np.sign(e, out=S[6])
-            S[:3] = M @ S
+            if groups is None:
+                S[:3] = M @ S
+            else:
+                for Mg, idx in groups:
+                    S[:3, idx] = Mg @ S[:, idx]
             if j + 1 < self._steps:
                 S[3] += h * S[4]
         if self._vector_wrap:

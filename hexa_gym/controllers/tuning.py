@@ -41,6 +41,10 @@ from hexa_gym.params import HexarotorParams
 
 THRUST_SIGMAS = 3.0
 """How many standard deviations of thrust noise must fit between the hover thrust and zero."""
+LATERAL_BANDWIDTHS_RAD_S: tuple[float, ...] = (3.0, 3.5, 4.0, 4.5, 5.0)
+"""Candidate lateral (x, y) feedback bandwidths w (kp = w^2, kd = 2 w) tried with the default gains."""
+LATERAL_ERROR_FOR_AUTHORITY_M = 0.1
+"""A lateral position error this large (m) may ask at most the weakest lateral authority: ``kp <= a_min / 0.1``."""
 PHI_GRID: tuple[float, ...] = tuple(float(v) for v in np.round(np.geomspace(0.05, 20.0, 40), 4))
 """Candidate SMC boundary-layer widths phi (m/s, rad/s)."""
 
@@ -109,10 +113,12 @@ class Tuning:
     value: float
     chosen: Candidate
     candidates: tuple[Candidate, ...]
+    value_z: float | None = None
 
     def describe(self) -> dict[str, float | str]:
         c = self.chosen
-        return {"parameter": self.parameter, "value": self.value, "predicted_noise_rms_m": c.noise_rms_m,
+        extra = {} if self.value_z is None else {"value_z": self.value_z}
+        return {"parameter": self.parameter, "value": self.value, **extra, "predicted_noise_rms_m": c.noise_rms_m,
                 "predicted_step_peak_m": c.step_peak_m, "predicted_total_m": c.total_m,
                 "predicted_thrust_std_n": c.thrust_std_n}  # fmt: skip
 
@@ -159,6 +165,10 @@ def choose_eps(
 ) -> Tuning:
     """The ADRC observer time scale eps (s) for a sensing model (see the module docstring).
 
+    Then a second, faster eps for z alone (``Tuning.value_z``): the smallest total z error
+    ``sqrt(noise_z^2 + step_peak_z^2)`` among the admissible eps at most the common one, the
+    others held at the common one (a z force is cheap for the rotors: all six push along z).
+
     Raises ``ValueError`` naming the argument for a NaN or negative ``control_dt``, ``step_n``
     or grid value, or a model with NaN / negative noise.
     """
@@ -168,20 +178,49 @@ def choose_eps(
     step = _check_positive("step_n", step_n, allow_zero=True)
     noises = channel_noises(model, dt, params.g)
     alloc = Allocator(params)
-    cands = []
+    cands, per_eps = [], {}
     for eps in grid:
         _check_positive("grid (eps, s)", eps)
-        beta = (coefficients[0] / eps, coefficients[1] / eps**2, coefficients[2] / eps**3)
-        preds = []
-        for i in range(6):
-            acc = step / params.mass if i < 3 else 0.0
-            worst = None
-            for tau in _taus(params):
-                p = predicted_error(gains.kp[i], gains.kd[i], dt, tau, noises[i], beta, step=acc)
-                worst = p if worst is None or p.total > worst.total or p.radius >= 1.0 else worst
-            preds.append(worst)
+        preds = [_eso_channel(gains, params, dt, noises, i, eps, coefficients, step) for i in range(6)]
+        per_eps[float(eps)] = preds
         cands.append(_score(preds, float(eps), params, alloc))
-    return _pick("eps_s", cands)
+    tuning = _pick("eps_s", cands)
+    # z: its force costs the rotors little (all six push along it), so it may get a faster observer;
+    # the same criterion, restricted to z, with the other channels at the common eps
+    common = per_eps[tuning.value]
+    z_cands = []
+    for eps in grid:
+        if eps > tuning.value:
+            break
+        preds = list(common)
+        preds[2] = per_eps[float(eps)][2]
+        c = _score(preds, float(eps), params, alloc)
+        z_total = math.hypot(preds[2].noise_rms, preds[2].step_peak)
+        z_cands.append((c.admissible, z_total, c))
+    ok = [t for t in z_cands if t[0]]
+    eps_z = min(ok, key=lambda t: t[1])[2].value if ok else tuning.value
+    chosen = _score([*common[:2], per_eps[eps_z][2], *common[3:]], tuning.value, params, alloc)
+    return Tuning("eps_s", tuning.value, chosen, tuning.candidates, eps_z)
+
+
+def _eso_channel(
+    gains: FeedbackGains,
+    params: HexarotorParams,
+    dt: float,
+    noises: tuple[ChannelNoise, ...],
+    i: int,
+    eps: float,
+    coefficients: tuple[float, float, float],
+    step: float,
+) -> Prediction:
+    """The worse (over the two motor time constants) prediction of channel ``i`` with an ESO of time scale eps."""
+    beta = (coefficients[0] / eps, coefficients[1] / eps**2, coefficients[2] / eps**3)
+    acc = step / params.mass if i < 3 else 0.0
+    worst = None
+    for tau in _taus(params):
+        p = predicted_error(gains.kp[i], gains.kd[i], dt, tau, noises[i], beta, step=acc)
+        worst = p if worst is None or p.total > worst.total or p.radius >= 1.0 else worst
+    return worst  # type: ignore[return-value]
 
 
 def choose_boundary_layer(
@@ -221,17 +260,62 @@ def choose_boundary_layer(
     return _pick("phi", cands)
 
 
-def observer_gains_for(model: Any, base: ObserverGains | None = None, **kwargs: Any) -> tuple[ObserverGains, Tuning]:
-    """:class:`ObserverGains` like ``base`` (default ``ObserverGains()``) with eps from :func:`choose_eps`.
+def choose_gains_and_eps(
+    model: Any, params: HexarotorParams | None = None, **kwargs: Any
+) -> tuple[FeedbackGains, Tuning]:
+    """The default feedback gains with the lateral bandwidth, and eps, chosen together for a sensing model.
 
-    The sign gains ``k`` are scaled down if needed to keep ``k3 < 1/eps`` (eq. 27).
+    For each lateral bandwidth of :data:`LATERAL_BANDWIDTHS_RAD_S` whose ``kp = w^2`` keeps
+    ``kp * LATERAL_ERROR_FOR_AUTHORITY_M`` within the weakest lateral acceleration the rotors give at
+    hover (NOTES E8), :func:`choose_eps` is run; the pair with the smallest predicted total wins
+    (the other channels keep their defaults).
     """
     from dataclasses import replace
 
+    from hexa_gym.dynamics import hover_authority
+
+    params = HexarotorParams() if params is None else params
+    base = FeedbackGains()
+    a_min = float(np.min(hover_authority(params)[:2])) / params.mass
+    best: tuple[FeedbackGains, Tuning] | None = None
+    for w in LATERAL_BANDWIDTHS_RAD_S:
+        if w > 3.0 and w * w * LATERAL_ERROR_FOR_AUTHORITY_M > a_min:
+            continue
+        kp, kd = list(base.kp), list(base.kd)
+        kp[0] = kp[1] = w * w
+        kd[0] = kd[1] = 2.0 * w
+        gains = replace(base, kp=tuple(kp), kd=tuple(kd))
+        t = choose_eps(model, gains=gains, params=params, **kwargs)
+        if best is None or (t.chosen.admissible and t.chosen.total_m < best[1].chosen.total_m):
+            best = (gains, t)
+    assert best is not None
+    return best
+
+
+def observer_gains_for(
+    model: Any, base: ObserverGains | None = None, gains: FeedbackGains | str = "default", **kwargs: Any
+) -> tuple[FeedbackGains, ObserverGains, Tuning]:
+    """Feedback gains and :class:`ObserverGains` (like ``base``, default ``ObserverGains()``) for a sensing model.
+
+    ``gains="default"``: the lateral bandwidth and eps are chosen together
+    (:func:`choose_gains_and_eps`); given gains (or ``"paper"``) are kept and only eps is chosen
+    (:func:`choose_eps`). z gets its own faster eps where that helps (``channel_eps``). The sign
+    gains ``k`` are scaled down if needed to keep ``k3 < 1/eps`` (eq. 27).
+    """
+    from dataclasses import replace
+
+    from hexa_gym.controllers.gains import resolve_feedback
+
     base = ObserverGains() if base is None else base
-    tuning = choose_eps(model, coefficients=base.coefficients, **kwargs)
+    if isinstance(gains, str) and gains == "default":
+        fb, tuning = choose_gains_and_eps(model, coefficients=base.coefficients, **kwargs)
+    else:
+        fb = resolve_feedback(gains)
+        tuning = choose_eps(model, gains=fb, coefficients=base.coefficients, **kwargs)
     eps = tuning.value
+    eps_z = tuning.value_z if tuning.value_z is not None else eps
     k = base.k
     if not k[2] < 1.0 / eps:
         k = tuple(v * 0.5 / (eps * k[2]) for v in k)  # type: ignore[assignment]
-    return replace(base, eps=eps, k=k), tuning
+    channel_eps = None if eps_z == eps else (eps, eps, eps_z, eps, eps, eps)
+    return fb, replace(base, eps=eps, k=k, channel_eps=channel_eps), tuning

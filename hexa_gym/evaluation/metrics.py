@@ -24,7 +24,8 @@ Definitions (``e_p = p_ref - p`` in m, ``e_eta = wrap(eta_ref - eta)`` in rad):
 * ``control_effort``: mean over time and rotors of ``((w - w_hover) / omega_max)^2``, dimensionless
   (the env's reward term), with ``w`` the actual rotor speeds.
 * ``saturation_fraction``: fraction of control steps where a rotor command sat at 0 or
-  ``omega_max`` (or the env clipped it).
+  ``omega_max`` (the env's ``info["saturated"]``, whoever clipped it) or the policy could not
+  deliver the wrench it asked for (``policy.saturated``: requested != delivered).
 * ``estimate_error_rms_n``: RMS over time of ``|m_nom xhat3_p - (f_ext - m_nom g e3)|`` in N, i.e.
   the observer's translational total disturbance (eq. 28, world frame, times the nominal mass,
   NOTES E6) against the true external force plus the nominal weight; ``None`` without an observer.

@@ -169,6 +169,7 @@ def describe_policy(policy: Any) -> dict[str, Any]:
         out["observer"] = {
             "kind": getattr(policy, "observer_kind", "smeso"),
             "eps_s": og.eps,
+            "channel_eps_s": None if og.channel_eps is None else list(og.channel_eps),
             "k": list(og.k),
             "coefficients": list(og.coefficients),
             "on_after_s": getattr(policy, "observer_on_after_s", 0.0),

@@ -16,6 +16,10 @@ name                        set-up
 ``paper_payload``           take off to 2 m with the observer out of the loop until 10 s,
                             then -5 N in z on 20-32 s
 ``paper_smc_comparison``    take off to (0, 0, 2) m with 10 deg yaw, 20 s
+``realistic_tracking``      ``paper_tracking`` with RotorS-like odometry (``SensorNoise(preset="rotors")``)
+``realistic_wind_shear``    ``paper_wind_shear`` with RotorS-like odometry
+``realistic_wind_blow``     ``paper_wind_blow`` with RotorS-like odometry
+``realistic_payload``       ``paper_payload`` with RotorS-like odometry
 ``dryden``                  hover at (1, 1, 2) m in light Dryden turbulence (15 kt at 20 ft)
 ``sensor_noise``            hover at (1, 1, 2) m, Gaussian noise on x1, x2 (SensorNoise defaults)
 ``model_mismatch``          hover at (1, 1, 2) m, true mass +20 %, true inertia +30 %
@@ -24,7 +28,7 @@ name                        set-up
 ==========================  ===================================================================
 
 Every flight starts on the ground (``initial_state="ground"``) and takes off along a
-minimum-jerk set point, as in the paper.
+minimum-jerk set point, as in the paper. The builders live in :mod:`hexa_gym.evaluation.cases`.
 """
 
 from __future__ import annotations

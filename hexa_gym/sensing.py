@@ -28,15 +28,21 @@ from numpy.typing import ArrayLike, NDArray
 Array = NDArray[np.float64]
 
 _UNITS = {"x1": "m, rad", "x2": "m/s, rad/s"}
+MAX_LEVEL = 1e6
+"""Largest std, half-width or |bias| accepted per channel (a sanity bound: keeps every
+measurement finite, also in a float32 observation)."""
 
 
 def _channels(name: str, value: ArrayLike, nonnegative: bool) -> Array:
     """``value`` as a read-only float array of shape (6,) (a scalar is broadcast), else ``ValueError``."""
     unit = _UNITS[name[-2:]]
     try:
-        v = np.array(value, dtype=float)
+        raw = np.asarray(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or 6 numbers ({unit}), got {value!r}") from None
+        raw = np.asarray(None)
+    if raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be a number or 6 numbers ({unit}), got {value!r}")
+    v = raw.astype(float)
     if v.ndim == 0:
         v = np.full(6, float(v))
     if v.shape != (6,):
@@ -45,14 +51,23 @@ def _channels(name: str, value: ArrayLike, nonnegative: bool) -> Array:
         raise ValueError(f"{name} must be finite ({unit}), got {v.tolist()}")
     if nonnegative and np.any(v < 0.0):
         raise ValueError(f"{name} must be in [0, inf) ({unit}), got {v.tolist()}")
+    if np.any(np.abs(v) > MAX_LEVEL):
+        raise ValueError(f"{name} must be within [-{MAX_LEVEL:g}, {MAX_LEVEL:g}] ({unit}), got {v.tolist()}")
     v.setflags(write=False)
     return v
+
+
+MAX_DELAY_S = 10.0
+"""Longest accepted measurement delay, s (a sanity bound)."""
 
 
 def _real(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise ValueError(f"{name} must be a real number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValueError(f"{name} is too large, got {value!r}") from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,8 +84,8 @@ class SensingModel:
     bias_x1, bias_x2:
         Constant offsets added to every measurement, same units (any sign).
     delay_s:
-        Age of the measurement the controller gets, s, >= 0. A wrapper applying the model needs
-        it to be a whole number of control steps.
+        Age of the measurement the controller gets, s, in [0, 10]. A wrapper applying the model
+        needs it to be a whole number of control steps.
     rate_hz:
         Measurement rate in Hz (> 0): a new measurement every ``1 / rate_hz`` s, held in
         between. ``None``: a new measurement every control step.
@@ -103,8 +118,8 @@ class SensingModel:
         for f in fields(self)[:6]:
             object.__setattr__(self, f.name, _channels(f.name, getattr(self, f.name), not f.name.startswith("bias")))
         d = _real("delay_s", self.delay_s)
-        if not (math.isfinite(d) and d >= 0.0):
-            raise ValueError(f"delay_s must be in [0, inf) s, got {self.delay_s!r}")
+        if not (math.isfinite(d) and 0.0 <= d <= MAX_DELAY_S):
+            raise ValueError(f"delay_s must be in [0, {MAX_DELAY_S:g}] s, got {self.delay_s!r}")
         object.__setattr__(self, "delay_s", d)
         if self.rate_hz is not None:
             r = _real("rate_hz", self.rate_hz)

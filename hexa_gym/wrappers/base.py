@@ -10,8 +10,10 @@ No wrapper draws from the env's ``np_random``. Each random wrapper owns a genera
 (:attr:`DisturbanceMixin.rng`), re-derived at every ``reset(seed=s)`` from ``s`` and the
 wrapper's ``source`` name (:func:`stream_seed`: a ``numpy.random.SeedSequence`` whose spawn
 key is a hash of the name). Adding, removing or reordering other wrappers therefore leaves a
-wrapper's draws bit-identical; a ``reset()`` without a seed continues the stream, and a first
-reset without any seed draws fresh entropy (as Gymnasium envs do).
+wrapper's draws bit-identical (two wrappers of one kind are told apart by their names,
+``DrydenWind`` and ``DrydenWind#2``, numbered inside out); a ``reset()`` without a seed
+continues the stream, and a first reset without any seed draws fresh entropy (as Gymnasium envs
+do). A wrapper of one's own draws from ``self.rng`` in ``on_reset``/``apply``.
 
 What a wrapper applied is reported in ``info["disturbance"]``:
 
@@ -34,7 +36,6 @@ step and holds it for that step (zero-order hold at the control rate).
 from __future__ import annotations
 
 import hashlib
-import math
 from collections.abc import Sequence
 from typing import Any, SupportsFloat
 
@@ -43,38 +44,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.protocol import PROTOCOL_MEMBERS, State, find_protocol
+from hexa_gym.wrappers.checks import (  # noqa: F401  (re-exported: the checks used to live here)
+    MAX_FORCE_N,
+    MAX_TORQUE_NM,
+    check_finite,
+    check_nonnegative,
+    check_vector3,
+)
 
 Array = NDArray[np.float64]
 ZERO3: Array = np.zeros(3)
 ZERO3.setflags(write=False)
-
-
-def check_finite(name: str, value: float) -> float:
-    """Return ``value`` as a float, or raise ``ValueError`` if it is not a finite number."""
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return v
-
-
-def check_nonnegative(name: str, value: float, unit: str = "s", allow_inf: bool = False) -> float:
-    """Return ``value`` as a float if it is >= 0 (and finite unless ``allow_inf``), else ``ValueError``."""
-    v = float(value)
-    ok = v >= 0.0 and (math.isfinite(v) or (allow_inf and v == math.inf))
-    if not ok:
-        upper = "inf]" if allow_inf else "inf)"
-        raise ValueError(f"{name} must be in [0, {upper} {unit}, got {value!r}")
-    return v
-
-
-def check_vector3(name: str, value: ArrayLike, unit: str) -> Array:
-    """Return ``value`` as a finite float array of shape (3,), else raise ``ValueError``."""
-    v = np.asarray(value, dtype=float)
-    if v.shape != (3,):
-        raise ValueError(f"{name} must have shape (3,) in {unit}, got shape {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{name} must be finite (in {unit}), got {v.tolist()}")
-    return v
 
 
 def add_disturbance_info(
@@ -128,6 +108,12 @@ def _unique_source(env: gym.Env, wanted: str) -> str:
     while f"{wanted}#{k}" in taken:
         k += 1
     return f"{wanted}#{k}"
+
+
+def check_env(env: Any, who: str) -> None:
+    """``TypeError`` unless ``env`` is a ``gymnasium.Env`` (Gymnasium itself would only assert)."""
+    if not isinstance(env, gym.Env):
+        raise TypeError(f"{who}: env must be a gymnasium.Env, got {type(env).__name__}")
 
 
 def stream_key(source: str) -> tuple[int, ...]:
@@ -187,11 +173,14 @@ class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
     ``(force_world, torque_body)`` this wrapper set (zeros if it sets none) and a dict of
     detail for ``info["disturbance"]["sources"][self.source]``. A subclass that does not read
     the true state sets ``uses_state = False`` and is given ``None`` (saves an engine query).
+    Random draws come from :attr:`rng`; ``requires`` lists the protocol members used (default:
+    all of them).
     """
 
     uses_state: bool = True
 
     def __init__(self, env: gym.Env, source: str | None = None, requires: Sequence[str] | None = None) -> None:
+        check_env(env, type(self).__name__)
         gym.Wrapper.__init__(self, env)
         self._init_disturbance(env, source, requires)
 

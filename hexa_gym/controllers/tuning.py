@@ -312,6 +312,15 @@ def observer_gains_for(
     else:
         fb = resolve_feedback(gains)
         tuning = choose_eps(model, gains=fb, coefficients=base.coefficients, **kwargs)
+    if not tuning.chosen.stable:
+        import warnings
+
+        warnings.warn(
+            "observer_gains_for: with these feedback gains no eps on the grid gives a stable sampled loop for this "
+            "sensing model (delay / hold / rate; NOTES E9): expect the loop to diverge",
+            RuntimeWarning,
+            stacklevel=3,
+        )
     eps = tuning.value
     eps_z = tuning.value_z if tuning.value_z is not None else eps
     k = base.k

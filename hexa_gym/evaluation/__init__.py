@@ -1,6 +1,7 @@
 """Evaluation: the paper's case studies and harder ones, run for every policy, scored and reported.
 
-* :mod:`~hexa_gym.evaluation.scenarios`: :func:`get_scenario` by name (``SCENARIO_NAMES``).
+* :mod:`~hexa_gym.evaluation.scenarios`: :func:`get_scenario` by name (``SCENARIO_NAMES``); the cases
+  themselves are built in :mod:`~hexa_gym.evaluation.cases` (paper, realistic-sensing and harder cases).
 * :mod:`~hexa_gym.evaluation.policies`: the compared policies by name (``POLICY_NAMES``).
 * :mod:`~hexa_gym.evaluation.runner`: :func:`run_sweep` over scenario x policy x seed in processes.
 * :mod:`~hexa_gym.evaluation.metrics`: :class:`RunLog` and :func:`compute_metrics` (keys carry units).

@@ -341,6 +341,10 @@ def write_readme_table(
         lines.append(f"| `{s}` | " + " | ".join(cells) + " |")
     lines += ["", "RMS / max position error in cm (mean over seeds). Full table, paper-vs-ours verdicts, gains "
               f"and rates: [`{_rel(out / 'report.md')}`]({_rel(out / 'report.md')}).", ""]  # fmt: skip
+    targets = targets_section(runs)
+    if targets:
+        lines += ["Realistic sensing (`realistic_*`: the paper's cases with RotorS-like odometry; every policy tuned "
+                  "for the sensing model only):", "", *targets, ""]  # fmt: skip
     key = ("fig11_adrc_vs_smc", "fig6_wind_shear", "comparison_rms")
     for f in figures:
         if f.stem in key:

@@ -37,6 +37,8 @@ compares like with like. When the rotors cannot give the requested wrench, the t
 is kept first, then roll and pitch torque (they hold the attitude, hence every force direction),
 then the lateral force; the yaw torque, whose authority is smallest and least urgent, gives way first."""
 _MAX_PDAS_ITER = 12
+WRENCH_LIMIT = 1.0e6
+"""Largest wrench component (N or N m) passed to the constrained solve; larger requests are scaled to it."""
 
 
 @dataclass(frozen=True)
@@ -368,18 +370,32 @@ class Allocator:
         Exactly ``F^+ wrench`` where that is feasible. ``wrench``: shape (6,) or (m, 6).
         """
         u = np.asarray(wrench, dtype=float)
-        raw = u @ self.pinv.T
+        with np.errstate(over="ignore", invalid="ignore"):
+            raw = u @ self.pinv.T
         T = self.max_thrust
         if u.ndim == 1:
-            if raw.min() >= 0.0 and raw.max() <= T:
+            if raw.min() >= 0.0 and raw.max() <= T:  # NaN fails both: handled below
                 return raw
+            u, raw = self._bounded(u, raw)
             return box_least_squares(self._H, self._c(raw, u), T, raw if self.n_rotors == 6 else None)
-        bad = np.flatnonzero((raw.min(axis=1) < 0.0) | (raw.max(axis=1) > T))
+        bad = np.flatnonzero(~((raw.min(axis=1) >= 0.0) & (raw.max(axis=1) <= T)))
         if bad.size:
+            u, raw = self._bounded(u, raw)
             raw = raw.copy()
             x0 = raw[bad] if self.n_rotors == 6 else None
             raw[bad] = box_least_squares(self._H, self._c(raw[bad], u[bad]), T, x0)
         return raw
+
+    def _bounded(self, u: Array, raw: Array) -> tuple[Array, Array]:
+        """``ValueError`` for a non-finite wrench; one beyond :data:`WRENCH_LIMIT` is scaled down to it
+        (far outside what the rotors give, so the allocation is the same as for the limit's direction)."""
+        if not np.all(np.isfinite(u)):
+            raise ValueError(f"wrench must be finite (force N, torque N m), got {u.tolist()}")
+        peak = np.abs(u).max(axis=-1, keepdims=True)
+        if np.any(peak > WRENCH_LIMIT):
+            u = u * np.minimum(1.0, WRENCH_LIMIT / peak)
+            raw = u @ self.pinv.T
+        return u, raw
 
     def _c(self, raw: Array, u: Array) -> Array:
         """Linear term ``A^T W u`` of the allocation QP (``= H F^+ u`` when F is square)."""

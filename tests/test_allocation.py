@@ -158,3 +158,13 @@ def test_box_least_squares_finishes_cycling_rows_with_the_active_set_method(allo
 def test_bad_wrench_shape_raises(alloc):
     with pytest.raises(ValueError, match="wrench must have shape"):
         alloc.wrench_to_speeds(np.zeros(5))
+
+
+def test_huge_and_non_finite_wrenches(alloc, params):
+    """Issue 11 #3: [1e308, -1e308] * 3 overflowed the allocation into NaN speeds."""
+    res = alloc.wrench_to_speeds(np.array([1e308, -1e308] * 3))
+    assert np.all(np.isfinite(res.speeds)) and np.all((res.speeds >= 0) & (res.speeds <= params.omega_max))
+    same = alloc.wrench_to_speeds(np.array([1e6, -1e6] * 3))  # the same direction at the limit
+    np.testing.assert_allclose(res.speeds, same.speeds)
+    with pytest.raises(ValueError, match="wrench must be finite"):
+        alloc.wrench_to_speeds(np.array([np.nan, 0, 20.0, 0, 0, 0]))

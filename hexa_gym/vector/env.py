@@ -314,8 +314,8 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
             cmd = np.clip(a.T, 0.0, self._omega_max)
             self._n_clipped = np.count_nonzero(cmd != a.T, axis=0)
         else:
-            result = self.allocator.wrench_to_speeds(a.T)
-            cmd, self._n_clipped = result.speeds, np.count_nonzero(result.saturated, axis=0)
+            result = self.allocator.wrench_to_speeds(a)  # (N, 6) wrenches -> (N, 6) speeds
+            cmd, self._n_clipped = result.speeds.T.copy(), np.count_nonzero(result.saturated, axis=1)
         done = self._autoreset
         if done.any():
             cmd[:, done] = self._command[:, done]

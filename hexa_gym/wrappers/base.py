@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.protocol import PROTOCOL_MEMBERS, State, find_protocol
-from hexa_gym.wrappers.checks import (  # noqa: F401  (re-exported: the checks used to live here)
+from hexa_gym.validation import (  # noqa: F401  (re-exported: the checks used to live here)
     MAX_FORCE_N,
     MAX_TORQUE_NM,
     check_finite,

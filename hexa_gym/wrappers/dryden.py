@@ -54,8 +54,8 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.linalg import expm
 from hexa_gym.protocol import State
+from hexa_gym.validation import as_real, check_flag, check_range, check_vector3
 from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
-from hexa_gym.wrappers.checks import as_real, check_flag, check_range, check_vector3
 
 FT = 0.3048
 """One foot in m."""

@@ -10,8 +10,8 @@ import gymnasium as gym
 import numpy as np
 
 from hexa_gym.protocol import State
+from hexa_gym.validation import check_finite, check_nonnegative, check_range
 from hexa_gym.wrappers.base import Array, DisturbanceWrapper
-from hexa_gym.wrappers.checks import check_finite, check_nonnegative, check_range
 
 
 class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):

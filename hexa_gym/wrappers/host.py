@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.kinematics import euler_from_rotation, euler_rates_from_body_rates
 from hexa_gym.protocol import State
-from hexa_gym.wrappers.checks import Array, check_vector3
+from hexa_gym.validation import Array, check_vector3
 
 
 class WrenchRegistry:

@@ -23,8 +23,8 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.params import GRAVITY
 from hexa_gym.protocol import State
+from hexa_gym.validation import check_range, check_vector3
 from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
-from hexa_gym.wrappers.checks import check_range, check_vector3
 from hexa_gym.wrappers.params import check_params_fields, replace_fields
 from hexa_gym.wrappers.schedules import active_window, check_window
 

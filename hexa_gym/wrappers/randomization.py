@@ -8,8 +8,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from hexa_gym.validation import check_range
 from hexa_gym.wrappers.base import Array, DisturbanceWrapper
-from hexa_gym.wrappers.checks import check_range
 from hexa_gym.wrappers.params import check_params_fields, replace_fields
 
 FIELDS_OF_RANGE = {

@@ -19,8 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from hexa_gym.protocol import State
-from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
-from hexa_gym.wrappers.checks import (
+from hexa_gym.validation import (
     MAX_FORCE_N,
     MAX_TORQUE_NM,
     as_float_array,
@@ -29,6 +28,7 @@ from hexa_gym.wrappers.checks import (
     check_nonnegative,
     check_vector3,
 )
+from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
 
 WrenchFunction = Callable[..., Any]
 """``f(t)`` or ``f(t, state)`` returning a force (3,), a wrench (6,) or ``(force, torque)``."""

@@ -12,8 +12,8 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.protocol import ObservationLayout, has_member, protocol_chain
 from hexa_gym.sensing import SensingModel
+from hexa_gym.validation import check_range
 from hexa_gym.wrappers.base import Array, DisturbanceMixin, add_disturbance_info, check_env
-from hexa_gym.wrappers.checks import check_range
 
 DEFAULT_STD_X1 = (0.01, 0.01, 0.01, 0.005, 0.005, 0.005)
 """Default noise std of x1 = (position m, Euler angles rad)."""

@@ -23,6 +23,9 @@ from hexa_gym.validation import integer, positive, real, real_array
 GRAVITY = 9.81
 """Gravitational acceleration in m/s^2 (world frame ENU: gravity is ``-GRAVITY`` along z)."""
 
+GROUND_CLEARANCE = 0.1
+"""Height in m of the centre of mass above the ground when the airframe rests on its landing gear."""
+
 
 INERTIA_TRIANGLE_FACTOR = 2.0
 """How far an inertia may break the triangle inequality before it is rejected.

@@ -13,7 +13,10 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.params import HexarotorParams
+from hexa_gym import feasibility
+from hexa_gym.feasibility import Feasibility  # re-exported: it used to live here
+from hexa_gym.kinematics import wrap_angle
+from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -125,7 +128,7 @@ def minimum_jerk(tau: float) -> tuple[float, float, float]:
 def _angle_delta(goal: Array, start: Array) -> Array:
     """``goal - start`` with the angle entries (3:) taken the short way round."""
     d = goal - start
-    d[3:] = np.pi - np.mod(np.pi - d[3:], 2.0 * np.pi)
+    d[3:] = wrap_angle(d[3:])
     return d
 
 
@@ -340,59 +343,28 @@ class Lemniscate:
     def end_time(self) -> float | None:
         return None if self.duration is None else self.t0 + self.duration
 
+    # The feasibility analysis lives in hexa_gym.feasibility; these methods are its short names.
     def max_speed(self, n: int = 4096) -> float:
-        """Largest speed in m/s at full path speed (sampled over one period, including climb)."""
-        th = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-        return float(max(np.hypot(np.hypot(*(self._shape(x)[1] * self.omega)), self.b) for x in th))
+        """Largest speed in m/s at full path speed: :func:`hexa_gym.feasibility.max_speed`."""
+        return feasibility.max_speed(self, n)
 
     def max_acceleration(self, n: int = 4096) -> float:
-        """Largest horizontal acceleration in m/s^2 at full path speed (one period, ``n`` samples).
-
-        Eq. 40 with the paper's f_t = 0.5 Hz and a = 1.4 m gives about 41 m/s^2 (NOTES E8).
-        """
-        th = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-        return float(max(np.hypot(*(self._shape(x)[2] * self.omega**2)) for x in th))
+        """Largest horizontal acceleration in m/s^2 at full path speed: :func:`hexa_gym.feasibility.max_acceleration`."""
+        return feasibility.max_acceleration(self, n)
 
     def feasibility(self, params: HexarotorParams | None = None) -> Feasibility:
-        """Compare :meth:`max_acceleration` with what the airframe gives at zero roll/pitch (E8).
-
-        The bound is ``g tan(alpha)`` (3.6 m/s^2 at 20 deg); the weakest body direction gives the
-        smaller :func:`hexa_gym.dynamics.hover_authority` over the mass (1.8 m/s^2). The trajectory
-        is called feasible when its peak is below the weakest-direction figure.
-        """
-        from hexa_gym.dynamics import hover_authority, lateral_acceleration_limit
-
-        params = HexarotorParams() if params is None else params
-        weakest = float(np.min(hover_authority(params)[:2]) / params.mass)
-        peak = self.max_acceleration()
-        return Feasibility(peak, lateral_acceleration_limit(params), weakest, peak <= weakest)
+        """Peak acceleration against the airframe's authority: :func:`hexa_gym.feasibility.lemniscate_feasibility`."""
+        return feasibility.lemniscate_feasibility(self, params)
 
     def check_feasible(self, params: HexarotorParams | None = None) -> None:
-        """Raise ``ValueError`` if :meth:`feasibility` says the airframe cannot fly it."""
-        f = self.feasibility(params)
-        if not f.feasible:
-            slowest = self.f_t * np.sqrt(f.weakest_limit / f.max_acceleration)
-            raise ValueError(
-                f"the lemniscate asks up to {f.max_acceleration:.2f} m/s^2 sideways but the airframe gives "
-                f"{f.weakest_limit:.2f} m/s^2 in its weakest direction at zero roll/pitch (g tan(alpha) = "
-                f"{f.tan_alpha_limit:.2f}; NOTES E8); use f_t <= {slowest:.3f} Hz or a smaller a"
-            )
+        """``ValueError`` if the airframe cannot fly it: :func:`hexa_gym.feasibility.check_lemniscate_feasible`."""
+        feasibility.check_lemniscate_feasible(self, params)
 
     def __repr__(self) -> str:
         return (
             f"Lemniscate(a={self.a}, b={self.b}, f_t={self.f_t}, origin={self.origin.tolist()}, t0={self.t0}, "
             f"duration={self.duration}, ramp={self.ramp})"
         )
-
-
-@dataclass(frozen=True)
-class Feasibility:
-    """Outcome of :meth:`Lemniscate.feasibility` (all in m/s^2)."""
-
-    max_acceleration: float
-    tan_alpha_limit: float
-    weakest_limit: float
-    feasible: bool
 
 
 # ----------------------------------------------------------------------------- composite
@@ -432,7 +404,7 @@ def paper_flight(
     loops: int = 1,
     origin_xy: ArrayLike = (0.0, 0.0),
     takeoff_height: float = 1.0,
-    ground_z: float = 0.1,
+    ground_z: float = GROUND_CLEARANCE,
     takeoff_s: float = 4.0,
     goto_s: float = 4.0,
     ramp_s: float = 2.0,
@@ -441,7 +413,8 @@ def paper_flight(
     """The paper's tracking case (section 5.1): take off, go to the start, fly eq. 40, hover.
 
     1. Take off from ``(x0, y0, ground_z)`` to ``takeoff_height`` (minimum jerk, ``takeoff_s``);
-       ``ground_z`` = 0.1 m is where the env rests the centre of mass on the ground.
+       ``ground_z`` = :data:`hexa_gym.params.GROUND_CLEARANCE` (0.1 m) is where the env rests the centre
+       of mass on the ground.
     2. Go to the lemniscate's start ``(x0 + a, y0, takeoff_height)`` (minimum jerk, ``goto_s``).
     3. Fly ``loops`` periods of the lemniscate (duration ``loops / f_t + ramp_s``), with smooth
        ``ramp_s`` start and stop, climbing at ``b`` m/s.

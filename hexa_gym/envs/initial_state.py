@@ -8,14 +8,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.params import HexarotorParams
+from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
 from hexa_gym.trajectories import Hover, Reference, sample_reference
 from hexa_gym.validation import positive, real_array
 
 Array = NDArray[np.float64]
-
-GROUND_CLEARANCE = 0.1
-"""Height in m of the centre of mass above the ground when the airframe rests on its landing gear."""
 
 DICT_KEYS = ("position", "euler", "velocity", "euler_rates", "rotor_speeds")
 

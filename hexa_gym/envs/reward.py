@@ -69,6 +69,8 @@ def tracking_reward(
     """
     o = obs
     ex, ey, ez = o[12] - o[0], o[13] - o[1], o[14] - o[2]
+    # Plain-float wrap: hexa_gym.kinematics.wrap_angle (numpy) costs +1.3 us a step here; only the norm is used,
+    # so the [-pi, pi) of this line and the (-pi, pi] of wrap_angle give the same reward.
     ea = [(o[15 + i] - o[3 + i] + math.pi) % (2 * math.pi) - math.pi for i in range(3)]
     evx, evy, evz = o[18] - o[6], o[19] - o[7], o[20] - o[8]
     effort = sum(((w - hover_speed) / omega_max) ** 2 for w in speeds) / len(speeds)

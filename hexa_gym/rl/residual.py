@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator
-from hexa_gym.kinematics import rotation_matrix
+from hexa_gym.kinematics import rotation_matrix, wrap_angle
 from hexa_gym.observation import OBS_SIZE, split_observation
 
 Array = NDArray[np.float64]
@@ -128,8 +128,7 @@ class ResidualFeatures:
         c = self.config
         o = split_observation(obs)
         e_p = o.ref_pose[:3] - o.position
-        e_eta = o.ref_pose[3:] - o.euler
-        e_eta = (e_eta + math.pi) % (2 * math.pi) - math.pi
+        e_eta = wrap_angle(o.ref_pose[3:] - o.euler)
         decay = math.exp(-dt / c.integral_tau_s)
         self.integral = decay * self.integral + dt * e_p
         f = np.concatenate(

@@ -182,3 +182,16 @@ def test_metadata_that_is_not_an_object_names_the_file(tmp_path):
     bad.with_suffix(".json").write_text("[1, 2]")
     with pytest.raises(ValueError, match="list.json"):
         ResidualPolicy.load(bad)
+
+
+def test_residual_predict_names_a_huge_finite_observation():
+    """A sum of two 1e308 entries overflows; the check must still call them finite but too large."""
+    policy = ResidualPolicy.load()
+    obs = np.zeros(30)
+    obs[2] = obs[14] = 1.0
+    obs[6] = obs[7] = 1e308
+    with pytest.raises(ValueError, match="exceed") as err:
+        policy.predict(obs)
+    assert "non-finite" not in str(err.value)
+    with pytest.raises(ValueError, match="episode_start"):
+        policy.predict(np.zeros(30), episode_start=[True, False, True])

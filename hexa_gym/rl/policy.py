@@ -9,7 +9,6 @@ training record). ``ResidualPolicy.load()`` with no path loads the checkpoint sh
 from __future__ import annotations
 
 import json
-import math
 import os
 from dataclasses import dataclass, field
 from importlib import resources
@@ -20,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator
-from hexa_gym.observation import OBS_SIZE
+from hexa_gym.policy_io import observation_batch
 from hexa_gym.rl.residual import N_FEATURES, ResidualConfig, ResidualFeatures, combine
 
 Array = NDArray[np.float64]
@@ -160,20 +159,14 @@ class ResidualPolicy:
         deterministic: bool = True,
     ) -> tuple[Array, Any]:
         """Rotor speeds (rad/s) for ``observation`` of shape (30,) or (n_envs, 30) (SB3 signature)."""
-        obs = np.asarray(observation, dtype=np.float64)
-        single = obs.ndim == 1
-        batch = obs.reshape(1, -1) if single else obs
-        if batch.ndim != 2 or batch.shape[1] != OBS_SIZE:
-            raise ValueError(f"observation must have shape ({OBS_SIZE},) or (n_envs, {OBS_SIZE}), got {obs.shape}")
-        if not math.isfinite(float(batch.sum())):
-            raise ValueError("observation has non-finite entries")
+        batch, starts, single = observation_batch(observation, episode_start)
         n = batch.shape[0]
         if len(self._memories) != n:
             self._memories = [self._new_memory() for _ in range(n)]
-        starts = np.zeros(n, bool) if episode_start is None else np.broadcast_to(np.asarray(episode_start, bool), (n,))
         for i in np.flatnonzero(starts):
             self._memories[i] = self._new_memory()
-        base_speeds, _ = self.base.predict(obs, episode_start=episode_start, deterministic=True)
+        base_obs, base_starts = (batch[0], bool(starts[0])) if single else (batch, starts)
+        base_speeds, _ = self.base.predict(base_obs, episode_start=base_starts, deterministic=True)
         base_speeds = np.asarray(base_speeds, dtype=float).reshape(n, -1)
         out = np.empty_like(base_speeds)
         for i, mem in enumerate(self._memories):

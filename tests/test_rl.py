@@ -195,3 +195,35 @@ def test_residual_predict_names_a_huge_finite_observation():
     assert "non-finite" not in str(err.value)
     with pytest.raises(ValueError, match="episode_start"):
         policy.predict(np.zeros(30), episode_start=[True, False, True])
+
+
+def test_rl_evaluation_scores_the_true_state_not_the_noisy_observation():
+    """An open-loop policy flies the same with and without sensor noise, so a score of the truth is equal."""
+    from hexa_gym.evaluation import Scenario
+    from hexa_gym.evaluation.scenarios import WrapperSpec
+    from hexa_gym.params import HexarotorParams
+    from hexa_gym.rl.evaluate import rollout
+    from hexa_gym.wrappers import SensorNoise
+
+    class Hovering:  # hover speed on every rotor, whatever it sees
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return np.full(6, HexarotorParams().hover_speed), state
+
+    clean = Scenario("clean", "", Hover((0.2, 0.0, 1.0)), 1.0, initial_state="air")
+    noisy = Scenario(
+        "noisy", "", clean.task, 1.0, initial_state="air", wrappers=(WrapperSpec(SensorNoise, {"bias_x1": [0.3] * 6}),)
+    )
+    a, b = rollout(clean, Hovering()), rollout(noisy, Hovering())
+    assert a == b
+    assert a["max_position_error_m"] < 0.1  # the 0.3 m bias is not in it
+
+
+def test_rl_heldout_scenario_is_the_training_distribution():
+    from hexa_gym.rl.evaluate import randomized_scenario
+    from hexa_gym.rl.training import make_randomized_env
+
+    env, chain = make_randomized_env(), []
+    while isinstance(env, gym.Wrapper):
+        chain.append(type(env))
+        env = env.env
+    assert chain[::-1] == [spec.factory for spec in randomized_scenario().wrappers]

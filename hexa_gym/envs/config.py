@@ -59,6 +59,12 @@ def available_render_modes() -> list[str]:
     return list(RENDER_MODES) if display_available() else ["rgb_array"]
 
 
+DEFAULT_PHYSICS_HZ = 1000
+"""The env's default physics rate, Hz."""
+DEFAULT_CONTROL_HZ = 250
+"""The env's default control rate, Hz (one ``env.step``)."""
+
+
 @dataclass(frozen=True, eq=False)
 class EnvSettings:
     """The env's rates (Hz), modes, limits and start noise, checked at construction.
@@ -67,8 +73,8 @@ class EnvSettings:
     :class:`~hexa_gym.envs.tilted_hexarotor.TiltedHexarotorEnv` for the meaning of each argument.
     """
 
-    physics_hz: int = 1000
-    control_hz: int = 250
+    physics_hz: int = DEFAULT_PHYSICS_HZ
+    control_hz: int = DEFAULT_CONTROL_HZ
     action_mode: str = "speeds"
     render_mode: str | None = None
     max_tilt_deg: float = 60.0

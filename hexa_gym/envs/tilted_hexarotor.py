@@ -22,7 +22,14 @@ from numpy.typing import ArrayLike, NDArray
 from hexa_gym.allocation import Allocator, allocation_matrix, geometry_from_params
 from hexa_gym.envs import initial_state as start
 from hexa_gym.envs.actions import action_space, check_action
-from hexa_gym.envs.config import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
+from hexa_gym.envs.config import (
+    DEFAULT_CONTROL_HZ,
+    DEFAULT_PHYSICS_HZ,
+    MAX_PHYSICS_HZ,
+    EnvSettings,
+    available_render_modes,
+    display_available,
+)
 from hexa_gym.envs.initial_state import GROUND_CLEARANCE
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
 from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_reason
@@ -132,8 +139,8 @@ class TiltedHexarotorEnv(gym.Env):
         task: Trajectory | None = None,
         duration: float = 10.0,
         initial_state: str | dict[str, Any] = "air",
-        physics_hz: int = 1000,
-        control_hz: int = 250,
+        physics_hz: int = DEFAULT_PHYSICS_HZ,
+        control_hz: int = DEFAULT_CONTROL_HZ,
         params: HexarotorParams | None = None,
         action_mode: str = "speeds",
         render_mode: str | None = None,

@@ -34,7 +34,7 @@ The principal moments of any rigid body obey ``I_zz <= I_xx + I_yy`` (and permut
 Table 1 does not: its ``I_zz = 0.0977`` is 1.21 times ``I_xx + I_yy = 0.0807`` kg m^2, and domain
 randomization of each axis by +-20 % around it reaches 1.82. Both are kept simulatable (the engine only
 needs positive moments), so only a moment more than this factor times the sum of the other two, the sign
-of a typo such as ``(0.01, 0.01, 1.0)``, is rejected.
+of a typo such as ``(0.01, 0.01, 1.0)``, is rejected (docs/paper-notes.md#inertia).
 """
 
 MAX_ROTORS = 64

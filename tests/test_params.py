@@ -90,3 +90,11 @@ def test_table_1_inertia_breaks_the_triangle_inequality_but_is_kept(params):
     assert Izz > Ixx + Iyy
     np.testing.assert_allclose(Izz / (Ixx + Iyy), 1.2114, atol=1e-4)
     HexarotorParams(inertia=(0.05, 0.05, 0.1))  # a flat plate: I_zz = I_xx + I_yy exactly
+
+
+def test_inertia_randomized_by_20_percent_per_axis_is_still_accepted(params):
+    # The worst corner of a +-20 % per-axis randomization: I_zz up, the other two down (docs/paper-notes.md#inertia).
+    Ixx, Iyy, Izz = params.inertia
+    worst = (0.8 * Ixx, 0.8 * Iyy, 1.2 * Izz)
+    np.testing.assert_allclose(worst[2] / (worst[0] + worst[1]), 1.2 * 0.0977 / (0.8 * 0.0806492), rtol=1e-6)  # 1.82
+    assert HexarotorParams(inertia=worst).inertia == pytest.approx(worst)

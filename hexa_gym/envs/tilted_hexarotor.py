@@ -39,7 +39,7 @@ from hexa_gym.params import HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
 from hexa_gym.trajectories import Reference, Trajectory, reference_vector
 from hexa_gym.validation import real_array
-from hexa_gym.wrappers.host import WrenchRegistry, pybullet_true_state
+from hexa_gym.wrappers.host import ExternalWrenchMixin, pybullet_true_state
 
 __all__ = ["GROUND_CLEARANCE", "MAX_PHYSICS_HZ", "URDF_PATH", "TiltedHexarotorEnv", "display_available"]
 
@@ -48,87 +48,30 @@ Array = NDArray[np.float64]
 URDF_PATH = str(resources.files("hexa_gym.envs") / "assets" / "tilted_hexarotor.urdf")
 
 
-class TiltedHexarotorEnv(gym.Env):
+class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
     """A passively tilted hexarotor (the paper's airframe) that tracks a reference trajectory.
 
-    ## Description
-    Six rotors at ``k * 60 deg`` on arms of ``L = 0.215 m``, each tilted by ``(-1)^k * 20 deg``
-    about its arm (paper eqs. 31-34, NOTES E4), so the airframe makes any body force and torque.
-    Each rotor is a first-order lag from commanded to actual speed (``tau_up`` rising, ``tau_down``
-    falling), gives a thrust ``k_f w^2`` along its tilted axis and a reaction torque ``sigma`` times that
-    thrust. The net body wrench, plus the external wrench that wrappers set, is applied at every
-    physics sub-step. PyBullet integrates the rigid body (no damping, no sleeping) over a ground plane.
-    Rotor gyroscopic effects and aerodynamic drag are not modelled (add drag with ``DrydenWind``).
+    Six rotors at ``k * 60 deg``, each tilted by ``(-1)^k * 20 deg`` about its arm (eqs. 31-34), each a
+    first-order lag from command to speed with thrust ``k_f w^2`` and drag torque ``sigma`` x thrust; the
+    body wrench plus the wrappers' external wrench is applied at every physics sub-step.
 
-    ## Action space
-    ``action_mode="speeds"`` (default): ``Box(0, omega_max, (6,), float32)``, rotor speed commands in
-    rad/s. Commands outside the box (however large, if finite) are clipped and counted in
-    ``info["n_clipped"]``.
+    - **Action**: ``action_mode="speeds"``: ``Box(0, omega_max, (6,))`` rotor speeds in rad/s (finite values
+      outside are clipped, ``info["n_clipped"]``); ``"wrench"``: a body force (N) and torque (N m), clipped
+      to the box and allocated with the *nominal* params. NaN/inf raise ``ValueError``, complex, bool or
+      str ``TypeError``.
+    - **Observation**: 30 floats (:mod:`hexa_gym.observation`): ``x1 = (p, eta)``, ``x2``, then the
+      reference pose, velocity and acceleration.
+    - **Reward**: :func:`~hexa_gym.envs.reward.tracking_reward` with :class:`RewardWeights`.
+    - **Episode end**: terminated on a crash (:mod:`hexa_gym.envs.termination`), truncated at ``duration``.
+    - **Arguments**: ``task``, ``duration`` (s), ``initial_state`` (``"air"``, ``"ground"`` or a dict),
+      ``physics_hz`` / ``control_hz`` (default 1000 / 250), ``params`` (the *true* airframe),
+      ``action_mode``, ``render_mode``, ``reward_weights``, ``max_tilt_deg``, ``bounds`` (m),
+      ``init_noise`` (m, rad). ``reset(options=...)`` takes ``task``, ``duration`` and ``initial_state``.
+      Each is checked at construction; a bad value raises ``ValueError`` / ``TypeError`` naming it.
+    - **Wrapper protocol**: the members of :mod:`hexa_gym.protocol`.
 
-    ``action_mode="wrench"``: ``Box(-w_max, w_max, (6,), float32)``, a body force (N) and torque (N m),
-    clipped to the box, then allocated inside the env with the *nominal* params; ``info["saturated"]``
-    flags clipped rotors.
-
-    Any real dtype is accepted; NaN/inf raise ``ValueError``, complex, bool or str entries ``TypeError``.
-
-    ## Observation space
-    ``Box(-inf, inf, (30,), float64)``; see :mod:`hexa_gym.observation`:
-
-    =======  =============================================  ==============
-    index    content                                        unit
-    =======  =============================================  ==============
-    0-2      position x, y, z (world ENU, centre of mass)    m
-    3-5      Euler angles phi, theta, psi (Z-Y-X, eq. 16)    rad
-    6-8      velocity (world)                                m/s
-    9-11     Euler angle rates                               rad/s
-    12-17    reference pose                                  m, rad
-    18-23    reference velocity                              m/s, rad/s
-    24-29    reference acceleration                          m/s^2, rad/s^2
-    =======  =============================================  ==============
-
-    ## Rewards
-    Per control step, with ``e_p``, ``e_eta`` (yaw wrapped) and ``e_v`` the position, attitude and velocity
-    errors to the reference and ``u = (w - w_hover) / omega_max`` the normalised rotor speeds::
-
-        r = alive - position |e_p| - attitude |e_eta| - velocity |e_v| - effort mean(u^2)
-
-    minus ``crash`` on the step that crashes. Weights are a :class:`RewardWeights`.
-
-    ## Episode end
-    Terminated on a crash: ground contact after take-off (``"ground_impact"``), roll or pitch beyond
-    ``max_tilt_deg`` (``"tilt"``), leaving ``bounds`` (``"out_of_bounds"``), or a non-finite engine state
-    (``"numerical"``; the last finite observation is returned). Truncated when ``duration`` is reached.
-
-    ## Arguments
-    - ``task``: any object with ``sample(t) -> Reference`` (default ``Hover((0, 0, 1))``).
-    - ``duration``: episode length in s (default 10).
-    - ``initial_state``: ``"air"`` (at the task's pose at t = 0, rotors at hover speed), ``"ground"``
-      (resting below the task's start, rotors stopped), or a dict with ``position``, ``euler``,
-      ``velocity``, ``euler_rates`` and ``rotor_speeds`` (``"hover"``, ``"zero"`` or 6 values).
-    - ``physics_hz`` / ``control_hz``: integer rates in Hz (default 1000 / 250); ``physics_hz`` is at most
-      10 kHz and a multiple of ``control_hz``.
-    - ``params``: the *true* :class:`~hexa_gym.params.HexarotorParams` (default Table 1, corrected).
-    - ``action_mode``: ``"speeds"`` or ``"wrench"``.
-    - ``render_mode``: ``None``, ``"human"`` (PyBullet GUI; ``RuntimeError`` where no display is reachable,
-      and then ``metadata["render_modes"]`` lists only ``"rgb_array"``) or ``"rgb_array"``.
-    - ``reward_weights`` (a :class:`RewardWeights` or a mapping of some of its fields), ``max_tilt_deg`` (default 60), ``bounds`` (``((xmin, xmax), (ymin, ymax),
-      (zmin, zmax))`` in m, default +-10, +-10, (-1, 20)), ``init_noise`` (half-widths in m and rad of a
-      uniform perturbation of the initial position and attitude, drawn from ``np_random``; default 0).
-
-    ``reset(options=...)`` accepts ``task``, ``duration`` and ``initial_state``; they persist.
-
-    Every argument is checked at construction (and each reset option at ``reset``): a bad value raises
-    ``ValueError`` / ``TypeError`` naming it, a start below the ground or outside ``bounds`` included, and
-    a task whose reference is not a finite :class:`~hexa_gym.trajectories.Reference` raises where it is
-    sampled. After :meth:`close`, ``reset``, ``step``, ``true_state`` and ``render`` raise ``RuntimeError``.
-
-    ## Wrapper protocol
-    ``sim_time``, ``set_external_wrench``, ``clear_external_wrench``, ``external_wrench``,
-    ``true_state``, ``true_params``, ``set_true_params``, ``rotor_effectiveness``,
-    ``set_rotor_effectiveness`` (see :mod:`hexa_gym.protocol`).
-
-    ## Version history
-    - v0: initial release.
+    The full description (every argument, the observation table, the crash rules, the version history)
+    is the [environment page](../../../environment.md#reference) of the documentation.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
@@ -191,8 +134,8 @@ class TiltedHexarotorEnv(gym.Env):
         self._engine_params: HexarotorParams | None = None
         self._apply_true_params(params)
         self._effectiveness = np.ones(n)
-        self._wrenches = WrenchRegistry()
-        self._ext = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # its sum as plain floats: force_world (N), torque_body (N m)
+        # the external wrenches summed, as plain floats: force_world (N), torque_body (N m)
+        self._ext = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._time = 0.0
         self._steps = 0
         self._w: list[float] = [0.0] * n  # actual rotor speeds, rad/s
@@ -268,33 +211,9 @@ class TiltedHexarotorEnv(gym.Env):
         self._effectiveness = v.copy()
         self._gain = (self._k_f * v).tolist()
 
-    def set_external_wrench(
-        self, source: str, force_world: ArrayLike = (0, 0, 0), torque_body: ArrayLike = (0, 0, 0)
-    ) -> None:
-        """Set the external force (N, world frame) and torque (N m, body frame) from ``source``.
-
-        It persists until this source sets it again or :meth:`clear_external_wrench`; the wrenches of
-        different sources add up (a :class:`~hexa_gym.wrappers.host.WrenchRegistry`).
-        """
-        self._wrenches.set(source, force_world, torque_body)
-        self._sum_wrench()
-
-    def clear_external_wrench(self, source: str | None = None) -> None:
-        """Remove the wrench of ``source``, or of every source when ``source`` is None."""
-        self._wrenches.clear(source)
-        if source is None:
-            self._ext = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        else:
-            self._sum_wrench()
-
-    def _sum_wrench(self) -> None:
-        force, torque = self._wrenches.total
+    def _external_wrench_changed(self) -> None:  # the sum as plain floats for the step loop
+        force, torque = self.external_wrenches.total
         self._ext = (*force.tolist(), *torque.tolist())
-
-    @property
-    def external_wrench(self) -> tuple[Array, Array]:
-        """Summed external ``(force_world N, torque_body N m)``."""
-        return self._wrenches.total
 
     @property
     def true_state(self) -> State:

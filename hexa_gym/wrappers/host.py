@@ -111,8 +111,12 @@ class ExternalWrenchMixin:
 
     Put it first among the bases (``class MyEnv(ExternalWrenchMixin, TheirEnv)``) or on a
     ``gymnasium.Wrapper`` adapter; then apply ``self.external_wrenches`` at every physics
-    sub-step and clear it in ``reset`` (see the module doc).
+    sub-step and clear it in ``reset`` (see the module doc). An env that caches the sum (as plain
+    floats for its step loop, say) overrides :meth:`_external_wrench_changed`, called after every change.
     """
+
+    def _external_wrench_changed(self) -> None:
+        """Hook: the summed wrench has changed (``set_external_wrench`` or ``clear_external_wrench``)."""
 
     @property
     def external_wrenches(self) -> WrenchRegistry:
@@ -125,12 +129,18 @@ class ExternalWrenchMixin:
     def set_external_wrench(
         self, source: str, force_world: ArrayLike = (0.0, 0.0, 0.0), torque_body: ArrayLike = (0.0, 0.0, 0.0)
     ) -> None:
-        """Set the force (N, world frame) and torque (N m, body frame) of ``source``."""
+        """Set the force (N, world frame) and torque (N m, body frame) of ``source``.
+
+        It persists until this source sets it again or :meth:`clear_external_wrench`; the wrenches of
+        different sources add up.
+        """
         self.external_wrenches.set(source, force_world, torque_body)
+        self._external_wrench_changed()
 
     def clear_external_wrench(self, source: str | None = None) -> None:
-        """Remove one source's wrench, or all of them."""
+        """Remove the wrench of ``source``, or of every source when ``source`` is None."""
         self.external_wrenches.clear(source)
+        self._external_wrench_changed()
 
     @property
     def external_wrench(self) -> tuple[Array, Array]:

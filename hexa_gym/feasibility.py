@@ -53,13 +53,13 @@ def max_speed(lem: Lemniscate, n: int = 4096) -> float:
 def max_acceleration(lem: Lemniscate, n: int = 4096) -> float:
     """Largest horizontal acceleration in m/s^2 of ``lem`` at full path speed (``n`` samples over one period).
 
-    Eq. 40 with the paper's f_t = 0.5 Hz and a = 1.4 m gives about 41 m/s^2 (paper notes E8).
+    Eq. 40 with the paper's f_t = 0.5 Hz and a = 1.4 m gives about 41 m/s^2 (docs/paper-notes.md#e8).
     """
     return float(max(np.hypot(*(lem._shape(x)[2] * lem.omega**2)) for x in _period(n)))
 
 
 def lemniscate_feasibility(lem: Lemniscate, params: HexarotorParams | None = None) -> Feasibility:
-    """Compare :func:`max_acceleration` with what the airframe gives at zero roll/pitch (paper notes E8).
+    """Compare :func:`max_acceleration` with what the airframe gives at zero roll/pitch (docs/paper-notes.md#e8).
 
     The bound is ``g tan(alpha)`` (3.6 m/s^2 at 20 deg); the weakest body direction gives the
     smaller :func:`hexa_gym.dynamics.hover_authority` over the mass (1.8 m/s^2). The trajectory
@@ -79,5 +79,5 @@ def check_lemniscate_feasible(lem: Lemniscate, params: HexarotorParams | None = 
         raise ValueError(
             f"the lemniscate asks up to {f.max_acceleration:.2f} m/s^2 sideways but the airframe gives "
             f"{f.weakest_limit:.2f} m/s^2 in its weakest direction at zero roll/pitch (g tan(alpha) = "
-            f"{f.tan_alpha_limit:.2f}; paper notes E8); use f_t <= {slowest:.3f} Hz or a smaller a"
+            f"{f.tan_alpha_limit:.2f}; docs/paper-notes.md#e8); use f_t <= {slowest:.3f} Hz or a smaller a"
         )

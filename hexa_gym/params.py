@@ -1,10 +1,10 @@
 """Physical parameters of a passively tilted multirotor.
 
 :class:`HexarotorParams` holds the airframe, rotor and motor constants in SI units.
-Its defaults are the paper's Table 1, corrected as described in ``shared/paper/NOTES.md``:
+Its defaults are the paper's Table 1, corrected as described in docs/paper-notes.md (#corrected-table-1):
 
-* rotor speeds are rad/s and ``omega_max`` is 1500 rad/s (NOTES E2);
-* ``sigma`` is the drag-torque-to-thrust ratio in metres, 0.01 m (NOTES E3);
+* rotor speeds are rad/s and ``omega_max`` is 1500 rad/s (docs/paper-notes.md#e2);
+* ``sigma`` is the drag-torque-to-thrust ratio in metres, 0.01 m (docs/paper-notes.md#e3);
 * the motor time constants are RotorS' (0.0125 s up, 0.025 s down).
 
 The dataclass is frozen: build a new one with :func:`dataclasses.replace` (for example
@@ -60,10 +60,10 @@ class HexarotorParams:
     k_f:
         Thrust constant in N/(rad/s)^2: one rotor's thrust is ``k_f * omega**2``.
     sigma:
-        Drag-torque-to-thrust ratio in m (NOTES E3): one rotor's reaction torque is
+        Drag-torque-to-thrust ratio in m (docs/paper-notes.md#e3): one rotor's reaction torque is
         ``sigma * thrust`` about its own axis.
     omega_max:
-        Largest rotor speed in rad/s (NOTES E2). Must exceed the hover speed.
+        Largest rotor speed in rad/s (docs/paper-notes.md#e2). Must exceed the hover speed.
     tau_up, tau_down:
         First-order motor time constants in s, for a speed that rises and falls.
     n_rotors:
@@ -128,7 +128,7 @@ class HexarotorParams:
         if self.omega_max <= hover:
             raise ValueError(
                 f"omega_max must exceed the hover speed {hover:.1f} rad/s that mass ({self.mass!r} kg), g, k_f, "
-                f"alpha_deg and n_rotors give, got {self.omega_max!r} rad/s (NOTES E2: speeds are rad/s, not rpm)"
+                f"alpha_deg and n_rotors give, got {self.omega_max!r} rad/s (speeds are rad/s, not rpm: docs/paper-notes.md#e2)"
             )
         max_torque = self.n_rotors * self.max_thrust * (self.arm_length + self.sigma)
         if not math.isfinite(max_torque):

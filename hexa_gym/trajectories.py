@@ -226,7 +226,7 @@ class Lemniscate:
                y = \\frac{a \\sin\\theta \\cos\\theta}{1 + \\sin^2\\theta}, \\quad
                z = b\\, t, \\qquad \\theta = 2 \\pi f_t t
 
-    offset by ``origin``. Eq. 40 starts at ``origin + (a, 0, 0)`` (NOTES E8; the paper's text says
+    offset by ``origin``. Eq. 40 starts at ``origin + (a, 0, 0)`` (docs/paper-notes.md#e8; the paper's text says
     (0, 1.4, 1)). The attitude reference is level with yaw ``yaw``.
 
     Parameters
@@ -236,7 +236,7 @@ class Lemniscate:
     b:
         Climb rate in m/s (paper: 0.2).
     f_t:
-        Frequency in Hz (paper: 0.5, which is not flyable: NOTES E8; about 0.08 Hz is).
+        Frequency in Hz (paper: 0.5, which is not flyable: docs/paper-notes.md#e8; about 0.08 Hz is).
     origin:
         (x, y, z) offset in m added to eq. 40.
     t0:
@@ -420,7 +420,7 @@ def paper_flight(
        ``ramp_s`` start and stop, climbing at ``b`` m/s.
     4. Hover at its end point (``hover_s``, then forever).
 
-    The default f_t = 0.08 Hz is flyable (peak 1.05 m/s^2; NOTES E8); pass ``f_t=0.5`` for the
+    The default f_t = 0.08 Hz is flyable (peak 1.05 m/s^2; docs/paper-notes.md#e8); pass ``f_t=0.5`` for the
     paper's stress case. :attr:`Piecewise.total_duration` gives the flight length in s.
     """
     x0, y0 = (float(v) for v in np.asarray(origin_xy, dtype=float).reshape(2))

@@ -16,7 +16,7 @@ def test_defaults_are_corrected_table_1(params):
 
 
 def test_hover_numbers_match_notes(params):
-    # NOTES "Units and defaults": 3.654 N and 653.8 rad/s per rotor.
+    # docs/paper-notes.md#corrected-table-1: 3.654 N and 653.8 rad/s per rotor.
     np.testing.assert_allclose(params.hover_thrust, 3.654, atol=5e-4)
     np.testing.assert_allclose(params.hover_speed, 653.8, atol=0.05)
     np.testing.assert_allclose(6 * params.hover_thrust * np.cos(params.alpha), params.mass * GRAVITY)

@@ -6,7 +6,7 @@ reason ``"numerical"``, is caught by the env before this rule runs).
 
 from __future__ import annotations
 
-from hexa_gym.envs.initial_state import GROUND_CLEARANCE
+from hexa_gym.params import GROUND_CLEARANCE
 
 TAKE_OFF_HEIGHT = GROUND_CLEARANCE + 0.1
 """Height in m of the centre of mass above which the airframe counts as airborne."""

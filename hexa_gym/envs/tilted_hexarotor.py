@@ -30,12 +30,11 @@ from hexa_gym.envs.config import (
     available_render_modes,
     display_available,
 )
-from hexa_gym.envs.initial_state import GROUND_CLEARANCE
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
 from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_reason
 from hexa_gym.kinematics import euler_rate_matrix, matrix_from_quaternion
 from hexa_gym.observation import OBS_SIZE
-from hexa_gym.params import HexarotorParams
+from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
 from hexa_gym.trajectories import Reference, Trajectory, reference_vector
 from hexa_gym.validation import real_array

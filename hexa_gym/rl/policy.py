@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator
+from hexa_gym.envs.config import DEFAULT_CONTROL_HZ
 from hexa_gym.policy_io import observation_batch
 from hexa_gym.rl.residual import N_FEATURES, ResidualConfig, ResidualFeatures, combine
 
@@ -80,7 +81,7 @@ class ResidualPolicy:
         self.metadata = metadata or {}
         self.allocator = Allocator(params if params is not None else base.params)
         self._scale = np.array(config.scale)
-        self._dt = config.repeat * float(getattr(base, "control_dt", 1.0 / 250.0))
+        self._dt = config.repeat * float(getattr(base, "control_dt", 1.0 / DEFAULT_CONTROL_HZ))
         self._memories: list[_Memory] = [self._new_memory()]
 
     def _new_memory(self) -> _Memory:

@@ -33,7 +33,7 @@ Drag model
 ----------
 The force on the airframe, world frame, per axis ``i``:
 ``F_i = 0.5 rho Cd_i A_i |v_rel,i| v_rel,i`` with ``v_rel = wind - body velocity`` (m/s).
-``rho`` defaults to 1.225 kg/m^3 (sea level ISA). **The default drag coefficients and areas
+``rho`` defaults to :data:`AIR_DENSITY` (1.225 kg/m^3, sea level ISA). **The default drag coefficients and areas
 belong to hexa_gym's 2.1 kg hexarotor** (:data:`DEFAULT_DRAG_COEFFICIENTS`,
 :data:`DEFAULT_AREA_M2`): ``Cd`` = (1.0, 1.0, 1.2) (bluff body sideways, flat plate normal to
 the flow vertically) and ``A`` = (0.04, 0.04, 0.09) m^2 (its frame with 0.215 m arms projected
@@ -250,7 +250,8 @@ class DrydenWind(WrenchWrapper, gym.utils.RecordConstructorArgs):
     -------
     >>> import gymnasium as gym, hexa_gym
     >>> from hexa_gym.wrappers import DrydenWind
-    >>> env = DrydenWind(gym.make("TiltedHexarotor-v0"), w20=30 * 0.514444)  # moderate
+    >>> from hexa_gym.wrappers.dryden import KNOT
+    >>> env = DrydenWind(gym.make("TiltedHexarotor-v0"), w20=30 * KNOT)  # moderate: 30 kt at 20 ft
     >>> obs, info = env.reset(seed=3)     # the same seed gives the same gusts
     >>> small = DrydenWind(gym.make("TiltedHexarotor-v0"), area=(0.0015, 0.0015, 0.004))  # a 27 g quadrotor's areas
     """

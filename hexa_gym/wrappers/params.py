@@ -12,7 +12,7 @@ field          meaning                                                     used 
 =============  ==========================================================  ======================
 ``mass``       total mass, kg                                              PayloadMass, ParameterRandomization
 ``inertia``    diagonal inertia (I_xx, I_yy, I_zz), kg m^2                 PayloadMass, ParameterRandomization
-``g``          gravity magnitude, m/s^2 (optional: 9.81 when absent)       PayloadMass
+``g``          gravity magnitude, m/s^2 (optional: GRAVITY when absent)    PayloadMass
 ``k_f``        rotor thrust coefficient, N s^2 / rad^2                     ParameterRandomization
 ``sigma``      rotor drag-to-thrust ratio, m                               ParameterRandomization
 ``tau_up``,    motor time constants, s                                     ParameterRandomization

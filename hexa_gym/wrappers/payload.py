@@ -87,7 +87,7 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
 
     Needs ``sim_time``, ``set_external_wrench``, ``true_state``, ``true_params`` and
     ``set_true_params``; the params may be of any type with ``mass`` and ``inertia`` (and ``g``,
-    else 9.81 m/s^2), see :mod:`hexa_gym.wrappers.params`.
+    else :data:`hexa_gym.params.GRAVITY`), see :mod:`hexa_gym.wrappers.params`.
     source:
         Name of this wrapper's external-wrench source (default ``"PayloadMass"``).
 

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Passively tilted hexarotor of the paper (Table 1, corrected; see shared/paper/NOTES.md).
+<!-- Passively tilted hexarotor of the paper (Table 1, corrected; see docs/paper-notes.md#corrected-table-1).
      The inertial numbers must equal hexa_gym.params.HexarotorParams' defaults (tests/test_assets.py checks it);
      the env overwrites mass and inertia from the params it is given, so the params stay the single source of truth.
      Visual: hub, six arms of L = 0.215 m at k*60 deg, rotor discs tilted by (-1)^k * 20 deg about their arm

@@ -26,6 +26,11 @@ GRAVITY = 9.81
 GROUND_CLEARANCE = 0.1
 """Height in m of the centre of mass above the ground when the airframe rests on its landing gear."""
 
+DEFAULT_PHYSICS_HZ = 1000
+"""The env's default physics rate, Hz."""
+DEFAULT_CONTROL_HZ = 250
+"""The env's default control rate, Hz (one ``env.step``; the rate the controllers are tuned for)."""
+
 
 INERTIA_TRIANGLE_FACTOR = 2.0
 """How far an inertia may break the triangle inequality before it is rejected.

@@ -17,6 +17,7 @@ from hexa_gym import feasibility
 from hexa_gym.feasibility import Feasibility  # re-exported: it used to live here
 from hexa_gym.kinematics import wrap_angle
 from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
+from hexa_gym.validation import reference_vector  # re-exported: it used to live here
 
 Array = NDArray[np.float64]
 
@@ -37,38 +38,8 @@ class Trajectory(Protocol):
     def sample(self, t: float) -> Reference: ...
 
 
-_REFERENCE_FIELDS = tuple(f"{part}[{i}]" for part in ("pose", "velocity", "acceleration") for i in range(6))
-
-
-def reference_vector(ref: object, t: float) -> Array:
-    """``ref``'s pose, velocity and acceleration as one finite float64 vector of shape (18,).
-
-    ``t`` (s) is only named in the message. ``TypeError`` unless ``ref`` is a :class:`Reference` (or
-    has its three attributes) of real numbers; ``ValueError`` for the wrong shapes or a NaN/inf entry,
-    so a bad task is caught where it is sampled and never becomes a NaN observation.
-    """
-    try:
-        parts = (np.asarray(ref.pose), np.asarray(ref.velocity), np.asarray(ref.acceleration))  # type: ignore[attr-defined]
-    except AttributeError:
-        raise TypeError(
-            f"task.sample({t!r}) must return a Reference (pose, velocity, acceleration), got {type(ref).__name__}"
-        ) from None
-    if any(p.shape != (6,) for p in parts):
-        raise ValueError(
-            f"task.sample({t!r}) must return a Reference of three (6,) arrays, got shapes {[p.shape for p in parts]}"
-        )
-    if any(p.dtype.kind not in "fiu" for p in parts):
-        raise TypeError(f"task.sample({t!r}) must return real numbers, got dtypes {[str(p.dtype) for p in parts]}")
-    v = np.concatenate(parts).astype(np.float64)
-    finite = np.isfinite(v)
-    if not finite.all():
-        bad = [_REFERENCE_FIELDS[i] for i in np.flatnonzero(~finite)]
-        raise ValueError(f"task.sample({t!r}) returned a Reference with NaN or inf in {', '.join(bad)}")
-    return v
-
-
 def sample_reference(task: Trajectory, t: float) -> Reference:
-    """``task.sample(t)``, checked with :func:`reference_vector` (errors name the task)."""
+    """``task.sample(t)``, checked with :func:`hexa_gym.validation.reference_vector` (errors name the task)."""
     ref = task.sample(t)
     reference_vector(ref, t)
     return ref

@@ -171,3 +171,36 @@ def check_flag(name: str, value: Any) -> bool:
     if not isinstance(value, bool | np.bool_):
         raise TypeError(f"{name} must be True or False, got {value!r}")
     return bool(value)
+
+
+# --- a task's reference (the env samples it at every control step) ------------------------------------------
+
+_REFERENCE_FIELDS = tuple(f"{part}[{i}]" for part in ("pose", "velocity", "acceleration") for i in range(6))
+
+
+def reference_vector(ref: object, t: float) -> Array:
+    """``ref``'s pose, velocity and acceleration as one finite float64 vector of shape (18,).
+
+    ``t`` (s) is only named in the message. ``TypeError`` unless ``ref`` is a
+    :class:`~hexa_gym.trajectories.Reference` (or has its three attributes) of real numbers; ``ValueError``
+    for the wrong shapes or a NaN/inf entry, so a bad task is caught where it is sampled and never becomes a
+    NaN observation.
+    """
+    try:
+        parts = (np.asarray(ref.pose), np.asarray(ref.velocity), np.asarray(ref.acceleration))  # type: ignore[attr-defined]
+    except AttributeError:
+        raise TypeError(
+            f"task.sample({t!r}) must return a Reference (pose, velocity, acceleration), got {type(ref).__name__}"
+        ) from None
+    if any(p.shape != (6,) for p in parts):
+        raise ValueError(
+            f"task.sample({t!r}) must return a Reference of three (6,) arrays, got shapes {[p.shape for p in parts]}"
+        )
+    if any(p.dtype.kind not in _REAL_KINDS for p in parts):
+        raise TypeError(f"task.sample({t!r}) must return real numbers, got dtypes {[str(p.dtype) for p in parts]}")
+    v = np.concatenate(parts).astype(np.float64)
+    finite = np.isfinite(v)
+    if not finite.all():
+        bad = [_REFERENCE_FIELDS[i] for i in np.flatnonzero(~finite)]
+        raise ValueError(f"task.sample({t!r}) returned a Reference with NaN or inf in {', '.join(bad)}")
+    return v

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexa_gym.envs.reward import RewardWeights
+from hexa_gym.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ
 from hexa_gym.validation import integer, real, real_array
 
 MAX_PHYSICS_HZ = 10_000
@@ -57,12 +58,6 @@ def display_available() -> bool:
 def available_render_modes() -> list[str]:
     """``["human", "rgb_array"]`` where a display is reachable, else ``["rgb_array"]``."""
     return list(RENDER_MODES) if display_available() else ["rgb_array"]
-
-
-DEFAULT_PHYSICS_HZ = 1000
-"""The env's default physics rate, Hz."""
-DEFAULT_CONTROL_HZ = 250
-"""The env's default control rate, Hz (one ``env.step``)."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -22,22 +22,15 @@ from numpy.typing import ArrayLike, NDArray
 from hexa_gym.allocation import Allocator, allocation_matrix, geometry_from_params
 from hexa_gym.envs import initial_state as start
 from hexa_gym.envs.actions import action_space, check_action
-from hexa_gym.envs.config import (
-    DEFAULT_CONTROL_HZ,
-    DEFAULT_PHYSICS_HZ,
-    MAX_PHYSICS_HZ,
-    EnvSettings,
-    available_render_modes,
-    display_available,
-)
+from hexa_gym.envs.config import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
 from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_reason
 from hexa_gym.kinematics import euler_rate_matrix, matrix_from_quaternion
 from hexa_gym.observation import OBS_SIZE
-from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
+from hexa_gym.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, GROUND_CLEARANCE, HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
-from hexa_gym.trajectories import Reference, Trajectory, reference_vector
-from hexa_gym.validation import real_array
+from hexa_gym.trajectories import Reference, Trajectory
+from hexa_gym.validation import real_array, reference_vector
 from hexa_gym.wrappers.host import ExternalWrenchMixin, pybullet_true_state
 
 __all__ = ["GROUND_CLEARANCE", "MAX_PHYSICS_HZ", "URDF_PATH", "TiltedHexarotorEnv", "display_available"]

@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from hexa_gym.envs.config import DEFAULT_CONTROL_HZ
 from hexa_gym.evaluation import RunLog, Scenario, fly, make_env
 from hexa_gym.evaluation.scenarios import WrapperSpec
+from hexa_gym.params import DEFAULT_CONTROL_HZ
 from hexa_gym.trajectories import Hover
 
 HELDOUT_SEED0 = 10_000

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator
-from hexa_gym.envs.config import DEFAULT_CONTROL_HZ
+from hexa_gym.params import DEFAULT_CONTROL_HZ
 from hexa_gym.policy_io import observation_batch
 from hexa_gym.rl.residual import N_FEATURES, ResidualConfig, ResidualFeatures, combine
 

@@ -204,8 +204,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._gain = (self._k_f * v).tolist()
 
     def _external_wrench_changed(self) -> None:  # the sum as plain floats for the step loop
-        force, torque = self.external_wrenches.total
-        self._ext = (*force.tolist(), *torque.tolist())
+        self._ext = self.external_wrenches.total_floats
 
     @property
     def true_state(self) -> State:

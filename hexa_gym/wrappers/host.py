@@ -50,6 +50,7 @@ class WrenchRegistry:
     def __init__(self) -> None:
         self._sources: dict[str, tuple[Array, Array]] = {}
         self._sum = np.zeros(6)
+        self._sum_floats = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def set(
         self, source: str, force_world: ArrayLike = (0.0, 0.0, 0.0), torque_body: ArrayLike = (0.0, 0.0, 0.0)
@@ -76,6 +77,7 @@ class WrenchRegistry:
             total[:3] += f
             total[3:] += t
         self._sum = total
+        self._sum_floats = tuple(total.tolist())
 
     @property
     def sources(self) -> dict[str, tuple[Array, Array]]:
@@ -86,6 +88,11 @@ class WrenchRegistry:
     def total(self) -> tuple[Array, Array]:
         """Summed ``(force_world N, torque_body N m)``, copies of shape (3,) each."""
         return self._sum[:3].copy(), self._sum[3:].copy()
+
+    @property
+    def total_floats(self) -> tuple[float, ...]:
+        """The sum as 6 plain floats ``(fx, fy, fz)`` N (world) and ``(tx, ty, tz)`` N m (body), for step loops."""
+        return self._sum_floats
 
     def apply_pybullet(self, body: int, client: int = 0) -> None:
         """Apply the summed wrench to the base of PyBullet body ``body`` for the next physics step.

@@ -274,8 +274,8 @@ class Lemniscate:
         g, dg, ddg = self._ramp_in(T - t)
         return g_end - g, dg, -ddg
 
-    def _shape(self, theta: float) -> tuple[Array, Array, Array]:
-        """Planar shape and its first two derivatives with respect to theta (m, m/rad, m/rad^2)."""
+    def planar_shape(self, theta: float) -> tuple[Array, Array, Array]:
+        """Planar shape (x, y) of eq. 40 at angle ``theta`` and its first two derivatives in theta (m, m/rad, m/rad^2)."""
         s, c = np.sin(theta), np.cos(theta)
         s2, c2 = np.sin(2.0 * theta), np.cos(2.0 * theta)
         D, dD, ddD = 1.0 + s * s, s2, 2.0 * c2
@@ -292,7 +292,7 @@ class Lemniscate:
     def sample(self, t: float) -> Reference:
         g, dg, ddg = self._warp(float(t) - self.t0)
         w = self.omega
-        q, dq, ddq = self._shape(w * g)
+        q, dq, ddq = self.planar_shape(w * g)
         pose = np.zeros(6)
         vel = np.zeros(6)
         acc = np.zeros(6)

@@ -17,9 +17,18 @@ from hexa_gym import feasibility
 from hexa_gym.feasibility import Feasibility  # re-exported: it used to live here
 from hexa_gym.kinematics import wrap_angle
 from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
-from hexa_gym.validation import reference_vector  # re-exported: it used to live here
+from hexa_gym.validation import (
+    integer,
+    positive,
+    real,
+    real_array,
+    reference_vector,  # re-exported: it used to live here
+)
 
 Array = NDArray[np.float64]
+
+MAX_LOOPS = 10**6
+"""Largest number of lemniscate periods :func:`paper_flight` accepts."""
 
 
 @dataclass(frozen=True)
@@ -46,10 +55,13 @@ def sample_reference(task: Trajectory, t: float) -> Reference:
 
 
 def _pose6(pose: ArrayLike, name: str = "pose") -> Array:
-    arr = np.asarray(pose, dtype=float).reshape(-1)
-    if arr.shape == (3,):
+    try:
+        arr: Array | None = real_array(name, pose).reshape(-1)  # TypeError for non-numbers
+    except ValueError:  # ragged, NaN or inf
+        arr = None
+    if arr is not None and arr.shape == (3,):
         arr = np.concatenate([arr, np.zeros(3)])
-    if arr.shape != (6,) or not np.all(np.isfinite(arr)):
+    if arr is None or arr.shape != (6,):
         raise ValueError(
             f"{name} must be 3 finite numbers (x, y, z in m) or 6 (plus phi, theta, psi in rad), got {pose!r}"
         )
@@ -104,9 +116,11 @@ def _angle_delta(goal: Array, start: Array) -> Array:
 
 
 def _check_time(name: str, value: float, allow_zero: bool = True) -> float:
-    v = float(value)
-    if not (np.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)):
-        raise ValueError(f"{name} must be a finite number {'>=' if allow_zero else '>'} 0 s, got {value!r}")
+    if not allow_zero:
+        return positive(name, value, "s")
+    v = real(name, value, "a finite number >= 0 s")
+    if v < 0.0:
+        raise ValueError(f"{name} must be a finite number >= 0 s, got {value!r}")
     return v
 
 
@@ -180,13 +194,9 @@ class YawSetPoint(SetPoint):
         duration: float = 0.0,
         t0: float = 0.0,
     ) -> None:
-        pos = np.asarray(position, dtype=float).reshape(-1)
-        if pos.shape != (3,):
-            raise ValueError(f"position must be (x, y, z) in m, got {position!r}")
-        if not np.isfinite(yaw):
-            raise ValueError(f"yaw must be finite (rad), got {yaw!r}")
-        super().__init__(np.concatenate([pos, [0.0, 0.0, float(yaw)]]), start, duration, t0)
-        self.yaw = float(yaw)
+        pos = real_array("position", position, (3,))
+        self.yaw = real("yaw", yaw, "a finite number (rad)")
+        super().__init__(np.concatenate([pos, [0.0, 0.0, self.yaw]]), start, duration, t0)
 
 
 # ----------------------------------------------------------------------------- lemniscate
@@ -233,17 +243,9 @@ class Lemniscate:
         ramp: float = 0.0,
         yaw: float = 0.0,
     ) -> None:
-        for name, v in (("a", a), ("b", b), ("f_t", f_t), ("yaw", yaw)):
-            if not np.isfinite(v):
-                raise ValueError(f"{name} must be finite, got {v!r}")
-        if not a > 0.0:
-            raise ValueError(f"a must be > 0 m, got {a!r}")
-        if not f_t > 0.0:
-            raise ValueError(f"f_t must be > 0 Hz, got {f_t!r}")
-        self.a, self.b, self.f_t, self.yaw = float(a), float(b), float(f_t), float(yaw)
-        self.origin = np.asarray(origin, dtype=float).reshape(-1)
-        if self.origin.shape != (3,) or not np.all(np.isfinite(self.origin)):
-            raise ValueError(f"origin must be 3 finite numbers (m), got {origin!r}")
+        self.a, self.f_t = positive("a", a, "m"), positive("f_t", f_t, "Hz")
+        self.b, self.yaw = real("b", b, "a finite number (m/s)"), real("yaw", yaw, "a finite number (rad)")
+        self.origin = real_array("origin", origin, (3,))
         self.t0 = _check_time("t0", t0)
         self.ramp = _check_time("ramp", ramp)
         self.duration = None if duration is None else _check_time("duration", duration, allow_zero=False)
@@ -394,13 +396,14 @@ def paper_flight(
     The default f_t = 0.08 Hz is flyable (peak 1.05 m/s^2; docs/paper-notes.md#e8); pass ``f_t=0.5`` for the
     paper's stress case. :attr:`Piecewise.total_duration` gives the flight length in s.
     """
-    x0, y0 = (float(v) for v in np.asarray(origin_xy, dtype=float).reshape(2))
+    x0, y0 = real_array("origin_xy", origin_xy, (2,)).tolist()
+    ground_z = real("ground_z", ground_z, "a finite number (m)")
+    takeoff_height = real("takeoff_height", takeoff_height, "a finite number (m)")
     ground = np.array([x0, y0, ground_z, 0.0, 0.0, 0.0])
     up = np.array([x0, y0, takeoff_height, 0.0, 0.0, 0.0])
     t1 = _check_time("takeoff_s", takeoff_s, allow_zero=False)
     t2 = t1 + _check_time("goto_s", goto_s, allow_zero=False)
-    if not (isinstance(loops, int) and loops >= 1):
-        raise ValueError(f"loops must be an integer >= 1, got {loops!r}")
+    loops = integer("loops", loops, 1, MAX_LOOPS)
     lem_T = loops / f_t + _check_time("ramp_s", ramp_s)
     lem = Lemniscate(a, b, f_t, origin=(x0, y0, takeoff_height), t0=t2, duration=lem_T, ramp=ramp_s)
     start = lem.start_pose

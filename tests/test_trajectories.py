@@ -129,3 +129,27 @@ def test_paper_flight_is_continuous() -> None:
 def test_bad_input(factory, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         factory()
+
+
+@pytest.mark.parametrize(
+    ("factory", "error", "match"),
+    [
+        (lambda: Lemniscate(a="x"), TypeError, "^a must be a finite number > 0 m"),
+        (lambda: Lemniscate(yaw=1j), TypeError, "^yaw must be"),
+        (lambda: SetPoint("abc"), TypeError, "^pose must hold real numbers"),
+        (lambda: SetPoint((0, 0, math.nan)), ValueError, "^pose must be 3 finite numbers"),
+        (lambda: SetPoint((0, 0, 1), duration="2"), TypeError, "^duration must be a finite number >= 0 s"),
+        (lambda: paper_flight(loops=True), TypeError, "^loops must be an integer"),
+        (lambda: paper_flight(origin_xy=(0, 0, 0)), ValueError, r"^origin_xy must have shape \(2,\)"),
+    ],
+    ids=["a-str", "yaw-complex", "pose-str", "pose-nan", "duration-str", "loops-bool", "origin-shape"],
+)
+def test_non_numbers_are_named(factory, error, match: str) -> None:
+    with pytest.raises(error, match=match):
+        factory()
+
+
+def test_numpy_scalars_are_numbers() -> None:
+    lem = Lemniscate(a=np.float32(1.4), f_t=np.float64(0.08), duration=np.int64(20))
+    assert (lem.a, lem.duration) == (pytest.approx(1.4), 20.0)
+    assert paper_flight(loops=np.int64(2)).total_duration == pytest.approx(4 + 4 + 2 / 0.08 + 2 + 5)

@@ -1,10 +1,10 @@
 """Physical parameters of a passively tilted multirotor.
 
 :class:`HexarotorParams` holds the airframe, rotor and motor constants in SI units.
-Its defaults are the paper's Table 1, corrected as described in ``shared/paper/NOTES.md``:
+Its defaults are the paper's Table 1, corrected as described in docs/paper-notes.md (#corrected-table-1):
 
-* rotor speeds are rad/s and ``omega_max`` is 1500 rad/s (NOTES E2);
-* ``sigma`` is the drag-torque-to-thrust ratio in metres, 0.01 m (NOTES E3);
+* rotor speeds are rad/s and ``omega_max`` is 1500 rad/s (docs/paper-notes.md#e2);
+* ``sigma`` is the drag-torque-to-thrust ratio in metres, 0.01 m (docs/paper-notes.md#e3);
 * the motor time constants are RotorS' (0.0125 s up, 0.025 s down).
 
 The dataclass is frozen: build a new one with :func:`dataclasses.replace` (for example
@@ -23,6 +23,14 @@ from hexa_gym.validation import integer, positive, real, real_array
 GRAVITY = 9.81
 """Gravitational acceleration in m/s^2 (world frame ENU: gravity is ``-GRAVITY`` along z)."""
 
+GROUND_CLEARANCE = 0.1
+"""Height in m of the centre of mass above the ground when the airframe rests on its landing gear."""
+
+DEFAULT_PHYSICS_HZ = 1000
+"""The env's default physics rate, Hz."""
+DEFAULT_CONTROL_HZ = 250
+"""The env's default control rate, Hz (one ``env.step``; the rate the controllers are tuned for)."""
+
 
 INERTIA_TRIANGLE_FACTOR = 2.0
 """How far an inertia may break the triangle inequality before it is rejected.
@@ -31,7 +39,7 @@ The principal moments of any rigid body obey ``I_zz <= I_xx + I_yy`` (and permut
 Table 1 does not: its ``I_zz = 0.0977`` is 1.21 times ``I_xx + I_yy = 0.0807`` kg m^2, and domain
 randomization of each axis by +-20 % around it reaches 1.82. Both are kept simulatable (the engine only
 needs positive moments), so only a moment more than this factor times the sum of the other two, the sign
-of a typo such as ``(0.01, 0.01, 1.0)``, is rejected.
+of a typo such as ``(0.01, 0.01, 1.0)``, is rejected (docs/paper-notes.md#inertia).
 """
 
 MAX_ROTORS = 64
@@ -57,10 +65,10 @@ class HexarotorParams:
     k_f:
         Thrust constant in N/(rad/s)^2: one rotor's thrust is ``k_f * omega**2``.
     sigma:
-        Drag-torque-to-thrust ratio in m (NOTES E3): one rotor's reaction torque is
+        Drag-torque-to-thrust ratio in m (docs/paper-notes.md#e3): one rotor's reaction torque is
         ``sigma * thrust`` about its own axis.
     omega_max:
-        Largest rotor speed in rad/s (NOTES E2). Must exceed the hover speed.
+        Largest rotor speed in rad/s (docs/paper-notes.md#e2). Must exceed the hover speed.
     tau_up, tau_down:
         First-order motor time constants in s, for a speed that rises and falls.
     n_rotors:
@@ -125,7 +133,7 @@ class HexarotorParams:
         if self.omega_max <= hover:
             raise ValueError(
                 f"omega_max must exceed the hover speed {hover:.1f} rad/s that mass ({self.mass!r} kg), g, k_f, "
-                f"alpha_deg and n_rotors give, got {self.omega_max!r} rad/s (NOTES E2: speeds are rad/s, not rpm)"
+                f"alpha_deg and n_rotors give, got {self.omega_max!r} rad/s (speeds are rad/s, not rpm: docs/paper-notes.md#e2)"
             )
         max_torque = self.n_rotors * self.max_thrust * (self.arm_length + self.sigma)
         if not math.isfinite(max_torque):

@@ -13,9 +13,22 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.params import HexarotorParams
+from hexa_gym import feasibility
+from hexa_gym.feasibility import Feasibility  # re-exported: it used to live here
+from hexa_gym.kinematics import wrap_angle
+from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
+from hexa_gym.validation import (
+    integer,
+    positive,
+    real,
+    real_array,
+    reference_vector,  # re-exported: it used to live here
+)
 
 Array = NDArray[np.float64]
+
+MAX_LOOPS = 10**6
+"""Largest number of lemniscate periods :func:`paper_flight` accepts."""
 
 
 @dataclass(frozen=True)
@@ -34,48 +47,21 @@ class Trajectory(Protocol):
     def sample(self, t: float) -> Reference: ...
 
 
-_REFERENCE_FIELDS = tuple(f"{part}[{i}]" for part in ("pose", "velocity", "acceleration") for i in range(6))
-
-
-def reference_vector(ref: object, t: float) -> Array:
-    """``ref``'s pose, velocity and acceleration as one finite float64 vector of shape (18,).
-
-    ``t`` (s) is only named in the message. ``TypeError`` unless ``ref`` is a :class:`Reference` (or
-    has its three attributes) of real numbers; ``ValueError`` for the wrong shapes or a NaN/inf entry,
-    so a bad task is caught where it is sampled and never becomes a NaN observation.
-    """
-    try:
-        parts = (np.asarray(ref.pose), np.asarray(ref.velocity), np.asarray(ref.acceleration))  # type: ignore[attr-defined]
-    except AttributeError:
-        raise TypeError(
-            f"task.sample({t!r}) must return a Reference (pose, velocity, acceleration), got {type(ref).__name__}"
-        ) from None
-    if any(p.shape != (6,) for p in parts):
-        raise ValueError(
-            f"task.sample({t!r}) must return a Reference of three (6,) arrays, got shapes {[p.shape for p in parts]}"
-        )
-    if any(p.dtype.kind not in "fiu" for p in parts):
-        raise TypeError(f"task.sample({t!r}) must return real numbers, got dtypes {[str(p.dtype) for p in parts]}")
-    v = np.concatenate(parts).astype(np.float64)
-    finite = np.isfinite(v)
-    if not finite.all():
-        bad = [_REFERENCE_FIELDS[i] for i in np.flatnonzero(~finite)]
-        raise ValueError(f"task.sample({t!r}) returned a Reference with NaN or inf in {', '.join(bad)}")
-    return v
-
-
 def sample_reference(task: Trajectory, t: float) -> Reference:
-    """``task.sample(t)``, checked with :func:`reference_vector` (errors name the task)."""
+    """``task.sample(t)``, checked with :func:`hexa_gym.validation.reference_vector` (errors name the task)."""
     ref = task.sample(t)
     reference_vector(ref, t)
     return ref
 
 
 def _pose6(pose: ArrayLike, name: str = "pose") -> Array:
-    arr = np.asarray(pose, dtype=float).reshape(-1)
-    if arr.shape == (3,):
+    try:
+        arr: Array | None = real_array(name, pose).reshape(-1)  # TypeError for non-numbers
+    except ValueError:  # ragged, NaN or inf
+        arr = None
+    if arr is not None and arr.shape == (3,):
         arr = np.concatenate([arr, np.zeros(3)])
-    if arr.shape != (6,) or not np.all(np.isfinite(arr)):
+    if arr is None or arr.shape != (6,):
         raise ValueError(
             f"{name} must be 3 finite numbers (x, y, z in m) or 6 (plus phi, theta, psi in rad), got {pose!r}"
         )
@@ -125,14 +111,16 @@ def minimum_jerk(tau: float) -> tuple[float, float, float]:
 def _angle_delta(goal: Array, start: Array) -> Array:
     """``goal - start`` with the angle entries (3:) taken the short way round."""
     d = goal - start
-    d[3:] = np.pi - np.mod(np.pi - d[3:], 2.0 * np.pi)
+    d[3:] = wrap_angle(d[3:])
     return d
 
 
 def _check_time(name: str, value: float, allow_zero: bool = True) -> float:
-    v = float(value)
-    if not (np.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)):
-        raise ValueError(f"{name} must be a finite number {'>=' if allow_zero else '>'} 0 s, got {value!r}")
+    if not allow_zero:
+        return positive(name, value, "s")
+    v = real(name, value, "a finite number >= 0 s")
+    if v < 0.0:
+        raise ValueError(f"{name} must be a finite number >= 0 s, got {value!r}")
     return v
 
 
@@ -206,13 +194,9 @@ class YawSetPoint(SetPoint):
         duration: float = 0.0,
         t0: float = 0.0,
     ) -> None:
-        pos = np.asarray(position, dtype=float).reshape(-1)
-        if pos.shape != (3,):
-            raise ValueError(f"position must be (x, y, z) in m, got {position!r}")
-        if not np.isfinite(yaw):
-            raise ValueError(f"yaw must be finite (rad), got {yaw!r}")
-        super().__init__(np.concatenate([pos, [0.0, 0.0, float(yaw)]]), start, duration, t0)
-        self.yaw = float(yaw)
+        pos = real_array("position", position, (3,))
+        self.yaw = real("yaw", yaw, "a finite number (rad)")
+        super().__init__(np.concatenate([pos, [0.0, 0.0, self.yaw]]), start, duration, t0)
 
 
 # ----------------------------------------------------------------------------- lemniscate
@@ -223,7 +207,7 @@ class Lemniscate:
                y = \\frac{a \\sin\\theta \\cos\\theta}{1 + \\sin^2\\theta}, \\quad
                z = b\\, t, \\qquad \\theta = 2 \\pi f_t t
 
-    offset by ``origin``. Eq. 40 starts at ``origin + (a, 0, 0)`` (NOTES E8; the paper's text says
+    offset by ``origin``. Eq. 40 starts at ``origin + (a, 0, 0)`` (docs/paper-notes.md#e8; the paper's text says
     (0, 1.4, 1)). The attitude reference is level with yaw ``yaw``.
 
     Parameters
@@ -233,7 +217,7 @@ class Lemniscate:
     b:
         Climb rate in m/s (paper: 0.2).
     f_t:
-        Frequency in Hz (paper: 0.5, which is not flyable: NOTES E8; about 0.08 Hz is).
+        Frequency in Hz (paper: 0.5, which is not flyable: docs/paper-notes.md#e8; about 0.08 Hz is).
     origin:
         (x, y, z) offset in m added to eq. 40.
     t0:
@@ -259,17 +243,9 @@ class Lemniscate:
         ramp: float = 0.0,
         yaw: float = 0.0,
     ) -> None:
-        for name, v in (("a", a), ("b", b), ("f_t", f_t), ("yaw", yaw)):
-            if not np.isfinite(v):
-                raise ValueError(f"{name} must be finite, got {v!r}")
-        if not a > 0.0:
-            raise ValueError(f"a must be > 0 m, got {a!r}")
-        if not f_t > 0.0:
-            raise ValueError(f"f_t must be > 0 Hz, got {f_t!r}")
-        self.a, self.b, self.f_t, self.yaw = float(a), float(b), float(f_t), float(yaw)
-        self.origin = np.asarray(origin, dtype=float).reshape(-1)
-        if self.origin.shape != (3,) or not np.all(np.isfinite(self.origin)):
-            raise ValueError(f"origin must be 3 finite numbers (m), got {origin!r}")
+        self.a, self.f_t = positive("a", a, "m"), positive("f_t", f_t, "Hz")
+        self.b, self.yaw = real("b", b, "a finite number (m/s)"), real("yaw", yaw, "a finite number (rad)")
+        self.origin = real_array("origin", origin, (3,))
         self.t0 = _check_time("t0", t0)
         self.ramp = _check_time("ramp", ramp)
         self.duration = None if duration is None else _check_time("duration", duration, allow_zero=False)
@@ -300,8 +276,8 @@ class Lemniscate:
         g, dg, ddg = self._ramp_in(T - t)
         return g_end - g, dg, -ddg
 
-    def _shape(self, theta: float) -> tuple[Array, Array, Array]:
-        """Planar shape and its first two derivatives with respect to theta (m, m/rad, m/rad^2)."""
+    def planar_shape(self, theta: float) -> tuple[Array, Array, Array]:
+        """Planar shape (x, y) of eq. 40 at angle ``theta`` and its first two derivatives in theta (m, m/rad, m/rad^2)."""
         s, c = np.sin(theta), np.cos(theta)
         s2, c2 = np.sin(2.0 * theta), np.cos(2.0 * theta)
         D, dD, ddD = 1.0 + s * s, s2, 2.0 * c2
@@ -318,7 +294,7 @@ class Lemniscate:
     def sample(self, t: float) -> Reference:
         g, dg, ddg = self._warp(float(t) - self.t0)
         w = self.omega
-        q, dq, ddq = self._shape(w * g)
+        q, dq, ddq = self.planar_shape(w * g)
         pose = np.zeros(6)
         vel = np.zeros(6)
         acc = np.zeros(6)
@@ -340,59 +316,28 @@ class Lemniscate:
     def end_time(self) -> float | None:
         return None if self.duration is None else self.t0 + self.duration
 
+    # The feasibility analysis lives in hexa_gym.feasibility; these methods are its short names.
     def max_speed(self, n: int = 4096) -> float:
-        """Largest speed in m/s at full path speed (sampled over one period, including climb)."""
-        th = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-        return float(max(np.hypot(np.hypot(*(self._shape(x)[1] * self.omega)), self.b) for x in th))
+        """Largest speed in m/s at full path speed: :func:`hexa_gym.feasibility.max_speed`."""
+        return feasibility.max_speed(self, n)
 
     def max_acceleration(self, n: int = 4096) -> float:
-        """Largest horizontal acceleration in m/s^2 at full path speed (one period, ``n`` samples).
-
-        Eq. 40 with the paper's f_t = 0.5 Hz and a = 1.4 m gives about 41 m/s^2 (NOTES E8).
-        """
-        th = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-        return float(max(np.hypot(*(self._shape(x)[2] * self.omega**2)) for x in th))
+        """Largest horizontal acceleration in m/s^2 at full path speed: :func:`hexa_gym.feasibility.max_acceleration`."""
+        return feasibility.max_acceleration(self, n)
 
     def feasibility(self, params: HexarotorParams | None = None) -> Feasibility:
-        """Compare :meth:`max_acceleration` with what the airframe gives at zero roll/pitch (E8).
-
-        The bound is ``g tan(alpha)`` (3.6 m/s^2 at 20 deg); the weakest body direction gives the
-        smaller :func:`hexa_gym.dynamics.hover_authority` over the mass (1.8 m/s^2). The trajectory
-        is called feasible when its peak is below the weakest-direction figure.
-        """
-        from hexa_gym.dynamics import hover_authority, lateral_acceleration_limit
-
-        params = HexarotorParams() if params is None else params
-        weakest = float(np.min(hover_authority(params)[:2]) / params.mass)
-        peak = self.max_acceleration()
-        return Feasibility(peak, lateral_acceleration_limit(params), weakest, peak <= weakest)
+        """Peak acceleration against the airframe's authority: :func:`hexa_gym.feasibility.lemniscate_feasibility`."""
+        return feasibility.lemniscate_feasibility(self, params)
 
     def check_feasible(self, params: HexarotorParams | None = None) -> None:
-        """Raise ``ValueError`` if :meth:`feasibility` says the airframe cannot fly it."""
-        f = self.feasibility(params)
-        if not f.feasible:
-            slowest = self.f_t * np.sqrt(f.weakest_limit / f.max_acceleration)
-            raise ValueError(
-                f"the lemniscate asks up to {f.max_acceleration:.2f} m/s^2 sideways but the airframe gives "
-                f"{f.weakest_limit:.2f} m/s^2 in its weakest direction at zero roll/pitch (g tan(alpha) = "
-                f"{f.tan_alpha_limit:.2f}; NOTES E8); use f_t <= {slowest:.3f} Hz or a smaller a"
-            )
+        """``ValueError`` if the airframe cannot fly it: :func:`hexa_gym.feasibility.check_lemniscate_feasible`."""
+        feasibility.check_lemniscate_feasible(self, params)
 
     def __repr__(self) -> str:
         return (
             f"Lemniscate(a={self.a}, b={self.b}, f_t={self.f_t}, origin={self.origin.tolist()}, t0={self.t0}, "
             f"duration={self.duration}, ramp={self.ramp})"
         )
-
-
-@dataclass(frozen=True)
-class Feasibility:
-    """Outcome of :meth:`Lemniscate.feasibility` (all in m/s^2)."""
-
-    max_acceleration: float
-    tan_alpha_limit: float
-    weakest_limit: float
-    feasible: bool
 
 
 # ----------------------------------------------------------------------------- composite
@@ -432,7 +377,7 @@ def paper_flight(
     loops: int = 1,
     origin_xy: ArrayLike = (0.0, 0.0),
     takeoff_height: float = 1.0,
-    ground_z: float = 0.1,
+    ground_z: float = GROUND_CLEARANCE,
     takeoff_s: float = 4.0,
     goto_s: float = 4.0,
     ramp_s: float = 2.0,
@@ -441,22 +386,24 @@ def paper_flight(
     """The paper's tracking case (section 5.1): take off, go to the start, fly eq. 40, hover.
 
     1. Take off from ``(x0, y0, ground_z)`` to ``takeoff_height`` (minimum jerk, ``takeoff_s``);
-       ``ground_z`` = 0.1 m is where the env rests the centre of mass on the ground.
+       ``ground_z`` = :data:`hexa_gym.params.GROUND_CLEARANCE` (0.1 m) is where the env rests the centre
+       of mass on the ground.
     2. Go to the lemniscate's start ``(x0 + a, y0, takeoff_height)`` (minimum jerk, ``goto_s``).
     3. Fly ``loops`` periods of the lemniscate (duration ``loops / f_t + ramp_s``), with smooth
        ``ramp_s`` start and stop, climbing at ``b`` m/s.
     4. Hover at its end point (``hover_s``, then forever).
 
-    The default f_t = 0.08 Hz is flyable (peak 1.05 m/s^2; NOTES E8); pass ``f_t=0.5`` for the
+    The default f_t = 0.08 Hz is flyable (peak 1.05 m/s^2; docs/paper-notes.md#e8); pass ``f_t=0.5`` for the
     paper's stress case. :attr:`Piecewise.total_duration` gives the flight length in s.
     """
-    x0, y0 = (float(v) for v in np.asarray(origin_xy, dtype=float).reshape(2))
+    x0, y0 = real_array("origin_xy", origin_xy, (2,)).tolist()
+    ground_z = real("ground_z", ground_z, "a finite number (m)")
+    takeoff_height = real("takeoff_height", takeoff_height, "a finite number (m)")
     ground = np.array([x0, y0, ground_z, 0.0, 0.0, 0.0])
     up = np.array([x0, y0, takeoff_height, 0.0, 0.0, 0.0])
     t1 = _check_time("takeoff_s", takeoff_s, allow_zero=False)
     t2 = t1 + _check_time("goto_s", goto_s, allow_zero=False)
-    if not (isinstance(loops, int) and loops >= 1):
-        raise ValueError(f"loops must be an integer >= 1, got {loops!r}")
+    loops = integer("loops", loops, 1, MAX_LOOPS)
     lem_T = loops / f_t + _check_time("ramp_s", ramp_s)
     lem = Lemniscate(a, b, f_t, origin=(x0, y0, takeoff_height), t0=t2, duration=lem_T, ramp=ramp_s)
     start = lem.start_pose

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexa_gym.envs.reward import RewardWeights
+from hexa_gym.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ
 from hexa_gym.validation import integer, real, real_array
 
 MAX_PHYSICS_HZ = 10_000
@@ -67,8 +68,8 @@ class EnvSettings:
     :class:`~hexa_gym.envs.tilted_hexarotor.TiltedHexarotorEnv` for the meaning of each argument.
     """
 
-    physics_hz: int = 1000
-    control_hz: int = 250
+    physics_hz: int = DEFAULT_PHYSICS_HZ
+    control_hz: int = DEFAULT_CONTROL_HZ
     action_mode: str = "speeds"
     render_mode: str | None = None
     max_tilt_deg: float = 60.0

@@ -54,14 +54,10 @@ def residual_config(residual_scale: float, action_penalty: float) -> ResidualCon
 
 def validation_score(policy: Any, episodes: int, base_name: str) -> dict[str, float]:
     """Fly ``policy`` (a :class:`ResidualPolicy`) on ``episodes`` validation episodes; the trial's metrics."""
-    from hexa_gym.rl.evaluate import rollout
-    from hexa_gym.rl.training import make_randomized_env
+    from hexa_gym.rl.evaluate import randomized_scenario, rollout
 
-    runs = []
-    for k in range(episodes):
-        env = make_randomized_env()
-        runs.append(rollout(env, policy, seed=VAL_SEED + k))
-        env.close()
+    scenario = randomized_scenario()  # the training distribution, scored on the true state
+    runs = [rollout(scenario, policy, seed=VAL_SEED + k) for k in range(episodes)]
     rms = float(np.mean([r["rms_position_error_m"] for r in runs]))
     crashed = int(sum(r["crashed"] for r in runs))
     return {METRIC: rms + CRASH_PENALTY_M * crashed, "val_rms_position_error_m": rms, "val_crashed": crashed}

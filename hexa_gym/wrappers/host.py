@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.kinematics import euler_from_rotation, euler_rates_from_body_rates
 from hexa_gym.protocol import State
-from hexa_gym.wrappers.checks import Array, check_vector3
+from hexa_gym.validation import Array, check_vector3
 
 
 class WrenchRegistry:
@@ -50,6 +50,7 @@ class WrenchRegistry:
     def __init__(self) -> None:
         self._sources: dict[str, tuple[Array, Array]] = {}
         self._sum = np.zeros(6)
+        self._sum_floats = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def set(
         self, source: str, force_world: ArrayLike = (0.0, 0.0, 0.0), torque_body: ArrayLike = (0.0, 0.0, 0.0)
@@ -76,6 +77,7 @@ class WrenchRegistry:
             total[:3] += f
             total[3:] += t
         self._sum = total
+        self._sum_floats = tuple(total.tolist())
 
     @property
     def sources(self) -> dict[str, tuple[Array, Array]]:
@@ -86,6 +88,11 @@ class WrenchRegistry:
     def total(self) -> tuple[Array, Array]:
         """Summed ``(force_world N, torque_body N m)``, copies of shape (3,) each."""
         return self._sum[:3].copy(), self._sum[3:].copy()
+
+    @property
+    def total_floats(self) -> tuple[float, ...]:
+        """The sum as 6 plain floats ``(fx, fy, fz)`` N (world) and ``(tx, ty, tz)`` N m (body), for step loops."""
+        return self._sum_floats
 
     def apply_pybullet(self, body: int, client: int = 0) -> None:
         """Apply the summed wrench to the base of PyBullet body ``body`` for the next physics step.
@@ -111,8 +118,12 @@ class ExternalWrenchMixin:
 
     Put it first among the bases (``class MyEnv(ExternalWrenchMixin, TheirEnv)``) or on a
     ``gymnasium.Wrapper`` adapter; then apply ``self.external_wrenches`` at every physics
-    sub-step and clear it in ``reset`` (see the module doc).
+    sub-step and clear it in ``reset`` (see the module doc). An env that caches the sum (as plain
+    floats for its step loop, say) overrides :meth:`_external_wrench_changed`, called after every change.
     """
+
+    def _external_wrench_changed(self) -> None:
+        """Hook: the summed wrench has changed (``set_external_wrench`` or ``clear_external_wrench``)."""
 
     @property
     def external_wrenches(self) -> WrenchRegistry:
@@ -125,12 +136,18 @@ class ExternalWrenchMixin:
     def set_external_wrench(
         self, source: str, force_world: ArrayLike = (0.0, 0.0, 0.0), torque_body: ArrayLike = (0.0, 0.0, 0.0)
     ) -> None:
-        """Set the force (N, world frame) and torque (N m, body frame) of ``source``."""
+        """Set the force (N, world frame) and torque (N m, body frame) of ``source``.
+
+        It persists until this source sets it again or :meth:`clear_external_wrench`; the wrenches of
+        different sources add up.
+        """
         self.external_wrenches.set(source, force_world, torque_body)
+        self._external_wrench_changed()
 
     def clear_external_wrench(self, source: str | None = None) -> None:
-        """Remove one source's wrench, or all of them."""
+        """Remove the wrench of ``source``, or of every source when ``source`` is None."""
         self.external_wrenches.clear(source)
+        self._external_wrench_changed()
 
     @property
     def external_wrench(self) -> tuple[Array, Array]:

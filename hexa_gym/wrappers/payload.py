@@ -23,8 +23,8 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.params import GRAVITY
 from hexa_gym.protocol import State
+from hexa_gym.validation import check_range, check_vector3
 from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
-from hexa_gym.wrappers.checks import check_range, check_vector3
 from hexa_gym.wrappers.params import check_params_fields, replace_fields
 from hexa_gym.wrappers.schedules import active_window, check_window
 
@@ -87,7 +87,7 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
 
     Needs ``sim_time``, ``set_external_wrench``, ``true_state``, ``true_params`` and
     ``set_true_params``; the params may be of any type with ``mass`` and ``inertia`` (and ``g``,
-    else 9.81 m/s^2), see :mod:`hexa_gym.wrappers.params`.
+    else :data:`hexa_gym.params.GRAVITY`), see :mod:`hexa_gym.wrappers.params`.
     source:
         Name of this wrapper's external-wrench source (default ``"PayloadMass"``).
 

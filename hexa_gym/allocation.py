@@ -1,6 +1,6 @@
 """Rotor geometry and control allocation for passively tilted multirotors.
 
-The allocation is derived from the geometry (paper eqs. 31-34, NOTES E4), never typed in:
+The allocation is derived from the geometry (paper eqs. 31-34, docs/paper-notes.md#e4), never typed in:
 rotor ``k = 0..n-1`` sits at ``p_k = L R_z(zeta_k) e_x``, its thrust axis is
 ``a_k = R_z(zeta_k) R_x(s_k alpha) e_z`` with tilt sign ``s_k = (-1)^k``, and it spins with
 sign ``c_k = (-1)^k``, so its reaction torque is ``c_k sigma f_k a_k``. The allocation matrix
@@ -8,7 +8,7 @@ sign ``c_k = (-1)^k``, so its reaction torque is ``c_k sigma f_k a_k``. The allo
 .. math::  F = \\begin{bmatrix} a_0 & \\cdots & a_{n-1} \\\\
                p_0 \\times a_0 + c_0 \\sigma a_0 & \\cdots \\end{bmatrix}
 
-maps rotor thrusts in N to the body wrench ``(force N, torque N m)`` (NOTES E5: ``k_f`` is not
+maps rotor thrusts in N to the body wrench ``(force N, torque N m)`` (docs/paper-notes.md#e5: ``k_f`` is not
 inside ``F``; rotor speeds follow as ``omega = sqrt(f / k_f)``).
 """
 
@@ -117,7 +117,7 @@ def geometry_from_params(params: HexarotorParams) -> RotorGeometry:
 
 
 def allocation_matrix(geometry: RotorGeometry) -> Array:
-    """Allocation matrix ``F`` (eq. 37 without ``k_f``, NOTES E4/E5), shape (6, n).
+    """Allocation matrix ``F`` (eq. 37 without ``k_f``, docs/paper-notes.md#e4, #e5), shape (6, n).
 
     ``F @ thrusts`` (N) gives the body wrench: force (N) then torque (N m), both in the body frame.
     """

@@ -1,6 +1,6 @@
 """Rigid-body dynamics of a fully actuated multirotor in Euler coordinates (eqs. 17-20): pure numpy.
 
-With ``x1 = (p, eta)`` and ``x2 = (p_dot, eta_dot)`` the model is (NOTES E6: z is up, so gravity
+With ``x1 = (p, eta)`` and ``x2 = (p_dot, eta_dot)`` the model is (docs/paper-notes.md#e6: z is up, so gravity
 is ``-g e3``)
 
 .. math::  m \\ddot p = -m g e_3 + R_b(\\eta) u_f + f_u
@@ -47,7 +47,7 @@ def euler_inertia_matrix(eta: ArrayLike, inertia: ArrayLike) -> Array:
 
 
 def coriolis_matrix(eta: ArrayLike, eta_dot: ArrayLike, inertia: ArrayLike) -> Array:
-    """``C(eta, eta_dot)`` of eq. 18 with the corrected second term (NOTES E7), shape (3, 3).
+    """``C(eta, eta_dot)`` of eq. 18 with the corrected second term (docs/paper-notes.md#e7), shape (3, 3).
 
     .. math::  C = \\Omega^T [\\Omega \\dot\\eta]_\\times I_b \\Omega + \\Omega^T I_b \\dot\\Omega
 
@@ -98,7 +98,7 @@ def delta_1(eta: ArrayLike, eta_dot: ArrayLike, mass: float, inertia: ArrayLike,
 
     Eq. 20 prints ``B2^-1 [-g e3; -C eta_dot]``; eqs. 19 and 23 add ``delta_1`` straight to
     ``x2_dot`` and to ``v``, which only holds in acceleration units, so this reads eq. 20 as
-    ``blockdiag(m I, M)^-1 [-m g e3; -C eta_dot]``. Gravity is ``-g e3`` (NOTES E6). ``mass`` is
+    ``blockdiag(m I, M)^-1 [-m g e3; -C eta_dot]``. Gravity is ``-g e3`` (docs/paper-notes.md#e6). ``mass`` is
     unused by the formula; it is kept so every dynamics function takes the same airframe arguments.
     """
     del mass
@@ -157,7 +157,7 @@ def hover_wrench(params: HexarotorParams, eta: ArrayLike = (0.0, 0.0, 0.0)) -> A
 def lateral_acceleration_limit(params: HexarotorParams) -> float:
     """``g tan(alpha)`` in m/s^2: the sideways acceleration a tilted airframe gives at zero roll/pitch.
 
-    This is the bound of NOTES E8 for the direction where all tilted thrust adds up; the weakest
+    This is the bound of docs/paper-notes.md#e8 for the direction where all tilted thrust adds up; the weakest
     direction of the alternating-tilt hexarotor gives about half of it (:func:`hover_authority`
     divided by the mass: 2.1 and 1.8 m/s^2 along body x and y for the default airframe).
     """
@@ -170,7 +170,7 @@ def hover_authority(params: HexarotorParams) -> Array:
     Entry ``j`` is the largest ``c`` (N for forces, N m for torques) such that the allocation
     ``F^+ (w_hover + c e_j)`` and ``F^+ (w_hover - c e_j)`` keeps every thrust in
     ``[0, k_f omega_max^2]`` (eqs. 38-39, no clipping). It is what a controller can ask for in one
-    axis while holding hover (NOTES E8, E11).
+    axis while holding hover (docs/paper-notes.md#e8, #e11).
     """
     from hexa_gym.allocation import Allocator  # local import: keeps dynamics importable alone
 

@@ -24,7 +24,7 @@ def test_geometry_follows_eqs_31_to_34(params):
 
 
 def test_equal_thrusts_give_pure_vertical_force(alloc, params):
-    # NOTES E4: equal thrusts give [0, 0, 6 cos(alpha) f, 0, 0, 0].
+    # docs/paper-notes.md#e4: equal thrusts give [0, 0, 6 cos(alpha) f, 0, 0, 0].
     f = 3.0
     np.testing.assert_allclose(
         alloc.thrusts_to_wrench(np.full(6, f)), [0, 0, 6 * np.cos(params.alpha) * f, 0, 0, 0], atol=1e-12
@@ -33,7 +33,7 @@ def test_equal_thrusts_give_pure_vertical_force(alloc, params):
 
 def test_rank_and_condition_number(alloc):
     assert np.linalg.matrix_rank(alloc.matrix) == 6
-    np.testing.assert_allclose(alloc.condition_number, 14.7, atol=0.06)  # NOTES E4
+    np.testing.assert_allclose(alloc.condition_number, 14.7, atol=0.06)  # docs/paper-notes.md#e4
 
 
 def test_torque_column_is_lever_arm_plus_drag(params):

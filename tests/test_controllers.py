@@ -58,7 +58,7 @@ def test_default_construction_and_from_env(cls) -> None:
     assert policy.params == HexarotorParams()
     action, state = policy.predict(hover_obs())
     assert action.shape == (6,) and state is None
-    if cls is not SMCPolicy:  # eq. 43 has no gravity compensation (NOTES E10)
+    if cls is not SMCPolicy:  # eq. 43 has no gravity compensation (docs/paper-notes.md#e10)
         assert_allclose(action, P.hover_speed, rtol=1e-6)  # at rest on the set point: hover speeds
     env = gym.make("TiltedHexarotor-v0", control_hz=100, params=HexarotorParams(mass=2.3))
     policy = cls.from_env(env)
@@ -69,24 +69,26 @@ def test_default_construction_and_from_env(cls) -> None:
 
 
 def test_default_gains_are_stable_at_250_hz_and_paper_gains_warn() -> None:
-    """NOTES E9: the sampled loop (ZOH + motor lag + observer) is stable with the defaults only."""
+    """docs/paper-notes.md#e9: the sampled loop (ZOH + motor lag + observer) is stable with the defaults only."""
     radii = ADRCPolicy().stability_margins
     assert set(radii) == set(CHANNELS) and max(radii.values()) < 0.99
     with pytest.warns(RuntimeWarning, match="roll.*pitch.*yaw"):
         ADRCPolicy(gains="paper")
-    with pytest.warns(RuntimeWarning, match=r"channel\(s\) yaw \("):  # E9: at 1 kHz only yaw is lost
+    with pytest.warns(
+        RuntimeWarning, match=r"channel\(s\) yaw \("
+    ):  # docs/paper-notes.md#e9: at 1 kHz only yaw is lost
         ADRCPolicy(gains="paper", control_hz=1000.0, observer_gains=ObserverGains(eps=0.01))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         ADRCPolicy(control_hz=1000.0)
     assert worst_spectral_radius(2500.0, 5000.0, 0.004, (0.0125, 0.025)) > 1.0  # yaw, Table 1
-    # the E9 table: roll/pitch derivative gains about 30-490 at 250 Hz
+    # the docs/paper-notes.md#e9 table: roll/pitch derivative gains about 30-490 at 250 Hz
     assert worst_spectral_radius(800.0, 30.0, 0.004, (0.0125, 0.025)) < 1.0
     assert worst_spectral_radius(800.0, 520.0, 0.004, (0.0125, 0.025)) > 1.0
 
 
 def test_smc_default_is_scaled_to_authority() -> None:
-    """NOTES E11: attitude switching torques within the rotors' authority at hover."""
+    """docs/paper-notes.md#e11: attitude switching torques within the rotors' authority at hover."""
     g = SMCPolicy().gains
     torque = np.asarray(g.kp[3:]) * np.asarray(P.inertia)
     assert_allclose(torque, [1.30, 1.126, 0.703], rtol=0.02)  # half of 2.6, 2.25, 1.41 N m
@@ -170,7 +172,7 @@ def test_adrc_takes_off_and_holds_hover_to_a_millimetre() -> None:
     policy, err, _ = fly(ADRCPolicy, Hover((0.0, 0.0, 2.0)), duration=6.0, initial_state="ground")
     assert np.max(np.abs(settled(err)[:, :3])) < 1e-3  # m
     assert np.max(np.abs(settled(err)[:, 3:])) < 1e-3  # rad
-    assert_allclose(policy.disturbance_force_world, [0.0, 0.0, -P.weight], atol=0.05)  # NOTES E6: -20.6 N
+    assert_allclose(policy.disturbance_force_world, [0.0, 0.0, -P.weight], atol=0.05)  # docs/paper-notes.md#e6: -20.6 N
     assert_allclose(policy.disturbance_estimate[2], -9.81, atol=0.02)
 
 
@@ -244,7 +246,7 @@ def test_sb3_evaluate_policy_runs_adrc() -> None:
 
 
 def test_paper_smc_loses_control_e11() -> None:
-    """Table 1 + sign as printed: the attitude gains ask far more torque than the rotors have (E11).
+    """Table 1 + sign as printed: the attitude gains ask far more torque than the rotors have (docs/paper-notes.md#e11).
 
     The rotors sit at a limit nearly all the time and SMC does not hold the hover: with the
     prioritised allocation thrust and roll/pitch are kept, so it no longer falls, but yaw (the
@@ -369,7 +371,7 @@ def test_non_float_action_dtype_is_rejected(dtype) -> None:
 
 
 def test_pd_warns_for_sampled_unstable_gains_like_adrc() -> None:
-    """Issue 11 #18: Table 1's attitude gains are unstable at 250 Hz with the motor lag (NOTES E9)."""
+    """Issue 11 #18: Table 1's attitude gains are unstable at 250 Hz with the motor lag (docs/paper-notes.md#e9)."""
     with pytest.warns(RuntimeWarning, match="PDPolicy: at 250 Hz .* unstable in channel"):
         PDPolicy(gains="paper")
     with warnings.catch_warnings():

@@ -36,7 +36,7 @@ def test_names_and_paper_timings():
     assert shear.events_s[0] == 31.0 and shear.events_s[-1] == 45.0  # eq. 41 on 31-45 s
     assert get_scenario("paper_wind_blow").events_s == (22.0, 32.0)  # eq. 42
     assert get_scenario("paper_payload").observer_on_after_s == 10.0
-    assert flyable_frequency() == 0.08  # NOTES E8
+    assert flyable_frequency() == 0.08  # docs/paper-notes.md#e8
     stress = get_scenario("paper_tracking_stress")
     assert stress.task.segments[2].f_t == 0.5
     with pytest.raises(ValueError, match="valid scenarios: paper_tracking"):

@@ -142,6 +142,8 @@ def test_rotors_tuning_gives_z_a_faster_observer_and_keeps_lateral_gains_within_
     og = policy.observer_gains
     assert og.channel_eps is not None and og.channel_eps[2] < og.eps
     kp_lat = policy.gains.kp[0]
-    assert 9.0 <= kp_lat and kp_lat * 0.1 <= 1.786  # weakest lateral acceleration at hover, m/s^2 (NOTES E8)
+    assert (
+        9.0 <= kp_lat and kp_lat * 0.1 <= 1.786
+    )  # weakest lateral acceleration at hover, m/s^2 (docs/paper-notes.md#e8)
     given = ADRCPolicy.for_sensing("rotors", gains=ADRCPolicy().gains)
     assert given.gains == ADRCPolicy().gains  # explicit gains are kept, only eps is chosen

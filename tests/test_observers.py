@@ -1,4 +1,4 @@
-"""SMESO (eq. 30, NOTES E1) and linear ESO on a synthetic double integrator, plus gain validation."""
+"""SMESO (eq. 30, docs/paper-notes.md#e1) and linear ESO on a synthetic double integrator, plus gain validation."""
 
 from __future__ import annotations
 
@@ -96,7 +96,7 @@ def test_yaw_wrap_does_not_kick_the_estimate() -> None:
         ({"k": (0.1, 0.1, 0.3)}, "k1 < k2 < k3"),
         ({"k": (0.0, 0.1, 0.3)}, "k1 < k2 < k3"),
         ({"k": (1.0, 2.0, 50.0)}, "k3 < 1/eps"),
-        ({"coefficients": (1.0, 1.0, 1.0)}, "non-Hurwitz"),  # the paper's eps^-j (NOTES E1)
+        ({"coefficients": (1.0, 1.0, 1.0)}, "non-Hurwitz"),  # the paper's eps^-j (docs/paper-notes.md#e1)
         ({"coefficients": (3.0, -3.0, 1.0)}, "non-Hurwitz"),
         ({"substeps": 0}, "substeps"),
         ({"boundary_layer": -1.0}, "boundary_layer"),

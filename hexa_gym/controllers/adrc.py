@@ -76,7 +76,7 @@ class ADRCPolicy(ClassicalPolicy):
     """ADRC + SMESO (eqs. 29-30) with the SB3 ``predict`` signature.
 
     The default gains are **not** Table 1's: Table 1's attitude gains are unstable at the env's
-    250 Hz control rate with its motor lag (NOTES E9). The defaults
+    250 Hz control rate with its motor lag (docs/paper-notes.md#e9). The defaults
     (:class:`~hexa_gym.controllers.gains.FeedbackGains`, :class:`~hexa_gym.controllers.gains.ObserverGains`)
     place critically damped poles at -3, -3, -4, -10, -10, -6 rad/s (x, y, z, roll, pitch, yaw)
     and the observer's triple pole at -1/eps = -33 rad/s; see :mod:`hexa_gym.controllers.gains` for
@@ -104,7 +104,7 @@ class ADRCPolicy(ClassicalPolicy):
     disturbance_estimate:
         ``x3_hat`` in m/s^2 and rad/s^2, shape (6,); about ``(0, 0, -9.81, 0, 0, 0)`` at hover.
     disturbance_force_world:
-        ``m x3_hat[:3]`` in N, world frame (about -20.6 N in z at hover, NOTES E6).
+        ``m x3_hat[:3]`` in N, world frame (about -20.6 N in z at hover, docs/paper-notes.md#e6).
     disturbance_torque_body:
         ``I_b Omega x3_hat[3:]`` in N m, body frame.
 
@@ -196,7 +196,7 @@ class ADRCPolicy(ClassicalPolicy):
         return policy
 
     def _check_sampled_stability(self) -> dict[str, float]:
-        """Spectral radius per channel of the sampled loop with motor lag (NOTES E9); warn if >= 1."""
+        """Spectral radius per channel of the sampled loop with motor lag (docs/paper-notes.md#e9); warn if >= 1."""
         taus = (self.params.tau_up, self.params.tau_down)
         radii = {
             ch: worst_spectral_radius(p, d, self.control_dt, taus, self.observer_gains.channel_beta(i))
@@ -206,7 +206,7 @@ class ADRCPolicy(ClassicalPolicy):
         if bad:
             warnings.warn(
                 f"ADRCPolicy: at {1.0 / self.control_dt:.0f} Hz with motor lags {taus} s the sampled loop is "
-                f"unstable in channel(s) {', '.join(bad)} (spectral radius >= 1; NOTES E9)",
+                f"unstable in channel(s) {', '.join(bad)} (spectral radius >= 1; docs/paper-notes.md#e9)",
                 RuntimeWarning,
                 stacklevel=3,
             )

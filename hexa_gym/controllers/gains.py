@@ -12,8 +12,8 @@ linear part) and the defaults were picked to keep it stable with margin at 250 H
 
 * feedback: critically damped double poles at -3 rad/s (x, y), -4 rad/s (z), -10 rad/s (roll,
   pitch) and -6 rad/s (yaw); i.e. ``kp = w^2``, ``kd = 2 w``. Yaw is slower because its authority
-  at hover is only about 1.4 N m (NOTES E11): a 10 deg yaw step asks 0.6 N m. The lateral ``kp = 9``
-  turns a 0.2 m position step into the weakest lateral authority (1.8 m/s^2, NOTES E8); use
+  at hover is only about 1.4 N m (docs/paper-notes.md#e11): a 10 deg yaw step asks 0.6 N m. The lateral ``kp = 9``
+  turns a 0.2 m position step into the weakest lateral authority (1.8 m/s^2, docs/paper-notes.md#e8); use
   :class:`~hexa_gym.trajectories.SetPoint` transitions for larger moves.
 * observer: triple pole at ``-1/eps`` with ``eps = 0.03`` s (33 rad/s): 3-10x the feedback
   bandwidth, below the motor pole (40-80 rad/s). The sampled ADRC loop then stays stable for an
@@ -25,7 +25,7 @@ linear part) and the defaults were picked to keep it stable with margin at 250 H
 
 Table 1's gains are a preset (``FeedbackGains.paper()``), not the default: their attitude poles
 sit near -0.67 and -1200 rad/s (yaw -0.5 and -5000 rad/s), which is unstable at 250 Hz with the
-motor lag (NOTES E9: stable roll/pitch derivative gains at 250 Hz are about 30-490, yaw 80-430).
+motor lag (docs/paper-notes.md#e9: stable roll/pitch derivative gains at 250 Hz are about 30-490, yaw 80-430).
 """
 
 from __future__ import annotations
@@ -101,7 +101,7 @@ class FeedbackGains:
 
     @classmethod
     def paper(cls) -> FeedbackGains:
-        """Table 1 as printed (unstable at 250 Hz with the motor lag; NOTES E9)."""
+        """Table 1 as printed (unstable at 250 Hz with the motor lag; docs/paper-notes.md#e9)."""
         return cls(PAPER_KP, PAPER_KD)
 
     @classmethod
@@ -128,7 +128,7 @@ def resolve_feedback(gains: FeedbackGains | str) -> FeedbackGains:
 
 @dataclass(frozen=True)
 class ObserverGains:
-    """Gains of the SMESO, eq. 30, with Hurwitz linear gains (NOTES E1).
+    """Gains of the SMESO, eq. 30, with Hurwitz linear gains (docs/paper-notes.md#e1).
 
     The linear gains are ``beta_j = a_j / eps^j`` with coefficients ``a = (a1, a2, a3)``; the
     default ``a = (3, 3, 1)`` is a triple pole at ``-1/eps``. (The paper's ``a = (1, 1, 1)`` puts
@@ -195,7 +195,7 @@ class ObserverGains:
         if not all(v > 0.0 for v in a) or not a[0] * a[1] > a[2]:
             raise ValueError(
                 f"observer coefficients {a!r} make s^3 + a1/eps s^2 + a2/eps^2 s + a3/eps^3 non-Hurwitz: "
-                "need a1, a2, a3 > 0 and a1*a2 > a3 (NOTES E1: the paper's (1, 1, 1) is marginal)"
+                "need a1, a2, a3 > 0 and a1*a2 > a3 (docs/paper-notes.md#e1: the paper's (1, 1, 1) is marginal)"
             )
         if not (isinstance(self.substeps, (int, np.integer)) and self.substeps >= 1):
             raise ValueError(f"substeps must be an integer >= 1, got {self.substeps!r}")
@@ -248,7 +248,7 @@ class SMCGains:
     """Gains of the sliding-mode controller, eq. 43.
 
     ``u = B2^-1 (kp * sw(s) + kd * x2~)`` with ``s = lam * x1~ + x2~`` and ``sw = sign`` or
-    ``sat(s / phi)`` (NOTES E10). At a set point ``x2~ = -x_dot``, as printed.
+    ``sat(s / phi)`` (docs/paper-notes.md#e10). At a set point ``x2~ = -x_dot``, as printed.
 
     Attributes
     ----------
@@ -284,7 +284,7 @@ class SMCGains:
 
     @classmethod
     def paper(cls, switching: Literal["sat", "sign"] = "sign", phi: float = 1.0) -> SMCGains:
-        """Table 1 and eq. 43 as printed (sign switching; NOTES E11: loses control at hover)."""
+        """Table 1 and eq. 43 as printed (sign switching; docs/paper-notes.md#e11: loses control at hover)."""
         return cls(PAPER_KP, PAPER_KD, PAPER_LAMBDA, (phi,) * 6, switching)  # type: ignore[arg-type]
 
     @classmethod
@@ -295,7 +295,7 @@ class SMCGains:
         switching: Literal["sat", "sign"] = "sat",
         phi: float = 1.0,
     ) -> SMCGains:
-        """Table 1 with the attitude gains scaled to what the rotors deliver at hover (NOTES E11).
+        """Table 1 with the attitude gains scaled to what the rotors deliver at hover (docs/paper-notes.md#e11).
 
         For each attitude axis the switching gain becomes ``fraction * tau_max / I`` (rad/s^2),
         where ``tau_max`` is :func:`hexa_gym.dynamics.hover_authority`; the derivative gain is
@@ -320,7 +320,7 @@ class SMCGains:
         return FeedbackGains(tuple(kp * lam / phi), tuple(kp / phi + kd))  # type: ignore[arg-type]
 
     def z_offset(self, g: float = 9.81) -> float:
-        """Steady z error ``g phi / (kp_z lam_z)`` in m with the boundary layer (NOTES E10)."""
+        """Steady z error ``g phi / (kp_z lam_z)`` in m with the boundary layer (docs/paper-notes.md#e10)."""
         return g * self.phi[2] / (self.kp[2] * self.lam[2])
 
     def with_switching(self, switching: Literal["sat", "sign"]) -> SMCGains:

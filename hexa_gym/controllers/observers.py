@@ -8,7 +8,7 @@ For each of the six channels the observer estimates ``x1``, ``x2`` and the total
     \\dot{\\hat x}_2 &= \\hat x_3 + \\beta_2 e + k_2\\,\\mathrm{sign}(e) + B_2 u \\\\
     \\dot{\\hat x}_3 &= \\beta_3 e + k_3\\,\\mathrm{sign}(e), \\qquad e = x_1 - \\hat x_1
 
-with Hurwitz ``beta_j = a_j / eps^j`` (NOTES E1; default triple pole at ``-1/eps``) instead of the
+with Hurwitz ``beta_j = a_j / eps^j`` (docs/paper-notes.md#e1; default triple pole at ``-1/eps``) instead of the
 paper's ``eps^-j``.
 
 Discretisation: over each control step the input ``B2 u`` (piecewise constant, as the motors

@@ -66,7 +66,7 @@ class PDPolicy(ClassicalPolicy):
         self.stability_margins = self._check_sampled_stability()
 
     def _check_sampled_stability(self) -> dict[str, float]:
-        """Spectral radius per channel of the sampled loop with motor lag (NOTES E9); warn if >= 1, like ADRC."""
+        """Spectral radius per channel of the sampled loop with motor lag (docs/paper-notes.md#e9); warn if >= 1, like ADRC."""
         taus = (self.params.tau_up, self.params.tau_down)
         radii = {
             ch: worst_spectral_radius(p, d, self.control_dt, taus)
@@ -76,7 +76,7 @@ class PDPolicy(ClassicalPolicy):
         if bad:
             warnings.warn(
                 f"PDPolicy: at {1.0 / self.control_dt:.0f} Hz with motor lags {taus} s the sampled loop is "
-                f"unstable in channel(s) {', '.join(bad)} (spectral radius >= 1; NOTES E9)",
+                f"unstable in channel(s) {', '.join(bad)} (spectral radius >= 1; docs/paper-notes.md#e9)",
                 RuntimeWarning,
                 stacklevel=3,
             )

@@ -4,7 +4,7 @@
            s = \\Lambda \\tilde x_1 + \\tilde x_2
 
 with ``Lambda = diag(2, 2, 10, 20, 20, 20)`` and ``sw = sign`` (as printed) or ``sat(s / phi)``
-(a boundary layer, NOTES E10). At a set point ``x2~ = -x_dot``, which is eq. 43's ``-x_dot``.
+(a boundary layer, docs/paper-notes.md#e10). At a set point ``x2~ = -x_dot``, which is eq. 43's ``-x_dot``.
 Eq. 43 has no gravity compensation: with the boundary layer, z settles ``g phi / (kp_z lam_z)``
 below the set point (4.9 cm for phi = 1 and Table 1's kp_z = 20, lam_z = 10).
 """
@@ -45,7 +45,7 @@ class SMCPolicy(ClassicalPolicy):
 
     The default gains are :meth:`SMCGains.scaled_to_authority` for the nominal params: Table 1's
     translational gains, and attitude gains scaled to half of what the rotors can deliver about
-    each axis while holding hover (NOTES E11), with the boundary layer ``phi = 1``. As printed
+    each axis while holding hover (docs/paper-notes.md#e11), with the boundary layer ``phi = 1``. As printed
     (``gains="paper"``: Table 1, ``sign``), the attitude gains ask 28, 37 and 244 N m where the
     rotors give about 2.6, 2.3 and 1.4 N m, and SMC loses control within seconds.
 
@@ -129,7 +129,7 @@ class SMCPolicy(ClassicalPolicy):
         return policy
 
     def _check_sampled_stability(self) -> None:
-        """Warn if the linear loop inside the boundary layer is unstable at this rate (NOTES E9)."""
+        """Warn if the linear loop inside the boundary layer is unstable at this rate (docs/paper-notes.md#e9)."""
         eq = self.gains.boundary_layer_equivalent()
         taus = (self.params.tau_up, self.params.tau_down)
         bad = []
@@ -140,7 +140,7 @@ class SMCPolicy(ClassicalPolicy):
         if bad:
             warnings.warn(
                 f"SMCPolicy: inside the boundary layer the sampled loop at {1.0 / self.control_dt:.0f} Hz is "
-                f"unstable in channel(s) {', '.join(bad)} (NOTES E9)",
+                f"unstable in channel(s) {', '.join(bad)} (docs/paper-notes.md#e9)",
                 RuntimeWarning,
                 stacklevel=3,
             )

@@ -7,7 +7,7 @@ optionally with the linear part of the extended-state observer as the policies d
 (propagated over the last interval with the measurement interpolated between its last two samples
 and the last applied command held),
 and returns the spectral radius of its transition matrix: below 1 means stable. This is the
-analysis behind NOTES E9 and behind the default gains.
+analysis behind docs/paper-notes.md#e9 and behind the default gains.
 """
 
 from __future__ import annotations

@@ -267,7 +267,7 @@ def choose_gains_and_eps(
 
     For each lateral bandwidth of :data:`LATERAL_BANDWIDTHS_RAD_S` whose ``kp = w^2`` keeps
     ``kp * LATERAL_ERROR_FOR_AUTHORITY_M`` within the weakest lateral acceleration the rotors give at
-    hover (NOTES E8), :func:`choose_eps` is run; the pair with the smallest predicted total wins
+    hover (docs/paper-notes.md#e8), :func:`choose_eps` is run; the pair with the smallest predicted total wins
     (the other channels keep their defaults).
     """
     from dataclasses import replace
@@ -317,7 +317,7 @@ def observer_gains_for(
 
         warnings.warn(
             "observer_gains_for: with these feedback gains no eps on the grid gives a stable sampled loop for this "
-            "sensing model (delay / hold / rate; NOTES E9): expect the loop to diverge",
+            "sensing model (delay / hold / rate; docs/paper-notes.md#e9): expect the loop to diverge",
             RuntimeWarning,
             stacklevel=3,
         )

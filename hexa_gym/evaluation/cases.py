@@ -53,7 +53,7 @@ def _tracking(quick: bool, stress: bool) -> Scenario:
     peak = lem.max_acceleration()
     name = "paper_tracking_stress" if stress else "paper_tracking"
     claim_note = (
-        "f_t = 0.5 Hz asks for 41 m/s^2 sideways where the airframe gives 1.8-3.6 m/s^2 (NOTES E8): "
+        "f_t = 0.5 Hz asks for 41 m/s^2 sideways where the airframe gives 1.8-3.6 m/s^2 (docs/paper-notes.md#e8): "
         "the paper's claim cannot hold at this speed; saturation is reported, not hidden."
         if stress
         else f"flyable f_t = {f_t} Hz picked by the feasibility check (peak {peak:.2f} m/s^2)."
@@ -93,7 +93,7 @@ def _wind(quick: bool, shear: bool) -> Scenario:
     claims: list[PaperClaim] = [
         PaperClaim("x, y deviation", "+/-15 cm" if shear else "+/-5 cm", 0.15 if shear else 0.05,
                    "max_lateral_deviation_m",
-                   note="ideal sensing and no delay (NOTES E12): the paper's Gazebo set-up had unstated effects"),
+                   note="ideal sensing and no delay (docs/paper-notes.md#e12): the paper's Gazebo set-up had unstated effects"),
     ]  # fmt: skip
     if shear:
         claims += [
@@ -134,7 +134,7 @@ def _payload(quick: bool) -> Scenario:
                        "position_error_before_observer_m", kind="report",
                        note="no gravity compensation without the observer: offset g / kp_z (eq. 29)"),
             PaperClaim("peak deviation when the load comes and goes", "20 cm", 0.20, "max_deviation_m",
-                       note="the same observer bandwidth on an ideal plant rejects the step faster (E12)"),
+                       note="the same observer bandwidth on an ideal plant rejects the step faster (docs/paper-notes.md#e12)"),
             PaperClaim("recovery time after the load comes and goes (worst)", "< 5 s (conclusion)", 5.0,
                        "recovery_time_s", unit="s", note="back within 2 cm of the pre-onset error"),
             PaperClaim("SMESO z estimate, hover", "-20.6 N", -20.6, "estimate_weight_n", kind="value",
@@ -150,7 +150,7 @@ def _smc(quick: bool) -> Scenario:
     claims = (
         PaperClaim("SMC steady-state position error", "5 cm", 0.05, "steady_state_position_error_m", policy="smc",
                    kind="value", tolerance=0.3,
-                   note="the boundary layer sat(s/phi) leaves g phi / (K_z Lambda_z) = 4.9 cm in z (NOTES E10)"),
+                   note="the boundary layer sat(s/phi) leaves g phi / (K_z Lambda_z) = 4.9 cm in z (docs/paper-notes.md#e10)"),
         PaperClaim("ADRC steady-state position error", "about 0", 0.005, "steady_state_position_error_m",
                    kind="zero"),
     )  # fmt: skip

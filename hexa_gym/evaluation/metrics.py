@@ -28,7 +28,7 @@ Definitions (``e_p = p_ref - p`` in m, ``e_eta = wrap(eta_ref - eta)`` in rad):
   deliver the wrench it asked for (``policy.saturated``: requested != delivered).
 * ``estimate_error_rms_n``: RMS over time of ``|m_nom xhat3_p - (f_ext - m_nom g e3)|`` in N, i.e.
   the observer's translational total disturbance (eq. 28, world frame, times the nominal mass,
-  NOTES E6) against the true external force plus the nominal weight; ``None`` without an observer.
+  docs/paper-notes.md#e6) against the true external force plus the nominal weight; ``None`` without an observer.
   Samples before ``estimate_from_s`` (the observer switch-on) or, for a flight that starts on the
   ground, before lift-off (z > 0.15 m: the ground's contact force is not an external force), plus
   ``estimate_settle_s``, are skipped.

@@ -3,9 +3,9 @@
 ==================  ==========================================================================
 name                policy
 ==================  ==========================================================================
-``adrc``            ADRC + SMESO with the default gains (stable at the env's 250 Hz, NOTES E9)
-``adrc_paper_gains`` ADRC + SMESO with Table 1's gains, run at 1 kHz (unstable at 250 Hz, E9)
-``smc``             SMC of eq. 43, attitude gains scaled to the airframe's authority (E11), sat
+``adrc``            ADRC + SMESO with the default gains (stable at the env's 250 Hz, docs/paper-notes.md#e9)
+``adrc_paper_gains`` ADRC + SMESO with Table 1's gains, run at 1 kHz (unstable at 250 Hz, docs/paper-notes.md#e9)
+``smc``             SMC of eq. 43, attitude gains scaled to the airframe's authority (docs/paper-notes.md#e11), sat
 ``pd``              PD with gravity/Coriolis compensation, the ADRC's feedback gains, no observer
 ``rl_residual``     the shipped PPO residual on its base controller (skipped if unavailable)
 ==================  ==========================================================================
@@ -114,9 +114,17 @@ def _rl(env: Any, observer_on_after_s: float) -> Any:
 POLICIES: dict[str, PolicySpec] = {
     "adrc": PolicySpec("adrc", "ADRC + SMESO, default gains (hexa_gym.controllers.gains)", 250, _adrc("default")),
     "adrc_paper_gains": PolicySpec(
-        "adrc_paper_gains", "ADRC + SMESO, Table 1 gains as printed, at 1 kHz (NOTES E9)", 1000, _adrc("paper")
+        "adrc_paper_gains",
+        "ADRC + SMESO, Table 1 gains as printed, at 1 kHz (docs/paper-notes.md#e9)",
+        1000,
+        _adrc("paper"),
     ),
-    "smc": PolicySpec("smc", "SMC eq. 43, Table 1 translational gains, attitude scaled to authority (E11)", 250, _smc),
+    "smc": PolicySpec(
+        "smc",
+        "SMC eq. 43, Table 1 translational gains, attitude scaled to authority (docs/paper-notes.md#e11)",
+        250,
+        _smc,
+    ),
     "pd": PolicySpec("pd", "PD + gravity/Coriolis compensation, ADRC's default feedback gains", 250, _pd),
     "rl_residual": PolicySpec(
         "rl_residual", "PPO residual wrench on its base controller (shipped checkpoint)", 250, _rl

@@ -9,8 +9,8 @@ version of the same case for tests (every timing compressed, same wrappers).
 name                        set-up
 ==========================  ===================================================================
 ``paper_tracking``          take off, go to the start, one loop of eq. 40 at a flyable f_t
-                            (picked with :meth:`Lemniscate.feasibility`, NOTES E8), hover
-``paper_tracking_stress``   the same at the paper's f_t = 0.5 Hz (41 m/s^2: saturates, E8)
+                            (picked with :meth:`Lemniscate.feasibility`, docs/paper-notes.md#e8), hover
+``paper_tracking_stress``   the same at the paper's f_t = 0.5 Hz (41 m/s^2: saturates, docs/paper-notes.md#e8)
 ``paper_wind_shear``        take off to (1, 1, 2) m, eq. 41 (0.5 N square waves, 31-45 s)
 ``paper_wind_blow``         take off to (1, 1, 2) m, eq. 42 (0.5 N rotating, 22-32 s)
 ``paper_payload``           take off to 2 m with the observer out of the loop until 10 s,
@@ -52,7 +52,7 @@ FEASIBILITY_MARGIN = 0.6
 """Fraction of the weakest-direction lateral authority a flyable lemniscate may use (the rest is
 left to feedback); with it the feasibility check picks f_t = 0.08 Hz (peak 1.05 m/s^2)."""
 STRESS_F_T_HZ = 0.5
-"""The paper's f_t (eq. 40), kept as a stress case (NOTES E8)."""
+"""The paper's f_t (eq. 40), kept as a stress case (docs/paper-notes.md#e8)."""
 
 
 @dataclass(frozen=True)
@@ -121,7 +121,7 @@ class Scenario:
     observer_on_after_s:
         When an observer enters the feedback, s (the paper's payload case: 10 s).
     paper_setup, paper_result:
-        The paper's text for the case (NOTES' case-study table), empty for the harder cases.
+        The paper's text for the case (docs/paper-notes.md#case-studies), empty for the harder cases.
     claims:
         The paper's numbers against which ours are judged in the report.
     sensing:
@@ -224,7 +224,7 @@ def change_times(fn: Callable[[float], Array], start: float, end: float, dt: flo
 def flyable_frequency(params: HexarotorParams | None = None, margin: float = FEASIBILITY_MARGIN) -> float:
     """Largest f_t on a 0.01 Hz grid whose lemniscate (a = 1.4 m) is feasible with ``margin``.
 
-    Uses :meth:`Lemniscate.feasibility` (NOTES E8): the peak horizontal acceleration must stay
+    Uses :meth:`Lemniscate.feasibility` (docs/paper-notes.md#e8): the peak horizontal acceleration must stay
     below ``margin`` times the weakest-direction authority (1.8 m/s^2 for the default airframe).
     """
     best = 0.01

@@ -100,8 +100,12 @@ def test_rerun_replaces_stale_output_whole(tmp_path):
     stale = [out / "logs" / "old__pd__seed9.npz", out / "figures" / "fig_from_an_older_sweep.png"]
     for f in stale:
         f.write_bytes(b"stale")
+    other_script = out / "sensing" / "eps_tradeoff.json"  # another script's folder inside results/
+    other_script.parent.mkdir()
+    other_script.write_text("{}")
     assert main([*TINY, "--out", str(out)]) == 0
     assert not any(f.exists() for f in stale)
+    assert other_script.read_text() == "{}"
     assert (out / COMPLETE).is_file() and (out / "logs" / "paper_smc_comparison__pd__seed0.npz").is_file()
     assert [p.name for p in tmp_path.iterdir()] == ["out"]  # no staging or old folder left
 

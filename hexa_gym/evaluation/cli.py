@@ -14,8 +14,9 @@ and, written last, ``COMPLETE``.
 
 Outputs are written into a hidden folder beside ``--out`` and renamed into place only once all are
 written, so ``--out`` always holds one whole sweep: an interrupted run leaves the previous output as
-it was. A rerun replaces a previous output whole (no stale logs or figures); an existing ``--out``
-that is neither empty nor a compare.py output (no ``summary.json``) is refused.
+it was. A rerun replaces a previous output whole (no stale logs or figures; folders that other scripts
+wrote there, such as ``sensing/`` and ``robustness/``, are kept); an existing ``--out`` that is neither
+empty nor a compare.py output (no ``summary.json``) is refused.
 """
 
 from __future__ import annotations
@@ -102,13 +103,21 @@ def check_out_dir(out: Path) -> Path:
 
 
 def publish(staging: Path, out: Path) -> None:
-    """Replace ``out`` by the finished ``staging`` folder (two renames; the old output is then deleted)."""
+    """Replace ``out`` by the finished ``staging`` folder (two renames; the old output is then deleted).
+
+    Only what a sweep writes is replaced: entries of the old ``out`` that the sweep did not write (the
+    folders of other scripts, such as ``results/sensing/`` and ``results/robustness/``) are carried over.
+    """
     out = Path(out).absolute()
     old = out.parent / f".{out.name}.old-{os.getpid()}"
     if out.exists():
         out.rename(old)
     staging.rename(out)
-    shutil.rmtree(old, ignore_errors=True)
+    if old.exists():
+        for entry in old.iterdir():
+            if not (out / entry.name).exists():
+                entry.rename(out / entry.name)
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def build_parser() -> argparse.ArgumentParser:

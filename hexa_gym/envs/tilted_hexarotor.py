@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from importlib import resources
+from itertools import repeat
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -25,7 +26,15 @@ from hexa_gym.envs.actions import action_space, check_action
 from hexa_gym.envs.config import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
 from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_flags, crash_reason
-from hexa_gym.kinematics import euler_rate_matrix, matrix_from_quaternion
+from hexa_gym.kinematics import (
+    body_rates_from_world,
+    euler_from_matrix,
+    euler_rate_matrix,
+    euler_rates_from_body_components,
+    matrix_from_quaternion,
+    rotate,
+)
+from hexa_gym.motor import first_order_lag, lag_decay, motor_decays, rotor_thrust
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, GROUND_CLEARANCE, HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
@@ -164,8 +173,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         )
         self._F = allocation_matrix(geometry_from_params(params))  # thrusts (N) -> body wrench, (6, n)
         self._k_f = params.k_f
-        self._decay_up = math.exp(-self.physics_dt / params.tau_up)
-        self._decay_down = math.exp(-self.physics_dt / params.tau_down)
+        self._decay_up, self._decay_down = motor_decays(self.physics_dt, params.tau_up, params.tau_down)
         self._hover_speed = params.hover_speed
         self._engine_params = params
         self._gain = (self._k_f * getattr(self, "_effectiveness", np.ones(params.n_rotors))).tolist()
@@ -291,29 +299,20 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         up, down = self._decay_up, self._decay_down
         F = self._F
         ext = self._ext
-        n = len(w)
         pose = self._pose  # read at the end of the last step (or reset): the body has not moved since
+        # the motor model of both engines (hexa_gym.motor): an exact first-order lag under the held command,
+        # whose decay (up or down) stays the same over the control step
+        decay = list(map(lag_decay, w, cmd_l, repeat(up), repeat(down)))
         for _ in range(self.substeps):
-            # First-order motor lag, exact for a held command: w <- c + (w - c) exp(-dt / tau).
-            thrust = [0.0] * n
-            for i in range(n):
-                c = cmd_l[i]
-                wi = c + (w[i] - c) * (up if c > w[i] else down)
-                w[i] = wi
-                thrust[i] = gain[i] * wi * wi
+            w = list(map(first_order_lag, w, cmd_l, decay))
+            thrust = list(map(rotor_thrust, gain, w))
             fx, fy, fz, tx, ty, tz = (F @ thrust).tolist()  # body wrench (N, N m)
             pos, quat = pose if pose is not None else p.getBasePositionAndOrientation(body, physicsClientId=cid)
             pose = None
-            r00, r01, r02, r10, r11, r12, r20, r21, r22 = matrix_from_quaternion(quat)
-            tx += ext[3]
-            ty += ext[4]
-            tz += ext[5]
-            force = (
-                r00 * fx + r01 * fy + r02 * fz + ext[0],
-                r10 * fx + r11 * fy + r12 * fz + ext[1],
-                r20 * fx + r21 * fy + r22 * fz + ext[2],
-            )
-            torque = (r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz, r20 * tx + r21 * ty + r22 * tz)
+            r = matrix_from_quaternion(quat)
+            gx, gy, gz = rotate(r, fx, fy, fz)
+            force = (gx + ext[0], gy + ext[1], gz + ext[2])
+            torque = rotate(r, tx + ext[3], ty + ext[4], tz + ext[5])
             p.applyExternalForce(body, -1, force, pos, p.WORLD_FRAME, physicsClientId=cid)
             p.applyExternalTorque(body, -1, torque, p.WORLD_FRAME, physicsClientId=cid)
             p.stepSimulation(physicsClientId=cid)
@@ -346,24 +345,17 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         """Read the engine state and build the observation (pure-float math: this is the hot path)."""
         self._pose = pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
         vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = matrix_from_quaternion(quat)
-        phi = math.atan2(r21, r22)
-        theta = -math.asin(max(-1.0, min(1.0, r20)))
-        psi = math.atan2(r10, r00)
-        # body rates = R^T omega_world, then eta_dot = Omega(eta)^-1 omega_body (eq. 18's Omega)
-        wx, wy, wz = ang
-        bp = r00 * wx + r10 * wy + r20 * wz
-        bq = r01 * wx + r11 * wy + r21 * wz
-        br = r02 * wx + r12 * wy + r22 * wz
-        sf, cf = math.sin(phi), math.cos(phi)
-        ct = math.cos(theta)
-        k = (bq * sf + br * cf) / (ct if abs(ct) > 1e-9 else 1e-9)
+        # the kinematics of both engines (hexa_gym.kinematics): Euler angles from R_b (eq. 16), body rates
+        # R^T omega_world, then eta_dot = Omega(eta)^-1 omega_body (eq. 18's Omega)
+        r = matrix_from_quaternion(quat)
+        phi, theta, psi = euler_from_matrix(r)
+        rates = euler_rates_from_body_components(phi, theta, *body_rates_from_world(r, *ang))
         cached, ref18 = self._ref_cache
         if ref is not cached:
             ref18 = reference_vector(ref, self._time)
             self._ref_cache = (ref, ref18)
         obs = np.empty(OBS_SIZE)
-        obs[:12] = (*pos, phi, theta, psi, *vel, bp + k * math.sin(theta), bq * cf - br * sf, k)
+        obs[:12] = (*pos, phi, theta, psi, *vel, *rates)
         obs[12:] = ref18
         return obs
 

@@ -40,6 +40,7 @@ from hexa_gym.allocation import geometry_from_params
 from hexa_gym.controllers import ADRCPolicy
 from hexa_gym.envs.tilted_hexarotor import URDF_PATH, TiltedHexarotorEnv
 from hexa_gym.params import HexarotorParams
+from hexa_gym.readme import replace_block
 from hexa_gym.vector import TiltedHexarotorVectorEnv
 
 VECTOR_SIZES = (1, 64, 1024)
@@ -188,10 +189,43 @@ def interleaved(single_steps: int, rounds: int = 5) -> tuple[float, float, float
     return tuple(float(np.median(r)) for r in rates)  # type: ignore[return-value]
 
 
+def speed_tables(r: dict) -> str:
+    """The README's speed tables from one run's results (the JSON line's fields)."""
+    by_n = r["vector_by_n"]
+    rows = [
+        "| | bare PyBullet floor | `env.step` | ratio |",
+        "|---|---|---|---|",
+        f"| 240 Hz physics / 240 Hz control | {r['floor_step_us']:.1f} us | {r['env_step_us']:.1f} us | "
+        f"{r['ratio']:.2f} (target 1.5{'' if r['ratio'] <= 1.5 else ': missed'}) |",
+        f"| 1000 / 250 Hz (defaults, 4 sub-steps) | {r['floor_step_default_us']:.1f} us | "
+        f"{r['env_step_default_us']:.1f} us | {r['ratio_default']:.2f} "
+        f"({r['sim_s_per_wall_s_default']:.0f} simulated s per wall s) |",
+        "",
+        f"Reset takes {r['reset_ms']:.3f} ms; the RSS grows by {r['rss_growth_mb']:.3f} MB over {r['rss_steps']} steps.",
+        "",
+        "| env-steps per second, 1000 / 250 Hz | env only | with `ADRCPolicy.predict` on the batch |",
+        "|---|---|---|",
+        f"| single PyBullet env | {r['single_steps_per_s'] / 1e3:.1f} k | |",
+    ]
+    for n, v in by_n.items():
+        kernel = f" ({r['vector_engine']} kernel)" if n == str(VECTOR_SIZES[-1]) else ""
+        rows.append(f"| vector, N = {n}{kernel} | {v['env'] / 1e3:.1f} k | {v['adrc'] / 1e3:.1f} k |")
+    rows.append(f"| vector, N = {VECTOR_SIZES[-1]} (numpy kernel) | {r['vector_numpy_steps_per_s'] / 1e3:.1f} k | |")
+    rows += [
+        "",
+        f"`vector_speedup` (N = {VECTOR_SIZES[-1]} over the single env, measured in alternating chunks): "
+        f"{r['vector_speedup']:.1f} (target >= 50{'' if r['vector_speedup'] >= 50 else ': missed'}); with ADRC "
+        f"in the loop {r['vector_adrc_steps_per_s'] / 1e3:.0f} k env-steps/s "
+        f"(target >= 250 k{'' if r['vector_adrc_steps_per_s'] >= 250_000 else ': missed'}).",
+    ]
+    return "\n".join(rows)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=50_000, help="steps per timing (default 5e4)")
     parser.add_argument("--rss-steps", type=int, default=100_000, help="steps for the RSS check (default 1e5)")
+    parser.add_argument("--readme", metavar="FILE", help="also rewrite FILE's marked speed block (e.g. README.md)")
     args = parser.parse_args()
 
     floor_240 = bare_floor(240, args.steps)
@@ -232,32 +266,32 @@ def main() -> None:
     print(f"  N = 1024 with the numpy kernel {v_numpy:10.0f}   speedup {v_numpy / single:6.1f}")
     print(f"  vector_speedup (N = 1024 over single) {v_env / single:.1f} (target >= 50)")
     print(f"  with ADRC in the loop {v_adrc:10.0f} env-steps/s (target >= 250000)")
-    print(
-        json.dumps(
-            {
-                "env_step_us": round(env_240, 3),
-                "floor_step_us": round(floor_240, 3),
-                "ratio": round(env_240 / floor_240, 3),
-                "env_step_default_us": round(env_default, 3),
-                "floor_step_default_us": round(floor_default, 3),
-                "ratio_default": round(env_default / floor_default, 3),
-                "sim_s_per_wall_s_default": round(rtf_default, 1),
-                "reset_ms": round(r_ms, 4),
-                "rss_growth_mb": round(rss, 4),
-                "rss_steps": args.rss_steps,
-                "targets_met": bool(env_240 / floor_240 <= 1.5 and r_ms <= 2.0 and rss < 1.0 and math.isfinite(rss)),
-                "single_steps_per_s": round(single, 1),
-                "vector_steps_per_s": round(v_env, 1),
-                "vector_adrc_steps_per_s": round(v_adrc, 1),
-                "vector_speedup": round(v_env / single, 2),
-                "vector_engine": engine,
-                "vector_numpy_steps_per_s": round(v_numpy, 1),
-                "vector_numpy_speedup": round(v_numpy / single, 2),
-                "vector_by_n": {str(n): {"env": round(a, 1), "adrc": round(b, 1)} for n, (a, b) in vector.items()},
-                "vector_targets_met": bool(v_env / single >= 50 and v_adrc >= 250_000),
-            }
-        )
-    )
+    results = {
+        "env_step_us": round(env_240, 3),
+        "floor_step_us": round(floor_240, 3),
+        "ratio": round(env_240 / floor_240, 3),
+        "env_step_default_us": round(env_default, 3),
+        "floor_step_default_us": round(floor_default, 3),
+        "ratio_default": round(env_default / floor_default, 3),
+        "sim_s_per_wall_s_default": round(rtf_default, 1),
+        "reset_ms": round(r_ms, 4),
+        "rss_growth_mb": round(rss, 4),
+        "rss_steps": args.rss_steps,
+        "targets_met": bool(env_240 / floor_240 <= 1.5 and r_ms <= 2.0 and rss < 1.0 and math.isfinite(rss)),
+        "single_steps_per_s": round(single, 1),
+        "vector_steps_per_s": round(v_env, 1),
+        "vector_adrc_steps_per_s": round(v_adrc, 1),
+        "vector_speedup": round(v_env / single, 2),
+        "vector_engine": engine,
+        "vector_numpy_steps_per_s": round(v_numpy, 1),
+        "vector_numpy_speedup": round(v_numpy / single, 2),
+        "vector_by_n": {str(n): {"env": round(a, 1), "adrc": round(b, 1)} for n, (a, b) in vector.items()},
+        "vector_targets_met": bool(v_env / single >= 50 and v_adrc >= 250_000),
+    }
+    print(json.dumps(results))
+    if args.readme:
+        command = "python experiments/benchmark.py --readme README.md"
+        print(f"rewrote the speed block of {replace_block(args.readme, 'speed', speed_tables(results), command)}")
 
 
 if __name__ == "__main__":

@@ -19,3 +19,20 @@ def test_benchmark_prints_its_json_line():
     record = json.loads(out.strip().splitlines()[-1])
     assert {"env_step_us", "floor_step_us", "ratio", "reset_ms", "rss_growth_mb"} <= set(record)
     assert record["env_step_us"] > 0 and record["floor_step_us"] > 0
+
+
+def test_benchmark_writes_the_readme_speed_block_from_its_own_figures(tmp_path):
+    readme = tmp_path / "README.md"
+    readme.write_text("intro\n<!-- speed:start -->\nold table\n<!-- speed:end -->\nrest\n")
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "experiments" / "benchmark.py"), "--steps", "500", "--rss-steps", "500"]
+        + ["--readme", str(readme)],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=300,
+    ).stdout
+    record = json.loads(out.strip().splitlines()[-2])
+    text = readme.read_text()
+    assert "old table" not in text and text.startswith("intro\n") and text.endswith("rest\n")
+    assert f"{record['env_step_us']:.1f} us" in text and f"{record['vector_speedup']:.1f}" in text

@@ -18,7 +18,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.controllers.base import ClassicalPolicy
+from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, _View
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, resolve_feedback
 from hexa_gym.controllers.observers import SMESO, LinearESO
 from hexa_gym.controllers.stability import worst_spectral_radius
@@ -35,6 +35,41 @@ class _ADRCMemory:
     last_wrench: list[float] = field(default_factory=lambda: [0.0] * 6)
     last_achieved: Array = field(default_factory=lambda: np.zeros(6))
     last_eta: list[float] = field(default_factory=lambda: [0.0] * 3)
+
+
+@dataclass
+class _ADRCBatch:
+    """Memory of ``n`` envs: one observer with the 6 n channels stacked env by env."""
+
+    observer: SMESO
+    steps: NDArray[np.int64]  # (n,)
+    last_bu: Array  # (n, 6)
+    last_wrench: Array  # (n, 6)
+    last_achieved: Array  # (n, 6)
+    last_eta: Array  # (n, 3)
+
+
+class _ObserverSlice:
+    """Env ``k``'s six channels of a stacked batch observer (read-only estimates)."""
+
+    def __init__(self, observer: SMESO, k: int) -> None:
+        self._observer, self._cols = observer, slice(6 * k, 6 * k + 6)
+
+    @property
+    def x1_hat(self) -> Array:
+        return self._observer._Z[0, self._cols].copy()
+
+    @property
+    def x2_hat(self) -> Array:
+        return self._observer._Z[1, self._cols].copy()
+
+    @property
+    def x3_hat(self) -> Array:
+        return self._observer._Z[2, self._cols].copy()
+
+    @property
+    def _Z(self) -> Array:
+        return self._observer._Z[:, self._cols]
 
 
 class ADRCPolicy(ClassicalPolicy):
@@ -112,13 +147,60 @@ class ADRCPolicy(ClassicalPolicy):
         self._on_after_steps = int(math.ceil(self.observer_on_after_s / self.control_dt - 1e-9))
         self._x3_prior = np.array([0.0, 0.0, -self.params.g, 0.0, 0.0, 0.0]) if self.gravity_prior else np.zeros(6)
         self.stability_margins = self._check_sampled_stability()
+        self.tuning: Any = None  # set by for_sensing
+
+    @classmethod
+    def for_sensing(
+        cls, model: Any, observer_gains: ObserverGains | None = None, design_step_n: float = 0.5, **kwargs: Any
+    ) -> ADRCPolicy:
+        """An ADRC whose observer time scale eps (and, with the default gains, lateral bandwidth) suits ``model``.
+
+        ``model``: a :class:`hexa_gym.sensing.SensingModel` or a preset name. eps minimises the
+        predicted position error from the noise plus a stated force step of ``design_step_n`` N,
+        keeping the rotor-thrust noise within the hover thrust; z may get a faster eps
+        (:func:`hexa_gym.controllers.tuning.observer_gains_for`). With ``gains="default"`` (the
+        default) the lateral feedback bandwidth is chosen with it, within the lateral authority;
+        given gains are kept. Other keyword arguments go to the constructor (``params``,
+        ``control_dt`` ...); the choice is in :attr:`tuning`. ``ValueError`` naming the argument for
+        NaN or negative noise, rate, delay, step or period.
+        """
+        params = kwargs.get("params") or HexarotorParams()
+        dt = kwargs.get("control_dt")
+        if dt is None:
+            hz = kwargs.get("control_hz", 250.0)
+            dt = 1.0 / hz if isinstance(hz, (int, float)) and hz > 0 else float("nan")
+        return cls._tuned(model, observer_gains, design_step_n, params, dt, None, kwargs)
+
+    @classmethod
+    def from_env_for_sensing(cls, env: Any, model: Any, design_step_n: float = 0.5, **kwargs: Any) -> ADRCPolicy:
+        """:meth:`from_env` with the gains of :meth:`for_sensing`."""
+        base = env.unwrapped if hasattr(env, "unwrapped") else env
+        params = kwargs.get("params") or base.params
+        og = kwargs.pop("observer_gains", None)
+        return cls._tuned(model, og, design_step_n, params, float(base.control_dt), env, kwargs)
+
+    @classmethod
+    def _tuned(
+        cls, model: Any, og: Any, step_n: float, params: HexarotorParams, dt: float, env: Any, kwargs: dict[str, Any]
+    ) -> ADRCPolicy:
+        from hexa_gym.controllers.tuning import observer_gains_for
+
+        gains = kwargs.pop("gains", "default")
+        fb, og, tuning = observer_gains_for(model, og, gains, params=params, control_dt=dt, step_n=step_n)
+        policy = (
+            cls(gains=fb, observer_gains=og, **kwargs)
+            if env is None
+            else cls.from_env(env, gains=fb, observer_gains=og, **kwargs)
+        )
+        policy.tuning = tuning
+        return policy
 
     def _check_sampled_stability(self) -> dict[str, float]:
         """Spectral radius per channel of the sampled loop with motor lag (NOTES E9); warn if >= 1."""
         taus = (self.params.tau_up, self.params.tau_down)
         radii = {
-            ch: worst_spectral_radius(p, d, self.control_dt, taus, self.observer_gains.beta)
-            for ch, p, d in zip(CHANNELS, self.gains.kp, self.gains.kd)
+            ch: worst_spectral_radius(p, d, self.control_dt, taus, self.observer_gains.channel_beta(i))
+            for i, (ch, p, d) in enumerate(zip(CHANNELS, self.gains.kp, self.gains.kd))
         }
         bad = [f"{ch} ({r:.3f})" for ch, r in radii.items() if r >= 1.0]
         if bad:
@@ -134,28 +216,75 @@ class ADRCPolicy(ClassicalPolicy):
         cls = LinearESO if self.observer_kind == "linear" else SMESO
         return _ADRCMemory(observer=cls(self.observer_gains, self.control_dt))
 
+    def _law(self, o: Any, x3: Any, active: Any, ops: Any) -> list[Any]:
+        """Eq. 29 on observation columns: ``kp x1~ + kd x2~ + x2d_dot - active x3_hat`` (floats or arrays)."""
+        e1, e2 = self._errors(o, ops)
+        kp, kd = self._kp_l, self._kd_l
+        return [kp[i] * e1[i] + kd[i] * e2[i] + o[24 + i] - active * x3[i] for i in range(6)]
+
     def _act(self, obs: Array, memory: _ADRCMemory) -> Array:
         observer = memory.observer
         if memory.steps == 0:
             observer.reset(x1=obs[0:6], x2=obs[6:12], x3=self._x3_prior)
         else:
             observer.update(obs[0:6], memory.last_bu)
-        ol = obs.tolist()
-        e1, e2 = self._errors(ol)
-        kp, kd = self._kp_l, self._kd_l
-        if memory.steps >= self._on_after_steps:  # eq. 29: v - x3_hat + x2d_dot
-            x3 = observer._Z[2].tolist()
-            a = [kp[i] * e1[i] + kd[i] * e2[i] + ol[24 + i] - x3[i] for i in range(6)]
-        else:
-            a = [kp[i] * e1[i] + kd[i] * e2[i] + ol[24 + i] for i in range(6)]
+        o = obs.tolist()
+        active = 1.0 if memory.steps >= self._on_after_steps else 0.0  # observer in the feedback yet?
+        a = self._law(o, observer._Z[2].tolist(), active, SCALAR_OPS)
         memory.steps += 1
-        eta = ol[3:6]
+        eta = o[3:6]
         u, cache = self._wrench_from_accel(a, eta)
         action, achieved = self._allocate(u)
         memory.last_bu = self._accel_from_wrench(achieved.tolist(), cache)
         memory.last_wrench = u
         memory.last_achieved = achieved
         memory.last_eta = eta
+        return action
+
+    # ------------------------------------------------------------------ batch
+    def _new_batch(self, n: int) -> _ADRCBatch:
+        cls = LinearESO if self.observer_kind == "linear" else SMESO
+        angles = tuple(6 * k + i for k in range(n) for i in (3, 4, 5))
+        observer = cls(self.observer_gains, self.control_dt, n_channels=6 * n, angle_channels=angles)
+        z = np.zeros((n, 6))
+        return _ADRCBatch(observer, np.zeros(n, dtype=np.int64), z.copy(), z.copy(), z.copy(), np.zeros((n, 3)))
+
+    def _reset_batch(self, batch: _ADRCBatch, mask: Any) -> None:
+        batch.steps[mask] = 0
+
+    def _batch_view(self, batch: _ADRCBatch) -> _View:
+        return _View(
+            observer=_ObserverSlice(batch.observer, 0),
+            steps=int(batch.steps[0]),
+            last_bu=batch.last_bu[0],
+            last_wrench=batch.last_wrench[0],
+            last_achieved=batch.last_achieved[0],
+            last_eta=batch.last_eta[0],
+        )
+
+    def _act_batch(self, obs: Array, batch: _ADRCBatch) -> Array:
+        n = obs.shape[0]
+        observer = batch.observer
+        fresh = batch.steps == 0
+        if fresh.all():
+            observer.reset(x1=obs[:, 0:6].reshape(-1), x2=obs[:, 6:12].reshape(-1), x3=np.tile(self._x3_prior, n))
+        else:
+            observer.update(obs[:, 0:6].reshape(-1), batch.last_bu.reshape(-1))
+            if fresh.any():
+                cols = (6 * np.flatnonzero(fresh)[:, None] + np.arange(6)).reshape(-1)
+                k = int(fresh.sum())
+                observer.reset_channels(
+                    cols, obs[fresh, 0:6].reshape(-1), obs[fresh, 6:12].reshape(-1), np.tile(self._x3_prior, k)
+                )
+        o = obs.T
+        active = (batch.steps >= self._on_after_steps).astype(float)
+        a = self._law(o, observer._Z[2].reshape(n, 6).T, active, ARRAY_OPS)
+        batch.steps += 1
+        u, cache = self._wrench_from_accel(a, o[3:6], ARRAY_OPS)
+        batch.last_wrench = np.stack(u, axis=1)
+        action, batch.last_achieved = self._allocate(batch.last_wrench)
+        batch.last_bu = np.stack(self._accel_from_wrench(batch.last_achieved.T, cache), axis=1)
+        batch.last_eta = obs[:, 3:6].copy()
         return action
 
     # ------------------------------------------------------------------ logging

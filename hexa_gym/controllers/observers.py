@@ -39,6 +39,11 @@ Array = NDArray[np.float64]
 _TWO_PI = 2.0 * math.pi
 
 
+def _wrap(a: Array) -> Array:
+    """Angles in rad wrapped to [-pi, pi) (array code)."""
+    return a - _TWO_PI * np.floor((a + math.pi) / _TWO_PI)
+
+
 def _ramp_columns(Ao: Array, b: Array, h: float) -> Array:
     """Response after ``h`` of ``z_dot = Ao z + b y`` to ``y(s) = s`` (first-order hold), shape (3, 1)."""
     big = np.zeros((5, 5))
@@ -77,45 +82,69 @@ class SMESO:
         gains: ObserverGains | None = None,
         dt: float = 1.0 / 250.0,
         n_channels: int = 6,
-        angle_channels: tuple[int, ...] = (3, 4, 5),
+        angle_channels: tuple[int, ...] | None = None,
     ) -> None:
         self.gains = ObserverGains() if gains is None else gains
         if not isinstance(self.gains, ObserverGains):
             raise TypeError(f"gains must be an ObserverGains, got {type(gains).__name__}")
-        if not (math.isfinite(dt) and dt > 0.0):
+        if not (isinstance(dt, (int, float, np.integer, np.floating)) and math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be a finite number > 0 s, got {dt!r}")
+        if isinstance(n_channels, bool) or not isinstance(n_channels, (int, np.integer)) or n_channels < 1:
+            raise ValueError(f"n_channels must be an integer >= 1, got {n_channels!r}")
         self.dt = float(dt)
         self.n_channels = int(n_channels)
+        if angle_channels is None:  # the paper's x1 = (p, eta): channels 3-5 are angles
+            angle_channels = (3, 4, 5) if self.n_channels == 6 else ()
+        idx = [int(i) for i in angle_channels]
+        if any(not 0 <= i < self.n_channels for i in idx):
+            raise ValueError(
+                f"angle_channels must be channel indices in [0, {self.n_channels - 1}] (n_channels={self.n_channels}), "
+                f"got {tuple(angle_channels)!r}"
+            )
         self._angles = np.zeros(self.n_channels, dtype=bool)
-        self._angles[list(angle_channels)] = True
+        self._angles[idx] = True
         self._any_angle = bool(self._angles.any())
         self.substeps = int(self.gains.substeps)
-        h = self.dt / self.substeps
-        Ao, Bo = observer_matrices(self.gains.beta)
-        Bo[:, 2] = np.asarray(self.gains.k)
-        Phi, G = zoh_discretize(Ao, Bo, h)
-        self._Phi = Phi
-        self._G_sign = G[:, 2].copy()
         delta = self.gains.boundary_layer if self.use_sign else 0.0
         self._inv_layer = 1.0 / delta if delta > 0.0 else 0.0
         # stacked buffer S (7, n): rows 0-2 the estimates Z = (x1_hat, x2_hat, x3_hat), 3 the pose at
         # the start of the (sub)step, 4 its rate over the step, 5 B2 u, 6 sw(e); Z+ = M @ S
         self._steps = self.substeps if self.use_sign else 1
-        hs = h if self.use_sign else self.dt
-        Phi_s, G_s = zoh_discretize(Ao, Bo, hs)
-        self._M = np.hstack(
-            [Phi_s, G_s[:, 0:1], _ramp_columns(Ao, Bo[:, 0], hs), G_s[:, 1:2], G_s[:, 2:3] * self.use_sign]
+        self._h = self.dt / self.substeps if self.use_sign else self.dt
+        if self.gains.channel_eps is None:
+            eps = np.full(self.n_channels, float(self.gains.eps))
+        elif self.n_channels % 6 == 0:  # x1 = (p, eta), or several of them stacked
+            eps = np.tile(np.asarray(self.gains.channel_eps, dtype=float), self.n_channels // 6)
+        else:
+            raise ValueError(
+                f"gains.channel_eps gives 6 time scales (x, y, z, roll, pitch, yaw); n_channels={self.n_channels} "
+                "is not a multiple of 6: use a scalar eps"
+            )
+        values = sorted(set(eps.tolist()))  # one step matrix per distinct time scale
+        self._groups = (
+            None if len(values) == 1 else [(self._step_matrix(v, delta), np.flatnonzero(eps == v)) for v in values]
         )
-        self._h = hs
+        self._M = self._step_matrix(values[0], delta) if self._groups is None else self._groups[0][0]
+        Ao, Bo = observer_matrices(self.gains.beta)
         self._Phi_step = zoh_discretize(Ao, Bo[:, :2], self.dt)[0]
         self._S = np.zeros((7, self.n_channels))
         self._Z = self._S[:3]
         self._y_prev = np.zeros(self.n_channels)
         self._angle_idx = [int(i) for i in np.flatnonzero(self._angles)]
+        self._angle_arr = np.flatnonzero(self._angles)
+        self._vector_wrap = len(self._angle_idx) > 6  # many envs stacked: wrap in array code
         self.initialized = False
+
+    def _step_matrix(self, eps: float, delta: float) -> Array:
+        """``M`` (3, 7) of one (sub)step for time scale ``eps`` s; checks the boundary layer's sampled stability."""
+        a1, a2, a3 = self.gains.coefficients
+        Ao, Bo = observer_matrices((a1 / eps, a2 / eps**2, a3 / eps**3))
+        Bo[:, 2] = np.asarray(self.gains.k)
+        h = self.dt / self.substeps
         if self.use_sign and delta > 0.0:
             # inside the layer the held sat term is an explicit linear gain: check the sampled error map
-            A_err = Phi - np.outer(self._G_sign / delta, [1.0, 0.0, 0.0])
+            Phi, G = zoh_discretize(Ao, Bo, h)
+            A_err = Phi - np.outer(G[:, 2] / delta, [1.0, 0.0, 0.0])
             radius = float(np.max(np.abs(np.linalg.eigvals(A_err))))
             if radius >= 1.0:
                 raise ValueError(
@@ -123,6 +152,11 @@ class SMESO:
                     f"the sampled error dynamics have spectral radius {radius:.3f} >= 1 (k1 h / delta = "
                     f"{self.gains.k[0] * h / delta:.3g}); widen boundary_layer, lower k or raise substeps"
                 )
+        hs = self._h
+        Phi_s, G_s = zoh_discretize(Ao, Bo, hs)
+        return np.hstack(
+            [Phi_s, G_s[:, 0:1], _ramp_columns(Ao, Bo[:, 0], hs), G_s[:, 1:2], G_s[:, 2:3] * self.use_sign]
+        )
 
     # ------------------------------------------------------------------ state
     def reset(self, x1: ArrayLike | None = None, x2: ArrayLike | None = None, x3: ArrayLike | None = None) -> None:
@@ -133,6 +167,20 @@ class SMESO:
                 self._S[row] = np.asarray(value, dtype=float)
         self._y_prev[:] = self._S[0]
         self.initialized = x1 is not None
+
+    def reset_channels(
+        self, channels: ArrayLike, x1: ArrayLike, x2: ArrayLike | None = None, x3: ArrayLike | None = None
+    ) -> None:
+        """Set the estimates of some channels only (the others keep theirs): ``x1`` (and ``x2``, ``x3``, default 0)."""
+        c = np.asarray(channels, dtype=int)
+        S = self._S
+        S[:, c] = 0.0
+        S[0, c] = x1
+        if x2 is not None:
+            S[1, c] = x2
+        if x3 is not None:
+            S[2, c] = x3
+        self._y_prev[c] = S[0, c]
 
     def update(self, y: ArrayLike, bu: ArrayLike) -> None:
         """Advance one control step with the newest measured pose ``y`` and the last input.
@@ -153,7 +201,11 @@ class SMESO:
         S[3] = y_prev
         S[4] = y
         S[4] -= y_prev  # pose change over the step
-        if self._angle_idx:  # unwrap angles next to the estimate (rarely needed)
+        if self._vector_wrap:
+            ai = self._angle_arr
+            S[3, ai] = S[0, ai] + _wrap(S[3, ai] - S[0, ai])
+            S[4, ai] = _wrap(S[4, ai])
+        elif self._angle_idx:  # unwrap angles next to the estimate (rarely needed)
             d0, dy, zl = (S[3] - S[0]).tolist(), S[4].tolist(), S[0].tolist()
             for i in self._angle_idx:
                 if not -math.pi <= d0[i] < math.pi:
@@ -163,7 +215,7 @@ class SMESO:
         S[4] *= 1.0 / self.dt  # rate of the interpolated pose
         S[5] = bu
         self._y_prev = np.array(y, dtype=float)
-        M = self._M
+        M, groups = self._M, self._groups
         inv_layer = self._inv_layer
         h = self._h
         for j in range(self._steps):
@@ -174,10 +226,16 @@ class SMESO:
                     np.minimum(np.maximum(e, -1.0, out=e), 1.0, out=S[6])
                 else:
                     np.sign(e, out=S[6])
-            S[:3] = M @ S
+            if groups is None:
+                S[:3] = M @ S
+            else:
+                for Mg, idx in groups:
+                    S[:3, idx] = Mg @ S[:, idx]
             if j + 1 < self._steps:
                 S[3] += h * S[4]
-        if self._angle_idx:  # keep the angle estimates in [-pi, pi)
+        if self._vector_wrap:
+            S[0, self._angle_arr] = _wrap(S[0, self._angle_arr])
+        elif self._angle_idx:  # keep the angle estimates in [-pi, pi)
             zl = S[0].tolist()
             for i in self._angle_idx:
                 if not -math.pi <= zl[i] < math.pi:

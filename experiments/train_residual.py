@@ -1,10 +1,14 @@
 """Train the RL residual (PPO on a PD base) under domain randomization.
 
+Training runs on the vector engine by default (``--engine vector``: hundreds of vehicles in arrays, validation on
+the same engine); every evaluation (``--evaluate``, the one after training) runs on PyBullet.
+
 Usage::
 
-    python experiments/train_residual.py                      # default budget (~20-25 min on 2 cores)
+    python experiments/train_residual.py                      # default budget (3M RL steps on the vector engine)
     python experiments/train_residual.py --timesteps 4000 --out runs/smoke --no-eval
     python experiments/train_residual.py --ship               # also copy the result into hexa_gym/rl/checkpoints/
+    python experiments/train_residual.py --evaluate --readme README.md   # evaluate the shipped one, table in README
 
 Writes under ``--out``: TensorBoard logs (``tb/``), periodic checkpoints (``checkpoints/``), the SB3
 monitor file, the final model ``residual_ppo_<base>.zip`` with its ``.json`` record (command, seed,
@@ -19,7 +23,48 @@ import shutil
 import sys
 from pathlib import Path
 
-DEFAULT_TIMESTEPS = 600_000
+DEFAULT_TIMESTEPS = 3_000_000
+
+README_START = (
+    "<!-- rl-residual:start (written by python experiments/train_residual.py --evaluate --readme README.md) -->"
+)
+README_END = "<!-- rl-residual:end -->"
+
+
+def readme_table(results: dict, record: dict) -> str:
+    """The README's table of the held-out evaluation (RMS / max position error in cm, crashes), and its source."""
+    policies = [("rl_residual", "residual on " + record.get("base", "pd").upper()), ("base_alone", "base alone")]
+    policies.append(("adrc", "ADRC"))
+    lines = [
+        "| case | " + " | ".join(label for _, label in policies) + " |",
+        "|---|" + "---|" * len(policies),
+    ]
+    for scenario, rows in results.items():
+        cells = []
+        for key, _ in policies:
+            m = rows[key]
+            crashed = int(m["crashed"])
+            note = f" ({crashed} crashed)" if crashed else ""
+            cells.append(f"{100 * m['rms_position_error_m']:.2f} / {100 * m['max_position_error_m']:.2f}{note}")
+        lines.append(f"| `{scenario}` | " + " | ".join(cells) + " |")
+    train = (
+        f"Position error RMS / max in cm (held-out sets: mean RMS, worst max). Checkpoint: {record.get('timesteps')} "
+        f"RL steps on the {record.get('engine', 'pybullet')} engine in {record.get('train_wall_s')} s "
+        f"(`{record.get('command', 'python experiments/train_residual.py')}`), model of step "
+        f"{record.get('selected_step')} (best validation return)."
+    )
+    return "\n".join(lines) + "\n\n" + train
+
+
+def update_readme(readme: Path, block: str) -> None:
+    """Replace the text between :data:`README_START` and :data:`README_END` in ``readme`` by ``block``."""
+    text = readme.read_text()
+    start, end = text.find(README_START), text.find(README_END)
+    if start < 0 or end < start:
+        raise SystemExit(f"{readme} has no residual block: add the lines {README_START!r} and {README_END!r}")
+    readme.write_text(
+        text[:start] + README_START + "\n" + block.rstrip() + "\n" + README_END + text[end + len(README_END) :]
+    )
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -28,7 +73,12 @@ def main(argv: list[str] | None = None) -> None:
         "--timesteps", type=int, default=DEFAULT_TIMESTEPS, help=f"RL steps (default {DEFAULT_TIMESTEPS})"
     )
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--n-envs", type=int, default=2, help="parallel envs (default 2: one per core)")
+    parser.add_argument(
+        "--engine", default="vector", choices=["vector", "pybullet"], help="training engine (default vector)"
+    )
+    parser.add_argument(
+        "--n-envs", type=int, default=None, help="envs: vehicles (vector, default 256) or processes (pybullet, 2)"
+    )
     parser.add_argument("--base", default="pd", choices=["pd", "smc", "adrc"], help="base controller (default pd)")
     parser.add_argument("--out", default="runs/residual", help="output folder (default runs/residual)")
     parser.add_argument("--no-eval", action="store_true", help="skip the final evaluation")
@@ -41,6 +91,7 @@ def main(argv: list[str] | None = None) -> None:
         const="shipped",
         help="only evaluate a checkpoint (default: the shipped one) against its base and ADRC",
     )
+    parser.add_argument("--readme", metavar="FILE", help="with --evaluate: put the table into FILE's residual block")
     parser.add_argument(
         "--heldout", type=int, default=30, help="held-out randomized episodes in the evaluation (default 30)"
     )
@@ -49,7 +100,7 @@ def main(argv: list[str] | None = None) -> None:
         help="Ray Tune search (lr, residual scale, action penalty; ASHA) with TRIALS trials (default 8) into --out",
     )  # fmt: skip
     args = parser.parse_args(argv)
-    if args.timesteps <= 0 or args.n_envs <= 0:
+    if args.timesteps <= 0 or (args.n_envs is not None and args.n_envs <= 0):
         parser.error("--timesteps and --n-envs must be positive")
     if args.tune is not None:
         from hexa_gym.rl.tune import tune_residual  # needs the ray extra
@@ -62,14 +113,21 @@ def main(argv: list[str] | None = None) -> None:
     from hexa_gym.rl.evaluate import compare_residual, format_table
     from hexa_gym.rl.training import plot_training_curve, train
 
+    if args.readme and not args.evaluate:
+        parser.error("--readme needs --evaluate")
     if args.evaluate:
         policy = ResidualPolicy.load(None if args.evaluate == "shipped" else args.evaluate)
-        print(format_table(compare_residual(policy, seeds=args.heldout)))
+        results = compare_residual(policy, seeds=args.heldout)
+        print(format_table(results))
+        if args.readme:
+            update_readme(Path(args.readme), readme_table(results, policy.metadata))
+            print(f"updated the residual block of {args.readme}")
         return
 
     out = Path(args.out)
     print(
-        f"training PPO residual on a {args.base} base: {args.timesteps} steps, seed {args.seed}, {args.n_envs} envs -> {out}"
+        f"training PPO residual on a {args.base} base on the {args.engine} engine: {args.timesteps} steps, "
+        f"seed {args.seed}, {args.n_envs or 'default'} envs -> {out}"
     )
     _, record = train(
         timesteps=args.timesteps,
@@ -78,6 +136,7 @@ def main(argv: list[str] | None = None) -> None:
         out=out,
         base_name=args.base,
         progress_bar=not args.no_progress,
+        engine=args.engine,
     )
     record["command"] = "python experiments/train_residual.py " + " ".join(argv if argv is not None else sys.argv[1:])
     stem = out / f"residual_ppo_{args.base}"

@@ -1,23 +1,30 @@
 """Domain randomization for training the residual: random set points and random wind/payload episodes.
 
-Everything is drawn from the env's ``np_random`` at reset, so a seed fixes the whole episode.
+Everything is drawn from the env's ``np_random`` at reset, so a seed fixes the whole episode. The batched twins for
+the vector engine: :func:`draw_hover_task` as the sampler of :class:`~hexa_gym.vector.tasks.HoverSetPointsVectorEnv`
+and :class:`VectorRandomWindAndPayload`; :func:`wind_payload_force` is the one formula for both.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym.envs.initial_state import GROUND_CLEARANCE
 from hexa_gym.protocol import State
-from hexa_gym.trajectories import Hover
+from hexa_gym.trajectories import Hover, Lemniscate, SetPoint
+from hexa_gym.vector.wrappers.base import VectorDisturbance
 from hexa_gym.wrappers.base import WrenchWrapper
 
 Array = NDArray[np.float64]
+
+HOVER_LOW_M, HOVER_HIGH_M = np.array([-1.0, -1.0, 1.0]), np.array([1.0, 1.0, 3.0])
+"""The box the set points are drawn in, m (that of :class:`RandomHoverTask`)."""
 
 
 class RandomHoverTask(gym.Wrapper):
@@ -42,28 +49,138 @@ class RandomHoverTask(gym.Wrapper):
         self.max_yaw_rad = float(max_yaw_rad)
         self.start_offset_m = float(start_offset_m)
 
+    def draw(self, rng: np.random.Generator) -> tuple[Array, Array, Array]:
+        """One episode's set point and start from ``rng``: see :func:`draw_hover_task`."""
+        return draw_hover_task(rng, self.low, self.high, self.max_yaw_rad, self.start_offset_m)
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         self.env.reset(seed=seed)  # seeds np_random
-        rng = self.env.unwrapped.np_random
-        pos = rng.uniform(self.low, self.high)
-        yaw = rng.uniform(-self.max_yaw_rad, self.max_yaw_rad)
-        start = pos + rng.uniform(-1, 1, 3) * self.start_offset_m
-        task = Hover([*pos, 0.0, 0.0, yaw])
-        initial = {"position": start.tolist(), "euler": [0.0, 0.0, float(rng.uniform(-0.2, 0.2)) + yaw]}
-        opts = dict(options or {}, task=task, initial_state=initial)
+        pose, position, euler = self.draw(self.env.unwrapped.np_random)
+        initial = {"position": position.tolist(), "euler": euler.tolist()}
+        opts = dict(options or {}, task=Hover(pose), initial_state=initial)
         return self.env.reset(options=opts)
 
 
+def draw_hover_task(
+    rng: np.random.Generator, low: Array, high: Array, max_yaw_rad: float, start_offset_m: float
+) -> tuple[Array, Array, Array]:
+    """A random hover task: the set point pose (6,) (position uniform in ``[low, high]`` m, level, yaw uniform in
+    ``+-max_yaw_rad``), the start position (3,) (up to ``start_offset_m`` m per axis away) and the start Euler
+    angles (3,) (level, yaw within 0.2 rad of the set point's). Four draws from ``rng``, in this order."""
+    pos = rng.uniform(low, high)
+    yaw = rng.uniform(-max_yaw_rad, max_yaw_rad)
+    start = pos + rng.uniform(-1, 1, 3) * start_offset_m
+    euler = np.array([0.0, 0.0, float(rng.uniform(-0.2, 0.2)) + yaw])
+    return np.array([*pos, 0.0, 0.0, yaw]), start, euler
+
+
+TASK_MIX = {"hover": 0.5, "takeoff": 0.25, "lemniscate": 0.25}
+"""Share of each kind of task in :func:`draw_training_task`."""
+
+_LEMNISCATE_UNIT_PEAK = Lemniscate(a=1.0, f_t=1.0 / (2.0 * math.pi)).max_acceleration()
+"""Peak horizontal acceleration of eq. 40 per metre of ``a`` at 1 rad/s, m/s^2 (it scales with ``a omega^2``)."""
+
+
+def draw_training_task(rng: np.random.Generator) -> tuple[Any, str | dict[str, Any]]:
+    """One training episode's task and start (``initial_state`` spec), for the vector engine's per-vehicle tasks.
+
+    The kind is drawn by :data:`TASK_MIX`:
+
+    - ``hover``: :func:`draw_hover_task` (a set point, a start up to 0.3 m away);
+    - ``takeoff``: from the ground below a random set point, a minimum-jerk climb
+      (:class:`~hexa_gym.trajectories.SetPoint`) of 3-6 s starting at 0-1 s, as the paper's cases take off;
+    - ``lemniscate``: eq. 40 (:class:`~hexa_gym.trajectories.Lemniscate`) with half-width 0.3-1.4 m, a peak
+      acceleration of 0.2-1.2 m/s^2 (flyable, NOTES E8), climb -0.1..0.2 m/s, a 0.5-2 s smooth start, from the
+      air at its start point.
+    """
+    kind = rng.uniform()
+    yaw = float(rng.uniform(-math.pi / 4, math.pi / 4))
+    if kind < TASK_MIX["hover"]:
+        pose, position, euler = draw_hover_task(rng, HOVER_LOW_M, HOVER_HIGH_M, math.pi / 4, 0.3)
+        return Hover(pose), {"position": position.tolist(), "euler": euler.tolist()}
+    if kind < TASK_MIX["hover"] + TASK_MIX["takeoff"]:
+        goal = rng.uniform(HOVER_LOW_M, HOVER_HIGH_M)
+        ground = (goal[0], goal[1], GROUND_CLEARANCE, 0.0, 0.0, yaw)
+        task = SetPoint((*goal, 0.0, 0.0, yaw), start=ground, duration=rng.uniform(3.0, 6.0), t0=rng.uniform(0.0, 1.0))
+        return task, "ground"
+    a = float(rng.uniform(0.3, 1.4))
+    peak = float(rng.uniform(0.2, 1.2))
+    f_t = math.sqrt(peak / (a * _LEMNISCATE_UNIT_PEAK)) / (2.0 * math.pi)
+    origin = (*rng.uniform(-1.0, 1.0, 2), rng.uniform(1.5, 2.5))
+    task = Lemniscate(
+        a=a, b=float(rng.uniform(-0.1, 0.2)), f_t=f_t, origin=origin, ramp=float(rng.uniform(0.5, 2.0)), yaw=yaw
+    )
+    return task, "air"
+
+
 @dataclass
-class _Episode:
+class WindPayloadEpisode:
+    """One episode of :class:`RandomWindAndPayload` (one vehicle: the shapes below; N vehicles: a leading N axis).
+
+    Amplitudes in N (``shear_amp``, ``blow_amp`` (2,): x, y; ``payload_n`` (): downward, <= 0), phases in rad,
+    windows ``[start, end]`` in s (2,).
+    """
+
     shear_amp: Array
-    shear_phase: float
-    shear_window: tuple[float, float]
+    shear_phase: Array
+    shear_window: Array
     blow_amp: Array
-    blow_phase: float
-    blow_window: tuple[float, float]
-    payload_n: float
-    payload_window: tuple[float, float]
+    blow_phase: Array
+    blow_window: Array
+    payload_n: Array
+    payload_window: Array
+
+    @classmethod
+    def draw(
+        cls, rng: np.random.Generator, max_wind_n: float, max_payload_n: float, p: float, horizon_s: float
+    ) -> WindPayloadEpisode:
+        """Each disturbance present with probability ``p``; amplitudes, phases and windows uniform."""
+
+        def window() -> Array:
+            start = rng.uniform(0.0, 0.7 * horizon_s)
+            return np.array([start, start + rng.uniform(1.0, horizon_s)])
+
+        on = rng.uniform(size=3) < p
+        return cls(
+            shear_amp=rng.uniform(-max_wind_n, max_wind_n, 2) * on[0],
+            shear_phase=np.asarray(rng.uniform(0, 2 * math.pi)),
+            shear_window=window(),
+            blow_amp=rng.uniform(-max_wind_n, max_wind_n, 2) * on[1],
+            blow_phase=np.asarray(rng.uniform(0, 2 * math.pi)),
+            blow_window=window(),
+            payload_n=np.asarray(-rng.uniform(0, max_payload_n) * on[2]),
+            payload_window=window(),
+        )
+
+    @classmethod
+    def stack(cls, episodes: list[WindPayloadEpisode]) -> WindPayloadEpisode:
+        """N vehicles' episodes as one with a leading N axis."""
+        return cls(**{f.name: np.stack([getattr(e, f.name) for e in episodes]) for f in fields(cls)})
+
+
+def wind_payload_force(t: ArrayLike, ep: WindPayloadEpisode) -> Array:
+    """World force in N at time ``t`` s: shear (eq. 41's square wave), blow (eq. 42's sinusoid), each at
+    ``t / 2 + phase`` rad, and the payload, each inside its window. ``t`` () with ``ep`` of one vehicle gives
+    (3,); ``t`` (N,) with ``ep`` of N vehicles gives (N, 3)."""
+    t = np.asarray(t, dtype=np.float64)
+
+    def inside(w: Array) -> Array:
+        return ((w[..., 0] <= t) & (t <= w[..., 1]))[..., None]
+
+    s = t / 2 + ep.shear_phase
+    b = t / 2 + ep.blow_phase
+    shear = ep.shear_amp * np.sign(np.stack([np.cos(s), np.sin(s)], axis=-1)) * inside(ep.shear_window)
+    blow = ep.blow_amp * np.stack([np.cos(b), np.sin(b)], axis=-1) * inside(ep.blow_window)
+    payload = ep.payload_n * inside(ep.payload_window)[..., 0]
+    return np.concatenate([shear + blow, payload[..., None]], axis=-1)
+
+
+def _check_wind_payload(max_wind_n: float, max_payload_n: float, p: float, horizon_s: float) -> None:
+    for name, v in (("max_wind_n", max_wind_n), ("max_payload_n", max_payload_n), ("horizon_s", horizon_s)):
+        if not (math.isfinite(v) and v >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+    if not 0.0 <= p <= 1.0:
+        raise ValueError(f"p must be in [0, 1], got {p!r}")
 
 
 class RandomWindAndPayload(WrenchWrapper):
@@ -99,44 +216,53 @@ class RandomWindAndPayload(WrenchWrapper):
             self, max_wind_n=max_wind_n, max_payload_n=max_payload_n, p=p, horizon_s=horizon_s, source=source
         )
         WrenchWrapper.__init__(self, env, source)
-        for name, v in (("max_wind_n", max_wind_n), ("max_payload_n", max_payload_n), ("horizon_s", horizon_s)):
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
-        if not 0.0 <= p <= 1.0:
-            raise ValueError(f"p must be in [0, 1], got {p!r}")
+        _check_wind_payload(max_wind_n, max_payload_n, p, horizon_s)
         self.max_wind_n, self.max_payload_n, self.p, self.horizon_s = max_wind_n, max_payload_n, p, horizon_s
-        self._ep: _Episode | None = None
-
-    def _window(self, rng: np.random.Generator) -> tuple[float, float]:
-        start = rng.uniform(0.0, 0.7 * self.horizon_s)
-        return start, start + rng.uniform(1.0, self.horizon_s)
+        self._ep: WindPayloadEpisode | None = None
 
     def on_reset(self) -> dict[str, Any]:
-        rng = self.base.np_random
-        on = rng.uniform(size=3) < self.p
-        self._ep = _Episode(
-            shear_amp=rng.uniform(-self.max_wind_n, self.max_wind_n, 2) * on[0],
-            shear_phase=float(rng.uniform(0, 2 * math.pi)),
-            shear_window=self._window(rng),
-            blow_amp=rng.uniform(-self.max_wind_n, self.max_wind_n, 2) * on[1],
-            blow_phase=float(rng.uniform(0, 2 * math.pi)),
-            blow_window=self._window(rng),
-            payload_n=-float(rng.uniform(0, self.max_payload_n)) * on[2],
-            payload_window=self._window(rng),
+        self._ep = WindPayloadEpisode.draw(
+            self.base.np_random, self.max_wind_n, self.max_payload_n, self.p, self.horizon_s
         )
         return {}
 
     def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
-        ep = self._ep
-        force = np.zeros(3)
-        if ep is None:
-            return force, np.zeros(3)
-        if ep.shear_window[0] <= t <= ep.shear_window[1]:
-            s = t / 2 + ep.shear_phase
-            force[:2] += ep.shear_amp * np.sign([math.cos(s), math.sin(s)])
-        if ep.blow_window[0] <= t <= ep.blow_window[1]:
-            s = t / 2 + ep.blow_phase
-            force[:2] += ep.blow_amp * np.array([math.cos(s), math.sin(s)])
-        if ep.payload_window[0] <= t <= ep.payload_window[1]:
-            force[2] += ep.payload_n
-        return force, np.zeros(3)
+        if self._ep is None:
+            return np.zeros(3), np.zeros(3)
+        return wind_payload_force(t, self._ep), np.zeros(3)
+
+
+class VectorRandomWindAndPayload(VectorDisturbance):
+    """The batched :class:`RandomWindAndPayload` (same arguments): each vehicle draws its own episode at its reset,
+    from its own stream of this wrapper (:mod:`hexa_gym.vector.wrappers.base`), and feels
+    :func:`wind_payload_force` at its own ``sim_time``."""
+
+    twin = "RandomWindAndPayload"
+
+    def __init__(
+        self,
+        env: Any,
+        max_wind_n: float = 1.0,
+        max_payload_n: float = 6.0,
+        p: float = 0.7,
+        horizon_s: float = 8.0,
+        source: str | None = None,
+    ) -> None:
+        super().__init__(env, source)
+        _check_wind_payload(max_wind_n, max_payload_n, p, horizon_s)
+        self.max_wind_n, self.max_payload_n, self.p, self.horizon_s = max_wind_n, max_payload_n, p, horizon_s
+        n = self.env.unwrapped.num_envs
+        self._episodes = [WindPayloadEpisode.draw(np.random.default_rng(0), 0.0, 0.0, 0.0, 1.0)] * n  # no force
+        self._batch = WindPayloadEpisode.stack(self._episodes)
+
+    def on_reset(self, ids: NDArray[np.intp]) -> None:
+        for i in ids.tolist():
+            self._episodes[i] = WindPayloadEpisode.draw(
+                self.rng(i), self.max_wind_n, self.max_payload_n, self.p, self.horizon_s
+            )
+        if len(ids):
+            self._batch = WindPayloadEpisode.stack(self._episodes)
+
+    def apply(self) -> None:
+        base = self.env.unwrapped
+        base.set_external_wrench(self.source, wind_payload_force(base.sim_time, self._batch))

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator
 from hexa_gym.observation import OBS_SIZE
+from hexa_gym.rl.features import applied_residual
 from hexa_gym.rl.residual import N_FEATURES, ResidualConfig, ResidualFeatures, combine
 
 Array = NDArray[np.float64]
@@ -180,7 +181,9 @@ class ResidualPolicy:
             if mem.count % self.config.repeat == 0:
                 feats = mem.features.update(batch[i], self._dt)
                 action, _ = self.model.predict(feats, deterministic=deterministic)
-                mem.residual = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self._scale
+                mem.residual = applied_residual(
+                    np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self._scale, self.config
+                )
             mem.count += 1
             out[i], _ = combine(self.allocator, base_speeds[i], mem.residual, batch[i, 3:6])
         return (out[0] if single else out), state

@@ -32,8 +32,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator
-from hexa_gym.kinematics import rotation_matrix
 from hexa_gym.observation import OBS_SIZE, split_observation
+from hexa_gym.rl.features import (
+    N_FEATURES,
+    applied_residual,
+    leaky_integral,
+    residual_features,
+    residual_speeds,
+)
 
 Array = NDArray[np.float64]
 
@@ -61,6 +67,9 @@ class ResidualConfig:
         Normalisation of the features (feature = quantity / scale, then clipped to +-clip).
     clip:
         Bound of each normalised feature.
+    deadband:
+        Fraction of ``scale`` in [0, 1) below which the residual is zero
+        (:func:`~hexa_gym.rl.features.applied_residual`); 0 (no dead band) in checkpoints that predate it.
     action_penalty:
         Subtracted from each RL step's reward, times the mean square of the normalised residual
         (``residual / scale``): a residual at full scale on every channel costs this much per step
@@ -78,6 +87,7 @@ class ResidualConfig:
     integral_scale_ms: float = 0.2
     clip: float = 10.0
     action_penalty: float = 0.5
+    deadband: float = 0.0
 
     def __post_init__(self) -> None:
         scale = tuple(float(s) for s in self.scale)
@@ -99,14 +109,13 @@ class ResidualConfig:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        if not (math.isfinite(self.deadband) and 0.0 <= self.deadband < 1.0):
+            raise ValueError(f"deadband must be a fraction of the scale in [0, 1), got {self.deadband!r}")
         if not (math.isfinite(self.action_penalty) and self.action_penalty >= 0):
             raise ValueError(f"action_penalty must be a finite number >= 0, got {self.action_penalty!r}")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
-
-
-N_FEATURES = 21
 
 
 @dataclass
@@ -125,26 +134,9 @@ class ResidualFeatures:
         self.integral = np.zeros(3)
 
     def update(self, obs: ArrayLike, dt: float) -> NDArray[np.float32]:
-        c = self.config
-        o = split_observation(obs)
-        e_p = o.ref_pose[:3] - o.position
-        e_eta = o.ref_pose[3:] - o.euler
-        e_eta = (e_eta + math.pi) % (2 * math.pi) - math.pi
-        decay = math.exp(-dt / c.integral_tau_s)
-        self.integral = decay * self.integral + dt * e_p
-        f = np.concatenate(
-            [
-                e_p / c.position_scale_m,
-                e_eta / c.attitude_scale_rad,
-                (o.ref_vel[:3] - o.velocity) / c.velocity_scale_ms,
-                (o.ref_vel[3:] - o.euler_rates) / c.rate_scale_rads,
-                o.euler[:2] / c.attitude_scale_rad,
-                [math.sin(e_eta[2])],
-                o.ref_acc[:3] / c.accel_scale_ms2,
-                self.integral / c.integral_scale_ms,
-            ]
-        )
-        return np.clip(f, -c.clip, c.clip).astype(np.float32)
+        split_observation(obs)  # checks the shape and finiteness
+        self.integral = leaky_integral(self.integral, obs, dt, self.config.integral_tau_s)
+        return residual_features(obs, self.integral, self.config)
 
 
 def combine(allocator: Allocator, base_speeds: ArrayLike, residual: ArrayLike, euler: ArrayLike) -> tuple[Array, Array]:
@@ -167,11 +159,7 @@ def combine(allocator: Allocator, base_speeds: ArrayLike, residual: ArrayLike, e
         The allocated rotor speeds (rad/s) and the body wrench they were allocated for
         (base wrench + residual), shape (6,).
     """
-    r = np.asarray(residual, dtype=float)
-    wrench = allocator.speeds_to_wrench(base_speeds)
-    wrench[:3] += rotation_matrix(euler).T @ r[:3]
-    wrench[3:] += r[3:]
-    return allocator.wrench_to_speeds(wrench).speeds, wrench
+    return residual_speeds(allocator, base_speeds, residual, euler)
 
 
 class ResidualActionWrapper(gym.Wrapper):
@@ -249,17 +237,18 @@ class ResidualActionWrapper(gym.Wrapper):
         residual = np.clip(np.asarray(action, dtype=float), -self._scale, self._scale)
         if residual.shape != (6,) or not np.all(np.isfinite(residual)):
             raise ValueError(f"the residual must be 6 finite numbers (N, N m), got {action!r}")
+        applied = applied_residual(residual, self.config)
         total = 0.0
         terminated = truncated = False
         info: dict[str, Any] = {}
         for _ in range(self.config.repeat):
             base_speeds, _ = self.base.predict(self._obs, deterministic=True)
-            speeds, _ = combine(self.allocator, base_speeds, residual, self._obs[3:6])
+            speeds, _ = combine(self.allocator, base_speeds, applied, self._obs[3:6])
             obs, reward, terminated, truncated, info = self.env.step(speeds)
             self._obs = np.asarray(obs, dtype=float)
             total += float(reward)
             if terminated or truncated:
                 break
         total -= self.config.action_penalty * float(np.mean((residual / self._scale) ** 2))
-        info = dict(info, residual=residual)
+        info = dict(info, residual=applied)
         return self.features.update(self._obs, self._dt), total, terminated, truncated, info

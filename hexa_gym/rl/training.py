@@ -1,9 +1,18 @@
 """Training of the residual with stable-baselines3 PPO.
 
 Why PPO: the residual sits on a base controller that already flies, so the learning problem is a
-small, well-shaped correction; PPO is stable on it with default hyper-parameters, and its on-policy
-batches are collected by vectorised envs in parallel processes (one per core), whereas SAC does one
-gradient step per environment step on one core. Deterministic ``predict`` uses the Gaussian's mean.
+small, well-shaped correction; PPO is stable on it with default hyper-parameters, and its large on-policy
+batches are what a batched engine delivers, whereas SAC does one gradient step per environment step.
+Deterministic ``predict`` uses the Gaussian's mean.
+
+Two engines (``train(engine=...)``):
+
+- ``"vector"`` (default): :class:`~hexa_gym.vector.tasks.PerVehicleTaskVectorEnv`, N vehicles in arrays in this
+  process, each with its own task (:func:`~hexa_gym.rl.domain.draw_training_task`: hover, take-off from the
+  ground, lemniscate) and the batched domain randomization (:func:`make_vector_randomized_env`), under
+  :class:`~hexa_gym.rl.vector_residual.VectorResidualWrapper`, seen by SB3 through
+  :class:`~hexa_gym.rl.sb3_vec.SB3VecEnv`. Validation on the same vector engine (held-out seeds).
+- ``"pybullet"``: the reference env (:func:`make_randomized_env`, hover set points only), one per process.
 """
 
 from __future__ import annotations
@@ -20,13 +29,25 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.wrappers import RecordEpisodeStatistics, RescaleAction
+from stable_baselines3.common.callbacks import EvalCallback
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
-from hexa_gym.rl.domain import RandomHoverTask, RandomWindAndPayload
+from hexa_gym.rl.domain import RandomHoverTask, RandomWindAndPayload, VectorRandomWindAndPayload, draw_training_task
 from hexa_gym.rl.residual import ResidualActionWrapper, ResidualConfig
 
 EPISODE_S = 8.0
 """Length of a training episode in s."""
+
+ENGINES = ("vector", "pybullet")
+
+VALIDATION_SEED = 5000
+"""First seed of the validation episodes (training uses 0-1999 and below 1000 * n_envs, the held-out test 10000+)."""
+
+PARAMETER_RANGES = {"mass": 0.15, "inertia": 0.2, "k_f": 0.05, "sigma": 0.2, "motor_tau": 0.2}
+"""Relative half-widths of the randomized true params (both engines)."""
+
+DRYDEN_W20_MS = 3.0
+"""Wind speed at 20 ft of the Dryden turbulence, m/s (both engines)."""
 
 
 def make_randomized_env(randomize: bool = True) -> gym.Env:
@@ -43,8 +64,8 @@ def make_randomized_env(randomize: bool = True) -> gym.Env:
 
     env: gym.Env = RandomHoverTask(TiltedHexarotorEnv(duration=EPISODE_S))
     if randomize:
-        env = ParameterRandomization(env, mass=0.15, inertia=0.2, k_f=0.05, sigma=0.2, motor_tau=0.2)
-        env = DrydenWind(env, w20=3.0)
+        env = ParameterRandomization(env, **PARAMETER_RANGES)
+        env = DrydenWind(env, w20=DRYDEN_W20_MS)
         env = RandomWindAndPayload(env, horizon_s=EPISODE_S)
         env = SensorNoise(env)
     return env
@@ -68,6 +89,45 @@ def make_training_env(
     return env
 
 
+def make_vector_randomized_env(num_envs: int, randomize: bool = True) -> Any:
+    """The batched twin of :func:`make_randomized_env` (raw observations, rotor-speed actions), outermost first::
+
+        VectorSensorNoise(VectorRandomWindAndPayload(VectorDrydenWind(VectorParameterRandomization(
+            PerVehicleTaskVectorEnv(draw_training_task)))))
+
+    with the same ranges; each vehicle also draws its own task (hover, take-off or lemniscate).
+    """
+    from hexa_gym.vector.tasks import PerVehicleTaskVectorEnv
+    from hexa_gym.vector.wrappers import VectorDrydenWind, VectorParameterRandomization, VectorSensorNoise
+
+    env: Any = PerVehicleTaskVectorEnv(num_envs, draw_training_task, duration=EPISODE_S)
+    if randomize:
+        env = VectorParameterRandomization(env, **PARAMETER_RANGES)
+        env = VectorDrydenWind(env, w20=DRYDEN_W20_MS)
+        env = VectorRandomWindAndPayload(env, horizon_s=EPISODE_S)
+        env = VectorSensorNoise(env)
+    return env
+
+
+def make_vector_training_env(
+    num_envs: int, seed: int = 0, config: ResidualConfig | None = None, base_name: str = "pd", randomize: bool = True
+) -> Any:
+    """:func:`make_vector_randomized_env` under the batched residual, as an SB3 ``VecEnv``:
+    ``SB3VecEnv(RescaleAction(VectorResidualWrapper(...), -1, 1))``; the next ``reset`` uses seeds
+    ``seed + i``."""
+    from gymnasium.wrappers.vector import RescaleAction as VectorRescaleAction
+
+    from hexa_gym.rl.policy import make_base
+    from hexa_gym.rl.sb3_vec import SB3VecEnv
+    from hexa_gym.rl.vector_residual import VectorResidualWrapper
+
+    env = make_vector_randomized_env(num_envs, randomize)
+    env = VectorResidualWrapper(env, base=make_base(base_name, env), config=config)
+    venv = SB3VecEnv(VectorRescaleAction(env, -1.0, 1.0))
+    venv.seed(seed)
+    return venv
+
+
 def env_factory(seed: int, config: ResidualConfig | None, base_name: str) -> Callable[[], gym.Env]:
     def _make() -> gym.Env:
         return make_training_env(seed, config, base_name)
@@ -75,65 +135,112 @@ def env_factory(seed: int, config: ResidualConfig | None, base_name: str) -> Cal
     return _make
 
 
+PPO_SETTINGS: dict[str, dict[str, Any]] = {
+    "vector": {"n_steps": 64, "batch_size": 512, "n_epochs": 10},
+    "pybullet": {"n_steps": 1024, "batch_size": 256, "n_epochs": 10},
+}
+"""Rollout length per env, minibatch and epochs per engine (the vector engine runs hundreds of envs at once)."""
+
+DEFAULT_N_ENVS = {"vector": 256, "pybullet": 2}
+
+TRAINING_CONFIG = ResidualConfig(deadband=0.05)
+"""The residual trained by default: a dead band of 5 % of the scale, so that the policy's small outputs (a bias
+of the network, noise in the features) leave the base alone in undisturbed flight."""
+
+LOG_STD_INIT = -1.5
+"""Initial log standard deviation of PPO's Gaussian, in units of the scale (about 0.22 of it)."""
+
+
+class _SeededEvalCallback(EvalCallback):  # type: ignore[misc]
+    """SB3's ``EvalCallback`` on the same validation episodes every time: the eval env is re-seeded before
+    each evaluation (SB3 seeds only the first reset)."""
+
+    def __init__(self, *args: Any, validation_seed: int, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.validation_seed = validation_seed
+
+    def _on_step(self) -> bool:
+        if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+            self.eval_env.seed(self.validation_seed)
+        return super()._on_step()
+
+
 def train(
     timesteps: int = 300_000,
     seed: int = 0,
-    n_envs: int = 2,
+    n_envs: int | None = None,
     out: str | Path = "runs/residual",
     base_name: str = "pd",
     config: ResidualConfig | None = None,
     progress_bar: bool = True,
-    checkpoint_every: int = 50_000,
+    checkpoint_every: int = 250_000,
     vec: str = "subproc",
-    eval_every: int = 50_000,
-    eval_episodes: int = 10,
+    eval_every: int = 250_000,
+    eval_episodes: int | None = None,
+    engine: str = "vector",
 ) -> tuple[Any, dict[str, Any]]:
     """Train a residual with PPO; write TensorBoard logs, checkpoints, the final model and curves.
 
-    Every ``eval_every`` steps the policy is evaluated on ``eval_episodes`` validation episodes
-    (seeds from 5000, distinct from training and from :mod:`hexa_gym.rl.evaluate`'s test seeds) and
-    the best one by mean return is kept (SB3's ``EvalCallback``); the learning rate decays linearly
-    to zero. Returns ``(model, record)``; the selected model is saved as
-    ``out/residual_ppo_<base>.zip`` with its ``.json`` metadata beside it (loadable by
-    :meth:`ResidualPolicy.load`); the last model is ``out/last_model.zip``.
+    ``engine``: ``"vector"`` (default: ``n_envs`` vehicles, default 256, in this process) or ``"pybullet"``
+    (``n_envs`` processes, default 2, ``vec="subproc"``). Every ``eval_every`` steps the policy is evaluated on
+    ``eval_episodes`` validation episodes of the same engine (seeds from :data:`VALIDATION_SEED`, the same
+    episodes every time; default 64 on the vector engine, 10 on PyBullet) and the best one by mean return is
+    kept (SB3's ``EvalCallback``); the learning rate decays linearly to zero. Returns ``(model, record)``; the
+    selected model is saved as ``out/residual_ppo_<base>.zip`` with its ``.json`` metadata beside it (loadable
+    by :meth:`ResidualPolicy.load`); the last model is ``out/last_model.zip``.
     """
     import stable_baselines3
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.utils import LinearSchedule
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor, VecNormalize
 
-    config = config or ResidualConfig()
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    n_envs = DEFAULT_N_ENVS[engine] if n_envs is None else n_envs
+    if not (isinstance(n_envs, int) and n_envs >= 1):
+        raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
+    eval_episodes = (64 if engine == "vector" else 10) if eval_episodes is None else eval_episodes
+    config = config or TRAINING_CONFIG
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)
-    factories = [env_factory(seed + 1000 * i, config, base_name) for i in range(n_envs)]
-    venv = SubprocVecEnv(factories) if (vec == "subproc" and n_envs > 1) else DummyVecEnv(factories)
-    venv = VecMonitor(venv, filename=str(out / "monitor"))
-    venv.seed(seed)
+    if engine == "vector":
+        venv = make_vector_training_env(n_envs, seed, config, base_name)
+        eval_env = VecMonitor(make_vector_training_env(eval_episodes, VALIDATION_SEED, config, base_name))
+    else:
+        factories = [env_factory(seed + 1000 * i, config, base_name) for i in range(n_envs)]
+        venv = SubprocVecEnv(factories) if (vec == "subproc" and n_envs > 1) else DummyVecEnv(factories)
+        venv.seed(seed)
+        eval_env = VecMonitor(DummyVecEnv([env_factory(VALIDATION_SEED, config, base_name)]))
+    # the returns are large and nearly constant (the alive bonus: about 460 per state at gamma 0.99) next to what
+    # the residual changes; scaling the rewards by the running return's spread lets the critic fit them in
+    # far fewer updates (SB3's VecNormalize, rewards only: the policy's observation stays as it is)
+    venv = VecNormalize(VecMonitor(venv, filename=str(out / "monitor")), norm_obs=False, norm_reward=True, gamma=0.99)
+    eval_env = VecNormalize(eval_env, norm_obs=False, norm_reward=False, training=False)
     steps_per_episode = int(round(EPISODE_S * 250 / config.repeat))
+    ppo = PPO_SETTINGS[engine]
     model = PPO(
         "MlpPolicy",
         venv,
-        n_steps=1024,
-        batch_size=256,
-        n_epochs=10,
+        n_steps=ppo["n_steps"],
+        batch_size=min(ppo["batch_size"], ppo["n_steps"] * n_envs),
+        n_epochs=ppo["n_epochs"],
         gamma=0.99,
         gae_lambda=0.95,
         learning_rate=LinearSchedule(3e-4, 0.0, 1.0),  # linear decay to 0 over the run
         clip_range=0.2,
         ent_coef=0.0,
-        policy_kwargs={"net_arch": [64, 64], "log_std_init": -1.0},
+        policy_kwargs={"net_arch": [64, 64], "log_std_init": LOG_STD_INIT},
         tensorboard_log=str(out / "tb"),
         seed=seed,
         device="cpu",
         verbose=0,
     )
-    eval_env = VecMonitor(DummyVecEnv([env_factory(5000, config, base_name)]))
-    eval_env.seed(5000)
-    evaluator = EvalCallback(
+    evaluator = _SeededEvalCallback(
         eval_env,
+        validation_seed=VALIDATION_SEED,
         n_eval_episodes=eval_episodes,
         eval_freq=max(eval_every // n_envs, 1),
         best_model_save_path=str(out / "best"),
@@ -166,12 +273,17 @@ def train(
         "config": config.to_dict(),
         "base": base_name,
         "algorithm": "PPO",
-        "timesteps": int(timesteps),
+        "engine": engine,
+        "timesteps": int(model.num_timesteps),
+        "requested_timesteps": int(timesteps),
         "seed": int(seed),
         "n_envs": int(n_envs),
+        "ppo": dict(ppo, log_std_init=LOG_STD_INIT),
         "episode_s": EPISODE_S,
         "rl_steps_per_episode": steps_per_episode,
+        "validation_episodes": int(eval_episodes),
         "train_wall_s": round(wall, 1),
+        "rl_steps_per_s": round(model.num_timesteps / wall, 1),
         "versions": {
             "stable_baselines3": stable_baselines3.__version__,
             "torch": torch.__version__,
@@ -187,7 +299,7 @@ def train(
         best_i = int(np.argmax([e["mean_return"] for e in evaluations]))
         record["selected_step"] = evaluations[best_i]["timesteps"]
     else:
-        record["selected_step"] = int(timesteps)
+        record["selected_step"] = int(model.num_timesteps)
     stem.with_suffix(".json").write_text(json.dumps(record, indent=2))
     return model, record
 

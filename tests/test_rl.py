@@ -82,7 +82,9 @@ def test_wrapper_rejects_bad_inputs():
 
 @pytest.mark.slow
 def test_short_training_run_end_to_end(tmp_path):
-    model, record = train(timesteps=2048, seed=1, n_envs=2, out=tmp_path, progress_bar=False, vec="dummy")
+    model, record = train(
+        timesteps=2048, seed=1, n_envs=2, out=tmp_path, progress_bar=False, vec="dummy", engine="pybullet"
+    )
     zip_path = tmp_path / "residual_ppo_pd.zip"
     assert zip_path.is_file() and (tmp_path / "residual_ppo_pd.json").is_file()
     assert (tmp_path / "tb").is_dir()

@@ -29,7 +29,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.wrappers import RecordEpisodeStatistics, RescaleAction
-from stable_baselines3.common.callbacks import EvalCallback
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
 from hexa_gym.rl.domain import RandomHoverTask, RandomWindAndPayload, VectorRandomWindAndPayload, draw_training_task
@@ -151,6 +151,28 @@ LOG_STD_INIT = -1.5
 """Initial log standard deviation of PPO's Gaussian, in units of the scale (about 0.22 of it)."""
 
 
+class TqdmProgress(BaseCallback):  # type: ignore[misc]
+    """A tqdm bar over the RL steps (SB3's own ``progress_bar=True`` needs ``rich``, which hexa_gym does not
+    depend on; tqdm it does)."""
+
+    def __init__(self, total: int) -> None:
+        super().__init__()
+        self.total = int(total)
+        self._bar: Any = None
+
+    def _on_training_start(self) -> None:
+        from tqdm.auto import tqdm
+
+        self._bar = tqdm(total=self.total, unit="step", desc="PPO", smoothing=0.1)
+
+    def _on_step(self) -> bool:
+        self._bar.update(self.training_env.num_envs)
+        return True
+
+    def _on_training_end(self) -> None:
+        self._bar.close()
+
+
 class _SeededEvalCallback(EvalCallback):  # type: ignore[misc]
     """SB3's ``EvalCallback`` on the same validation episodes every time: the eval env is re-seeded before
     each evaluation (SB3 seeds only the first reset)."""
@@ -254,8 +276,7 @@ def train(
     t0 = time.perf_counter()
     model.learn(
         total_timesteps=timesteps,
-        callback=CallbackList([checkpoints, evaluator]),
-        progress_bar=progress_bar,
+        callback=CallbackList([checkpoints, evaluator, *([TqdmProgress(timesteps)] if progress_bar else [])]),
         tb_log_name="ppo",
     )
     wall = time.perf_counter() - t0

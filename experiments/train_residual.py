@@ -51,7 +51,9 @@ def readme_table(results: dict, record: dict) -> str:
         f"Position error RMS / max in cm (held-out sets: mean RMS, worst max). Checkpoint: {record.get('timesteps')} "
         f"RL steps on the {record.get('engine', 'pybullet')} engine in {record.get('train_wall_s')} s "
         f"(`{record.get('command', 'python experiments/train_residual.py')}`), model of step "
-        f"{record.get('selected_step')} (best validation return)."
+        f"{record.get('selected_step')} (best validation return). Crashed episodes over all cases: "
+        + ", ".join(f"{label} {sum(int(rows[key]['crashed']) for rows in results.values())}" for key, label in policies)
+        + "."
     )
     return "\n".join(lines) + "\n\n" + train
 

@@ -38,12 +38,12 @@ from hexa_gym.controllers import (
 )
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv, display_available
-from hexa_gym.evaluation.scenarios import ModelMismatch
 from hexa_gym.params import HexarotorParams
 from hexa_gym.rl.domain import RandomHoverTask, RandomWindAndPayload
 from hexa_gym.trajectories import Hover, Reference
 from hexa_gym.wrappers import (
     DrydenWind,
+    ModelMismatch,
     MotorFault,
     ParameterRandomization,
     Payload,
@@ -457,7 +457,7 @@ WRAPPERS: dict[str, tuple[Callable, dict, dict]] = {
         "max_yaw_rad": scalar(real_range(0.0, 3.0)), "start_offset_m": scalar(real_range(0.0, 0.5))}),
 }  # fmt: skip
 # Found failing on this branch (before the wrappers branch): see the report of issue 11.
-WRAPPERS_XFAIL = {"ModelMismatch", "RandomWindAndPayload", "RandomHoverTask"}
+WRAPPERS_XFAIL = {"RandomWindAndPayload", "RandomHoverTask"}  # rl/domain.py: another branch
 
 
 def _check_wrapper(base: TiltedHexarotorEnv, name: str, data: st.DataObject) -> None:
@@ -534,7 +534,7 @@ CONTROLLERS: dict[str, tuple[Callable, dict]] = {
                               "n_channels": count_scalar(st.integers(1, 12)),
                               "angle_channels": st.one_of(st.just((3, 4, 5)), st.lists(st.integers(-2, 8), max_size=3))}),
 }  # fmt: skip
-CONTROLLERS_XFAIL: set[str] = set(CONTROLLERS)
+CONTROLLERS_XFAIL: set[str] = set()
 
 
 def _check_controller(name: str, data: st.DataObject) -> None:
@@ -583,7 +583,7 @@ episode_starts = st.one_of(
     st.none(), st.booleans(), st.lists(st.booleans(), max_size=3), st.just(np.array([True, False])), junk
 )
 POLICIES = [(n, m) for n in ("PDPolicy", "SMCPolicy", "ADRCPolicy") for m in ("speeds", "wrench")]
-PREDICT_XFAIL: set[tuple[str, str]] = set(POLICIES)
+PREDICT_XFAIL: set[tuple[str, str]] = set()
 
 
 def _check_predict(name: str, mode: str, obs: Any, episode_start: Any) -> None:
@@ -691,7 +691,6 @@ def test_residual_policy_load_paths(checkpoint_dir, path):
 
 
 # ----------------------------------------------------------------------------- regressions of other branches
-@XFAIL_CONTROLLERS
 def test_observer_gains_accept_numpy_scalars():
     # issue 11 #5: controllers/gains.py checks isinstance(eps, (int, float)), which np.float32 is not
     # (fix: hexa_gym.validation.positive("eps", eps, "s"), as HexarotorParams does).

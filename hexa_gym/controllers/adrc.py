@@ -18,6 +18,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from hexa_gym import validation
 from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, _View
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, resolve_feedback
 from hexa_gym.controllers.observers import SMESO, LinearESO
@@ -134,13 +135,11 @@ class ADRCPolicy(ClassicalPolicy):
         self.observer_gains = ObserverGains() if observer_gains is None else observer_gains
         if not isinstance(self.observer_gains, ObserverGains):
             raise TypeError(f"observer_gains must be an ObserverGains, got {type(observer_gains).__name__}")
-        if observer not in ("smeso", "linear"):
+        if not isinstance(observer, str) or observer not in ("smeso", "linear"):
             raise ValueError(f"observer must be 'smeso' or 'linear', got {observer!r}")
         self.observer_kind = observer
-        if not (math.isfinite(observer_on_after_s) and observer_on_after_s >= 0.0):
-            raise ValueError(f"observer_on_after_s must be a finite number >= 0 s, got {observer_on_after_s!r}")
-        self.observer_on_after_s = float(observer_on_after_s)
-        self.gravity_prior = bool(gravity_prior)
+        self.observer_on_after_s = validation.check_nonnegative("observer_on_after_s", observer_on_after_s, "s")
+        self.gravity_prior = validation.check_flag("gravity_prior", gravity_prior)
         self._kp_l = list(self.gains.kp)
         self._kd_l = list(self.gains.kd)
         super().__init__(params, control_hz, control_dt, action_mode, dtype)

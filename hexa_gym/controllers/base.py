@@ -24,9 +24,10 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym import validation
 from hexa_gym.allocation import Allocator
-from hexa_gym.observation import FIELD_NAMES, OBS_SIZE
 from hexa_gym.params import HexarotorParams
+from hexa_gym.policy_io import observation_batch
 
 Array = NDArray[np.float64]
 
@@ -34,8 +35,42 @@ DEFAULT_CONTROL_HZ = 250.0
 """The env's default control rate in Hz."""
 
 _TWO_PI = 2.0 * math.pi
-OBS_LIMIT = 1.0e6
-"""Largest magnitude accepted in an observation entry (m, rad, m/s ...); beyond it the laws overflow."""
+
+
+MAX_CONTROL_DT_S = 1.0
+"""Longest control period a policy accepts, s (1 Hz: far slower than any loop that can fly this airframe)."""
+MIN_CONTROL_DT_S = 1e-6
+"""Shortest control period a policy accepts, s (1 MHz)."""
+
+
+def resolve_params(params: Any) -> HexarotorParams:
+    """``params`` (None: the nominal :class:`HexarotorParams`), else ``TypeError`` naming it."""
+    if params is None:
+        return HexarotorParams()
+    if not isinstance(params, HexarotorParams):
+        raise TypeError(
+            f"params must be a HexarotorParams or None, got {type(params).__name__} {params!r} "
+            "(for a dict use HexarotorParams(**d))"
+        )
+    return params
+
+
+def control_period(control_hz: Any, control_dt: Any) -> float:
+    """The control period in s from ``control_dt`` (s) if given, else ``1 / control_hz``; errors name the argument.
+
+    Allowed: ``control_dt`` in [:data:`MIN_CONTROL_DT_S`, :data:`MAX_CONTROL_DT_S`] s, or ``control_hz`` with
+    ``1 / control_hz`` in that range.
+    """
+    lo, hi = MIN_CONTROL_DT_S, MAX_CONTROL_DT_S
+    if control_dt is not None:
+        return validation.check_range("control_dt (the control period)", control_dt, lo, hi, "s")
+    hz = validation.as_real("control_hz", control_hz, "Hz")
+    if not (math.isfinite(hz) and 1.0 / hi <= hz <= 1.0 / lo):
+        raise ValueError(
+            f"control_hz must be in [{1.0 / hi:g}, {1.0 / lo:g}] Hz (the control period 1/control_hz in "
+            f"[{lo:g}, {hi:g}] s), got {control_hz!r}"
+        )
+    return 1.0 / hz
 
 
 class _Ops:
@@ -106,21 +141,10 @@ class ClassicalPolicy(ABC):
         action_mode: Literal["speeds", "wrench"] = "speeds",
         dtype: Any = np.float64,
     ) -> None:
-        self.params = HexarotorParams() if params is None else params
-        if not isinstance(self.params, HexarotorParams):
-            raise TypeError(f"params must be a HexarotorParams, got {type(params).__name__}")
-        if control_dt is None:
-            hz = float(control_hz)
-            dt = 1.0 / hz if math.isfinite(hz) and hz > 0.0 else float("nan")
-        else:
-            dt = float(control_dt)
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(
-                f"the control period must be a finite number > 0 s, got control_dt={control_dt!r}, control_hz={control_hz!r}"
-            )
+        self.params = resolve_params(params)
+        self.control_dt = control_period(control_hz, control_dt)
         if action_mode not in ("speeds", "wrench"):
             raise ValueError(f"action_mode must be 'speeds' or 'wrench', got {action_mode!r}")
-        self.control_dt = dt
         self.action_mode = action_mode
         try:
             self.dtype = np.dtype(dtype)
@@ -188,40 +212,19 @@ class ClassicalPolicy(ABC):
             ``state``, unchanged.
         """
         del deterministic
-        obs = np.asarray(observation, dtype=np.float64)
-        if obs.ndim == 1:
-            if obs.shape[0] != OBS_SIZE:
-                raise ValueError(f"observation must have shape ({OBS_SIZE},) or (n_envs, {OBS_SIZE}), got {obs.shape}")
-            self._check_finite(obs)
-            start = False
-            if episode_start is not None:
-                es = np.asarray(episode_start)
-                if es.size != 1:
-                    raise ValueError(
-                        f"episode_start must be a bool (or one value) for a single observation, got shape {es.shape}"
-                    )
-                start = bool(es.reshape(-1)[0])
+        batch, starts, single = observation_batch(observation, episode_start)
+        if single:
             if self._batched:
                 self._memories, self._batched = [self._new_memory()], False
-            if start:
+            if starts[0]:
                 self._memories[0] = self._new_memory()
-            return self._act(obs, self._memories[0]).astype(self.dtype, copy=False), state
-        if obs.ndim != 2 or obs.shape[1] != OBS_SIZE or obs.shape[0] < 1:
-            raise ValueError(f"observation must have shape ({OBS_SIZE},) or (n_envs, {OBS_SIZE}), got {obs.shape}")
-        n = obs.shape[0]
-        self._check_finite(obs)
-        if episode_start is None:
-            starts = np.zeros(n, dtype=bool)
-        else:
-            es = np.asarray(episode_start, dtype=bool)
-            if es.size not in (1, n):
-                raise ValueError(f"episode_start must be a bool or have shape ({n},) for {n} envs, got {es.shape}")
-            starts = np.broadcast_to(es.reshape(-1), (n,))
+            return self._act(batch[0], self._memories[0]).astype(self.dtype, copy=False), state
+        n = batch.shape[0]
         if not self._batched or self._batch is None or self._batch_size(self._batch) != n:
             self._batch, self._batched = self._new_batch(n), True
         elif starts.any():
             self._reset_batch(self._batch, starts)
-        return self._act_batch(obs, self._batch).astype(self.dtype, copy=False), state
+        return self._act_batch(batch, self._batch).astype(self.dtype, copy=False), state
 
     def reset(self) -> None:
         """Clear the internal state of every env."""
@@ -289,21 +292,6 @@ class ClassicalPolicy(ABC):
         return _View(last_wrench=batch.last_wrench[0], last_achieved=batch.last_achieved[0])
 
     # --------------------------------------------------------------- shared math
-    @staticmethod
-    def _check_finite(obs: Array) -> None:
-        """``ValueError`` naming the fields that are NaN, inf or beyond :data:`OBS_LIMIT` in magnitude."""
-        if not float(np.abs(obs).max()) <= OBS_LIMIT:  # NaN fails too
-            flat = obs.reshape(-1, OBS_SIZE)
-            nonfinite = sorted(set((np.flatnonzero(~np.isfinite(flat)) % OBS_SIZE).tolist()))
-            if nonfinite:
-                bad = [FIELD_NAMES[j] for j in nonfinite]
-                raise ValueError(f"observation has non-finite entries: {', '.join(bad)}")
-            huge = sorted(set((np.flatnonzero(np.abs(flat) > OBS_LIMIT) % OBS_SIZE).tolist()))
-            raise ValueError(
-                f"observation entries {', '.join(FIELD_NAMES[j] for j in huge)} exceed {OBS_LIMIT:g} in magnitude "
-                "(m, rad, m/s, rad/s): not a state this airframe can be in"
-            )
-
     def _wrench_from_accel(self, a: Any, eta: Any, ops: Any = SCALAR_OPS) -> tuple[list[Any], tuple[Any, ...]]:
         """``u = B2(eta)^-1 a = (m R_b^T a_p, I_b Omega a_eta)`` in N and N m (closed form).
 

@@ -37,10 +37,18 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym import validation
 from hexa_gym.params import HexarotorParams
 
 Array = NDArray[np.float64]
 Vector6 = tuple[float, float, float, float, float, float]
+
+MIN_EPS_S, MAX_EPS_S = 1e-4, 10.0
+"""Range of the observer time scale eps, s (poles from -10^4 to -0.1 rad/s; beyond, beta3 = a3/eps^3 overflows)."""
+MAX_COEFFICIENT = 1e3
+"""Largest observer coefficient a_j (the default is (3, 3, 1))."""
+MAX_SUBSTEPS = 1000
+"""Most observer integration sub-steps per control step."""
 
 CHANNELS: tuple[str, ...] = ("x", "y", "z", "roll", "pitch", "yaw")
 """Names of the six control channels, in ``x1`` order."""
@@ -57,8 +65,14 @@ DEFAULT_KD: Vector6 = (6.0, 6.0, 8.0, 20.0, 20.0, 12.0)
 
 
 def as_vector6(name: str, value: float | ArrayLike) -> Vector6:
-    """Broadcast a scalar or a 6-sequence to a tuple of 6 finite floats."""
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (6,)) if np.ndim(value) == 0 else np.asarray(value, float)
+    """Broadcast a real scalar or a 6-sequence to a tuple of 6 finite floats; errors name ``name`` and the channel."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nesting
+        raise ValueError(f"{name} must be a scalar or 6 values {CHANNELS}, got {value!r} ({exc})") from None
+    if raw.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be a real number or 6 real numbers {CHANNELS}, got {value!r}")
+    arr = np.broadcast_to(raw.astype(float), (6,)) if raw.ndim == 0 else raw.astype(float)
     if arr.shape != (6,):
         raise ValueError(f"{name} must be a scalar or 6 values {CHANNELS}, got shape {arr.shape}")
     for ch, v in zip(CHANNELS, arr):
@@ -119,6 +133,8 @@ def resolve_feedback(gains: FeedbackGains | str) -> FeedbackGains:
     """``"default"``, ``"paper"`` or a :class:`FeedbackGains`."""
     if isinstance(gains, FeedbackGains):
         return gains
+    if not isinstance(gains, str):
+        raise TypeError(f"gains must be a FeedbackGains, 'default' or 'paper', got {type(gains).__name__} {gains!r}")
     if gains == "default":
         return FeedbackGains()
     if gains == "paper":
@@ -180,28 +196,24 @@ class ObserverGains:
             object.__setattr__(self, "channel_eps", ce)
             for v in ce:  # every channel obeys the same conditions as eps
                 replace(self, eps=v, channel_eps=None)
-        if not (isinstance(self.eps, (int, float)) and math.isfinite(self.eps) and self.eps > 0.0):
-            raise ValueError(f"eps must be a finite number > 0 s, got {self.eps!r}")
-        k = tuple(float(v) for v in self.k)
-        a = tuple(float(v) for v in self.coefficients)
-        if len(k) != 3 or len(a) != 3:
-            raise ValueError(f"k and coefficients need 3 entries each, got k={self.k!r}, coefficients={a!r}")
-        if not all(math.isfinite(v) for v in k + a):
-            raise ValueError(f"k and coefficients must be finite, got k={k!r}, coefficients={a!r}")
+        eps = validation.check_range("eps", self.eps, MIN_EPS_S, MAX_EPS_S, "s")
+        k = tuple(validation.real_array("k", self.k, (3,)).tolist())
+        a = tuple(validation.real_array("coefficients", self.coefficients, (3,)).tolist())
         if not (0.0 < k[0] < k[1] < k[2]):
             raise ValueError(f"sign gains must satisfy 0 < k1 < k2 < k3 (eq. 27), got k={k!r}")
-        if not k[2] < 1.0 / self.eps:
-            raise ValueError(f"sign gains must satisfy k3 < 1/eps = {1.0 / self.eps:.4g} (eq. 27), got k3={k[2]!r}")
-        if not all(v > 0.0 for v in a) or not a[0] * a[1] > a[2]:
+        if not k[2] < 1.0 / eps:
+            raise ValueError(f"sign gains must satisfy k3 < 1/eps = {1.0 / eps:.4g} (eq. 27), got k3={k[2]!r}")
+        if not all(v > 0.0 for v in a) or not a[0] * a[1] > a[2] or max(a) > MAX_COEFFICIENT:
             raise ValueError(
                 f"observer coefficients {a!r} make s^3 + a1/eps s^2 + a2/eps^2 s + a3/eps^3 non-Hurwitz: "
                 "need a1, a2, a3 > 0 and a1*a2 > a3 (docs/paper-notes.md#e1: the paper's (1, 1, 1) is marginal)"
+                f", each at most {MAX_COEFFICIENT:g}"
             )
-        if not (isinstance(self.substeps, (int, np.integer)) and self.substeps >= 1):
-            raise ValueError(f"substeps must be an integer >= 1, got {self.substeps!r}")
-        delta = self.boundary_layer
-        if not (isinstance(delta, (int, float)) and math.isfinite(delta) and delta >= 0.0):
-            raise ValueError(f"boundary_layer must be a finite number >= 0 (m, rad), got {delta!r}")
+        substeps = validation.integer("substeps", self.substeps, 1, MAX_SUBSTEPS)
+        delta = validation.check_range("boundary_layer", self.boundary_layer, 0.0, 1e3, "(m, rad)")
+        object.__setattr__(self, "eps", eps)
+        object.__setattr__(self, "substeps", substeps)
+        object.__setattr__(self, "boundary_layer", delta)
         object.__setattr__(self, "k", k)
         object.__setattr__(self, "coefficients", a)
         if delta > 0.0:  # inside the layer the gains are beta + k / delta: still Hurwitz?
@@ -238,7 +250,7 @@ class ObserverGains:
 
 
 def _sat_or_sign(value: str) -> str:
-    if value not in ("sat", "sign"):
+    if not isinstance(value, str) or value not in ("sat", "sign"):
         raise ValueError(f"switching must be 'sat' (boundary layer) or 'sign', got {value!r}")
     return value
 

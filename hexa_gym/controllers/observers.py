@@ -30,6 +30,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym import validation
 from hexa_gym.controllers.gains import ObserverGains
 from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
 from hexa_gym.linalg import expm
@@ -42,6 +43,25 @@ _TWO_PI = 2.0 * math.pi
 def _wrap(a: Array) -> Array:
     """Angles in rad wrapped to [-pi, pi) (array code)."""
     return a - _TWO_PI * np.floor((a + math.pi) / _TWO_PI)
+
+
+MAX_DT_S = 1.0
+"""Longest control period an observer accepts, s."""
+MAX_CHANNELS = 6 * 2**20
+"""Most channels of one observer (six per env: a batch of about a million envs)."""
+
+
+def _channel_indices(angle_channels: object, n_channels: int) -> list[int]:
+    """``angle_channels`` as a list of indices in ``[0, n_channels)``, else an error naming it."""
+    what = f"angle_channels must be a sequence of channel indices in [0, {n_channels - 1}] (n_channels={n_channels})"
+    if isinstance(angle_channels, str | bytes) or not hasattr(angle_channels, "__iter__"):
+        raise TypeError(f"{what}, got {angle_channels!r}")
+    idx = list(angle_channels)  # type: ignore[call-overload]
+    if not all(isinstance(i, int | np.integer) and not isinstance(i, bool | np.bool_) for i in idx):
+        raise TypeError(f"{what}, got {angle_channels!r}")
+    if any(not 0 <= i < n_channels for i in idx):
+        raise ValueError(f"{what}, got {tuple(idx)!r}")
+    return [int(i) for i in idx]
 
 
 def _ramp_columns(Ao: Array, b: Array, h: float) -> Array:
@@ -87,20 +107,11 @@ class SMESO:
         self.gains = ObserverGains() if gains is None else gains
         if not isinstance(self.gains, ObserverGains):
             raise TypeError(f"gains must be an ObserverGains, got {type(gains).__name__}")
-        if not (isinstance(dt, (int, float, np.integer, np.floating)) and math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"dt must be a finite number > 0 s, got {dt!r}")
-        if isinstance(n_channels, bool) or not isinstance(n_channels, (int, np.integer)) or n_channels < 1:
-            raise ValueError(f"n_channels must be an integer >= 1, got {n_channels!r}")
-        self.dt = float(dt)
-        self.n_channels = int(n_channels)
+        self.dt = validation.check_range("dt", dt, 0.0, MAX_DT_S, "s", low_open=True)
+        self.n_channels = validation.integer("n_channels", n_channels, 1, MAX_CHANNELS)
         if angle_channels is None:  # the paper's x1 = (p, eta): channels 3-5 are angles
             angle_channels = (3, 4, 5) if self.n_channels == 6 else ()
-        idx = [int(i) for i in angle_channels]
-        if any(not 0 <= i < self.n_channels for i in idx):
-            raise ValueError(
-                f"angle_channels must be channel indices in [0, {self.n_channels - 1}] (n_channels={self.n_channels}), "
-                f"got {tuple(angle_channels)!r}"
-            )
+        idx = _channel_indices(angle_channels, self.n_channels)
         self._angles = np.zeros(self.n_channels, dtype=bool)
         self._angles[idx] = True
         self._any_angle = bool(self._angles.any())

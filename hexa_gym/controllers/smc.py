@@ -18,7 +18,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy
+from hexa_gym import validation
+from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, resolve_params
 from hexa_gym.controllers.gains import CHANNELS, SMCGains
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.params import HexarotorParams
@@ -69,16 +70,16 @@ class SMCPolicy(ClassicalPolicy):
         action_mode: Literal["speeds", "wrench"] = "speeds",
         dtype: Any = np.float64,
     ) -> None:
-        params = HexarotorParams() if params is None else params
+        params = resolve_params(params)
         if isinstance(gains, SMCGains):
             self.gains = gains
-        elif gains == "default":
+        elif isinstance(gains, str) and gains == "default":
             self.gains = SMCGains.scaled_to_authority(params)
-        elif gains == "paper":
+        elif isinstance(gains, str) and gains == "paper":
             self.gains = SMCGains.paper()
         else:
             raise ValueError(f"gains must be an SMCGains, 'default' or 'paper', got {gains!r}")
-        self.feedforward = bool(feedforward)
+        self.feedforward = validation.check_flag("feedforward", feedforward)
         g = self.gains
         self._kp_l, self._kd_l = list(g.kp), list(g.kd)
         self._lam_l, self._inv_phi_l = list(g.lam), [1.0 / v for v in g.phi]

@@ -16,7 +16,6 @@ from hexa_gym.evaluation.scenarios import (
     FEASIBILITY_MARGIN,
     GROUND_Z_M,
     STRESS_F_T_HZ,
-    ModelMismatch,
     PaperClaim,
     Scenario,
     WrapperSpec,
@@ -24,7 +23,7 @@ from hexa_gym.evaluation.scenarios import (
     flyable_frequency,
 )
 from hexa_gym.trajectories import SetPoint, paper_flight
-from hexa_gym.wrappers import DrydenWind, MotorFault, Payload, SensorNoise, WindBlow, WindShear
+from hexa_gym.wrappers import DrydenWind, ModelMismatch, MotorFault, Payload, SensorNoise, WindBlow, WindShear
 from hexa_gym.wrappers.schedules import wind_blow_force, wind_shear_force
 
 __all__ = ["BUILDERS", "FEASIBILITY_MARGIN"]

@@ -33,18 +33,17 @@ minimum-jerk set point, as in the paper. The builders live in :mod:`hexa_gym.eva
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from hexa_gym.params import HexarotorParams
-from hexa_gym.protocol import State
 from hexa_gym.trajectories import Lemniscate, Trajectory
-from hexa_gym.wrappers.base import Array, DisturbanceWrapper
+from hexa_gym.wrappers.base import Array
+from hexa_gym.wrappers.randomization import ModelMismatch  # noqa: F401  (its old home; now in hexa_gym.wrappers)
 
 GROUND_Z_M = 0.1
 """Height of the centre of mass when the airframe rests on the ground, m (the env's)."""
@@ -167,41 +166,6 @@ class Scenario:
             "observer_on_after_s": self.observer_on_after_s,
             "sensing": self.sensing,
         }
-
-
-class ModelMismatch(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
-    """Fixed model mismatch: after every reset the true mass and inertia are scaled by the given
-    factors (controllers keep the nominal params).
-
-    Parameters
-    ----------
-    env:
-        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
-    mass_factor:
-        True mass / nominal mass (> 0), e.g. 1.2 for +20 %.
-    inertia_factor:
-        True inertia / nominal inertia, every axis (> 0), e.g. 1.3 for +30 %.
-    """
-
-    uses_state = False
-
-    def __init__(self, env: gym.Env, mass_factor: float = 1.2, inertia_factor: float = 1.3, source: str | None = None):
-        gym.utils.RecordConstructorArgs.__init__(self, mass_factor=mass_factor, inertia_factor=inertia_factor)
-        DisturbanceWrapper.__init__(self, env, source)
-        for name, v in (("mass_factor", mass_factor), ("inertia_factor", inertia_factor)):
-            if not (math.isfinite(v) and v > 0.0):
-                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-        nominal: HexarotorParams = self.base.true_params
-        self.true_params = replace(
-            nominal, mass=nominal.mass * mass_factor, inertia=tuple(i * inertia_factor for i in nominal.inertia)
-        )
-
-    def on_reset(self) -> dict[str, Any]:
-        self.base.set_true_params(self.true_params)
-        return {"true_mass_kg": self.true_params.mass}
-
-    def apply(self, t: float, state: State | None) -> tuple[Array, Array, dict[str, Any]]:
-        return np.zeros(3), np.zeros(3), {"true_mass_kg": self.true_params.mass}
 
 
 def _fmt(v: Any) -> str:

@@ -21,7 +21,7 @@ from hexa_gym.wrappers.dryden import DrydenGust, DrydenWind, dryden_low_altitude
 from hexa_gym.wrappers.faults import MotorFault
 from hexa_gym.wrappers.host import ExternalWrenchMixin, WrenchRegistry, pybullet_true_state
 from hexa_gym.wrappers.payload import PayloadMass
-from hexa_gym.wrappers.randomization import ParameterRandomization
+from hexa_gym.wrappers.randomization import ModelMismatch, ParameterRandomization
 from hexa_gym.wrappers.schedules import (
     Payload,
     WindBlow,
@@ -38,6 +38,7 @@ __all__ = [
     "DrydenGust",
     "DrydenWind",
     "ExternalWrenchMixin",
+    "ModelMismatch",
     "MotorFault",
     "ParameterRandomization",
     "Payload",

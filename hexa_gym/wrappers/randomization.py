@@ -1,4 +1,4 @@
-"""Model mismatch: random true airframe params at every reset; the controller keeps nominal ones."""
+"""Model mismatch: random (or fixed) true airframe params at every reset; the controller keeps nominal ones."""
 
 from __future__ import annotations
 
@@ -161,3 +161,71 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
 
     def apply(self, t: float, state: Any) -> tuple[Array, Array, dict[str, Any]]:
         return np.zeros(3), np.zeros(3), self.detail()
+
+
+MAX_MISMATCH_FACTOR = 10.0
+"""Largest factor :class:`ModelMismatch` accepts (true / nominal)."""
+
+
+class ModelMismatch(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
+    """Fixed model mismatch: after every reset the true mass and inertia are scaled by the given factors.
+
+    Controllers keep the env's nominal ``params``; the engine flies the scaled ones (``set_true_params``).
+    :class:`ParameterRandomization` draws such factors at random instead.
+
+    Parameters
+    ----------
+    env:
+        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+    mass_factor:
+        True mass / nominal mass, in (0, 10], e.g. 1.2 for +20 %.
+    inertia_factor:
+        True inertia / nominal inertia, every axis, in (0, 10], e.g. 1.3 for +30 %.
+    source:
+        Key in ``info["disturbance"]["sources"]`` (default ``"ModelMismatch"``), where ``"true_mass_kg"`` is reported.
+
+    Example
+    -------
+    >>> import gymnasium as gym, hexa_gym
+    >>> from hexa_gym.wrappers import ModelMismatch
+    >>> env = ModelMismatch(gym.make("TiltedHexarotor-v0"), mass_factor=1.2)
+    >>> obs, info = env.reset(seed=0)
+    >>> round(env.unwrapped.true_params.mass / env.unwrapped.params.mass, 6)
+    1.2
+    """
+
+    uses_state = False
+    requires = ("true_params", "set_true_params")
+
+    def __init__(
+        self, env: gym.Env, mass_factor: float = 1.2, inertia_factor: float = 1.3, source: str | None = None
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(
+            self, mass_factor=mass_factor, inertia_factor=inertia_factor, source=source
+        )
+        DisturbanceWrapper.__init__(self, env, source)
+        factors = {
+            name: check_range(name, v, 0.0, MAX_MISMATCH_FACTOR, "(true / nominal)", low_open=True)
+            for name, v in (("mass_factor", mass_factor), ("inertia_factor", inertia_factor))
+        }
+        self.mass_factor, self.inertia_factor = factors["mass_factor"], factors["inertia_factor"]
+        nominal = self.base.true_params
+        check_params_fields(nominal, ("mass", "inertia"), "ModelMismatch")
+        try:
+            self.true_params = replace_fields(
+                nominal,
+                mass=nominal.mass * self.mass_factor,
+                inertia=tuple(float(i) * self.inertia_factor for i in nominal.inertia),
+            )
+        except ValueError as err:
+            raise ValueError(
+                f"mass_factor={mass_factor!r}, inertia_factor={inertia_factor!r} give an airframe the params "
+                f"reject: {err}"
+            ) from err
+
+    def on_reset(self) -> dict[str, Any]:
+        self.base.set_true_params(self.true_params)
+        return {"true_mass_kg": self.true_params.mass}
+
+    def apply(self, t: float, state: Any) -> tuple[Array, Array, dict[str, Any]]:
+        return np.zeros(3), np.zeros(3), {"true_mass_kg": self.true_params.mass}

@@ -195,10 +195,27 @@ def skew(v: ArrayLike) -> Array:
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+
+
 def wrap_angle(angle: ArrayLike) -> Array:
-    """Wrap angles in rad to (-pi, pi]."""
+    """Wrap angles in rad to (-pi, pi]: the project's one convention (``pi`` stays ``pi``, ``-pi`` becomes ``pi``).
+
+    A plain number (a Python or numpy float or int) gives a Python float through ``math`` (a fast path
+    for the per-step laws of :mod:`hexa_gym.controllers`); anything else gives a float64 array of its shape.
+
+    >>> wrap_angle(3.0 * math.pi), wrap_angle(-math.pi), wrap_angle(0.5)
+    (3.141592653589793, 3.141592653589793, 0.5)
+    >>> wrap_angle([math.pi + 0.5, -math.pi - 0.5]).round(6).tolist()
+    [-2.641593, 2.641593]
+    """
+    if isinstance(angle, float | int) and not isinstance(angle, bool):
+        if -_PI < angle <= _PI:
+            return float(angle)  # type: ignore[return-value]
+        return _PI - (_PI - float(angle)) % _TWO_PI  # type: ignore[return-value]
     a = np.asarray(angle, dtype=float)
-    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+    return np.pi - np.mod(np.pi - a, _TWO_PI)
 
 
 def matrix_from_quaternion(q: tuple[float, float, float, float]) -> tuple[float, ...]:

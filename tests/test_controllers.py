@@ -91,7 +91,13 @@ def test_smc_default_is_scaled_to_authority() -> None:
     """docs/paper-notes.md#e11: attitude switching torques within the rotors' authority at hover."""
     g = SMCPolicy().gains
     torque = np.asarray(g.kp[3:]) * np.asarray(P.inertia)
-    assert_allclose(torque, [1.30, 1.126, 0.703], rtol=0.02)  # half of 2.6, 2.25, 1.41 N m
+    a = P.alpha
+    t_h = P.mass * P.g / (6.0 * math.cos(a))  # hover thrust per rotor, N
+    p_arm = P.arm_length * math.cos(a) + P.sigma * math.sin(a)
+    q_arm = P.sigma * math.cos(a) - P.arm_length * math.sin(a)
+    authority = np.array([2 * math.sqrt(3) * p_arm * t_h, 3 * p_arm * t_h, 6 * abs(q_arm) * t_h])
+    # 1.30, 1.126, 0.703 N m; derivation: tests/test_dynamics.py::test_authority_matches_closed_form
+    assert_allclose(torque, 0.5 * authority, rtol=1e-6)
     assert g.kp[:3] == (2.0, 2.0, 20.0) and g.switching == "sat"
     assert SMCGains.paper().kp[3:] == (800.0, 800.0, 2500.0)
     assert g.z_offset() == pytest.approx(9.81 / 200.0)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -36,7 +37,10 @@ def test_names_and_paper_timings():
     assert shear.events_s[0] == 31.0 and shear.events_s[-1] == 45.0  # eq. 41 on 31-45 s
     assert get_scenario("paper_wind_blow").events_s == (22.0, 32.0)  # eq. 42
     assert get_scenario("paper_payload").observer_on_after_s == 10.0
-    assert flyable_frequency() == 0.08  # docs/paper-notes.md#e8
+    # the lemniscate's peak acceleration is 3 a (2 pi f)^2 (a = 1.4 m); the flyable bound is 0.6 of the weakest
+    # lateral authority g tan(20 deg) / 2 (docs/paper-notes.md#e8), on a 0.01 Hz grid
+    f_max = math.sqrt(0.6 * 9.81 * math.tan(math.radians(20.0)) / 2.0 / (3.0 * 1.4)) / (2.0 * math.pi)
+    assert flyable_frequency() == math.floor(f_max * 100) / 100 == 0.08  # docs/paper-notes.md#e8
     stress = get_scenario("paper_tracking_stress")
     assert stress.task.segments[2].f_t == 0.5
     with pytest.raises(ValueError, match="valid scenarios: paper_tracking"):

@@ -8,8 +8,11 @@ import numpy as np
 import pytest
 
 from hexa_gym.evaluation.metrics import METRIC_UNITS, RunLog, clean_for_json, compute_metrics, event_metrics
+from hexa_gym.params import HexarotorParams
 
 DT = 0.004  # s, 250 Hz
+P = HexarotorParams()
+AIRFRAME = {"mass_nominal": P.mass, "hover_speed": P.hover_speed, "omega_max": P.omega_max}
 
 
 def make_log(duration: float = 20.0, offset=(0.0, 0.0, 0.0), **overrides) -> RunLog:
@@ -21,8 +24,9 @@ def make_log(duration: float = 20.0, offset=(0.0, 0.0, 0.0), **overrides) -> Run
     x1[:, :3] -= np.asarray(offset)
     kw = dict(
         t=t, x1=x1, x2=np.zeros((n, 6)), ref_pose=ref, ref_vel=np.zeros((n, 6)),
-        action=np.full((n, 6), 653.8), rotor_speeds=np.full((n, 6), 653.8), saturated=np.zeros(n, bool),
+        action=np.full((n, 6), P.hover_speed), rotor_speeds=np.full((n, 6), P.hover_speed), saturated=np.zeros(n, bool),
         force_world=np.zeros((n, 3)), torque_body=np.zeros((n, 3)), estimate=np.full((n, 6), np.nan),
+        **AIRFRAME,
     )  # fmt: skip
     kw.update(overrides)
     return RunLog(**kw)
@@ -90,11 +94,11 @@ def test_never_leaving_the_band_is_zero_and_never_returning_is_none():
 def test_saturation_effort_and_crash():
     log = make_log(duration=4.0)
     log.saturated[: len(log) // 4] = True
-    log.rotor_speeds[:] = 653.8 + 150.0
+    log.rotor_speeds[:] = P.hover_speed + 150.0
     log.crashed, log.crash_time_s, log.crash_reason = True, 4.0, "tilt"
     m, events = compute_metrics(log, events_s=[3.0, 6.0])
     np.testing.assert_allclose(m["saturation_fraction"], 0.25)
-    np.testing.assert_allclose(m["control_effort"], (150.0 / 1500.0) ** 2)
+    np.testing.assert_allclose(m["control_effort"], (150.0 / P.omega_max) ** 2)
     assert m["crashed"] is True and m["crash_time_s"] == 4.0 and m["crash_reason"] == "tilt"
     assert events[1]["peak_deviation_m"] is None  # the crash came before this onset
 
@@ -132,12 +136,17 @@ def test_log_round_trip(tmp_path):
     assert back.saturated.dtype == bool
 
 
-@pytest.mark.parametrize("n", [0])
-def test_empty_log_does_not_raise(n):
-    log = make_log(duration=0.004)
-    empty = RunLog(**{k: getattr(log, k)[:n] for k in RunLog._ARRAYS}, crashed=True, crash_time_s=0.0)
-    m, _ = compute_metrics(empty, events_s=[1.0])
-    assert m["crashed"] and m["flight_time_s"] == 0.0
+@pytest.mark.parametrize("n", [0, 1, 2])
+def test_short_crashed_log_does_not_raise(n):
+    # a flight that crashed after n control steps (0: before the first) flew n * DT seconds
+    log = make_log(duration=0.012)
+    short = RunLog(**{k: getattr(log, k)[:n] for k in RunLog._ARRAYS}, **AIRFRAME, crashed=True, crash_time_s=n * DT)
+    m, _ = compute_metrics(short, events_s=[1.0])
+    assert m["crashed"] and m["crash_time_s"] == n * DT
+    np.testing.assert_allclose(m["flight_time_s"], n * DT, rtol=1e-12)
+    assert list(m) == list(METRIC_UNITS)
+    if n:  # hovering exactly on the reference: no error
+        assert m["max_position_error_m"] == 0.0
 
 
 def test_estimate_error_skips_the_time_on_the_ground():

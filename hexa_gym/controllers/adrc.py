@@ -23,7 +23,7 @@ from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, _V
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, resolve_feedback
 from hexa_gym.controllers.observers import SMESO, LinearESO
 from hexa_gym.controllers.stability import worst_spectral_radius
-from hexa_gym.params import HexarotorParams
+from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -58,19 +58,19 @@ class _ObserverSlice:
 
     @property
     def x1_hat(self) -> Array:
-        return self._observer._Z[0, self._cols].copy()
+        return self._observer.estimates[0, self._cols].copy()
 
     @property
     def x2_hat(self) -> Array:
-        return self._observer._Z[1, self._cols].copy()
+        return self._observer.estimates[1, self._cols].copy()
 
     @property
     def x3_hat(self) -> Array:
-        return self._observer._Z[2, self._cols].copy()
+        return self._observer.estimates[2, self._cols].copy()
 
     @property
-    def _Z(self) -> Array:
-        return self._observer._Z[:, self._cols]
+    def estimates(self) -> Array:
+        return self._observer.estimates[:, self._cols]
 
 
 class ADRCPolicy(ClassicalPolicy):
@@ -126,7 +126,7 @@ class ADRCPolicy(ClassicalPolicy):
         observer_on_after_s: float = 0.0,
         gravity_prior: bool = True,
         params: HexarotorParams | None = None,
-        control_hz: float = 250.0,
+        control_hz: float = DEFAULT_CONTROL_HZ,
         control_dt: float | None = None,
         action_mode: Literal["speeds", "wrench"] = "speeds",
         dtype: Any = np.float64,
@@ -166,7 +166,7 @@ class ADRCPolicy(ClassicalPolicy):
         params = kwargs.get("params") or HexarotorParams()
         dt = kwargs.get("control_dt")
         if dt is None:
-            hz = kwargs.get("control_hz", 250.0)
+            hz = kwargs.get("control_hz", DEFAULT_CONTROL_HZ)
             dt = 1.0 / hz if isinstance(hz, (int, float)) and hz > 0 else float("nan")
         return cls._tuned(model, observer_gains, design_step_n, params, dt, None, kwargs)
 
@@ -229,7 +229,7 @@ class ADRCPolicy(ClassicalPolicy):
             observer.update(obs[0:6], memory.last_bu)
         o = obs.tolist()
         active = 1.0 if memory.steps >= self._on_after_steps else 0.0  # observer in the feedback yet?
-        a = self._law(o, observer._Z[2].tolist(), active, SCALAR_OPS)
+        a = self._law(o, observer.estimates[2].tolist(), active, SCALAR_OPS)
         memory.steps += 1
         eta = o[3:6]
         u, cache = self._wrench_from_accel(a, eta)
@@ -277,7 +277,7 @@ class ADRCPolicy(ClassicalPolicy):
                 )
         o = obs.T
         active = (batch.steps >= self._on_after_steps).astype(float)
-        a = self._law(o, observer._Z[2].reshape(n, 6).T, active, ARRAY_OPS)
+        a = self._law(o, observer.estimates[2].reshape(n, 6).T, active, ARRAY_OPS)
         batch.steps += 1
         u, cache = self._wrench_from_accel(a, o[3:6], ARRAY_OPS)
         batch.last_wrench = np.stack(u, axis=1)

@@ -26,15 +26,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym import validation
 from hexa_gym.allocation import Allocator
-from hexa_gym.params import HexarotorParams
+from hexa_gym.kinematics import wrap_angle
+from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
 from hexa_gym.policy_io import observation_batch
 
 Array = NDArray[np.float64]
-
-DEFAULT_CONTROL_HZ = 250.0
-"""The env's default control rate in Hz."""
-
-_TWO_PI = 2.0 * math.pi
 
 
 MAX_CONTROL_DT_S = 1.0
@@ -79,10 +75,7 @@ class _Ops:
     sin = staticmethod(math.sin)
     cos = staticmethod(math.cos)
 
-    @staticmethod
-    def wrap(e: float) -> float:
-        """Angle in rad wrapped to [-pi, pi)."""
-        return e if -math.pi <= e < math.pi else e - _TWO_PI * math.floor((e + math.pi) / _TWO_PI)
+    wrap = staticmethod(wrap_angle)  # (-pi, pi], a plain-float fast path inside
 
     @staticmethod
     def clip1(v: float) -> float:
@@ -99,9 +92,7 @@ class _ArrayOps:
     sin = staticmethod(np.sin)
     cos = staticmethod(np.cos)
 
-    @staticmethod
-    def wrap(e: Array) -> Array:
-        return e - _TWO_PI * np.floor((e + math.pi) / _TWO_PI)
+    wrap = staticmethod(wrap_angle)
 
     @staticmethod
     def clip1(v: Array) -> Array:
@@ -212,11 +203,15 @@ class ClassicalPolicy(ABC):
             ``state``, unchanged.
         """
         del deterministic
-        batch, starts, single = observation_batch(observation, episode_start)
+        flag = isinstance(episode_start, bool)  # the common case (the runner passes one every step): no array
+        batch, starts, single = observation_batch(observation, None if flag else episode_start)
+        first = episode_start if flag else bool(starts[0])
+        if flag and not single:
+            starts = np.full(batch.shape[0], episode_start)
         if single:
             if self._batched:
                 self._memories, self._batched = [self._new_memory()], False
-            if starts[0]:
+            if first:
                 self._memories[0] = self._new_memory()
             return self._act(batch[0], self._memories[0]).astype(self.dtype, copy=False), state
         n = batch.shape[0]
@@ -338,7 +333,7 @@ class ClassicalPolicy(ABC):
 
     @staticmethod
     def _errors(o: Any, ops: Any = SCALAR_OPS) -> tuple[list[Any], list[Any]]:
-        """``x1~ = x1d - x1`` (angles wrapped to [-pi, pi)) and ``x2~ = x2d - x2`` from observation columns ``o``."""
+        """``x1~ = x1d - x1`` (angles wrapped to (-pi, pi]) and ``x2~ = x2d - x2`` from observation columns ``o``."""
         e1 = [o[12 + i] - o[i] for i in range(6)]
         for i in (3, 4, 5):
             e1[i] = ops.wrap(e1[i])

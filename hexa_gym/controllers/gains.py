@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym import validation
-from hexa_gym.params import HexarotorParams
+from hexa_gym.params import GRAVITY, HexarotorParams
 
 Array = NDArray[np.float64]
 Vector6 = tuple[float, float, float, float, float, float]
@@ -331,7 +331,7 @@ class SMCGains:
         kp, kd, lam, phi = (np.asarray(v) for v in (self.kp, self.kd, self.lam, self.phi))
         return FeedbackGains(tuple(kp * lam / phi), tuple(kp / phi + kd))  # type: ignore[arg-type]
 
-    def z_offset(self, g: float = 9.81) -> float:
+    def z_offset(self, g: float = GRAVITY) -> float:
         """Steady z error ``g phi / (kp_z lam_z)`` in m with the boundary layer (docs/paper-notes.md#e10)."""
         return g * self.phi[2] / (self.kp[2] * self.lam[2])
 

@@ -33,17 +33,11 @@ from numpy.typing import ArrayLike, NDArray
 from hexa_gym import validation
 from hexa_gym.controllers.gains import ObserverGains
 from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
+from hexa_gym.kinematics import wrap_angle
 from hexa_gym.linalg import expm
+from hexa_gym.params import DEFAULT_CONTROL_HZ
 
 Array = NDArray[np.float64]
-
-_TWO_PI = 2.0 * math.pi
-
-
-def _wrap(a: Array) -> Array:
-    """Angles in rad wrapped to [-pi, pi) (array code)."""
-    return a - _TWO_PI * np.floor((a + math.pi) / _TWO_PI)
-
 
 MAX_DT_S = 1.0
 """Longest control period an observer accepts, s."""
@@ -100,7 +94,7 @@ class SMESO:
     def __init__(
         self,
         gains: ObserverGains | None = None,
-        dt: float = 1.0 / 250.0,
+        dt: float = 1.0 / DEFAULT_CONTROL_HZ,
         n_channels: int = 6,
         angle_channels: tuple[int, ...] | None = None,
     ) -> None:
@@ -214,15 +208,15 @@ class SMESO:
         S[4] -= y_prev  # pose change over the step
         if self._vector_wrap:
             ai = self._angle_arr
-            S[3, ai] = S[0, ai] + _wrap(S[3, ai] - S[0, ai])
-            S[4, ai] = _wrap(S[4, ai])
+            S[3, ai] = S[0, ai] + wrap_angle(S[3, ai] - S[0, ai])
+            S[4, ai] = wrap_angle(S[4, ai])
         elif self._angle_idx:  # unwrap angles next to the estimate (rarely needed)
             d0, dy, zl = (S[3] - S[0]).tolist(), S[4].tolist(), S[0].tolist()
             for i in self._angle_idx:
-                if not -math.pi <= d0[i] < math.pi:
-                    S[3, i] = zl[i] + d0[i] - _TWO_PI * math.floor((d0[i] + math.pi) / _TWO_PI)
-                if not -math.pi <= dy[i] < math.pi:
-                    S[4, i] = dy[i] - _TWO_PI * math.floor((dy[i] + math.pi) / _TWO_PI)
+                if not -math.pi < d0[i] <= math.pi:
+                    S[3, i] = zl[i] + wrap_angle(d0[i])
+                if not -math.pi < dy[i] <= math.pi:
+                    S[4, i] = wrap_angle(dy[i])
         S[4] *= 1.0 / self.dt  # rate of the interpolated pose
         S[5] = bu
         self._y_prev = np.array(y, dtype=float)
@@ -245,12 +239,12 @@ class SMESO:
             if j + 1 < self._steps:
                 S[3] += h * S[4]
         if self._vector_wrap:
-            S[0, self._angle_arr] = _wrap(S[0, self._angle_arr])
-        elif self._angle_idx:  # keep the angle estimates in [-pi, pi)
+            S[0, self._angle_arr] = wrap_angle(S[0, self._angle_arr])
+        elif self._angle_idx:  # keep the angle estimates in (-pi, pi]
             zl = S[0].tolist()
             for i in self._angle_idx:
-                if not -math.pi <= zl[i] < math.pi:
-                    S[0, i] = zl[i] - _TWO_PI * math.floor((zl[i] + math.pi) / _TWO_PI)
+                if not -math.pi < zl[i] <= math.pi:
+                    S[0, i] = wrap_angle(zl[i])
 
     # -------------------------------------------------------------- estimates
     @property
@@ -270,8 +264,17 @@ class SMESO:
 
     @property
     def state(self) -> Array:
-        """All estimates, shape (3, n_channels): rows x1_hat, x2_hat, x3_hat."""
+        """All estimates, shape (3, n_channels): rows x1_hat, x2_hat, x3_hat (a copy)."""
         return self._Z.copy()
+
+    @property
+    def estimates(self) -> Array:
+        """All estimates, shape (3, n_channels), rows x1_hat, x2_hat, x3_hat: a live view, no copy.
+
+        For the policies' per-step reads (``x3_hat`` without a copy); treat it as read-only
+        (:meth:`reset` and :meth:`reset_channels` set the estimates).
+        """
+        return self._Z
 
     def discrete_poles(self) -> Array:
         """Eigenvalues of the one-step linear error dynamics, shape (3,) complex."""

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, resolve_feedback
 from hexa_gym.controllers.stability import worst_spectral_radius
-from hexa_gym.params import HexarotorParams
+from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -52,7 +52,7 @@ class PDPolicy(ClassicalPolicy):
         self,
         gains: FeedbackGains | str = "default",
         params: HexarotorParams | None = None,
-        control_hz: float = 250.0,
+        control_hz: float = DEFAULT_CONTROL_HZ,
         control_dt: float | None = None,
         action_mode: Literal["speeds", "wrench"] = "speeds",
         dtype: Any = np.float64,

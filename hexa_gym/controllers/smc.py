@@ -22,7 +22,7 @@ from hexa_gym import validation
 from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, resolve_params
 from hexa_gym.controllers.gains import CHANNELS, SMCGains
 from hexa_gym.controllers.stability import worst_spectral_radius
-from hexa_gym.params import HexarotorParams
+from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -65,7 +65,7 @@ class SMCPolicy(ClassicalPolicy):
         gains: SMCGains | str = "default",
         feedforward: bool = False,
         params: HexarotorParams | None = None,
-        control_hz: float = 250.0,
+        control_hz: float = DEFAULT_CONTROL_HZ,
         control_dt: float | None = None,
         action_mode: Literal["speeds", "wrench"] = "speeds",
         dtype: Any = np.float64,
@@ -119,7 +119,7 @@ class SMCPolicy(ClassicalPolicy):
         from hexa_gym.controllers.tuning import choose_boundary_layer
 
         params = kwargs.get("params") or HexarotorParams()
-        dt = kwargs.get("control_dt") or 1.0 / float(kwargs.get("control_hz", 250.0))
+        dt = kwargs.get("control_dt") or 1.0 / float(kwargs.get("control_hz", DEFAULT_CONTROL_HZ))
         gains = kwargs.pop("gains", "default")
         gains = SMCGains.scaled_to_authority(params) if gains == "default" else gains
         if not isinstance(gains, SMCGains):

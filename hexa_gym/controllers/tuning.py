@@ -37,7 +37,7 @@ from hexa_gym.controllers.noise import (
     predicted_error,
     refresh_pattern,
 )
-from hexa_gym.params import HexarotorParams
+from hexa_gym.params import DEFAULT_CONTROL_HZ, GRAVITY, HexarotorParams
 
 THRUST_SIGMAS = 3.0
 """How many standard deviations of thrust noise must fit between the hover thrust and zero."""
@@ -70,7 +70,7 @@ def resolve_model(model: Any) -> Any:
     return model
 
 
-def channel_noises(model: Any, control_dt: float, g: float = 9.81) -> tuple[ChannelNoise, ...]:
+def channel_noises(model: Any, control_dt: float, g: float = GRAVITY) -> tuple[ChannelNoise, ...]:
     """The six :class:`ChannelNoise` (x, y, z, roll, pitch, yaw) of a sensing model at ``control_dt`` s.
 
     ``model`` needs ``variance_x1``, ``variance_x2`` (6,), ``delay_s`` and ``rate_hz``, as
@@ -158,7 +158,7 @@ def choose_eps(
     model: Any,
     gains: FeedbackGains | None = None,
     params: HexarotorParams | None = None,
-    control_dt: float = 1.0 / 250.0,
+    control_dt: float = 1.0 / DEFAULT_CONTROL_HZ,
     step_n: float = DESIGN_STEP_N,
     grid: tuple[float, ...] = EPS_GRID_S,
     coefficients: tuple[float, float, float] = (3.0, 3.0, 1.0),
@@ -227,7 +227,7 @@ def choose_boundary_layer(
     model: Any,
     gains: SMCGains | None = None,
     params: HexarotorParams | None = None,
-    control_dt: float = 1.0 / 250.0,
+    control_dt: float = 1.0 / DEFAULT_CONTROL_HZ,
     step_n: float = DESIGN_STEP_N,
     grid: tuple[float, ...] = PHI_GRID,
 ) -> Tuning:

@@ -81,8 +81,9 @@ def tracking_reward(
     """
     o = obs
     ex, ey, ez = o[12] - o[0], o[13] - o[1], o[14] - o[2]
-    # Plain-float wrap: hexa_gym.kinematics.wrap_angle (numpy) costs +1.3 us a step here; only the norm is used,
-    # so the [-pi, pi) of this line and the (-pi, pi] of wrap_angle give the same reward.
+    # Inline wrap on env.step's hot path: three calls of hexa_gym.kinematics.wrap_angle, even on its plain-float
+    # path, cost +0.4 to +0.6 us a step here (measured 2026-12-14); only the norm is used, so the [-pi, pi) of this
+    # line and the (-pi, pi] of wrap_angle give the same reward.
     ea = [(o[15 + i] - o[3 + i] + math.pi) % (2 * math.pi) - math.pi for i in range(3)]
     evx, evy, evz = o[18] - o[6], o[19] - o[7], o[20] - o[8]
     effort = sum(((w - hover_speed) / omega_max) ** 2 for w in speeds) / len(speeds)

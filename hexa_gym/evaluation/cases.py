@@ -14,7 +14,6 @@ from dataclasses import replace
 
 from hexa_gym.evaluation.scenarios import (
     FEASIBILITY_MARGIN,
-    GROUND_Z_M,
     STRESS_F_T_HZ,
     PaperClaim,
     Scenario,
@@ -22,8 +21,10 @@ from hexa_gym.evaluation.scenarios import (
     change_times,
     flyable_frequency,
 )
+from hexa_gym.params import GROUND_CLEARANCE
 from hexa_gym.trajectories import SetPoint, paper_flight
 from hexa_gym.wrappers import DrydenWind, ModelMismatch, MotorFault, Payload, SensorNoise, WindBlow, WindShear
+from hexa_gym.wrappers.dryden import KNOT
 from hexa_gym.wrappers.schedules import wind_blow_force, wind_shear_force
 
 __all__ = ["BUILDERS", "FEASIBILITY_MARGIN"]
@@ -34,7 +35,7 @@ REALISTIC_PRESET = "rotors"
 
 # ----------------------------------------------------------------------------- the cases
 def _takeoff(goal: tuple[float, ...], duration: float) -> SetPoint:
-    start = (goal[0], goal[1], GROUND_Z_M) + (0.0, 0.0, 0.0)
+    start = (goal[0], goal[1], GROUND_CLEARANCE) + (0.0, 0.0, 0.0)
     pose = tuple(goal) + (0.0,) * (6 - len(goal))
     return SetPoint(pose, start=start, duration=duration, t0=0.0)
 
@@ -156,7 +157,7 @@ def _smc(quick: bool) -> Scenario:
     return Scenario(
         name="paper_smc_comparison",
         description="take off to (0, 0, 2) m with 10 deg yaw, hold",
-        task=SetPoint(goal, start=(0.0, 0.0, GROUND_Z_M, 0.0, 0.0, 0.0), duration=1.5 if quick else 5.0),
+        task=SetPoint(goal, start=(0.0, 0.0, GROUND_CLEARANCE, 0.0, 0.0, 0.0), duration=1.5 if quick else 5.0),
         duration_s=7.0 if quick else 20.0,
         paper_setup="set point (0, 0, 2) m with 10 deg yaw, 20 s",
         paper_result="SMC leaves 5 cm of steady-state error; ADRC about 0",
@@ -165,7 +166,7 @@ def _smc(quick: bool) -> Scenario:
 
 
 def _dryden() -> WrapperSpec:
-    return WrapperSpec(DrydenWind, {"w20": 15.0 * 0.514444, "altitude": 2.0})
+    return WrapperSpec(DrydenWind, {"w20": 15.0 * KNOT, "altitude": 2.0})
 
 
 def _fault(start: float) -> WrapperSpec:

@@ -45,9 +45,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from hexa_gym.kinematics import wrap_angle
+from hexa_gym.params import GRAVITY
+
 Array = NDArray[np.float64]
 
-GRAVITY_M_S2 = 9.81
+GRAVITY_M_S2 = GRAVITY
+"""Gravity in m/s^2: :data:`hexa_gym.params.GRAVITY` (this name is kept for the plots)."""
 LIFTOFF_Z_M = 0.15
 """Height (m) above which a flight that started on the ground (z = 0.1 m) counts as airborne."""
 
@@ -93,7 +97,8 @@ class RunLog:
     force_world: (N, 3) true external force, N, world frame (``info["disturbance"]``).
     torque_body: (N, 3) true external torque, N m, body frame.
     estimate: (N, 6) the observer's total disturbance ``xhat3`` (m/s^2, rad/s^2), NaN where none.
-    mass_nominal: kg; hover_speed: rad/s; omega_max: rad/s (the nominal airframe).
+    mass_nominal: kg; hover_speed: rad/s; omega_max: rad/s (the nominal airframe; NaN, unknown, unless given:
+        a log carries no physical default).
     crashed, crash_time_s, crash_reason, error: how the run ended (``error`` is an exception text).
     """
 
@@ -108,9 +113,9 @@ class RunLog:
     force_world: Array
     torque_body: Array
     estimate: Array
-    mass_nominal: float = 2.1
-    hover_speed: float = 653.8
-    omega_max: float = 1500.0
+    mass_nominal: float = math.nan
+    hover_speed: float = math.nan
+    omega_max: float = math.nan
     crashed: bool = False
     crash_time_s: float | None = None
     crash_reason: str | None = None
@@ -155,11 +160,6 @@ class RunLog:
                 kw[name] = s or None
             kw["extra"] = {k[6:]: z[k] for k in z.files if k.startswith("extra_")}
         return cls(**kw)
-
-
-def wrap_angle(a: Array) -> Array:
-    """Wrap angles in rad to [-pi, pi)."""
-    return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def position_error(log: RunLog) -> Array:

@@ -25,8 +25,10 @@ from typing import Any
 
 import numpy as np
 
-PHYSICS_HZ = 1000
-"""Physics rate of every run, Hz (the env's default)."""
+from hexa_gym.params import DEFAULT_PHYSICS_HZ
+
+PHYSICS_HZ = DEFAULT_PHYSICS_HZ
+"""Physics rate of every run, Hz: the env's default (:data:`hexa_gym.params.DEFAULT_PHYSICS_HZ`)."""
 
 
 @dataclass(frozen=True)

@@ -45,8 +45,6 @@ from hexa_gym.trajectories import Lemniscate, Trajectory
 from hexa_gym.wrappers.base import Array
 from hexa_gym.wrappers.randomization import ModelMismatch  # noqa: F401  (its old home; now in hexa_gym.wrappers)
 
-GROUND_Z_M = 0.1
-"""Height of the centre of mass when the airframe rests on the ground, m (the env's)."""
 FEASIBILITY_MARGIN = 0.6
 """Fraction of the weakest-direction lateral authority a flyable lemniscate may use (the rest is
 left to feedback); with it the feasibility check picks f_t = 0.08 Hz (peak 1.05 m/s^2)."""

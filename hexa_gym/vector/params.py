@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexa_gym.allocation import allocation_matrix, tilted_rotor_geometry
-from hexa_gym.params import HexarotorParams
+from hexa_gym.params import GRAVITY, HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -39,7 +39,7 @@ class BatchParams:
     tau_down: Array
     n_rotors: int = 6
     omega_max: float = 1500.0
-    g: float = 9.81
+    g: float = GRAVITY
 
     @property
     def num_envs(self) -> int:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hexa_gym.controllers import ADRCPolicy, FeedbackGains, ObserverGains, PDPolicy, SMCGains, SMCPolicy
+from hexa_gym.controllers import SMESO, ADRCPolicy, FeedbackGains, ObserverGains, PDPolicy, SMCGains, SMCPolicy
 from hexa_gym.controllers.gains import CHANNELS
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.dynamics import delta_1, input_matrix, input_matrix_inverse
@@ -383,3 +383,49 @@ def test_pd_warns_for_sampled_unstable_gains_like_adrc() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         PDPolicy()
+
+
+@pytest.mark.parametrize(
+    ("factory", "error", "match"),
+    [
+        (lambda: PDPolicy(control_hz=""), TypeError, "control_hz"),
+        (lambda: PDPolicy(control_hz=[1.0, 2.0]), TypeError, "control_hz"),
+        (lambda: PDPolicy(control_hz=None), TypeError, "control_hz"),
+        (lambda: PDPolicy(control_dt=1e300), ValueError, "control_dt"),
+        (lambda: SMCPolicy(params={"mass": 2.0}), TypeError, "params"),
+        (lambda: SMCPolicy(feedforward="yes"), TypeError, "feedforward"),
+        (lambda: ADRCPolicy(gravity_prior=None), TypeError, "gravity_prior"),
+        (lambda: SMESO(angle_channels=(7,)), ValueError, "angle_channels"),
+        (lambda: SMESO(angle_channels=True), TypeError, "angle_channels"),
+        (lambda: SMESO(n_channels=1e308), TypeError, "n_channels"),
+        (lambda: SMESO(n_channels=10**12), ValueError, "n_channels"),
+        (lambda: ObserverGains(eps=1e-300), ValueError, "eps"),
+        (lambda: SMCGains(kp="fast"), TypeError, "kp"),
+    ],
+    ids=lambda v: v.__name__ if isinstance(v, type) else None,
+)
+def test_bad_arguments_are_named(factory, error, match: str) -> None:
+    """issue 11: every bad constructor argument gets a ValueError/TypeError naming it (tests/test_fuzz.py searches)."""
+    with pytest.raises(error, match=match):
+        factory()
+
+
+@pytest.mark.parametrize("cls", [ADRCPolicy, SMCPolicy, PDPolicy], ids=lambda c: c.__name__)
+def test_complex_observation_is_rejected(cls) -> None:
+    with pytest.raises(TypeError, match="observation must hold real numbers"):
+        cls().predict(hover_obs() + 1j)
+
+
+def test_model_mismatch_moved_to_wrappers() -> None:
+    from hexa_gym.evaluation.scenarios import ModelMismatch as OldHome
+    from hexa_gym.wrappers import ModelMismatch
+
+    assert OldHome is ModelMismatch
+    env = ModelMismatch(gym.make("TiltedHexarotor-v0"), mass_factor=1.2, inertia_factor=1.3)
+    env.reset(seed=0)
+    base = env.unwrapped
+    assert_allclose(base.true_params.mass, 1.2 * base.params.mass, rtol=1e-12)
+    assert_allclose(base.true_params.inertia, 1.3 * np.asarray(base.params.inertia), rtol=1e-12)
+    env.close()
+    with pytest.raises(ValueError, match="mass_factor"):
+        ModelMismatch(gym.make("TiltedHexarotor-v0"), mass_factor=0.0)

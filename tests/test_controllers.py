@@ -429,3 +429,9 @@ def test_model_mismatch_moved_to_wrappers() -> None:
     env.close()
     with pytest.raises(ValueError, match="mass_factor"):
         ModelMismatch(gym.make("TiltedHexarotor-v0"), mass_factor=0.0)
+
+
+def test_observer_rejects_a_vanishing_step() -> None:
+    # found by the fuzz suite's explore profile: dt = 4e-226 s failed later with a message not naming dt
+    with pytest.raises(ValueError, match="dt must be in"):
+        SMESO(dt=4.337977171065108e-226)

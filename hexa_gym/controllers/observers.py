@@ -39,8 +39,8 @@ from hexa_gym.params import DEFAULT_CONTROL_HZ
 
 Array = NDArray[np.float64]
 
-MAX_DT_S = 1.0
-"""Longest control period an observer accepts, s."""
+MIN_DT_S, MAX_DT_S = 1e-6, 1.0
+"""Range of the control period an observer accepts, s (the policies' range)."""
 MAX_CHANNELS = 6 * 2**20
 """Most channels of one observer (six per env: a batch of about a million envs)."""
 
@@ -101,7 +101,7 @@ class SMESO:
         self.gains = ObserverGains() if gains is None else gains
         if not isinstance(self.gains, ObserverGains):
             raise TypeError(f"gains must be an ObserverGains, got {type(gains).__name__}")
-        self.dt = validation.check_range("dt", dt, 0.0, MAX_DT_S, "s", low_open=True)
+        self.dt = validation.check_range("dt", dt, MIN_DT_S, MAX_DT_S, "s")
         self.n_channels = validation.integer("n_channels", n_channels, 1, MAX_CHANNELS)
         if angle_channels is None:  # the paper's x1 = (p, eta): channels 3-5 are angles
             angle_channels = (3, 4, 5) if self.n_channels == 6 else ()
@@ -153,7 +153,7 @@ class SMESO:
             radius = float(np.max(np.abs(np.linalg.eigvals(A_err))))
             if radius >= 1.0:
                 raise ValueError(
-                    f"the observer's boundary layer {delta!r} is too thin for the step h = {h:.4g} s: inside it "
+                    f"the observer's boundary layer {delta!r} is too thin for the step h = dt / substeps = {h:.4g} s: inside it "
                     f"the sampled error dynamics have spectral radius {radius:.3f} >= 1 (k1 h / delta = "
                     f"{self.gains.k[0] * h / delta:.3g}); widen boundary_layer, lower k or raise substeps"
                 )

@@ -30,18 +30,32 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym import validation
 from hexa_gym.controllers.gains import ObserverGains
 from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
+from hexa_gym.kinematics import wrap_angle
 from hexa_gym.linalg import expm
+from hexa_gym.params import DEFAULT_CONTROL_HZ
 
 Array = NDArray[np.float64]
 
-_TWO_PI = 2.0 * math.pi
+MIN_DT_S, MAX_DT_S = 1e-6, 1.0
+"""Range of the control period an observer accepts, s (the policies' range)."""
+MAX_CHANNELS = 6 * 2**20
+"""Most channels of one observer (six per env: a batch of about a million envs)."""
 
 
-def _wrap(a: Array) -> Array:
-    """Angles in rad wrapped to [-pi, pi) (array code)."""
-    return a - _TWO_PI * np.floor((a + math.pi) / _TWO_PI)
+def _channel_indices(angle_channels: object, n_channels: int) -> list[int]:
+    """``angle_channels`` as a list of indices in ``[0, n_channels)``, else an error naming it."""
+    what = f"angle_channels must be a sequence of channel indices in [0, {n_channels - 1}] (n_channels={n_channels})"
+    if isinstance(angle_channels, str | bytes) or not hasattr(angle_channels, "__iter__"):
+        raise TypeError(f"{what}, got {angle_channels!r}")
+    idx = list(angle_channels)  # type: ignore[call-overload]
+    if not all(isinstance(i, int | np.integer) and not isinstance(i, bool | np.bool_) for i in idx):
+        raise TypeError(f"{what}, got {angle_channels!r}")
+    if any(not 0 <= i < n_channels for i in idx):
+        raise ValueError(f"{what}, got {tuple(idx)!r}")
+    return [int(i) for i in idx]
 
 
 def _ramp_columns(Ao: Array, b: Array, h: float) -> Array:
@@ -80,27 +94,18 @@ class SMESO:
     def __init__(
         self,
         gains: ObserverGains | None = None,
-        dt: float = 1.0 / 250.0,
+        dt: float = 1.0 / DEFAULT_CONTROL_HZ,
         n_channels: int = 6,
         angle_channels: tuple[int, ...] | None = None,
     ) -> None:
         self.gains = ObserverGains() if gains is None else gains
         if not isinstance(self.gains, ObserverGains):
             raise TypeError(f"gains must be an ObserverGains, got {type(gains).__name__}")
-        if not (isinstance(dt, (int, float, np.integer, np.floating)) and math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"dt must be a finite number > 0 s, got {dt!r}")
-        if isinstance(n_channels, bool) or not isinstance(n_channels, (int, np.integer)) or n_channels < 1:
-            raise ValueError(f"n_channels must be an integer >= 1, got {n_channels!r}")
-        self.dt = float(dt)
-        self.n_channels = int(n_channels)
+        self.dt = validation.check_range("dt", dt, MIN_DT_S, MAX_DT_S, "s")
+        self.n_channels = validation.integer("n_channels", n_channels, 1, MAX_CHANNELS)
         if angle_channels is None:  # the paper's x1 = (p, eta): channels 3-5 are angles
             angle_channels = (3, 4, 5) if self.n_channels == 6 else ()
-        idx = [int(i) for i in angle_channels]
-        if any(not 0 <= i < self.n_channels for i in idx):
-            raise ValueError(
-                f"angle_channels must be channel indices in [0, {self.n_channels - 1}] (n_channels={self.n_channels}), "
-                f"got {tuple(angle_channels)!r}"
-            )
+        idx = _channel_indices(angle_channels, self.n_channels)
         self._angles = np.zeros(self.n_channels, dtype=bool)
         self._angles[idx] = True
         self._any_angle = bool(self._angles.any())
@@ -148,7 +153,7 @@ class SMESO:
             radius = float(np.max(np.abs(np.linalg.eigvals(A_err))))
             if radius >= 1.0:
                 raise ValueError(
-                    f"the observer's boundary layer {delta!r} is too thin for the step h = {h:.4g} s: inside it "
+                    f"the observer's boundary layer {delta!r} is too thin for the step h = dt / substeps = {h:.4g} s: inside it "
                     f"the sampled error dynamics have spectral radius {radius:.3f} >= 1 (k1 h / delta = "
                     f"{self.gains.k[0] * h / delta:.3g}); widen boundary_layer, lower k or raise substeps"
                 )
@@ -203,15 +208,15 @@ class SMESO:
         S[4] -= y_prev  # pose change over the step
         if self._vector_wrap:
             ai = self._angle_arr
-            S[3, ai] = S[0, ai] + _wrap(S[3, ai] - S[0, ai])
-            S[4, ai] = _wrap(S[4, ai])
+            S[3, ai] = S[0, ai] + wrap_angle(S[3, ai] - S[0, ai])
+            S[4, ai] = wrap_angle(S[4, ai])
         elif self._angle_idx:  # unwrap angles next to the estimate (rarely needed)
             d0, dy, zl = (S[3] - S[0]).tolist(), S[4].tolist(), S[0].tolist()
             for i in self._angle_idx:
-                if not -math.pi <= d0[i] < math.pi:
-                    S[3, i] = zl[i] + d0[i] - _TWO_PI * math.floor((d0[i] + math.pi) / _TWO_PI)
-                if not -math.pi <= dy[i] < math.pi:
-                    S[4, i] = dy[i] - _TWO_PI * math.floor((dy[i] + math.pi) / _TWO_PI)
+                if not -math.pi < d0[i] <= math.pi:
+                    S[3, i] = zl[i] + wrap_angle(d0[i])
+                if not -math.pi < dy[i] <= math.pi:
+                    S[4, i] = wrap_angle(dy[i])
         S[4] *= 1.0 / self.dt  # rate of the interpolated pose
         S[5] = bu
         self._y_prev = np.array(y, dtype=float)
@@ -234,12 +239,12 @@ class SMESO:
             if j + 1 < self._steps:
                 S[3] += h * S[4]
         if self._vector_wrap:
-            S[0, self._angle_arr] = _wrap(S[0, self._angle_arr])
-        elif self._angle_idx:  # keep the angle estimates in [-pi, pi)
+            S[0, self._angle_arr] = wrap_angle(S[0, self._angle_arr])
+        elif self._angle_idx:  # keep the angle estimates in (-pi, pi]
             zl = S[0].tolist()
             for i in self._angle_idx:
-                if not -math.pi <= zl[i] < math.pi:
-                    S[0, i] = zl[i] - _TWO_PI * math.floor((zl[i] + math.pi) / _TWO_PI)
+                if not -math.pi < zl[i] <= math.pi:
+                    S[0, i] = wrap_angle(zl[i])
 
     # -------------------------------------------------------------- estimates
     @property
@@ -259,8 +264,17 @@ class SMESO:
 
     @property
     def state(self) -> Array:
-        """All estimates, shape (3, n_channels): rows x1_hat, x2_hat, x3_hat."""
+        """All estimates, shape (3, n_channels): rows x1_hat, x2_hat, x3_hat (a copy)."""
         return self._Z.copy()
+
+    @property
+    def estimates(self) -> Array:
+        """All estimates, shape (3, n_channels), rows x1_hat, x2_hat, x3_hat: a live view, no copy.
+
+        For the policies' per-step reads (``x3_hat`` without a copy); treat it as read-only
+        (:meth:`reset` and :meth:`reset_channels` set the estimates).
+        """
+        return self._Z
 
     def discrete_poles(self) -> Array:
         """Eigenvalues of the one-step linear error dynamics, shape (3,) complex."""

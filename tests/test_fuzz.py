@@ -6,8 +6,6 @@ inf in an observation, a reward or an action, no numpy overflow or complex-cast 
 over 1 s (the hypothesis deadline of the ``ci`` profile in ``conftest.py``: derandomized, a bounded
 number of examples). ``HYPOTHESIS_PROFILE=explore`` runs fresh random examples, ten times as many.
 
-Parts that exercise other modules' fixes are marked ``xfail(strict=False)`` with the branch that fixes
-them; remove the marks once those branches are merged.
 """
 
 from __future__ import annotations
@@ -22,7 +20,7 @@ import gymnasium as gym
 import hypothesis.extra.numpy as hnp
 import numpy as np
 import pytest
-from hypothesis import Phase, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hexa_gym.allocation import Allocator
@@ -64,20 +62,6 @@ pytestmark = [
 NOMINAL = HexarotorParams()
 HOVER = NOMINAL.hover_speed
 DEFAULT_OPTIONS = {"task": Hover((0.0, 0.0, 1.0)), "duration": 10.0, "initial_state": "air"}
-
-XFAIL_WRAPPERS = pytest.mark.xfail(
-    reason="wrappers outside wrappers/ (evaluation/scenarios.py, rl/domain.py; issue 12 moves them): not validated yet",
-    strict=False,
-)
-XFAIL_CONTROLLERS = pytest.mark.xfail(reason="fixed on the controllers branch (issue 11 #5, #11-#13)", strict=False)
-
-
-# Tests of other branches' fixes (xfail until merged) stop at their first failure: no shrinking, one report.
-FIRST_FAILURE = settings(
-    max_examples=max(1, settings.default.max_examples // 4),
-    phases=(Phase.explicit, Phase.reuse, Phase.generate),
-    report_multiple_bugs=False,
-)
 
 
 def budget(n: int) -> settings:
@@ -416,48 +400,130 @@ time_s = scalar(real_range(0.0, 0.02))
 sources = st.one_of(st.none(), st.text(max_size=4), junk)
 WRAPPERS: dict[str, tuple[Callable, dict, dict]] = {
     # name: (constructor, required kwargs, optional kwargs)
-    "DrydenWind": (DrydenWind, {}, {
-        "w20": scalar(real_range(0.0, 30.0)), "altitude": scalar(real_range(0.1, 100.0)),
-        "direction_deg": scalar(real_range(-360.0, 360.0)), "include_mean_wind": st.one_of(st.booleans(), junk),
-        "airspeed": st.one_of(st.none(), scalar(real_range(0.0, 30.0))), "drag_coefficients": vector(3, real_range(0, 3)),
-        "areas_m2": vector(3, real_range(0, 1)), "air_density": scalar(real_range(0.5, 1.5)),
-        "relative_to_body": st.one_of(st.booleans(), junk), "source": sources}),
-    "MotorFault": (MotorFault, {}, {
-        "rotor": count_scalar(st.integers(0, 5)), "fraction": scalar(real_range(0.0, 1.0)), "start": time_s,
-        "duration": st.one_of(scalar(real_range(0.0, 10.0)), st.just(math.inf)), "source": sources}),
-    "PayloadMass": (PayloadMass, {"start": time_s}, {
-        "duration": scalar(real_range(0.0, 10.0)), "mass": scalar(real_range(0.0, 2.0)),
-        "com_offset": vector(3, real_range(-0.1, 0.1)), "source": sources}),
-    "ParameterRandomization": (ParameterRandomization, {}, {
-        k: scalar(real_range(0.0, 0.3)) for k in ("mass", "inertia", "k_f", "sigma", "motor_tau")}),
-    "WindShear": (WindShear, {}, {
-        "amplitude": scalar(real_range(0.0, 5.0)), "start": time_s, "duration": scalar(real_range(0.0, 10.0)),
-        "period": scalar(real_range(0.1, 20.0)), "source": sources}),
-    "WindBlow": (WindBlow, {}, {
-        "amplitude": scalar(real_range(0.0, 5.0)), "start": time_s, "duration": scalar(real_range(0.0, 10.0)),
-        "period": scalar(real_range(0.1, 20.0)), "source": sources}),
-    "Payload": (Payload, {"start": time_s}, {
-        "duration": scalar(real_range(0.0, 10.0)), "force_z": scalar(real_range(-20.0, 20.0)), "source": sources}),
-    "WrenchSchedule": (WrenchSchedule, {}, {
-        "fn": st.sampled_from([None, _wind, _nan_wind, 3]),
-        "table": st.one_of(st.none(), junk, st.lists(st.lists(st.one_of(real_range(0, 1), any_float), min_size=0,
-                                                              max_size=8), max_size=3)),
-        "source": sources}),
-    "SensorNoise": (SensorNoise, {}, {
-        "std_x1": vector(6, real_range(0.0, 0.1)), "std_x2": vector(6, real_range(0.0, 0.1)),
-        "bias_x1": st.one_of(scalar(real_range(-0.1, 0.1)), vector(6, real_range(-0.1, 0.1))),
-        "bias_x2": st.one_of(scalar(real_range(-0.1, 0.1)), vector(6, real_range(-0.1, 0.1))), "source": sources}),
-    "ModelMismatch": (ModelMismatch, {}, {
-        "mass_factor": scalar(real_range(0.5, 2.0)), "inertia_factor": scalar(real_range(0.5, 2.0)), "source": sources}),
-    "RandomWindAndPayload": (RandomWindAndPayload, {}, {
-        "max_wind_n": scalar(real_range(0.0, 5.0)), "max_payload_n": scalar(real_range(0.0, 10.0)),
-        "p": scalar(real_range(0.0, 1.0)), "horizon_s": scalar(real_range(0.1, 20.0)), "source": sources}),
-    "RandomHoverTask": (RandomHoverTask, {}, {
-        "low": vector(3, real_range(-2.0, 1.0)), "high": vector(3, real_range(1.5, 3.0)),
-        "max_yaw_rad": scalar(real_range(0.0, 3.0)), "start_offset_m": scalar(real_range(0.0, 0.5))}),
-}  # fmt: skip
-# Found failing on this branch (before the wrappers branch): see the report of issue 11.
-WRAPPERS_XFAIL = {"RandomWindAndPayload", "RandomHoverTask"}  # rl/domain.py: another branch
+    "DrydenWind": (
+        DrydenWind,
+        {},
+        {
+            "w20": scalar(real_range(0.0, 30.0)),
+            "altitude": scalar(real_range(0.1, 100.0)),
+            "direction_deg": scalar(real_range(-360.0, 360.0)),
+            "include_mean_wind": st.one_of(st.booleans(), junk),
+            "airspeed": st.one_of(st.none(), scalar(real_range(0.0, 30.0))),
+            "drag_coefficients": vector(3, real_range(0, 3)),
+            "areas_m2": vector(3, real_range(0, 1)),
+            "air_density": scalar(real_range(0.5, 1.5)),
+            "relative_to_body": st.one_of(st.booleans(), junk),
+            "source": sources,
+        },
+    ),
+    "MotorFault": (
+        MotorFault,
+        {},
+        {
+            "rotor": count_scalar(st.integers(0, 5)),
+            "fraction": scalar(real_range(0.0, 1.0)),
+            "start": time_s,
+            "duration": st.one_of(scalar(real_range(0.0, 10.0)), st.just(math.inf)),
+            "source": sources,
+        },
+    ),
+    "PayloadMass": (
+        PayloadMass,
+        {"start": time_s},
+        {
+            "duration": scalar(real_range(0.0, 10.0)),
+            "mass": scalar(real_range(0.0, 2.0)),
+            "com_offset": vector(3, real_range(-0.1, 0.1)),
+            "source": sources,
+        },
+    ),
+    "ParameterRandomization": (
+        ParameterRandomization,
+        {},
+        {k: scalar(real_range(0.0, 0.3)) for k in ("mass", "inertia", "k_f", "sigma", "motor_tau")},
+    ),
+    "WindShear": (
+        WindShear,
+        {},
+        {
+            "amplitude": scalar(real_range(0.0, 5.0)),
+            "start": time_s,
+            "duration": scalar(real_range(0.0, 10.0)),
+            "period": scalar(real_range(0.1, 20.0)),
+            "source": sources,
+        },
+    ),
+    "WindBlow": (
+        WindBlow,
+        {},
+        {
+            "amplitude": scalar(real_range(0.0, 5.0)),
+            "start": time_s,
+            "duration": scalar(real_range(0.0, 10.0)),
+            "period": scalar(real_range(0.1, 20.0)),
+            "source": sources,
+        },
+    ),
+    "Payload": (
+        Payload,
+        {"start": time_s},
+        {"duration": scalar(real_range(0.0, 10.0)), "force_z": scalar(real_range(-20.0, 20.0)), "source": sources},
+    ),
+    "WrenchSchedule": (
+        WrenchSchedule,
+        {},
+        {
+            "fn": st.sampled_from([None, _wind, _nan_wind, 3]),
+            "table": st.one_of(
+                st.none(),
+                junk,
+                st.lists(st.lists(st.one_of(real_range(0, 1), any_float), min_size=0, max_size=8), max_size=3),
+            ),
+            "source": sources,
+        },
+    ),
+    "SensorNoise": (
+        SensorNoise,
+        {},
+        {
+            "std_x1": vector(6, real_range(0.0, 0.1)),
+            "std_x2": vector(6, real_range(0.0, 0.1)),
+            "bias_x1": st.one_of(scalar(real_range(-0.1, 0.1)), vector(6, real_range(-0.1, 0.1))),
+            "bias_x2": st.one_of(scalar(real_range(-0.1, 0.1)), vector(6, real_range(-0.1, 0.1))),
+            "source": sources,
+        },
+    ),
+    "ModelMismatch": (
+        ModelMismatch,
+        {},
+        {
+            "mass_factor": scalar(real_range(0.5, 2.0)),
+            "inertia_factor": scalar(real_range(0.5, 2.0)),
+            "source": sources,
+        },
+    ),
+    "RandomWindAndPayload": (
+        RandomWindAndPayload,
+        {},
+        {
+            "max_wind_n": scalar(real_range(0.0, 5.0)),
+            "max_payload_n": scalar(real_range(0.0, 10.0)),
+            "p": scalar(real_range(0.0, 1.0)),
+            "horizon_s": scalar(real_range(0.1, 20.0)),
+            "source": sources,
+        },
+    ),
+    "RandomHoverTask": (
+        RandomHoverTask,
+        {},
+        {
+            "low": vector(3, real_range(-2.0, 1.0)),
+            "high": vector(3, real_range(1.5, 3.0)),
+            "max_yaw_rad": scalar(real_range(0.0, 3.0)),
+            "start_offset_m": scalar(real_range(0.0, 0.5)),
+        },
+    ),
+}
 
 
 def _check_wrapper(base: TiltedHexarotorEnv, name: str, data: st.DataObject) -> None:
@@ -481,18 +547,10 @@ def _check_wrapper(base: TiltedHexarotorEnv, name: str, data: st.DataObject) -> 
             break
 
 
-@pytest.mark.parametrize("name", [n for n in WRAPPERS if n not in WRAPPERS_XFAIL])
+@pytest.mark.parametrize("name", list(WRAPPERS))
 @budget(60)
 @given(data=st.data())
 def test_wrapper_constructors(speeds_env, name, data):
-    _check_wrapper(speeds_env, name, data)
-
-
-@pytest.mark.parametrize("name", sorted(WRAPPERS_XFAIL))
-@XFAIL_WRAPPERS
-@FIRST_FAILURE
-@given(data=st.data())
-def test_wrapper_constructors_pending(speeds_env, name, data):
     _check_wrapper(speeds_env, name, data)
 
 
@@ -512,29 +570,65 @@ policy_common = {
 }
 CONTROLLERS: dict[str, tuple[Callable, dict]] = {
     "PDPolicy": (PDPolicy, {"gains": feedback_gains, **policy_common}),
-    "SMCPolicy": (SMCPolicy, {"gains": st.sampled_from(["default", "bogus", SMCGains(), 3]),
-                              "feedforward": st.one_of(st.booleans(), junk), **policy_common}),
-    "ADRCPolicy": (ADRCPolicy, {"gains": feedback_gains, "observer_gains": st.sampled_from([None, ObserverGains(), 0.03]),
-                                "observer": st.sampled_from(["smeso", "linear", "kalman", None]),
-                                "observer_on_after_s": scalar(real_range(0.0, 5.0)),
-                                "gravity_prior": st.one_of(st.booleans(), junk), **policy_common}),
+    "SMCPolicy": (
+        SMCPolicy,
+        {
+            "gains": st.sampled_from(["default", "bogus", SMCGains(), 3]),
+            "feedforward": st.one_of(st.booleans(), junk),
+            **policy_common,
+        },
+    ),
+    "ADRCPolicy": (
+        ADRCPolicy,
+        {
+            "gains": feedback_gains,
+            "observer_gains": st.sampled_from([None, ObserverGains(), 0.03]),
+            "observer": st.sampled_from(["smeso", "linear", "kalman", None]),
+            "observer_on_after_s": scalar(real_range(0.0, 5.0)),
+            "gravity_prior": st.one_of(st.booleans(), junk),
+            **policy_common,
+        },
+    ),
     "FeedbackGains": (FeedbackGains, {"kp": vector(6, real_range(0.0, 200.0)), "kd": vector(6, real_range(0.0, 50.0))}),
-    "ObserverGains": (ObserverGains, {
-        "eps": scalar(real_range(1e-3, 0.1)), "k": vector(3, real_range(0.0, 0.1)),
-        "coefficients": vector(3, real_range(0.5, 5.0)), "substeps": count_scalar(st.integers(1, 4)),
-        "boundary_layer": scalar(real_range(1e-4, 0.01))}),
-    "SMCGains": (SMCGains, {
-        "kp": vector(6, real_range(0.0, 3000.0)), "kd": vector(6, real_range(0.0, 5000.0)),
-        "lam": vector(6, real_range(0.1, 30.0)), "phi": vector(6, real_range(0.01, 2.0)),
-        "switching": st.sampled_from(["sat", "sign", "tanh", None])}),
-    "SMESO": (SMESO, {"gains": st.sampled_from([None, ObserverGains(), "x"]), "dt": scalar(real_range(1e-4, 0.05)),
-                      "n_channels": count_scalar(st.integers(1, 12)),
-                      "angle_channels": st.one_of(st.just((3, 4, 5)), st.lists(st.integers(-2, 8), max_size=3), junk)}),
-    "LinearESO": (LinearESO, {"gains": st.sampled_from([None, ObserverGains(), "x"]), "dt": scalar(real_range(1e-4, 0.05)),
-                              "n_channels": count_scalar(st.integers(1, 12)),
-                              "angle_channels": st.one_of(st.just((3, 4, 5)), st.lists(st.integers(-2, 8), max_size=3))}),
-}  # fmt: skip
-CONTROLLERS_XFAIL: set[str] = set()
+    "ObserverGains": (
+        ObserverGains,
+        {
+            "eps": scalar(real_range(1e-3, 0.1)),
+            "k": vector(3, real_range(0.0, 0.1)),
+            "coefficients": vector(3, real_range(0.5, 5.0)),
+            "substeps": count_scalar(st.integers(1, 4)),
+            "boundary_layer": scalar(real_range(1e-4, 0.01)),
+        },
+    ),
+    "SMCGains": (
+        SMCGains,
+        {
+            "kp": vector(6, real_range(0.0, 3000.0)),
+            "kd": vector(6, real_range(0.0, 5000.0)),
+            "lam": vector(6, real_range(0.1, 30.0)),
+            "phi": vector(6, real_range(0.01, 2.0)),
+            "switching": st.sampled_from(["sat", "sign", "tanh", None]),
+        },
+    ),
+    "SMESO": (
+        SMESO,
+        {
+            "gains": st.sampled_from([None, ObserverGains(), "x"]),
+            "dt": scalar(real_range(1e-4, 0.05)),
+            "n_channels": count_scalar(st.integers(1, 12)),
+            "angle_channels": st.one_of(st.just((3, 4, 5)), st.lists(st.integers(-2, 8), max_size=3), junk),
+        },
+    ),
+    "LinearESO": (
+        LinearESO,
+        {
+            "gains": st.sampled_from([None, ObserverGains(), "x"]),
+            "dt": scalar(real_range(1e-4, 0.05)),
+            "n_channels": count_scalar(st.integers(1, 12)),
+            "angle_channels": st.one_of(st.just((3, 4, 5)), st.lists(st.integers(-2, 8), max_size=3)),
+        },
+    ),
+}
 
 
 def _check_controller(name: str, data: st.DataObject) -> None:
@@ -548,18 +642,10 @@ def _check_controller(name: str, data: st.DataObject) -> None:
         assert_finite(action, "action")
 
 
-@pytest.mark.parametrize("name", [n for n in CONTROLLERS if n not in CONTROLLERS_XFAIL])
+@pytest.mark.parametrize("name", list(CONTROLLERS))
 @budget(80)
 @given(data=st.data())
 def test_controller_constructors(name, data):
-    _check_controller(name, data)
-
-
-@pytest.mark.parametrize("name", sorted(CONTROLLERS_XFAIL))
-@XFAIL_CONTROLLERS
-@FIRST_FAILURE
-@given(data=st.data())
-def test_controller_constructors_pending(name, data):
     _check_controller(name, data)
 
 
@@ -583,7 +669,6 @@ episode_starts = st.one_of(
     st.none(), st.booleans(), st.lists(st.booleans(), max_size=3), st.just(np.array([True, False])), junk
 )
 POLICIES = [(n, m) for n in ("PDPolicy", "SMCPolicy", "ADRCPolicy") for m in ("speeds", "wrench")]
-PREDICT_XFAIL: set[tuple[str, str]] = set()
 
 
 def _check_predict(name: str, mode: str, obs: Any, episode_start: Any) -> None:
@@ -596,18 +681,10 @@ def _check_predict(name: str, mode: str, obs: Any, episode_start: Any) -> None:
             assert np.all((action >= 0) & (action <= NOMINAL.omega_max)), f"speeds outside [0, omega_max]: {action}"
 
 
-@pytest.mark.parametrize(("name", "mode"), [p for p in POLICIES if p not in PREDICT_XFAIL])
+@pytest.mark.parametrize(("name", "mode"), list(POLICIES))
 @budget(150)
 @given(obs=observations, episode_start=episode_starts)
 def test_controller_predict(name, mode, obs, episode_start):
-    _check_predict(name, mode, obs, episode_start)
-
-
-@pytest.mark.parametrize(("name", "mode"), sorted(PREDICT_XFAIL))
-@XFAIL_CONTROLLERS
-@FIRST_FAILURE
-@given(obs=observations, episode_start=episode_starts)
-def test_controller_predict_pending(name, mode, obs, episode_start):
     _check_predict(name, mode, obs, episode_start)
 
 

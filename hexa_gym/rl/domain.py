@@ -15,9 +15,10 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.envs.initial_state import GROUND_CLEARANCE
+from hexa_gym.params import GROUND_CLEARANCE
 from hexa_gym.protocol import State
 from hexa_gym.trajectories import Hover, Lemniscate, SetPoint
+from hexa_gym.validation import MAX_FORCE_N, check_range, check_vector3
 from hexa_gym.vector.wrappers.base import VectorDisturbance
 from hexa_gym.wrappers.base import WrenchWrapper
 
@@ -25,6 +26,10 @@ Array = NDArray[np.float64]
 
 HOVER_LOW_M, HOVER_HIGH_M = np.array([-1.0, -1.0, 1.0]), np.array([1.0, 1.0, 3.0])
 """The box the set points are drawn in, m (that of :class:`RandomHoverTask`)."""
+
+
+MAX_BOX_M = 1e3
+"""Largest coordinate and start offset, m, of a random hover box (beyond it, a units mistake)."""
 
 
 class RandomHoverTask(gym.Wrapper):
@@ -43,11 +48,20 @@ class RandomHoverTask(gym.Wrapper):
         start_offset_m: float = 0.3,
     ) -> None:
         super().__init__(env)
-        self.low, self.high = np.asarray(low, float), np.asarray(high, float)
-        if self.low.shape != (3,) or self.high.shape != (3,) or np.any(self.low > self.high):
+        self.low = check_vector3("low", low, "m", bound=MAX_BOX_M)
+        self.high = check_vector3("high", high, "m", bound=MAX_BOX_M)
+        if np.any(self.low > self.high):
             raise ValueError(f"low and high must be 3 numbers each with low <= high, got {low!r}, {high!r}")
-        self.max_yaw_rad = float(max_yaw_rad)
-        self.start_offset_m = float(start_offset_m)
+        self.max_yaw_rad = check_range("max_yaw_rad", max_yaw_rad, 0.0, math.pi, "rad")
+        self.start_offset_m = check_range("start_offset_m", start_offset_m, 0.0, MAX_BOX_M, "m")
+        # every start must be a legal start of the env: inside its bounds and above the ground
+        bounds = np.asarray(getattr(self.env.unwrapped, "bounds", np.full((3, 2), (-np.inf, np.inf))), float)
+        lo, hi = self.low - self.start_offset_m, self.high + self.start_offset_m
+        if np.any(lo < bounds[:, 0]) or np.any(hi > bounds[:, 1]) or lo[2] < GROUND_CLEARANCE:
+            raise ValueError(
+                f"low, high and start_offset_m put starts in [{lo.tolist()}, {hi.tolist()}] m, outside the env's "
+                f"bounds {bounds.tolist()} or below the ground ({GROUND_CLEARANCE} m)"
+            )
 
     def draw(self, rng: np.random.Generator) -> tuple[Array, Array, Array]:
         """One episode's set point and start from ``rng``: see :func:`draw_hover_task`."""
@@ -176,11 +190,10 @@ def wind_payload_force(t: ArrayLike, ep: WindPayloadEpisode) -> Array:
 
 
 def _check_wind_payload(max_wind_n: float, max_payload_n: float, p: float, horizon_s: float) -> None:
-    for name, v in (("max_wind_n", max_wind_n), ("max_payload_n", max_payload_n), ("horizon_s", horizon_s)):
-        if not (math.isfinite(v) and v >= 0):
-            raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
-    if not 0.0 <= p <= 1.0:
-        raise ValueError(f"p must be in [0, 1], got {p!r}")
+    check_range("max_wind_n", max_wind_n, 0.0, MAX_FORCE_N, "N")
+    check_range("max_payload_n", max_payload_n, 0.0, MAX_FORCE_N, "N")
+    check_range("horizon_s", horizon_s, 1.0, 1e6, "s")  # windows last at least 1 s
+    check_range("p", p, 0.0, 1.0)
 
 
 class RandomWindAndPayload(WrenchWrapper):

@@ -36,6 +36,9 @@ with mkdocs_gen_files.open("reference/SUMMARY.md", "w") as fd:
 RESULTS = ROOT / "results"
 with mkdocs_gen_files.open("report.md", "w") as fd:
     fd.write((RESULTS / "report.md").read_text())
-for png in sorted((RESULTS / "figures").glob("*.png")):
-    with mkdocs_gen_files.open(f"figures/{png.name}", "wb") as fd:
-        fd.write(png.read_bytes())
+# the figures and data it links to: its own figures/ and the companion studies' folders beside it
+for path in sorted(
+    [*(RESULTS / "figures").glob("*.png"), *(RESULTS / "sensing").rglob("*.*"), *(RESULTS / "robustness").glob("*.*")]
+):
+    with mkdocs_gen_files.open(path.relative_to(RESULTS).as_posix(), "wb") as fd:
+        fd.write(path.read_bytes())

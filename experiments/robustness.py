@@ -137,6 +137,11 @@ def run_job(grid: str, controller: str, airframes: int, cells: int, duration: fl
     }
 
 
+def _run_item(item: tuple) -> dict:
+    """:func:`run_job` on one ``(grid, controller, airframes, cells, duration, seed)`` tuple (a Ray task)."""
+    return run_job(*item)
+
+
 def cell_maps(job: dict, cells: int) -> tuple[np.ndarray, np.ndarray]:
     """(crash rate, median RMS of survivors) per cell, shape (cells, cells) indexed [iy, ix]."""
     crash = np.full((cells, cells), np.nan)
@@ -193,7 +198,12 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=5.0, help="episode length in s (default 5)")
     parser.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS)
     parser.add_argument("--grids", nargs="+", default=list(GRIDS), choices=list(GRIDS))
-    parser.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    parser.add_argument("--workers", type=int, default=2, help="processes, or CPUs of a local Ray (default 2)")
+    parser.add_argument(
+        "--backend", choices=("processes", "ray"), default="processes",
+        help="local processes (default) or Ray: each grid x controller batch of airframes is one Ray task",
+    )  # fmt: skip
+    parser.add_argument("--address", metavar="HOST:PORT", help="join the Ray cluster there (implies --backend ray)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--replot", action="store_true", help="only redraw the PNGs from DIR/robustness.json")
     args = parser.parse_args()
@@ -211,15 +221,27 @@ def main() -> None:
     t0 = time.perf_counter()
     jobs = [(g, c) for g in args.grids for c in args.controllers]
     results: dict[tuple[str, str], dict] = {}
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        futures = {
-            pool.submit(run_job, g, c, args.airframes, args.cells, args.duration, args.seed): (g, c) for g, c in jobs
-        }
-        for fut in tqdm(as_completed(futures), total=len(futures), desc="maps (grid x controller)", unit="map"):
-            results[futures[fut]] = fut.result()
+    if args.address or args.backend == "ray":
+        from hexa_gym.evaluation.ray_backend import ray_map  # needs the ray extra (it says so if missing)
+
+        items = [(g, c, args.airframes, args.cells, args.duration, args.seed) for g, c in jobs]
+        done = ray_map(_run_item, items, workers=args.workers, address=args.address)
+        for k, result in tqdm(done, total=len(items), desc="maps (grid x controller, ray)", unit="map"):
+            if isinstance(result, BaseException):
+                raise RuntimeError(f"the Ray task for {jobs[k]} failed: {result}") from result
+            results[jobs[k]] = result
+    else:
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            futures = {
+                pool.submit(run_job, g, c, args.airframes, args.cells, args.duration, args.seed): (g, c)
+                for g, c in jobs
+            }
+            for fut in tqdm(as_completed(futures), total=len(futures), desc="maps (grid x controller)", unit="map"):
+                results[futures[fut]] = fut.result()
     wall = time.perf_counter() - t0
     record = {"airframes": args.airframes, "cells": args.cells, "duration_s": args.duration, "seed": args.seed}
-    record.update({"wall_s": round(wall, 1), "workers": args.workers, "grids": {}})
+    backend = "ray" if args.address or args.backend == "ray" else "processes"
+    record.update({"wall_s": round(wall, 1), "workers": args.workers, "backend": backend, "grids": {}})
     for g in args.grids:
         ax_x, ax_y = GRIDS[g]
         maps = {c: cell_maps(results[(g, c)], args.cells) for c in args.controllers}

@@ -5,6 +5,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -20,3 +22,19 @@ def test_robustness_writes_maps(tmp_path):
     assert len(pd["crash_rate_map"]) == 2 and pd["crash_rate"] == 0.0  # 0.2 s of hover: nobody crashes
     assert 0.0 < pd["median_rms_m"] < 0.05
     assert (tmp_path / "robustness_mass_inertia.png").stat().st_size > 10_000
+
+
+def test_robustness_on_ray_gives_the_processes_maps(tmp_path):
+    """Issue 13: the same flag for robustness.py; each grid x controller batch is one Ray task, same numbers."""
+    pytest.importorskip("ray")
+    args = ["--airframes", "8", "--cells", "2", "--duration", "0.2", "--controllers", "pd", "--grids", "mass_inertia",
+            "--workers", "1"]  # fmt: skip
+    for backend in ("processes", "ray"):
+        subprocess.run(
+            [sys.executable, str(ROOT / "experiments" / "robustness.py"), "--out", str(tmp_path / backend), *args,
+             "--backend", backend],
+            check=True, capture_output=True, text=True, timeout=300,
+        )  # fmt: skip
+    procs, ray = (json.loads((tmp_path / b / "robustness.json").read_text()) for b in ("processes", "ray"))
+    assert ray["backend"] == "ray" and procs["backend"] == "processes"
+    assert ray["grids"] == procs["grids"]

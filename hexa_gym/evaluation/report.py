@@ -313,6 +313,17 @@ def write_report(
     lines += ["", "## Figures", ""]
     for f in figures:
         lines.append(f"![{f.stem}](figures/{f.name})")
+    lines += ["", "## Companion studies (other scripts, their own folders beside this report)", "",
+              "- **Observer bandwidth against sensor noise** (the tuning rule behind the realistic cases): "
+              "[`sensing/figures/eps_tradeoff.png`](sensing/figures/eps_tradeoff.png), predicted RMS error against "
+              "eps for several noise levels with simulated points on top; `python experiments/sensing_tradeoff.py "
+              "--out results/sensing`.",
+              "- **Monte Carlo robustness maps** (1000 airframes per grid and controller, crash rate and RMS error): "
+              "[(mass, inertia)](robustness/robustness_mass_inertia.png), "
+              "[(tilt, k_f)](robustness/robustness_tilt_kf.png), "
+              "[(wind amplitude, sensor noise)](robustness/robustness_wind_noise.png), numbers in "
+              "[`robustness/robustness.json`](robustness/robustness.json); "
+              "`python experiments/robustness.py --out results/robustness`."]  # fmt: skip
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

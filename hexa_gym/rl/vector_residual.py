@@ -45,6 +45,8 @@ class VectorResidualWrapper(VectorWrapper):
     config:
         :class:`ResidualConfig`.
 
+    Notes
+    -----
     Spaces: observation ``Box(-clip, clip, (N, 21))`` float32, action ``Box(-scale, scale, (N, 6))`` in N and
     N m (world force, body torque); put ``gymnasium.wrappers.vector.RescaleAction(env, -1, 1)`` outside it for
     an RL library. Reward: the inner rewards' sum minus ``config.action_penalty * mean((residual / scale)^2)``.

@@ -162,6 +162,28 @@ def combine(allocator: Allocator, base_speeds: ArrayLike, residual: ArrayLike, e
     return residual_speeds(allocator, base_speeds, residual, euler)
 
 
+def residual_parts(
+    who: str, env: Any, observation_space: Any, base: Any | None, config: ResidualConfig | None
+) -> tuple[Any, ResidualConfig, Allocator]:
+    """Check ``env`` for a residual wrapper named ``who`` and return its ``(base, config, allocator)``.
+
+    The env must take rotor speeds and give the 30-float observation (``observation_space`` is one env's);
+    ``base`` defaults to ``PDPolicy.from_env(env)`` and must have an SB3-style ``predict``.
+    """
+    unwrapped = env.unwrapped
+    if getattr(unwrapped, "action_mode", "speeds") != "speeds":
+        raise ValueError(f"{who} needs an env with action_mode='speeds'")
+    if getattr(observation_space, "shape", None) != (OBS_SIZE,):
+        raise ValueError(f"the env's observation must have shape ({OBS_SIZE},), got {observation_space}")
+    if base is None:
+        from hexa_gym.controllers import PDPolicy
+
+        base = PDPolicy.from_env(env)
+    if not callable(getattr(base, "predict", None)):
+        raise TypeError(f"base must have an SB3-style predict(obs) method, got {type(base).__name__}")
+    return base, config or ResidualConfig(), Allocator(unwrapped.params)
+
+
 class ResidualActionWrapper(gym.Wrapper):
     """Learn a residual on top of ``base``: the wrapped env's action is the residual wrench.
 
@@ -201,19 +223,9 @@ class ResidualActionWrapper(gym.Wrapper):
     def __init__(self, env: gym.Env, base: Any | None = None, config: ResidualConfig | None = None) -> None:
         super().__init__(env)
         unwrapped = env.unwrapped
-        if getattr(unwrapped, "action_mode", "speeds") != "speeds":
-            raise ValueError("ResidualActionWrapper needs an env with action_mode='speeds'")
-        if getattr(env.observation_space, "shape", None) != (OBS_SIZE,):
-            raise ValueError(f"the env's observation must have shape ({OBS_SIZE},), got {env.observation_space}")
-        if base is None:
-            from hexa_gym.controllers import PDPolicy
-
-            base = PDPolicy.from_env(env)
-        if not callable(getattr(base, "predict", None)):
-            raise TypeError(f"base must have an SB3-style predict(obs) method, got {type(base).__name__}")
-        self.base = base
-        self.config = config or ResidualConfig()
-        self.allocator = Allocator(unwrapped.params)
+        self.base, self.config, self.allocator = residual_parts(
+            "ResidualActionWrapper", env, env.observation_space, base, config
+        )
         self.features = ResidualFeatures(self.config)
         self._scale = np.array(self.config.scale)
         self._dt = self.config.repeat * float(unwrapped.control_dt)

@@ -23,10 +23,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.allocation import Allocator
 from hexa_gym.observation import EULER, OBS_SIZE
 from hexa_gym.rl.features import N_FEATURES, applied_residual, leaky_integral, residual_features, residual_speeds
-from hexa_gym.rl.residual import ResidualConfig
+from hexa_gym.rl.residual import ResidualConfig, residual_parts
 
 Array = NDArray[np.float64]
 
@@ -57,21 +56,11 @@ class VectorResidualWrapper(VectorWrapper):
             raise TypeError(f"env must be a gymnasium.vector.VectorEnv, got {type(env).__name__}")
         super().__init__(env)
         unwrapped = env.unwrapped
-        if getattr(unwrapped, "action_mode", "speeds") != "speeds":
-            raise ValueError("VectorResidualWrapper needs an env with action_mode='speeds'")
-        if getattr(env.single_observation_space, "shape", None) != (OBS_SIZE,):
-            raise ValueError(f"the env's observation must have shape ({OBS_SIZE},), got {env.single_observation_space}")
+        self.base, self.config, self.allocator = residual_parts(
+            "VectorResidualWrapper", env, env.single_observation_space, base, config
+        )
         if env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP) != AutoresetMode.NEXT_STEP:
             raise ValueError(f"the env must autoreset in the next step, got {env.metadata.get('autoreset_mode')}")
-        if base is None:
-            from hexa_gym.controllers import PDPolicy
-
-            base = PDPolicy.from_env(env)
-        if not callable(getattr(base, "predict", None)):
-            raise TypeError(f"base must have an SB3-style predict(obs) method, got {type(base).__name__}")
-        self.base = base
-        self.config = config or ResidualConfig()
-        self.allocator = Allocator(unwrapped.params)
         self._scale = np.array(self.config.scale)
         self._dt = self.config.repeat * float(unwrapped.control_dt)
         n = self.num_envs

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import math
-import operator
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from hexa_gym.protocol import State
-from hexa_gym.validation import check_finite, check_nonnegative, check_range
+from hexa_gym.validation import check_finite, check_nonnegative, check_range, integer
 from hexa_gym.wrappers.base import Array, DisturbanceWrapper
 
 
@@ -64,14 +63,7 @@ class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
         )
         DisturbanceWrapper.__init__(self, env, source)
         n = len(np.asarray(self.base.rotor_effectiveness))
-        if isinstance(rotor, bool | np.bool_):
-            raise TypeError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}")
-        try:
-            index = operator.index(rotor)
-        except TypeError:
-            raise TypeError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}") from None
-        if not 0 <= index < n:
-            raise ValueError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}")
+        index = integer("rotor", rotor, 0, n - 1)
         self.rotor = index
         self.fraction = check_range("fraction", fraction, 0.0, 1.0)
         self._start = check_finite("start", start, "s")

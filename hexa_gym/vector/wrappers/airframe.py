@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import math
-import operator
 
 import numpy as np
 from gymnasium.vector import VectorEnv
 from numpy.typing import NDArray
 
+from hexa_gym.validation import integer
 from hexa_gym.vector.wrappers.base import VectorDisturbance
 from hexa_gym.wrappers.base import check_finite, check_nonnegative
 from hexa_gym.wrappers.randomization import check_randomizable, randomize_params, relative_ranges
@@ -74,14 +74,7 @@ class VectorMotorFault(VectorDisturbance):
     ) -> None:
         super().__init__(env, source)
         n = self.env.unwrapped.params.n_rotors
-        if isinstance(rotor, bool | np.bool_):
-            raise TypeError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}")
-        try:
-            index = operator.index(rotor)
-        except TypeError:
-            raise TypeError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}") from None
-        if not 0 <= index < n:
-            raise ValueError(f"rotor must be an integer in [0, {n - 1}], got {rotor!r}")
+        index = integer("rotor", rotor, 0, n - 1)
         f = check_finite("fraction", fraction)
         if not 0.0 <= f <= 1.0:
             raise ValueError(f"fraction must be in [0, 1], got {fraction!r}")

@@ -47,7 +47,7 @@ def _period(n: int) -> np.ndarray:
 
 def max_speed(lem: Lemniscate, n: int = 4096) -> float:
     """Largest speed in m/s of ``lem`` at full path speed (``n`` samples over one period, including climb)."""
-    return float(max(np.hypot(np.hypot(*(lem.planar_shape(x)[1] * lem.omega)), lem.b) for x in _period(n)))
+    return float(np.max(np.hypot(np.hypot(*(lem.planar_shape(_period(n))[1] * lem.omega)), lem.b)))
 
 
 def max_acceleration(lem: Lemniscate, n: int = 4096) -> float:
@@ -55,7 +55,7 @@ def max_acceleration(lem: Lemniscate, n: int = 4096) -> float:
 
     Eq. 40 with the paper's f_t = 0.5 Hz and a = 1.4 m gives about 41 m/s^2 (docs/paper-notes.md#e8).
     """
-    return float(max(np.hypot(*(lem.planar_shape(x)[2] * lem.omega**2)) for x in _period(n)))
+    return float(np.max(np.hypot(*(lem.planar_shape(_period(n))[2] * lem.omega**2))))
 
 
 def lemniscate_feasibility(lem: Lemniscate, params: HexarotorParams | None = None) -> Feasibility:

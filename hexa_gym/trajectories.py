@@ -16,9 +16,8 @@ from numpy.typing import ArrayLike, NDArray
 from hexa_gym import feasibility
 from hexa_gym.feasibility import Feasibility  # re-exported: it used to live here
 from hexa_gym.kinematics import wrap_angle
-from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
+from hexa_gym.params import HexarotorParams
 from hexa_gym.validation import (
-    integer,
     positive,
     real,
     real_array,
@@ -26,9 +25,6 @@ from hexa_gym.validation import (
 )
 
 Array = NDArray[np.float64]
-
-MAX_LOOPS = 10**6
-"""Largest number of lemniscate periods :func:`paper_flight` accepts."""
 
 
 @dataclass(frozen=True)
@@ -276,8 +272,10 @@ class Lemniscate:
         g, dg, ddg = self._ramp_in(T - t)
         return g_end - g, dg, -ddg
 
-    def planar_shape(self, theta: float) -> tuple[Array, Array, Array]:
-        """Planar shape (x, y) of eq. 40 at angle ``theta`` and its first two derivatives in theta (m, m/rad, m/rad^2)."""
+    def planar_shape(self, theta: float | Array) -> tuple[Array, Array, Array]:
+        """Planar shape (x, y) of eq. 40 at angle ``theta`` and its first two derivatives in theta (m, m/rad, m/rad^2).
+
+        ``theta`` (rad) may be an array of n angles: each result then has shape (2, n)."""
         s, c = np.sin(theta), np.cos(theta)
         s2, c2 = np.sin(2.0 * theta), np.cos(2.0 * theta)
         D, dD, ddD = 1.0 + s * s, s2, 2.0 * c2
@@ -345,7 +343,7 @@ class Piecewise:
     """Play trajectories one after another: ``segments = [(t_start, trajectory), ...]``.
 
     Each trajectory is sampled with the *global* time, so build segments with their own ``t0``
-    (as :func:`paper_flight` does). The segment with the largest ``t_start <= t`` is used.
+    (as :class:`hexa_gym.evaluation.flight.PaperFlight` does). The segment with the largest ``t_start <= t`` is used.
     """
 
     def __init__(self, segments: list[tuple[float, Trajectory]], total_duration: float | None = None) -> None:
@@ -368,54 +366,3 @@ class Piecewise:
 
     def __repr__(self) -> str:
         return f"Piecewise({list(zip(self.starts.tolist(), self.segments))})"
-
-
-def paper_flight(
-    a: float = 1.4,
-    b: float = 0.2,
-    f_t: float = 0.08,
-    loops: int = 1,
-    origin_xy: ArrayLike = (0.0, 0.0),
-    takeoff_height: float = 1.0,
-    ground_z: float = GROUND_CLEARANCE,
-    takeoff_s: float = 4.0,
-    goto_s: float = 4.0,
-    ramp_s: float = 2.0,
-    hover_s: float = 5.0,
-) -> Piecewise:
-    """The paper's tracking case (section 5.1): take off, go to the start, fly eq. 40, hover.
-
-    1. Take off from ``(x0, y0, ground_z)`` to ``takeoff_height`` (minimum jerk, ``takeoff_s``);
-       ``ground_z`` = :data:`hexa_gym.params.GROUND_CLEARANCE` (0.1 m) is where the env rests the centre
-       of mass on the ground.
-    2. Go to the lemniscate's start ``(x0 + a, y0, takeoff_height)`` (minimum jerk, ``goto_s``).
-    3. Fly ``loops`` periods of the lemniscate (duration ``loops / f_t + ramp_s``), with smooth
-       ``ramp_s`` start and stop, climbing at ``b`` m/s.
-    4. Hover at its end point (``hover_s``, then forever).
-
-    The default f_t = 0.08 Hz is flyable (peak 1.05 m/s^2; docs/paper-notes.md#e8); pass ``f_t=0.5`` for the
-    paper's stress case. :attr:`Piecewise.total_duration` gives the flight length in s.
-    """
-    x0, y0 = real_array("origin_xy", origin_xy, (2,)).tolist()
-    ground_z = real("ground_z", ground_z, "a finite number (m)")
-    takeoff_height = real("takeoff_height", takeoff_height, "a finite number (m)")
-    ground = np.array([x0, y0, ground_z, 0.0, 0.0, 0.0])
-    up = np.array([x0, y0, takeoff_height, 0.0, 0.0, 0.0])
-    t1 = _check_time("takeoff_s", takeoff_s, allow_zero=False)
-    t2 = t1 + _check_time("goto_s", goto_s, allow_zero=False)
-    loops = integer("loops", loops, 1, MAX_LOOPS)
-    lem_T = loops / f_t + _check_time("ramp_s", ramp_s)
-    lem = Lemniscate(a, b, f_t, origin=(x0, y0, takeoff_height), t0=t2, duration=lem_T, ramp=ramp_s)
-    start = lem.start_pose
-    t3 = t2 + lem_T
-    end = lem.sample(t3).pose
-    flight = Piecewise(
-        [
-            (0.0, SetPoint(up, start=ground, duration=takeoff_s, t0=0.0)),
-            (t1, SetPoint(start, start=up, duration=goto_s, t0=t1)),
-            (t2, lem),
-            (t3, Hover(end)),
-        ],
-        total_duration=t3 + _check_time("hover_s", hover_s),
-    )
-    return flight

@@ -15,7 +15,7 @@ import pytest
 from hexa_gym.evaluation.cli import COMPLETE, main
 
 TINY = ["--quick", "--scenarios", "paper_smc_comparison", "--policies", "pd", "--seeds", "0", "--no-progress"]
-"""One quick run (7 simulated s of PD)."""
+"""One quick run (4 simulated s of PD)."""
 
 
 @pytest.fixture
@@ -32,6 +32,9 @@ def no_sweep(monkeypatch):
         (["--scenarios", ",", " "], "--scenarios got no names"),
         (["--policies", ""], "--policies got no names"),
         (["--workers", "0"], "--workers must be >= 1"),
+        (["--time-scale", "0"], "time_scale must be a number in (0, 1]"),
+        (["--time-scale", "nan"], "time_scale must be a number in (0, 1]"),
+        (["--quick", "--time-scale", "0.5"], "not allowed with argument"),
         (["--address", "127.0.0.1:notaport"], "must look like HOST:PORT"),
         (["--backend", "processes", "--address", "127.0.0.1:6379"], "--address joins a Ray cluster"),
     ],
@@ -162,6 +165,7 @@ def test_quick_without_out_keeps_results_untouched(tmp_path, monkeypatch, capsys
 def test_a_lost_worker_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
     from hexa_gym.evaluation import runner
     from hexa_gym.evaluation.runner import Job, run_sweep
+    from hexa_gym.evaluation.scenario import QUICK_TIME_SCALE
 
     real = runner._process_map
 
@@ -170,7 +174,7 @@ def test_a_lost_worker_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
             yield k, (RuntimeError("worker died") if jobs[k].seed == 1 else outcome)
 
     monkeypatch.setattr(runner, "_process_map", one_lost)
-    jobs = [Job("paper_smc_comparison", "pd", s, True, str(tmp_path / "logs")) for s in (0, 1)]
+    jobs = [Job("paper_smc_comparison", "pd", s, QUICK_TIME_SCALE, str(tmp_path / "logs")) for s in (0, 1)]
     runs, walls = run_sweep(jobs, workers=1, progress=False)
     assert [r["seed"] for r in runs] == [0, 1]
     assert runs[0]["metrics"]["crashed"] is False

@@ -1,4 +1,4 @@
-"""The comparison end to end: scenarios, the runner, the CLI's checks and its outputs (--quick)."""
+"""The comparison end to end: scenarios, the runner, the CLI's checks and its outputs (--quick: time scale 0.2)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from hexa_gym.evaluation import POLICIES, SCENARIO_NAMES, Job, PolicySpec, RunLog, get_scenario, run_one
 from hexa_gym.evaluation.cli import main
 from hexa_gym.evaluation.metrics import METRIC_UNITS
-from hexa_gym.evaluation.scenarios import flyable_frequency
+from hexa_gym.evaluation.scenarios import QUICK_TIME_SCALE, flyable_frequency
 
 EXPECTED_SCENARIOS = {
     "paper_tracking", "paper_tracking_stress", "paper_wind_shear", "paper_wind_blow", "paper_payload",
@@ -119,18 +119,21 @@ class _Raiser:
 @pytest.mark.parametrize("policy, reason", [(_Dropper, "ground_impact"), (_Raiser, "error")])
 def test_a_crashing_policy_is_recorded_not_raised(policy, reason, tmp_path, monkeypatch):
     monkeypatch.setitem(POLICIES, "bad", PolicySpec("bad", "test", 250, lambda env, on: policy()))
-    entry = run_one(Job("paper_smc_comparison", "bad", 0, quick=True, log_dir=str(tmp_path)))
+    entry = run_one(Job("paper_smc_comparison", "bad", 0, QUICK_TIME_SCALE, log_dir=str(tmp_path)))
     m = entry["metrics"]
     assert m["crashed"] is True and m["crash_reason"] == reason
-    assert m["crash_time_s"] is not None and m["crash_time_s"] < 7.0
+    assert (
+        m["crash_time_s"] is not None
+        and m["crash_time_s"] < get_scenario("paper_smc_comparison", quick=True).duration_s
+    )
     log = RunLog.load(tmp_path / "paper_smc_comparison__bad__seed0.npz")
     assert log.crashed and (reason != "error" or "policy blew up" in log.error)
 
 
 def test_run_logs_truth_not_the_noisy_measurement(tmp_path):
-    entry = run_one(Job("sensor_noise", "pd", 1, quick=True, log_dir=str(tmp_path)))
+    entry = run_one(Job("sensor_noise", "pd", 1, QUICK_TIME_SCALE, log_dir=str(tmp_path)))
     log = RunLog.load(tmp_path / entry["log"].split("/")[-1])
-    assert len(log) == round(get_scenario("sensor_noise", True).duration_s * 250)
+    assert len(log) == round(get_scenario("sensor_noise", quick=True).duration_s * 250)
     # the truth is smooth: finite differences of the logged position match the logged velocity
     dpos = np.diff(log.x1[:, :3], axis=0) / 0.004
     np.testing.assert_allclose(dpos[200:], log.x2[201:, :3], atol=0.05)
@@ -151,6 +154,15 @@ def test_quick_sweep_writes_every_output_and_is_reproducible(tmp_path):
         assert {"scenario", "policy", "seed", "metrics"} <= set(run)
         assert DOCUMENTED_KEYS <= set(run["metrics"]) and set(run["metrics"]) == set(METRIC_UNITS)
         assert (out1 / run["log"]).is_file()
+    # the short versions still show the paper's physics
+    m = {(r["scenario"], r["policy"]): r["metrics"] for r in summary["runs"]}
+    weight_n = 2.1 * 9.81  # the SMESO carries the weight: no gravity compensation (docs/paper-notes.md#e6)
+    assert m["paper_wind_shear", "adrc"]["estimate_weight_n"] == pytest.approx(-weight_n, rel=0.01)
+    assert m["model_mismatch", "adrc"]["estimate_weight_n"] == pytest.approx(-1.2 * weight_n, rel=0.01)  # mass +20 %
+    # SMC's boundary layer leaves g phi / (K_z Lambda_z) = 9.81 * 1 / (20 * 10) m in z; ADRC about 0 (E10)
+    assert m["paper_smc_comparison", "smc"]["steady_state_position_error_m"] == pytest.approx(0.049, rel=0.2)
+    assert m["paper_smc_comparison", "adrc"]["steady_state_position_error_m"] < 0.005
+    assert m["paper_tracking", "adrc"]["window_max_position_error_m"] < 0.03  # the paper's 3 cm, at the same peak
     report = (out1 / "report.md").read_text()
     for case in ("paper_tracking", "paper_wind_shear", "paper_wind_blow", "paper_payload", "paper_smc_comparison"):
         assert f"### `{case}`" in report

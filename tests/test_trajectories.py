@@ -17,7 +17,6 @@ from hexa_gym.trajectories import (
     Trajectory,
     YawSetPoint,
     minimum_jerk,
-    paper_flight,
 )
 
 
@@ -101,19 +100,6 @@ def test_yaw_set_point_and_hover() -> None:
     assert isinstance(traj.sample(0.0), Reference)
 
 
-def test_paper_flight_is_continuous() -> None:
-    flight = paper_flight(f_t=0.08)
-    assert flight.total_duration == pytest.approx(4 + 4 + 1 / 0.08 + 2 + 5)
-    t = np.arange(0.0, flight.total_duration, 0.004)
-    poses = np.array([flight.sample(s).pose for s in t])
-    vel = np.array([flight.sample(s).velocity for s in t])
-    assert np.max(np.abs(np.diff(poses, axis=0))) < 0.01  # no jumps in pose
-    assert np.max(np.abs(np.diff(vel, axis=0))) < 0.01  # nor in velocity
-    assert_allclose(poses[0], [0, 0, 0.1, 0, 0, 0])
-    assert_allclose(flight.sample(8.0).pose, [1.4, 0, 1.0, 0, 0, 0], atol=1e-12)  # start of eq. 40
-    assert_allclose(vel[-1], 0.0, atol=1e-12)
-
-
 @pytest.mark.parametrize(
     ("factory", "match"),
     [
@@ -139,10 +125,8 @@ def test_bad_input(factory, match: str) -> None:
         (lambda: SetPoint("abc"), TypeError, "^pose must hold real numbers"),
         (lambda: SetPoint((0, 0, math.nan)), ValueError, "^pose must be 3 finite numbers"),
         (lambda: SetPoint((0, 0, 1), duration="2"), TypeError, "^duration must be a finite number >= 0 s"),
-        (lambda: paper_flight(loops=True), TypeError, "^loops must be an integer"),
-        (lambda: paper_flight(origin_xy=(0, 0, 0)), ValueError, r"^origin_xy must have shape \(2,\)"),
     ],
-    ids=["a-str", "yaw-complex", "pose-str", "pose-nan", "duration-str", "loops-bool", "origin-shape"],
+    ids=["a-str", "yaw-complex", "pose-str", "pose-nan", "duration-str"],
 )
 def test_non_numbers_are_named(factory, error, match: str) -> None:
     with pytest.raises(error, match=match):
@@ -152,4 +136,3 @@ def test_non_numbers_are_named(factory, error, match: str) -> None:
 def test_numpy_scalars_are_numbers() -> None:
     lem = Lemniscate(a=np.float32(1.4), f_t=np.float64(0.08), duration=np.int64(20))
     assert (lem.a, lem.duration) == (pytest.approx(1.4), 20.0)
-    assert paper_flight(loops=np.int64(2)).total_duration == pytest.approx(4 + 4 + 2 / 0.08 + 2 + 5)

@@ -4,11 +4,13 @@
 
     python experiments/compare.py                                  # every scenario x policy
     python experiments/compare.py --scenarios paper_wind_shear paper_smc_comparison --policies adrc smc
-    python experiments/compare.py --quick                          # shortened durations, into runs/quick/
+    python experiments/compare.py --quick                          # every time x 0.2 (tests), into runs/quick/
     python experiments/compare.py --backend ray --address 127.0.0.1:6379   # one Ray task per run, on a cluster
 
-Names, seeds and ``--out`` are checked before any simulation starts.
-Outputs under ``--out`` (default ``results/``; ``runs/quick/`` with ``--quick``): ``summary.json``,
+``--quick`` is ``--time-scale 0.2``: every time of every scenario multiplied by 0.2
+(:meth:`Scenario.scaled <hexa_gym.evaluation.scenario.Scenario.scaled>`), for tests, not the paper's timings.
+Names, seeds, the time scale and ``--out`` are checked before any simulation starts.
+Outputs under ``--out`` (default ``results/``; ``runs/quick/`` with a time scale below 1): ``summary.json``,
 ``metrics.csv``, ``report.md``, ``README_table.md``, ``timing.json``, ``figures/*.png``, ``logs/*.npz``
 and, written last, ``COMPLETE``.
 
@@ -43,10 +45,12 @@ from hexa_gym.evaluation.report import (
     write_summary,
 )
 from hexa_gym.evaluation.runner import BACKENDS, Job, run_sweep, versions
+from hexa_gym.evaluation.scenario import QUICK_TIME_SCALE, check_time_scale
 from hexa_gym.evaluation.scenarios import SCENARIO_NAMES, get_scenario
 
 QUICK_OUT = Path("runs/quick")
-"""Where ``--quick`` writes without ``--out`` (``results/`` holds the full sweep only)."""
+"""Where a shortened sweep (``--quick``, ``--time-scale`` below 1) writes without ``--out`` (``results/``
+holds the full sweep only)."""
 
 COMPLETE = "COMPLETE"
 """Written last into a finished output folder (the command and the UTC time it finished)."""
@@ -149,9 +153,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--out",
         type=Path,
-        help=f"output folder, replaced whole at the end (default results/; {QUICK_OUT}/ with --quick)",
+        help=f"output folder, replaced whole at the end (default results/; {QUICK_OUT}/ with a time scale below 1)",
     )
-    p.add_argument("--quick", action="store_true", help="shortened durations (for tests; not the paper's timings)")
+    short = p.add_mutually_exclusive_group()
+    short.add_argument(
+        "--time-scale",
+        type=float,
+        metavar="K",
+        help="multiply every time of every scenario by K in (0, 1] (default 1: the paper's timings)",
+    )
+    short.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"the short test versions: --time-scale {QUICK_TIME_SCALE:g} (not the paper's timings)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar")
     p.add_argument(
         "--readme",
@@ -173,6 +188,8 @@ def main(argv: list[str] | None = None) -> int:
         scenarios = check_names("scenario", args.scenarios, SCENARIO_NAMES)
         policies = check_names("policy", args.policies, POLICY_NAMES)
         args.seeds = check_seeds(args.seeds)
+        args.time_scale = QUICK_TIME_SCALE if args.quick else 1.0 if args.time_scale is None else args.time_scale
+        args.time_scale = check_time_scale(args.time_scale)
         if args.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
         if args.backend == "ray":
@@ -182,10 +199,11 @@ def main(argv: list[str] | None = None) -> int:
             if args.address:
                 split_address(args.address)
         if args.out is None:
-            args.out = QUICK_OUT if args.quick else Path("results")
-            if args.quick:
-                print(f"[compare] --quick without --out: writing to {QUICK_OUT}/ (results/ is for full runs)",
-                      file=sys.stderr)  # fmt: skip
+            shortened = args.time_scale != 1.0
+            args.out = QUICK_OUT if shortened else Path("results")
+            if shortened:
+                print(f"[compare] time scale {args.time_scale:g} without --out: writing to {QUICK_OUT}/ "
+                      "(results/ is for full runs)", file=sys.stderr)  # fmt: skip
         if args.readme is not None:
             text = args.readme.read_text() if args.readme.is_file() else ""
             if README_START not in text or README_END not in text:
@@ -215,10 +233,10 @@ def _sweep_and_write(
     args: argparse.Namespace, scenarios: list[str], policies: list[str], skipped: list[str], staging: Path
 ) -> int:
     jobs = [
-        Job(s, p, seed, args.quick, str(staging / "logs"))
+        Job(s, p, seed, args.time_scale, str(staging / "logs"))
         for s in scenarios
         for p in policies
-        for seed in (args.seeds or get_scenario(s, args.quick).seeds)
+        for seed in (args.seeds or get_scenario(s).seeds)
     ]
     where = f"Ray cluster at {args.address}" if args.address else f"{args.workers} worker(s), {args.backend}"
     print(f"[compare] {len(jobs)} runs: {len(scenarios)} scenarios x {len(policies)} policies on {where} "
@@ -273,12 +291,12 @@ def write_outputs(
     """Write every output file into ``out`` (the staging folder), ``COMPLETE`` last, and list them."""
     from hexa_gym.evaluation.plots import make_figures
 
-    paths = [write_summary(out, runs, versions(), args.quick), write_csv(out, runs)]
+    paths = [write_summary(out, runs, versions(), args.time_scale), write_csv(out, runs)]
     figures = make_figures(out, runs, scenarios, policies)
     cmd = "python experiments/compare.py" + (" " + shlex.join(sys.argv[1:]) if sys.argv[1:] else "")
     meta = {
         "command": cmd,
-        "quick": args.quick,
+        "time_scale": args.time_scale,
         "wall_s": time.perf_counter() - t0,
         "skipped": skipped,
         "descriptions": {p: POLICIES[p].description for p in policies},

@@ -2,7 +2,7 @@
 
 ``summary.json`` holds only what the seeds decide (no wall times, no dates), so the same seeds give
 the same file. ``report.md`` puts the paper's reported numbers beside ours for each case study
-(:class:`~hexa_gym.evaluation.scenarios.PaperClaim`), then the full comparison table, the gains and
+(:class:`~hexa_gym.evaluation.claims.PaperClaim`, judged by :func:`~hexa_gym.evaluation.claims.verdict`), then the full comparison table, the gains and
 rates every result used, and the scenario definitions. ``README_table.md`` is the short table and
 figure links meant for the project README.
 """
@@ -18,16 +18,17 @@ from typing import Any
 
 import numpy as np
 
+from hexa_gym.evaluation.claims import TARGETS, PaperClaim, claim_value, verdict
 from hexa_gym.evaluation.metrics import METRIC_UNITS
-from hexa_gym.evaluation.scenarios import PaperClaim, get_scenario
+from hexa_gym.evaluation.scenarios import get_scenario, realistic_twin
 
 Run = dict[str, Any]
 
 
-def write_summary(out: Path, runs: list[Run], versions: dict[str, str], quick: bool) -> Path:
-    """``summary.json``: ``{"runs": [...], "versions": {...}, "quick": bool, "metric_units": {...}}``."""
+def write_summary(out: Path, runs: list[Run], versions: dict[str, str], time_scale: float = 1.0) -> Path:
+    """``summary.json``: ``{"runs": [...], "versions": {...}, "time_scale": float, "metric_units": {...}}``."""
     path = out / "summary.json"
-    doc = {"runs": runs, "versions": versions, "quick": quick, "metric_units": METRIC_UNITS}
+    doc = {"runs": runs, "versions": versions, "time_scale": time_scale, "metric_units": METRIC_UNITS}
     path.write_text(json.dumps(doc, indent=1, sort_keys=False, allow_nan=False) + "\n")
     return path
 
@@ -53,35 +54,6 @@ def _select(runs: list[Run], scenario: str, policy: str) -> list[Run]:
 def _mean(values: list[Any]) -> float | None:
     v = [float(x) for x in values if x is not None]
     return float(np.mean(v)) if v else None
-
-
-def _claim_value(claim: PaperClaim, runs: list[Run]) -> float | None:
-    """Our number for ``claim`` (mean over seeds, times ``claim.scale``)."""
-    if claim.metric.startswith("events_on:"):
-        _, field, axis = claim.metric.split(":")
-        vals = []
-        for r in runs:
-            on = [e for e in r["events"] if e.get(field) is not None and sum(e.get("mean_abs_true_force_n") or [0]) > 0]
-            if on:
-                vals.append(float(np.mean([e[field][int(axis)] for e in on])))
-        v = _mean(vals)
-    else:
-        v = _mean([r["metrics"].get(claim.metric) for r in runs])
-    return None if v is None else v * claim.scale
-
-
-def verdict(claim: PaperClaim, ours: float | None, crashed: bool) -> str:
-    """``"beats"``, ``"matches"``, ``"falls short"`` (or ``"differs"``, ``"-"``) for one claim."""
-    if claim.kind == "report":
-        return "-"
-    if ours is None or crashed:
-        return "falls short" + (" (crashed)" if crashed else " (no value)")
-    if claim.kind == "bound":
-        return "beats" if ours <= 0.5 * claim.value else ("matches" if ours <= claim.value else "falls short")
-    if claim.kind == "zero":
-        return "matches" if abs(ours) <= claim.value else "falls short"
-    close = abs(ours - claim.value) <= claim.tolerance * abs(claim.value)
-    return "matches" if close else ("differs (higher)" if ours > claim.value else "differs (lower)")
 
 
 def _fmt(v: Any, unit: str = "", digits: int = 3) -> str:
@@ -111,7 +83,7 @@ def _claim_cell(c: PaperClaim, sel: list[Run]) -> tuple[str, str]:
     if not sel:
         return "not run", ""
     crashed = any(r["metrics"]["crashed"] for r in sel)
-    ours = _claim_value(c, sel)
+    ours = claim_value(c, sel)
     v = verdict(c, ours, crashed and c.kind != "report")
     shown = _fmt(ours, c.unit)
     if crashed:
@@ -119,7 +91,9 @@ def _claim_cell(c: PaperClaim, sel: list[Run]) -> tuple[str, str]:
     return shown, v
 
 
-def paper_tables(runs: list[Run], scenarios: list[str], quick: bool) -> tuple[list[str], dict[str, list[str]]]:
+def paper_tables(
+    runs: list[Run], scenarios: list[str], time_scale: float = 1.0
+) -> tuple[list[str], dict[str, list[str]]]:
     """Markdown lines of the paper-vs-ours section and the claims grouped by verdict.
 
     Each ``paper_*`` case gets one row per claim with the paper's number, ours with ideal sensing
@@ -130,12 +104,12 @@ def paper_tables(runs: list[Run], scenarios: list[str], quick: bool) -> tuple[li
     tally: dict[str, list[str]] = {"beats": [], "matches": [], "falls short": [], "differs": []}
     ran = set(scenarios)
     for name in scenarios:
-        sc = get_scenario(name, quick)
+        sc = get_scenario(name, time_scale)
         if not sc.claims or (sc.paper_case and sc.paper_case in ran):
             continue
-        twin = name.replace("paper_", "realistic_") if name.startswith("paper_") else None
+        twin = realistic_twin(name)
         twin = twin if twin in ran else None
-        real_sc = get_scenario(twin, quick) if twin else None
+        real_sc = get_scenario(twin, time_scale) if twin else None
         lines += [f"### `{name}`" + (f" and `{twin}`" if twin else ""), "",
                   f"- paper's set-up: {sc.paper_setup}", f"- paper's result: {sc.paper_result}",
                   f"- ours: {sc.description}"]  # fmt: skip
@@ -160,16 +134,6 @@ def paper_tables(runs: list[Run], scenarios: list[str], quick: bool) -> tuple[li
                         tally[key].append(f"`{case}` / `{pol}`: {c.label} (paper {c.paper_text}, ours {val})")
         lines.append("")
     return lines, tally
-
-
-TARGETS: tuple[tuple[str, str, str, str, float], ...] = (
-    ("sensor_noise", "adrc", "rms_position_error_m", "ADRC RMS position error, SensorNoise defaults", 0.01),
-    ("sensor_noise", "adrc", "saturation_fraction", "ADRC steps with a rotor at a limit", 0.05),
-    ("realistic_wind_shear", "adrc", "max_lateral_deviation_m", "ADRC max x-y deviation (paper +/-15 cm)", 0.03),
-    ("realistic_wind_blow", "adrc", "max_lateral_deviation_m", "ADRC max x-y deviation (paper +/-5 cm)", 0.01),
-    ("realistic_payload", "adrc", "max_deviation_m", "ADRC peaks when the load comes and goes (paper 20 cm)", 0.04),
-)
-"""Realistic-sensing targets: (scenario, policy, metric, what, upper bound in the metric's unit)."""
 
 
 def targets_section(runs: list[Run]) -> list[str]:
@@ -270,11 +234,12 @@ def write_report(
     figures: list[Path],
     meta: dict[str, Any],
 ) -> Path:
-    """``report.md`` (see the module docstring). ``meta``: command, quick, wall_s, skipped, descriptions."""
-    quick = bool(meta.get("quick"))
+    """``report.md`` (see the module docstring). ``meta``: command, time_scale, wall_s, skipped, descriptions."""
+    time_scale = float(meta.get("time_scale", 1.0))
+    shortened = f" (time scale {time_scale:g}: every time x {time_scale:g}, not the paper figures)"
     lines = ["# hexa_gym: the paper's case studies and the comparison", "",
              f"Generated by `{meta.get('command', 'experiments/compare.py')}`"
-             f"{' (quick: shortened durations, not the paper figures)' if quick else ''}; "
+             f"{shortened if time_scale != 1.0 else ''}; "
              f"{len(runs)} runs in {meta.get('wall_s', 0.0):.0f} s of wall time. "
              "Every number below comes from `summary.json` in this folder; the same seeds give the same numbers.",
              ""]  # fmt: skip
@@ -284,7 +249,7 @@ def write_report(
               "Verdicts: *beats* = at most half the paper's bound; *matches* = within the paper's bound or "
               "within the stated tolerance of its value; *falls short* = outside it or crashed. "
               "Errors are position-error norms |p_d - p| of the true state.", ""]  # fmt: skip
-    paper, tally = paper_tables(runs, scenarios, quick)
+    paper, tally = paper_tables(runs, scenarios, time_scale)
     lines += paper
     targets = targets_section(runs)
     if targets:
@@ -306,7 +271,7 @@ def write_report(
     lines += gains_section(runs, policies, meta.get("descriptions", {}))
     lines += ["", "## Scenarios", ""]
     for s in scenarios:
-        d = get_scenario(s, quick).describe()
+        d = get_scenario(s, time_scale).describe()
         wr = "; ".join(d["wrappers"]) or "none"
         lines.append(f"- `{s}`: {d['description']}. {d['duration_s']:g} s, seeds {d['seeds']}, wrappers: {wr}; "
                      f"onsets {d['events_s'] or 'none'} s; task `{d['task']}`")  # fmt: skip

@@ -33,7 +33,8 @@ import numpy as np
 
 from hexa_gym.evaluation.metrics import RunLog, clean_for_json, compute_metrics
 from hexa_gym.evaluation.policies import PHYSICS_HZ, POLICIES, describe_policy
-from hexa_gym.evaluation.scenarios import Scenario, get_scenario
+from hexa_gym.evaluation.scenario import Scenario, check_time_scale
+from hexa_gym.evaluation.scenarios import get_scenario
 
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
 """Environment of every worker process (processes and Ray backends alike): one BLAS thread each."""
@@ -44,13 +45,24 @@ DIVERGENCE_M = 5.0
 
 @dataclass(frozen=True)
 class Job:
-    """One run: ``scenario`` x ``policy`` x ``seed`` (``quick``: the short scenario version)."""
+    """One run: ``scenario`` x ``policy`` x ``seed``, with the scenario's times multiplied by ``time_scale``.
+
+    ``time_scale`` is a number in (0, 1] (1: the full-length case; :meth:`Scenario.scaled`).
+    """
 
     scenario: str
     policy: str
     seed: int
-    quick: bool = False
+    time_scale: float = 1.0
     log_dir: str = "results/logs"
+
+    def __post_init__(self) -> None:
+        check_time_scale(self.time_scale)
+
+    @property
+    def scenario_spec(self) -> Scenario:
+        """The :class:`Scenario` this job flies."""
+        return get_scenario(self.scenario, self.time_scale)
 
     @property
     def stem(self) -> str:
@@ -58,8 +70,7 @@ class Job:
 
     def cost(self) -> float:
         """Rough relative wall time (simulated s x control rate), to start long runs first."""
-        sc = get_scenario(self.scenario, self.quick)
-        return sc.duration_s * POLICIES[self.policy].control_hz
+        return self.scenario_spec.duration_s * POLICIES[self.policy].control_hz
 
 
 class _TruthTap(gym.Wrapper):
@@ -188,7 +199,7 @@ def _worker_init() -> None:
 
 def execute(job: Job) -> tuple[dict[str, Any], RunLog]:
     """Run one job and return its summary entry and its log; writes nothing and never raises."""
-    scenario = get_scenario(job.scenario, job.quick)
+    scenario = job.scenario_spec
     spec = POLICIES[job.policy]
     config: dict[str, Any] = {"control_hz": spec.control_hz, "physics_hz": PHYSICS_HZ}
     env = None
@@ -211,10 +222,11 @@ def _error_log(error: str) -> RunLog:
 
 
 def _entry(job: Job, log: RunLog, config: dict[str, Any]) -> dict[str, Any]:
-    scenario = get_scenario(job.scenario, job.quick)
+    scenario = job.scenario_spec
     metrics, events = compute_metrics(
         log,
         events_s=scenario.events_s,
+        steady_window_s=scenario.steady_window_s,
         eval_window_s=scenario.eval_window_s,
         estimate_from_s=scenario.observer_on_after_s,
     )

@@ -4,7 +4,7 @@ Usage::
 
     python experiments/compare.py                      # the default set (<= 10 min on 2 cores)
     python experiments/compare.py --scenarios paper_smc_comparison --policies adrc smc
-    python experiments/compare.py --quick              # shortened durations, for tests (into runs/quick/)
+    python experiments/compare.py --quick              # every time x 0.2, for tests (into runs/quick/)
     python experiments/compare.py --backend ray        # one Ray task per run (--address HOST:PORT: a cluster)
     python experiments/compare.py --help
 

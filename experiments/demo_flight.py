@@ -53,8 +53,8 @@ def push_demo(video: Path | None = None, fps: float = 25.0) -> None:
     _finish(folder, video)
 
 
-def policy_flight(video: Path, policy: str, scenario: str, quick: bool, seed: int, fps: float = 25.0) -> None:
-    """Record ``policy`` flying ``scenario`` (as in compare.py) into ``video``."""
+def policy_flight(video: Path, policy: str, scenario: str, time_scale: float, seed: int, fps: float = 25.0) -> None:
+    """Record ``policy`` flying ``scenario`` (as in compare.py, every time x ``time_scale``) into ``video``."""
     from hexa_gym.evaluation.policies import POLICIES, check_available
     from hexa_gym.evaluation.runner import fly, make_env
     from hexa_gym.evaluation.scenarios import get_scenario
@@ -62,7 +62,7 @@ def policy_flight(video: Path, policy: str, scenario: str, quick: bool, seed: in
     reason = check_available(policy)
     if reason:
         raise SystemExit(reason)
-    sc = get_scenario(scenario, quick)
+    sc = get_scenario(scenario, time_scale)
     env, tap = make_env(sc, POLICIES[policy].control_hz, render_mode="rgb_array")
     ctrl = POLICIES[policy].build(env, sc.observer_on_after_s)
     env, folder = _recording(env, video, fps)
@@ -152,7 +152,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument(
         "--scenario", default="paper_tracking", help="compare.py scenario for --policy (default paper_tracking)"
     )
-    p.add_argument("--quick", action="store_true", help="the scenario's short version")
+    p.add_argument("--quick", action="store_true", help="the scenario's short version (every time x 0.2)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--fps", type=float, default=25.0, help="video frame rate (default 25; real time)")
     p.add_argument("--gif", type=Path, metavar="OUT.gif", help="ADRC vs SMC under the paper's wind shear, side by side")
@@ -164,7 +164,10 @@ def main(argv: list[str] | None = None) -> None:
     if args.gif is not None:
         comparison_gif(args.gif)
     elif args.policy:
-        policy_flight(args.video, args.policy, args.scenario, args.quick, args.seed, args.fps)
+        from hexa_gym.evaluation.scenario import QUICK_TIME_SCALE
+
+        time_scale = QUICK_TIME_SCALE if args.quick else 1.0
+        policy_flight(args.video, args.policy, args.scenario, time_scale, args.seed, args.fps)
     else:
         push_demo(args.video, args.fps)
 

@@ -1,7 +1,10 @@
 """Evaluation: the paper's case studies and harder ones, run for every policy, scored and reported.
 
-* :mod:`~hexa_gym.evaluation.scenarios`: :func:`get_scenario` by name (``SCENARIO_NAMES``); the cases
-  themselves are built in :mod:`~hexa_gym.evaluation.cases` (paper, realistic-sensing and harder cases).
+* :mod:`~hexa_gym.evaluation.scenarios`: every scenario in report order (``SCENARIOS``) and
+  :func:`get_scenario` by name; what a scenario is and the one time scale that shortens it
+  (:meth:`Scenario.scaled`) are in :mod:`~hexa_gym.evaluation.scenario`; the cases in
+  :mod:`~hexa_gym.evaluation.paper_cases` (with :mod:`~hexa_gym.evaluation.flight`, the tracking flight)
+  and :mod:`~hexa_gym.evaluation.harder_cases`; the paper's numbers in :mod:`~hexa_gym.evaluation.claims`.
 * :mod:`~hexa_gym.evaluation.policies`: the compared policies by name (``POLICY_NAMES``).
 * :mod:`~hexa_gym.evaluation.runner`: :func:`run_sweep` over scenario x policy x seed in processes.
 * :mod:`~hexa_gym.evaluation.metrics`: :class:`RunLog` and :func:`compute_metrics` (keys carry units).
@@ -18,18 +21,22 @@ One run from Python::
 from hexa_gym.evaluation.metrics import METRIC_UNITS, RunLog, compute_metrics, event_metrics
 from hexa_gym.evaluation.policies import POLICIES, POLICY_NAMES, PolicySpec
 from hexa_gym.evaluation.runner import Job, fly, make_env, run_one, run_sweep
-from hexa_gym.evaluation.scenarios import PAPER_SCENARIOS, SCENARIO_NAMES, Scenario, get_scenario
+from hexa_gym.evaluation.scenario import QUICK_TIME_SCALE, Scenario, WrapperSpec
+from hexa_gym.evaluation.scenarios import PAPER_SCENARIOS, SCENARIO_NAMES, SCENARIOS, get_scenario
 
 __all__ = [
     "METRIC_UNITS",
     "PAPER_SCENARIOS",
     "POLICIES",
     "POLICY_NAMES",
+    "QUICK_TIME_SCALE",
+    "SCENARIOS",
     "SCENARIO_NAMES",
     "Job",
     "PolicySpec",
     "RunLog",
     "Scenario",
+    "WrapperSpec",
     "compute_metrics",
     "event_metrics",
     "fly",

@@ -106,6 +106,11 @@ class BatchedProtocol:
         )
 
     @property
+    def true_velocity(self) -> Array:
+        """``true_state.velocity`` (m/s, world, (N, 3)) without computing the rest of the state."""
+        return self._state.velocity.T.copy()
+
+    @property
     def true_params(self) -> BatchParams:
         """The params each vehicle simulates now."""
         return self._true

@@ -137,8 +137,23 @@ def _sqrt_psd(p: Array) -> Array:
     return v * np.sqrt(np.clip(w, 0.0, None))
 
 
+def _block_diag(blocks: list[Array]) -> Array:
+    """The block-diagonal matrix of ``blocks`` (2-D arrays)."""
+    rows, cols = sum(b.shape[0] for b in blocks), sum(b.shape[1] for b in blocks)
+    out = np.zeros((rows, cols))
+    r = c = 0
+    for b in blocks:
+        out[r : r + b.shape[0], c : c + b.shape[1]] = b
+        r, c = r + b.shape[0], c + b.shape[1]
+    return out
+
+
+GUST_STATES = 5
+"""Size of the Dryden filter state: 1 (``u``, first order) + 2 (``v``) + 2 (``w``)."""
+
+
 class DrydenGust:
-    """Exact-discretised Dryden gust process in the (u, v, w) axes, m/s.
+    """Exact-discretised Dryden gust process in the (u, v, w) axes, m/s, for one vehicle or a batch.
 
     Parameters
     ----------
@@ -147,7 +162,13 @@ class DrydenGust:
     airspeed:
         ``V`` of the filters, m/s (>= 0; 0 freezes the gust at its initial draw).
 
-    Call :meth:`reset` with a generator, then :meth:`step` with the time step (s) to advance.
+    The three filters are stacked in one state of :data:`GUST_STATES` entries. The kernel is array code over
+    any leading batch axis (``x`` of shape (5,) for one vehicle, (N, 5) for N): :meth:`initial_state` maps 5
+    standard normals per vehicle to a stationary draw, :meth:`advance` steps ``x_{k+1} = A_d x_k + L_q w_k``
+    with 5 new standard normals ``w_k`` per vehicle, :meth:`gust` is the output (u, v, w) in m/s. The
+    single-env :class:`DrydenWind` and the batched :class:`~hexa_gym.vector.wrappers.VectorDrydenWind` both
+    call it. For one vehicle, :meth:`reset` and :meth:`step` hold the state and draw the normals from a
+    generator (5 per call, in the order of the state).
     """
 
     def __init__(self, sigma: ArrayLike, length: ArrayLike, airspeed: float) -> None:
@@ -158,18 +179,21 @@ class DrydenGust:
         self.airspeed = check_range("airspeed", airspeed, 0.0, 1e6, "m/s")
         self._filters = [unit_shaping_filter(second_order=i > 0) for i in range(3)]
         self._stationary = [_continuous_lyapunov(a, b @ b.T) for a, b, _ in self._filters]
-        self._cache: dict[float, list[tuple[Array, Array]]] = {}
-        self._x: list[Array] = [np.zeros(a.shape[0]) for a, _, _ in self._filters]
+        self._initial = _block_diag([_sqrt_psd(p) for p in self._stationary]).T  # x0 = normals @ this
+        self._output = _block_diag([c for _, _, c in self._filters]).T  # (5, 3): unit outputs = x @ this
+        self._cache: dict[float, tuple[Array, Array]] = {}
+        self._x: Array = np.zeros(GUST_STATES)
 
     def stationary_std(self) -> Array:
         """Standard deviation of each output of the continuous process, m/s, shape (3,)."""
         unit = [math.sqrt(float((c @ p @ c.T)[0, 0])) for (_, _, c), p in zip(self._filters, self._stationary)]
         return self.sigma * np.array(unit)
 
-    def _discrete(self, dt: float) -> list[tuple[Array, Array]]:
+    def discrete(self, dt: float) -> tuple[Array, Array]:
+        """``(A_d^T, L_q^T)``, (5, 5) each, of a step of ``dt`` s (Van Loan; ``dt`` rounded to 1e-12 s, cached)."""
         key = round(dt, 12)
         if key not in self._cache:
-            mats = []
+            ads, lqs = [], []
             for (a, b, _), length in zip(self._filters, self.length):
                 h = key * self.airspeed / length  # dimensionless step
                 n = a.shape[0]
@@ -180,25 +204,37 @@ class DrydenGust:
                 e = expm(m * h)
                 ad = e[n:, n:].T
                 qd = ad @ e[:n, n:]
-                mats.append((ad, _sqrt_psd(0.5 * (qd + qd.T))))
-            self._cache[key] = mats
+                ads.append(ad)
+                lqs.append(_sqrt_psd(0.5 * (qd + qd.T)))
+            self._cache[key] = (_block_diag(ads).T, _block_diag(lqs).T)
         return self._cache[key]
+
+    def initial_state(self, normals: Array) -> Array:
+        """Stationary filter states, (..., 5), from standard normals (..., 5)."""
+        return normals @ self._initial
+
+    def advance(self, x: Array, dt: float, normals: Array) -> Array:
+        """The filter states (..., 5) after ``dt`` s (> 0), driven by standard normals (..., 5)."""
+        ad_t, lq_t = self.discrete(dt)
+        return x @ ad_t + normals @ lq_t
+
+    def gust(self, x: Array) -> Array:
+        """Gust (u, v, w) in m/s, (..., 3), of the filter states (..., 5)."""
+        return self.sigma * (x @ self._output)
 
     def reset(self, rng: np.random.Generator) -> Array:
         """Draw the filter states from their stationary distribution; return the gust (3,) m/s."""
-        self._x = [_sqrt_psd(p) @ rng.standard_normal(p.shape[0]) for p in self._stationary]
+        self._x = self.initial_state(rng.standard_normal(GUST_STATES))
         return self.output()
 
     def step(self, dt: float, rng: np.random.Generator) -> Array:
         """Advance by ``dt`` s (> 0) and return the gust (u, v, w) in m/s, shape (3,)."""
-        noise = rng.standard_normal(5)
-        parts = (noise[0:1], noise[1:3], noise[3:5])
-        self._x = [ad @ x + lq @ n for (ad, lq), x, n in zip(self._discrete(dt), self._x, parts)]
+        self._x = self.advance(self._x, dt, rng.standard_normal(GUST_STATES))
         return self.output()
 
     def output(self) -> Array:
         """Current gust (u, v, w), m/s, shape (3,)."""
-        return self.sigma * np.array([float((c @ x)[0]) for (_, _, c), x in zip(self._filters, self._x)])
+        return self.gust(self._x)
 
 
 def drag_force(v_rel: Array, drag_coefficients: Array, areas_m2: Array, air_density: float = AIR_DENSITY) -> Array:

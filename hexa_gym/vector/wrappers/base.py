@@ -70,14 +70,16 @@ class VectorDisturbance(VectorWrapper):
             g = self._rngs[i] = np.random.default_rng(stream_seed(None, self.source))
         return g
 
-    def _seed_streams(self, seed: int | list[int | None] | None, ids: NDArray[np.intp]) -> None:
+    def _seed_streams(self, seed: int | list[int | None] | None, ids: NDArray[np.intp]) -> NDArray[np.intp]:
+        """Re-derive the streams of the vehicles ``ids`` that ``seed`` seeds; return those vehicles."""
         if seed is None:
-            return
+            return ids[:0]
         n = len(self._rngs)
         seeds = [seed + i for i in range(n)] if isinstance(seed, int | np.integer) else list(seed)
-        for i in ids.tolist():
-            if seeds[i] is not None:
-                self._rngs[i] = np.random.default_rng(stream_seed(int(seeds[i]), self.source))
+        reseeded = [i for i in ids.tolist() if seeds[i] is not None]
+        for i in reseeded:
+            self._rngs[i] = np.random.default_rng(stream_seed(int(seeds[i]), self.source))
+        return np.array(reseeded, dtype=np.intp)
 
     def on_reset(self, ids: NDArray[np.intp]) -> None:
         """Hook: the vehicles ``ids`` were just reset (their params, effectiveness and wrenches restored)."""

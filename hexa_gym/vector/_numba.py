@@ -27,7 +27,7 @@ _integrate = numba.njit(kinematics.integrate_quaternion, cache=True)
 def control_step_loop(
     pos, vel, quat, omega, w, thrusts, cmd, decay, gain, F, mass, inertia, ef, et, g, dt, substeps, clearance
 ):  # noqa: E501
-    """In place, for every vehicle i: ``substeps`` physics steps (see :func:`hexa_gym.vector.engine.physics_step`).
+    """In place, for every vehicle i: ``substeps`` physics steps (see :func:`hexa_gym.vector.engine.control_step`).
 
     Arrays are component-first (k, N); ``F`` is (6, n, N) or (6, n, 1) when the geometry is shared.
     """

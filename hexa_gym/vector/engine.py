@@ -44,12 +44,13 @@ HAVE_NUMBA = _numba is not None
 
 @dataclass
 class BatchState:
-    """Rigid-body and rotor state of N vehicles (component-first arrays, mutated in place by :func:`physics_step`).
+    """Rigid-body and rotor state of N vehicles (component-first arrays, mutated in place by :func:`control_step`).
 
     Attributes
     ----------
     position: (3, N) m, world. velocity: (3, N) m/s, world. quaternion: (4, N) body-to-world (x, y, z, w).
     omega_body: (3, N) rad/s, body. rotor_speeds: (n, N) rad/s. thrusts: (n, N) N (of the last sub-step).
+    rotation: see below.
     """
 
     position: Array
@@ -58,6 +59,15 @@ class BatchState:
     omega_body: Array
     rotor_speeds: Array
     thrusts: Array
+    rotation: tuple | None = None
+    """The 9 row-major entries of each body-to-world matrix, (N,) each, of the current ``quaternion``, or None
+    (not computed yet; whoever writes ``quaternion`` outside :func:`control_step` sets it to None)."""
+
+    def rotation_matrix(self) -> tuple:
+        """:attr:`rotation`, computed from ``quaternion`` if needed (:func:`matrix_from_quaternion`)."""
+        if self.rotation is None:
+            self.rotation = matrix_from_quaternion(self.quaternion)
+        return self.rotation
 
     @classmethod
     def zeros(cls, num_envs: int, n_rotors: int) -> BatchState:
@@ -85,11 +95,11 @@ class BatchModel:
 
 
 def body_wrench(model: BatchModel, thrusts: Array) -> Array:
-    """Body wrench (force N, torque N m), shape (6, N), of the rotor thrusts (n, N): ``F @ thrusts`` per vehicle."""
+    """Body wrench (force N, torque N m), shape (..., 6, N), of rotor thrusts (..., n, N): ``F @ thrusts`` per vehicle."""
     F = model.allocation
     if F.ndim == 2:
         return F @ thrusts
-    return np.einsum("ijn,jn->in", F, thrusts)
+    return np.einsum("ijn,...jn->...in", F, thrusts)
 
 
 def control_step(
@@ -107,6 +117,10 @@ def control_step(
     ``command``: rotor speed commands (n, N) rad/s; ``force_world`` (3, N) N and ``torque_body`` (3, N) N m:
     the external wrench, held too. ``use_numba``: run the compiled loop of :mod:`hexa_gym.vector._numba` (the
     same kernels, needs numba) instead of the numpy array code.
+
+    The numpy path first steps the rotors through every sub-step (their lag depends on the command only, not on
+    the body), so that the thrusts and body wrenches of all sub-steps come from one call each, then steps the
+    rigid bodies (:func:`rigid_body_step`).
     """
     decay = lag_decay(state.rotor_speeds, command, model.decay_up, model.decay_down)  # fixed while held
     if use_numba:
@@ -117,34 +131,39 @@ def control_step(
             np.broadcast_to(decay, command.shape), model.gain, F, model.mass, model.inertia, force_world,
             torque_body, model.g, dt, substeps, GROUND_CLEARANCE,
         )  # fmt: skip
+        state.rotation = None
         return
-    for _ in range(substeps):
-        physics_step(state, command, decay, model, force_world, torque_body, dt)
+    speeds = np.empty((substeps,) + command.shape)
+    w = state.rotor_speeds
+    for k in range(substeps):
+        w = speeds[k] = first_order_lag(w, command, decay)
+    thrusts = rotor_thrust(model.gain, speeds)  # (substeps, n, N)
+    wrenches = body_wrench(model, thrusts)  # (substeps, 6, N)
+    state.rotor_speeds, state.thrusts = speeds[-1], thrusts[-1]
+    torques = wrenches[:, 3:] + torque_body  # the external torque (body axes) adds to the rotors'
+    for k in range(substeps):
+        rigid_body_step(state, wrenches[k, :3], torques[k], model, force_world, dt)
 
 
-def physics_step(
-    state: BatchState,
-    command: Array,
-    decay: Array,
-    model: BatchModel,
-    force_world: Array,
-    torque_body: Array,
-    dt: float,
+def rigid_body_step(
+    state: BatchState, force_body: Array, torque_body: Array, model: BatchModel, force_world: Array, dt: float
 ) -> None:
-    """Advance every vehicle by one physics step of ``dt`` s (in place); ``decay``: the motor lag factor (n, N)."""
-    w = state.rotor_speeds = first_order_lag(state.rotor_speeds, command, decay)
-    thrusts = state.thrusts = rotor_thrust(model.gain, w)
-    u = body_wrench(model, thrusts)
-    fx, fy, fz, tx, ty, tz = u
-    ef, et = force_world, torque_body
-    gx, gy, gz = rotate(matrix_from_quaternion(state.quaternion), fx, fy, fz)
-    force = (gx + ef[0], gy + ef[1], gz + ef[2])
-    lin, ang = rigid_body_accelerations(
-        force, (tx + et[0], ty + et[1], tz + et[2]), state.omega_body, model.mass, model.inertia, model.g
-    )
+    """Advance every rigid body by one physics step of ``dt`` s (in place), under the rotors' body force (3, N),
+    the total body torque (3, N) N m and the external world force (3, N) N: semi-implicit Euler, then the ground."""
+    gx, gy, gz = rotate(state.rotation_matrix(), *force_body)
+    gx += force_world[0]
+    gy += force_world[1]
+    gz += force_world[2]
+    lin, ang = rigid_body_accelerations((gx, gy, gz), torque_body, state.omega_body, model.mass, model.inertia, model.g)
     state.position, state.velocity = semi_implicit_euler(state.position, state.velocity, np.array(lin), dt)
-    state.omega_body = state.omega_body + np.array(ang) * dt
-    state.quaternion = np.array(integrate_quaternion(state.quaternion, *state.omega_body, dt))
+    omega = state.omega_body
+    for k in range(3):
+        omega[k] += ang[k] * dt
+    q = integrate_quaternion(state.quaternion, *omega, dt)
+    quat = state.quaternion
+    for k in range(4):
+        quat[k] = q[k]
+    state.rotation = matrix_from_quaternion(quat)  # for the next sub-step and the observation
     below = state.position[2] < GROUND_CLEARANCE
     if below.any():
         state.position[2, below] = GROUND_CLEARANCE

@@ -249,7 +249,7 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         self._autoreset[:] = False
         self.just_reset = np.zeros(self.num_envs, dtype=bool)
         self.just_reset[ids] = True
-        obs = self._observe()
+        obs = self._observe().T
         self._obs[ids] = obs[ids]
         return self._obs.copy(), self._info(np.zeros(self.num_envs, dtype=np.int64))
 
@@ -288,6 +288,7 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
             )
         s.position[:, ids], s.velocity[:, ids] = pos, vel
         s.quaternion[:, ids] = quaternion_from_euler(*eul)
+        s.rotation = None
         s.omega_body[:, ids] = body_rates_from_euler_rates(eul[0], eul[1], *rates)
         s.rotor_speeds[:, ids] = speeds
         s.thrusts[:, ids] = self._model.gain[:, ids] * speeds * speeds
@@ -311,13 +312,15 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
             raise RuntimeError("call reset() before step()")
         a = self._check_actions(actions)
         if self.action_mode == "speeds":
-            cmd = np.clip(a.T, 0.0, self._omega_max)
-            self._n_clipped = np.count_nonzero(cmd != a.T, axis=0)
+            cmd = np.clip(a, 0.0, self._omega_max).T.copy()  # (n, N), rows contiguous for the physics
+            clipped = a.min() < 0.0 or a.max() > self._omega_max
+            self._n_clipped = np.count_nonzero(cmd != a.T, axis=0) if clipped else np.zeros(len(a), np.int64)
         else:
             result = self.allocator.wrench_to_speeds(a)  # (N, 6) wrenches -> (N, 6) speeds
             cmd, self._n_clipped = result.speeds.T.copy(), np.count_nonzero(result.saturated, axis=1)
         done = self._autoreset
-        if done.any():
+        any_done = bool(done.any())
+        if any_done:
             cmd[:, done] = self._command[:, done]
         self._command = cmd
         s = self._state
@@ -325,25 +328,24 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
             s, cmd, self._model, self._ext_f, self._ext_t, self.physics_dt, self.substeps, self.engine == "numba"
         )
         self._steps += 1
-        obs = self._observe()  # (N, 30)
-        finite = np.isfinite(obs).all(axis=1)
-        o = obs.T
+        o = self._observe()  # (30, N): one row per observation entry
+        finite = None if np.isfinite(o.sum()) else np.isfinite(o).all(axis=0)  # a sum is finite iff every entry is
         tilt, out, impact, took_off = crash_flags(
             o[0], o[1], o[2], o[3], o[4], self._bounds_l, self.max_tilt, self._took_off
         )
         self._took_off = took_off
         codes = crash_codes(tilt, out, impact)
-        if not finite.all():
+        if finite is not None and not finite.all():
             codes[~finite] = NUMERICAL
-            obs[~finite] = self._obs[~finite]
-            o = obs.T
+            o[:, ~finite] = self._obs[~finite].T
         terminated = codes > 0
         reward = tracking_reward(o, s.rotor_speeds, self._hover_speed, self._omega_max, self.reward_weights, terminated)
         truncated = ~terminated & (self._steps >= self._max_steps)
-        if done.any():  # NEXT_STEP autoreset: these vehicles start over instead
+        obs = o.T.copy()  # (N, 30)
+        if any_done:  # NEXT_STEP autoreset: these vehicles start over instead
             ids = np.flatnonzero(done)
             self._reset_envs(ids)
-            obs[ids] = self._observe()[ids]
+            obs[ids] = self._observe().T[ids]
             reward[ids] = 0.0
             terminated[ids] = truncated[ids] = False
             codes[ids] = 0
@@ -373,6 +375,7 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         return np.stack([cache[k] for k in steps.tolist()])
 
     def _observe(self) -> Array:
+        """The observations, component-first (30, N) (rows contiguous for the reward and termination kernels)."""
         s = self._state
         phi, theta, psi = self._euler()
         p, q, rr = s.omega_body
@@ -381,9 +384,9 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         obs[3], obs[4], obs[5] = phi, theta, psi
         obs[6:9] = s.velocity
         obs[9], obs[10], obs[11] = euler_rates_from_body_components(phi, theta, p, q, rr)
-        out = obs.T.copy()
-        out[:, 12:] = self._reference()
-        return out
+        ref = self._reference()
+        obs[12:] = ref[:, None] if ref.ndim == 1 else ref.T
+        return obs
 
     def _info(self, codes: NDArray[np.int64]) -> dict[str, Any]:
         crashed = codes > 0

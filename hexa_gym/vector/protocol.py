@@ -11,7 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.kinematics import euler_from_matrix, euler_rates_from_body_components, matrix_from_quaternion
+from hexa_gym.kinematics import euler_from_matrix, euler_rates_from_body_components
 from hexa_gym.params import HexarotorParams
 from hexa_gym.protocol import State
 from hexa_gym.vector.params import BatchParams
@@ -87,13 +87,13 @@ class BatchedProtocol:
         return self._ext_f.T.copy(), self._ext_t.T.copy()
 
     def _euler(self) -> tuple:
-        return euler_from_matrix(matrix_from_quaternion(self._state.quaternion))
+        return euler_from_matrix(self._state.rotation_matrix())
 
     @property
     def true_state(self) -> State:
         """The true body states (no sensor noise), every field with a leading axis of N."""
         s = self._state
-        r = matrix_from_quaternion(s.quaternion)
+        r = s.rotation_matrix()
         phi, theta, psi = euler_from_matrix(r)
         rates = euler_rates_from_body_components(phi, theta, *s.omega_body)
         return State(

@@ -73,6 +73,7 @@ class PerVehicleTaskVectorEnv(TiltedHexarotorVectorEnv):
             self._const_after_s[i] = math.inf if end is None else float(end)
             s.position[:, i], s.velocity[:, i] = init.position, init.velocity
             s.quaternion[:, i] = quaternion_from_euler(*init.euler)
+            s.rotation = None
             s.omega_body[:, i] = body_rates_from_euler_rates(init.euler[0], init.euler[1], *init.euler_rates)
             s.rotor_speeds[:, i] = init.rotor_speeds
             s.thrusts[:, i] = self._model.gain[:, i] * init.rotor_speeds**2

@@ -10,6 +10,7 @@ from numpy.testing import assert_allclose
 import hexa_gym  # noqa: F401
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
 from hexa_gym.params import HexarotorParams
+from hexa_gym.trajectories import Hover
 from hexa_gym.vector import BatchParams, TiltedHexarotorVectorEnv
 
 P = HexarotorParams()
@@ -176,3 +177,42 @@ def test_numba_kernel_takes_the_numpy_step():
             obs, *_ = envs.step(1.02 * P.hover_speed + rng.uniform(-20, 20, (3, 6)))
         runs.append(obs)
     assert_allclose(runs[1], runs[0], atol=1e-9)
+
+
+def test_task_sampler_gives_each_vehicle_its_own_task_start_and_reference():
+    """The public hook: vehicle i draws (task, start) from np_randoms[i] at each of its resets. A set point at
+    height z_i drawn per vehicle is the reference of that vehicle only; a start 0.2 m below it is where it begins;
+    after its episode (0.02 s) the next-step autoreset draws a new set point from the same stream."""
+
+    def sampler(rng):
+        z = float(rng.uniform(1.0, 3.0))
+        return Hover((0.0, 0.0, z)), {"position": [0.0, 0.0, z - 0.2]}
+
+    envs = TiltedHexarotorVectorEnv(3, duration=5 / 250, task_sampler=sampler)
+    obs, _ = envs.reset(seed=2)
+    z = [np.random.default_rng(2 + i).uniform(1.0, 3.0) for i in range(3)]  # what seed 2 + i draws first
+    assert_allclose(obs[:, 14], z, rtol=0, atol=1e-12)
+    assert_allclose(obs[:, 2], np.array(z) - 0.2, rtol=0, atol=1e-12)
+    assert [t.sample(0.0).pose[2] for t in envs.tasks] == pytest.approx(z, abs=1e-12)
+    for _ in range(6):  # five steps of the episode, then the autoreset step
+        obs, *_ = envs.step(hover(3))
+    second = [np.random.default_rng(2 + i).uniform(1.0, 3.0, 2)[1] for i in range(3)]
+    assert_allclose(obs[:, 14], second, rtol=0, atol=1e-12)
+    assert_allclose(obs[:, 2], np.array(second) - 0.2, rtol=0, atol=1e-12)
+
+
+def test_task_sampler_bad_input_names_the_argument():
+    def sampler(rng):
+        return Hover((0.0, 0.0, 1.0)), "air"
+
+    with pytest.raises(TypeError, match="task_sampler must be callable"):
+        TiltedHexarotorVectorEnv(2, task_sampler=3)
+    with pytest.raises(ValueError, match="task or task_sampler"):
+        TiltedHexarotorVectorEnv(2, task=Hover((0.0, 0.0, 2.0)), task_sampler=sampler)
+    with pytest.raises(ValueError, match="initial_state comes from the sampler"):
+        TiltedHexarotorVectorEnv(2, initial_state="ground", task_sampler=sampler)
+    envs = TiltedHexarotorVectorEnv(2, task_sampler=sampler)
+    with pytest.raises(ValueError, match="do not apply with a task_sampler"):
+        envs.reset(options={"task": Hover((0.0, 0.0, 2.0))})
+    with pytest.raises(TypeError, match="task_sampler's task"):
+        TiltedHexarotorVectorEnv(2, task_sampler=lambda rng: (None, "air")).reset(seed=0)

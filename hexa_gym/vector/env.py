@@ -19,20 +19,18 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator
-from hexa_gym.envs import initial_state as start
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
 from hexa_gym.envs.termination import NUMERICAL, REASONS, crash_codes, crash_flags
 from hexa_gym.kinematics import (
-    body_rates_from_euler_rates,
     euler_rates_from_body_components,
-    quaternion_from_euler,
 )
 from hexa_gym.motor import motor_decays
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT
-from hexa_gym.trajectories import Hover, Trajectory
+from hexa_gym.trajectories import Trajectory
 from hexa_gym.vector.engine import HAVE_NUMBA, BatchModel, BatchState, control_step
+from hexa_gym.vector.episodes import TaskSampler, VehicleTasks
 from hexa_gym.vector.params import BatchParams, allocation_matrices
 from hexa_gym.vector.protocol import BatchedProtocol
 
@@ -40,7 +38,7 @@ Array = NDArray[np.float64]
 _REASONS = np.array(REASONS, dtype=object)
 
 
-class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
+class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
     """N independent ``TiltedHexarotor-v0`` vehicles stepped together in numpy.
 
     Arguments are those of :class:`~hexa_gym.envs.tilted_hexarotor.TiltedHexarotorEnv` (``task``,
@@ -50,6 +48,11 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
     ``true_params`` (a :class:`HexarotorParams`, a sequence of N, or a :class:`BatchParams`) to simulate
     other airframes from the start; resets keep them. ``engine``: ``"numpy"`` (array code), ``"numba"`` (the same
     kernels compiled in one loop, needs numba) or ``"auto"`` (default: numba when it is installed).
+
+    Per-vehicle tasks: ``task_sampler(rng) -> (task, initial_state)`` (instead of ``task`` and
+    ``initial_state``) is called at every reset of vehicle ``i``, autoresets included, with ``np_randoms[i]``
+    and gives that vehicle's task and start for its new episode (:mod:`hexa_gym.vector.episodes`);
+    ``init_noise`` then perturbs that start. ``tasks`` lists each vehicle's current task.
 
     Observations ``(N, 30)``, actions ``(N, 6)``, rewards, terminations and truncations ``(N,)``.
     Autoreset follows Gymnasium 1.x's default (``AutoresetMode.NEXT_STEP``): the step after an episode
@@ -86,6 +89,7 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         bounds: tuple[tuple[float, float], ...] = ((-10.0, 10.0), (-10.0, 10.0), (-1.0, 20.0)),
         init_noise: tuple[float, float] = (0.0, 0.0),
         engine: str = "auto",
+        task_sampler: TaskSampler | None = None,
     ) -> None:
         if engine not in ("auto", "numpy", "numba"):
             raise ValueError(f"engine must be 'auto', 'numpy' or 'numba', got {engine!r}")
@@ -131,7 +135,7 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         self.max_tilt = math.radians(max_tilt_deg)
         self.init_noise = noise
         self._omega_max = float(params.omega_max)
-        self._set_task(task, duration, initial_state)
+        self._init_tasks(task, duration, initial_state, task_sampler)
 
         if action_mode == "speeds":
             self.single_action_space = spaces.Box(0.0, params.omega_max, (n,), np.float32)
@@ -162,17 +166,6 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         self._needs_reset = True
 
     # ------------------------------------------------------------------ configuration
-    def _set_task(self, task: Trajectory | None, duration: float, initial_state: str | dict[str, Any]) -> None:
-        task = Hover((0.0, 0.0, 1.0)) if task is None else task
-        if not callable(getattr(task, "sample", None)):
-            raise TypeError(f"task must have a sample(t) -> Reference method, got {type(task).__name__}")
-        if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
-            raise ValueError(f"duration must be a finite number of seconds > 0, got {duration!r}")
-        start.check_spec(initial_state)
-        self.task, self.duration, self.initial_state = task, float(duration), initial_state
-        self._max_steps = int(round(self.duration * self.control_hz))
-        self._ref_cache: dict[int, Array] = {}
-
     def _as_batch(self, params: HexarotorParams | Sequence[HexarotorParams] | BatchParams) -> BatchParams:
         if isinstance(params, BatchParams):
             if params.num_envs != self.num_envs:
@@ -229,6 +222,8 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
                 f"unknown reset options {sorted(unknown)}; allowed: task, duration, initial_state, reset_mask"
             )
         mask = options.pop("reset_mask", None)
+        if self.task_sampler is not None and {"task", "initial_state"} & set(options):
+            raise ValueError("reset options task and initial_state do not apply with a task_sampler")
         if options:
             self._set_task(
                 options.get("task", self.task),
@@ -250,6 +245,7 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         self.just_reset = np.zeros(self.num_envs, dtype=bool)
         self.just_reset[ids] = True
         obs = self._observe().T
+        self._obs = self._obs.copy()  # the last step returned it
         self._obs[ids] = obs[ids]
         return self._obs.copy(), self._info(np.zeros(self.num_envs, dtype=np.int64))
 
@@ -264,38 +260,9 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
             t[:, ids] = 0.0
         self._ext_f[:, ids] = 0.0
         self._ext_t[:, ids] = 0.0
-        ref = self.task.sample(0.0)
-        n, s = self.params.n_rotors, self._state
-        starts: dict[float, start.InitialState] = {}
-        pos, eul, vel, rates = (np.empty((3, len(ids))) for _ in range(4))
-        speeds = np.empty((n, len(ids)))
-        for j, i in enumerate(ids.tolist()):
-            hover = float(self._hover_speed[i])
-            init = starts.get(hover)
-            if init is None:
-                init = starts[hover] = start.resolve(self.initial_state, ref, hover, n, self.params.omega_max)
-            p, e = init.position, init.euler
-            if self.init_noise[0] > 0:
-                p = p + self.np_randoms[i].uniform(-1, 1, 3) * self.init_noise[0]
-            if self.init_noise[1] > 0:
-                e = e + self.np_randoms[i].uniform(-1, 1, 3) * self.init_noise[1]
-            pos[:, j], eul[:, j], vel[:, j], rates[:, j], speeds[:, j] = (
-                p,
-                e,
-                init.velocity,
-                init.euler_rates,
-                init.rotor_speeds,
-            )
-        s.position[:, ids], s.velocity[:, ids] = pos, vel
-        s.quaternion[:, ids] = quaternion_from_euler(*eul)
-        s.rotation = None
-        s.omega_body[:, ids] = body_rates_from_euler_rates(eul[0], eul[1], *rates)
-        s.rotor_speeds[:, ids] = speeds
-        s.thrusts[:, ids] = self._model.gain[:, ids] * speeds * speeds
-        self._command[:, ids] = speeds
+        self._place_at_start(ids)
         self._n_clipped[ids] = 0
         self._steps[ids] = 0
-        self._took_off[ids] = pos[2] > start.GROUND_CLEARANCE + 0.1
 
     def _check_actions(self, actions: ArrayLike) -> Array:
         a = np.asarray(actions, dtype=np.float64)
@@ -312,7 +279,7 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
             raise RuntimeError("call reset() before step()")
         a = self._check_actions(actions)
         if self.action_mode == "speeds":
-            cmd = np.clip(a, 0.0, self._omega_max).T.copy()  # (n, N), rows contiguous for the physics
+            cmd = np.clip(a.T, 0.0, self._omega_max, out=np.empty(a.shape[::-1]))  # (n, N), rows contiguous
             clipped = a.min() < 0.0 or a.max() > self._omega_max
             self._n_clipped = np.count_nonzero(cmd != a.T, axis=0) if clipped else np.zeros(len(a), np.int64)
         else:
@@ -351,29 +318,10 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
             codes[ids] = 0
         self.just_reset = done.copy()
         self._autoreset = terminated | truncated
-        self._obs = obs
-        return obs.copy(), reward, terminated, truncated, self._info(codes)
+        self._obs = obs  # a new array every step: kept only to stand in for a later non-finite observation
+        return obs, reward, terminated, truncated, self._info(codes)
 
     # ------------------------------------------------------------------ helpers
-    def _reference(self) -> Array:
-        """The task's reference (N, 18) at every vehicle's time (sampled once per distinct step)."""
-        steps = self._steps
-        k0 = int(steps[0])
-        uniq = [k0] if (steps == k0).all() else np.unique(steps).tolist()
-        cache = self._ref_cache
-        if len(cache) > 100_000:
-            cache.clear()
-        for k in uniq:
-            if k not in cache:
-                ref = self.task.sample(k * self.control_dt)
-                r18 = np.concatenate([ref.pose, ref.velocity, ref.acceleration]).astype(np.float64)
-                if r18.shape != (18,):
-                    raise ValueError(f"the task's Reference must hold three (6,) arrays, got {ref!r}")
-                cache[k] = r18
-        if len(uniq) == 1:
-            return cache[k0]
-        return np.stack([cache[k] for k in steps.tolist()])
-
     def _observe(self) -> Array:
         """The observations, component-first (30, N) (rows contiguous for the reward and termination kernels)."""
         s = self._state
@@ -392,9 +340,9 @@ class TiltedHexarotorVectorEnv(BatchedProtocol, VectorEnv):
         crashed = codes > 0
         info: dict[str, Any] = {
             "sim_time": self._steps * self.control_dt,
-            "rotor_speeds": self._state.rotor_speeds.T.copy(),
-            "rotor_commands": self._command.T.copy(),
-            "thrusts": self._state.thrusts.T.copy(),
+            "rotor_speeds": self._state.rotor_speeds.copy().T,  # (N, n) views of fresh copies (fast)
+            "rotor_commands": self._command.copy().T,
+            "thrusts": self._state.thrusts.copy().T,
             "n_clipped": self._n_clipped.copy(),
             "crashed": crashed,
             "crash_reason": _REASONS[codes],

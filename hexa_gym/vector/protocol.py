@@ -81,6 +81,13 @@ class BatchedProtocol:
             self._ext_f += f
             self._ext_t += t
 
+    def source_wrench(self, source: str) -> tuple[Array, Array]:
+        """The ``(force_world N, torque_body N m)`` that ``source`` set, (N, 3) each (zero rows where none)."""
+        f, t = self._wrench_sources.get(str(source), (None, None))
+        if f is None:
+            return np.zeros((self.num_envs, 3)), np.zeros((self.num_envs, 3))
+        return f.T.copy(), t.T.copy()
+
     @property
     def external_wrench(self) -> tuple[Array, Array]:
         """Summed ``(force_world N, torque_body N m)``, shape (N, 3) each."""

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from gymnasium.vector import VectorEnv
 from numpy.typing import NDArray
 
 from hexa_gym.validation import integer
-from hexa_gym.vector.wrappers.base import VectorDisturbance
+from hexa_gym.vector.wrappers.base import Array, VectorDisturbance
 from hexa_gym.wrappers.base import check_finite, check_nonnegative
 from hexa_gym.wrappers.randomization import check_randomizable, randomize_params, relative_ranges
 
@@ -41,6 +42,8 @@ class VectorParameterRandomization(VectorDisturbance):
         for i in range(true.num_envs):
             check_randomizable(true.params(i), self._ranges, f"VectorParameterRandomization (vehicle {i})")
         self.factors: list[dict | None] = [None] * true.num_envs
+        self._drawn = np.full(true.num_envs, None, dtype=object)  # each vehicle's latest HexarotorParams
+        self._factor_rows: dict[str, Array] = {}  # each factor, one row per vehicle
 
     def on_reset(self, ids: NDArray[np.intp]) -> None:
         base = self.env.unwrapped
@@ -49,8 +52,18 @@ class VectorParameterRandomization(VectorDisturbance):
         for i in ids.tolist():
             params, self.factors[i] = randomize_params(true.params(i), self.rng(i), **self._ranges)
             drawn.append(params)
+            self._drawn[i] = params
+            for name, value in self.factors[i].items():
+                rows = self._factor_rows.get(name)
+                if rows is None:
+                    rows = self._factor_rows[name] = np.zeros((len(self.factors),) + np.shape(value))
+                rows[i] = value
         if drawn:
             base.set_true_params(drawn, env_ids=ids)
+
+    def detail(self) -> dict[str, Any]:
+        """``true_params`` (an object array of each vehicle's :class:`HexarotorParams`) and ``factors``."""
+        return {"true_params": self._drawn.copy(), "factors": {k: v.copy() for k, v in self._factor_rows.items()}}
 
 
 class VectorMotorFault(VectorDisturbance):
@@ -108,3 +121,12 @@ class VectorMotorFault(VectorDisturbance):
             self._before[end] = np.nan
             self._done |= end
             base.set_rotor_effectiveness(eff)
+
+    def detail(self) -> dict[str, Any]:
+        n = len(self._done)
+        return {
+            "active": self.active,
+            "rotor": np.full(n, self.rotor),
+            "fraction": np.full(n, self.fraction),
+            "rotor_effectiveness": self.env.unwrapped.rotor_effectiveness,
+        }

@@ -8,6 +8,21 @@ vehicle never seeded draws fresh entropy). Vehicle ``i`` therefore draws exactly
 draws on a single env reset with ``seed=s + i`` and then reset without a seed after each episode, and adding
 or removing another wrapper leaves these draws bit-identical. A wrapper's default ``source`` is its twin's
 (``DrydenWind``, ``SensorNoise``...); two of one kind are numbered inside out (``DrydenWind#2``) as there.
+
+What a wrapper applied is reported in ``info["disturbance"]`` in Gymnasium's vector-info convention: exactly
+what ``gymnasium.vector.SyncVectorEnv`` makes of the single-env twins' ``info["disturbance"]``
+(:mod:`hexa_gym.wrappers.base`). Every entry holds one row per vehicle and comes with a ``_key`` bool mask of
+shape (N,) that marks the vehicles reporting it (all of them after a step; after a ``reset`` with a
+``reset_mask``, those reset), nested dicts included:
+
+``info["disturbance"]["force_world"]`` (N, 3), N, and ``["torque_body"]`` (N, 3), N m
+    the summed external force (world) and torque (body) the stacked disturbance wrappers set for the step;
+``info["disturbance"]["sources"][source]``
+    each wrapper's own ``force_world`` and ``torque_body`` (N, 3) plus its twin's detail, batched (Dryden:
+    ``wind_world``, ``gust_uvw`` (N, 3); sensor noise: ``noise`` (N, 12), ``measurement_age_s`` (N,); ...).
+
+A vehicle that a step autoresets reports what its twin reports on ``reset`` (zero wrench, the new draw), as
+``SyncVectorEnv`` does; ``info["_disturbance"]`` masks the whole entry.
 """
 
 from __future__ import annotations
@@ -23,6 +38,37 @@ from hexa_gym.wrappers.base import stream_seed, unique_source
 from hexa_gym.wrappers.schedules import as_wrench
 
 Array = NDArray[np.float64]
+
+
+def _with_masks(entries: dict[str, Any], mask: NDArray[np.bool_]) -> dict[str, Any]:
+    """``entries`` with a ``_key`` mask beside every key, recursively (Gymnasium's vector-info convention)."""
+    out: dict[str, Any] = {}
+    for key, value in entries.items():
+        out[key] = _with_masks(value, mask) if isinstance(value, dict) else value
+        out[f"_{key}"] = mask
+    return out
+
+
+def add_vector_disturbance_info(
+    info: dict[str, Any], source: str, mask: NDArray[np.bool_], force_world: Array, torque_body: Array, **detail: Any
+) -> dict[str, Any]:
+    """A copy of ``info`` with one vector wrapper's report added to ``info["disturbance"]`` (see the module doc).
+
+    ``mask`` (N,) marks the vehicles reporting; ``force_world`` and ``torque_body`` (N, 3) are its wrench (zero
+    rows where it set none); ``detail``: its per-vehicle entries, a leading axis of N (or dicts of them).
+    """
+    old = info.get("disturbance", {})
+    sources = dict(old.get("sources", {}))
+    sources.update(_with_masks({source: {"force_world": force_world, "torque_body": torque_body, **detail}}, mask))
+    new = dict(old)
+    new["force_world"] = old.get("force_world", 0.0) + force_world
+    new["torque_body"] = old.get("torque_body", 0.0) + torque_body
+    new["sources"] = sources
+    reporting = old.get("_sources", False) | mask
+    new["_force_world"] = new["_torque_body"] = new["_sources"] = reporting
+    out = dict(info)
+    out["disturbance"], out["_disturbance"] = new, reporting
+    return out
 
 
 def per_vehicle_time(fn: Callable[[float], Any], times: Array) -> tuple[Array, Array]:
@@ -46,6 +92,10 @@ class VectorDisturbance(VectorWrapper):
     ``env.unwrapped.just_reset``; Gymnasium 1.x's next-step autoreset resets vehicles inside ``step``) and
     :meth:`apply` (called before every inner ``step``). :meth:`rng` is vehicle ``i``'s generator;
     :attr:`pending` marks the vehicles whose next step is an autoreset (their episode just ended).
+
+    Reporting: the wrench under this wrapper's ``source`` is read back from the env (``source_wrench``);
+    :meth:`detail` returns the batched detail for ``info`` (none by default); a wrapper that changes
+    observations overrides :meth:`on_observation`.
     """
 
     twin: str = "VectorDisturbance"
@@ -87,8 +137,22 @@ class VectorDisturbance(VectorWrapper):
     def apply(self) -> None:
         """Hook: change the world before the inner ``step``."""
 
+    def detail(self) -> dict[str, Any]:
+        """Hook: this wrapper's per-vehicle entries for ``info["disturbance"]["sources"][source]`` (fresh arrays)."""
+        return {}
+
+    def on_observation(self, obs: Any, ids: NDArray[np.intp], stepped: bool) -> Any:
+        """Hook: the observation this wrapper returns (``ids``: the vehicles just reset; ``stepped``: after a step)."""
+        return obs
+
     def _just_reset(self) -> NDArray[np.intp]:
         return np.flatnonzero(self.env.unwrapped.just_reset)
+
+    def _report(self, info: dict[str, Any], stepped: bool) -> dict[str, Any]:
+        base = self.env.unwrapped
+        force, torque = base.source_wrench(self.source)  # zero rows for the vehicles just reset, as on a reset
+        mask = np.ones(len(self.pending), dtype=bool) if stepped else base.just_reset.copy()
+        return add_vector_disturbance_info(info, self.source, mask, force, torque, **self.detail())
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
@@ -96,7 +160,8 @@ class VectorDisturbance(VectorWrapper):
         self._seed_streams(seed, ids)
         self.pending[:] = False  # a reset clears every pending autoreset of the engine
         self.on_reset(ids)
-        return obs, info
+        obs = self.on_observation(obs, ids, stepped=False)
+        return obs, self._report(info, stepped=False)
 
     def step(self, actions: ArrayLike):
         self.apply()
@@ -105,4 +170,5 @@ class VectorDisturbance(VectorWrapper):
         if len(ids):
             self.on_reset(ids)
         self.pending = np.asarray(terminated | truncated, dtype=bool)
-        return obs, reward, terminated, truncated, info
+        obs = self.on_observation(obs, ids, stepped=True)
+        return obs, reward, terminated, truncated, self._report(info, stepped=True)

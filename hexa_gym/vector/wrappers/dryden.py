@@ -114,6 +114,7 @@ class VectorDrydenWind(VectorDisturbance):
         if len(ids):
             self._x[ids] = self.filter.initial_state(self._normals.take(ids, self.rng))
             self.gust_uvw[ids] = self.filter.gust(self._x[ids])
+            self.wind_world[ids] = self._wind(self.gust_uvw[ids])
         self._t_last[ids] = np.nan
 
     def apply(self) -> None:
@@ -137,6 +138,13 @@ class VectorDrydenWind(VectorDisturbance):
             self.gust_uvw[ids] = self.filter.gust(x)
         self._t_last = t
         s = self.setup
-        self.wind_world = s.mean_world + self.gust_uvw @ s.axes.T
+        self.wind_world = self._wind(self.gust_uvw)
         v_rel: Array = self.wind_world - base.true_velocity if self._relative else self.wind_world
         base.set_external_wrench(self.source, drag_force(v_rel, s.drag_coefficients, s.area, s.air_density))
+
+    def detail(self) -> dict[str, Array]:
+        return {"wind_world": self.wind_world.copy(), "gust_uvw": self.gust_uvw.copy()}
+
+    def _wind(self, gust_uvw: Array) -> Array:
+        """The wind in world axes, m/s, (k, 3), of gusts (k, 3): the mean wind plus the gust."""
+        return self.setup.mean_world + gust_uvw @ self.setup.axes.T

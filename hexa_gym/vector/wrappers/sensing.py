@@ -186,12 +186,9 @@ class VectorSensorNoise(VectorDisturbance):
         self._step[ids] = 0
         self._next_s[ids] = 0.0
 
-    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
-        obs, info = super().reset(seed=seed, options=options)
-        self._measure(np.asarray(obs), self._just_reset())
-        return self._out.copy(), info
+    def on_observation(self, obs: Any, ids: NDArray[np.intp], stepped: bool) -> Array:
+        self._measure(np.asarray(obs), np.arange(len(self._step)) if stepped else ids)
+        return self._out.copy()
 
-    def step(self, actions: ArrayLike):
-        obs, reward, terminated, truncated, info = super().step(actions)
-        self._measure(np.asarray(obs), np.arange(len(self._step)))
-        return self._out.copy(), reward, terminated, truncated, info
+    def detail(self) -> dict[str, Array]:
+        return {"noise": self.noise.copy(), "measurement_age_s": self.measurement_age_s.copy()}

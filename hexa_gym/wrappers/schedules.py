@@ -270,7 +270,7 @@ class Payload(_WindowedForce, gym.utils.RecordConstructorArgs):
         self._fn = partial(payload_force, start=s, duration=d, force_z=fz)
 
 
-def _accepts_state(fn: WrenchFunction) -> bool:
+def accepts_state(fn: WrenchFunction) -> bool:
     """True if ``fn`` can be called as ``fn(t, state)``."""
     try:
         inspect.signature(fn).bind(0.0, None)
@@ -297,7 +297,38 @@ def as_wrench(value: Any) -> tuple[Array, Array]:
     raise ValueError(f"{allowed}, got shape {v.shape}")
 
 
-def _check_table(table: Any) -> tuple[Array, Array, Array]:
+def checked_wrench(value: Any, t: Any) -> tuple[Array, Array]:
+    """:func:`as_wrench` of what ``fn`` returned at time ``t`` (s), with every axis finite and within
+    :data:`~hexa_gym.validation.MAX_FORCE_N` N and :data:`~hexa_gym.validation.MAX_TORQUE_NM` N m."""
+    force, torque = as_wrench(value)
+    if force.shape == torque.shape == (3,) and not (
+        np.all(np.abs(force) <= MAX_FORCE_N) and np.all(np.abs(torque) <= MAX_TORQUE_NM)
+    ):
+        raise ValueError(
+            f"fn returned a non-finite or out-of-bounds wrench at t = {t} s: force {force.tolist()} N, "
+            f"torque {torque.tolist()} N m (each axis must be finite and within {MAX_FORCE_N:g} N, "
+            f"{MAX_TORQUE_NM:g} N m)"
+        )
+    return force, torque
+
+
+def table_wrench(times: Array, forces: Array, torques: Array, t: ArrayLike) -> tuple[Any, Any]:
+    """The wrench of a piecewise-constant table (:func:`check_table`) at time ``t`` (s) or at an array of times.
+
+    Each row holds from its start until the next row's, the last for ever; before the first the wrench is zero.
+    Returns ``(force, torque)``, (3,) each, or ``t.shape + (3,)`` each for an array of times.
+    """
+    i = np.searchsorted(times, t, side="right") - 1
+    if np.ndim(t) == 0:
+        return (ZERO3, ZERO3) if i < 0 else (forces[i], torques[i])
+    on = (i >= 0)[..., None]
+    j = np.maximum(i, 0)
+    return np.where(on, forces[j], 0.0), np.where(on, torques[j], 0.0)
+
+
+def check_table(table: Any) -> tuple[Array, Array, Array]:
+    """Validated rows ``(t_start_s, force_xyz[, torque_xyz])`` of :class:`WrenchSchedule`'s ``table`` as
+    ``(times (k,) s, forces (k, 3) N, torques (k, 3) N m)``; start times strictly increasing."""
     if isinstance(table, str | bytes) or not isinstance(table, Iterable):
         raise TypeError(f"table must be a sequence of rows (t_start_s, force_xyz[, torque_xyz]), got {table!r}")
     rows = list(table)
@@ -362,27 +393,15 @@ class WrenchSchedule(WrenchWrapper, gym.utils.RecordConstructorArgs):
         if fn is not None:
             if not callable(fn):
                 raise TypeError(f"fn must be callable as fn(t) or fn(t, state), got {type(fn).__name__}")
-            self._with_state = _accepts_state(fn)
+            self._with_state = accepts_state(fn)
         else:
             self._with_state = False
-            self._times, self._forces, self._torques = _check_table(table)  # type: ignore[arg-type]
+            self._times, self._forces, self._torques = check_table(table)  # type: ignore[arg-type]
         self.uses_state = self._with_state
         needs = ("sim_time", "set_external_wrench") + (("true_state",) if self._with_state else ())
         WrenchWrapper.__init__(self, env, source, requires=needs)
 
     def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
         if self._fn is not None:
-            force, torque = as_wrench(self._fn(t, state) if self._with_state else self._fn(t))
-            if force.shape == torque.shape == (3,) and not (
-                np.all(np.abs(force) <= MAX_FORCE_N) and np.all(np.abs(torque) <= MAX_TORQUE_NM)
-            ):
-                raise ValueError(
-                    f"fn returned a non-finite or out-of-bounds wrench at t = {t} s: force {force.tolist()} N, "
-                    f"torque {torque.tolist()} N m (each axis must be finite and within {MAX_FORCE_N:g} N, "
-                    f"{MAX_TORQUE_NM:g} N m)"
-                )
-            return force, torque
-        i = int(np.searchsorted(self._times, t, side="right")) - 1
-        if i < 0:
-            return ZERO3, ZERO3
-        return self._forces[i], self._torques[i]
+            return checked_wrench(self._fn(t, state) if self._with_state else self._fn(t), t)
+        return table_wrench(self._times, self._forces, self._torques, t)

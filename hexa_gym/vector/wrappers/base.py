@@ -35,7 +35,7 @@ from gymnasium.vector import VectorEnv, VectorWrapper
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.wrappers.base import stream_seed, unique_source
-from hexa_gym.wrappers.schedules import as_wrench
+from hexa_gym.wrappers.schedules import checked_wrench
 
 Array = NDArray[np.float64]
 
@@ -74,13 +74,14 @@ def add_vector_disturbance_info(
 def per_vehicle_time(fn: Callable[[float], Any], times: Array) -> tuple[Array, Array]:
     """``fn(t)`` (a force (3,), a wrench (6,) or ``(force, torque)``) at every vehicle's time, as (N, 3) arrays.
 
-    ``fn`` is called once per distinct time (all vehicles share it unless autoreset desynchronised them).
+    ``fn`` is called once per distinct time (all vehicles share it unless autoreset desynchronised them); its
+    results are checked as the single-env ``WrenchSchedule`` checks them.
     """
     uniq, inverse = np.unique(times, return_inverse=True)
     forces = np.empty((len(uniq), 3))
     torques = np.empty((len(uniq), 3))
     for j, t in enumerate(uniq.tolist()):
-        forces[j], torques[j] = as_wrench(fn(t))
+        forces[j], torques[j] = checked_wrench(fn(t), t)
     return forces[inverse], torques[inverse]
 
 

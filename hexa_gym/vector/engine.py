@@ -140,25 +140,27 @@ def control_step(
     thrusts = rotor_thrust(model.gain, speeds)  # (substeps, n, N)
     wrenches = body_wrench(model, thrusts)  # (substeps, 6, N)
     state.rotor_speeds, state.thrusts = speeds[-1], thrusts[-1]
-    torques = wrenches[:, 3:] + torque_body  # the external torque (body axes) adds to the rotors'
+    torques = wrenches[:, 3:] + torque_body if torque_body.any() else wrenches[:, 3:]  # external torque: body axes
+    external = force_world if force_world.any() else None
     for k in range(substeps):
-        rigid_body_step(state, wrenches[k, :3], torques[k], model, force_world, dt)
+        rigid_body_step(state, wrenches[k, :3], torques[k], model, external, dt)
 
 
 def rigid_body_step(
-    state: BatchState, force_body: Array, torque_body: Array, model: BatchModel, force_world: Array, dt: float
+    state: BatchState, force_body: Array, torque_body: Array, model: BatchModel, force_world: Array | None, dt: float
 ) -> None:
     """Advance every rigid body by one physics step of ``dt`` s (in place), under the rotors' body force (3, N),
-    the total body torque (3, N) N m and the external world force (3, N) N: semi-implicit Euler, then the ground."""
+    the total body torque (3, N) N m and the external world force (3, N) N (None: zero): semi-implicit Euler, then
+    the ground rule."""
     gx, gy, gz = rotate(state.rotation_matrix(), *force_body)
-    gx += force_world[0]
-    gy += force_world[1]
-    gz += force_world[2]
+    if force_world is not None:
+        gx += force_world[0]
+        gy += force_world[1]
+        gz += force_world[2]
     lin, ang = rigid_body_accelerations((gx, gy, gz), torque_body, state.omega_body, model.mass, model.inertia, model.g)
     state.position, state.velocity = semi_implicit_euler(state.position, state.velocity, np.array(lin), dt)
     omega = state.omega_body
-    for k in range(3):
-        omega[k] += ang[k] * dt
+    omega += np.multiply(ang, dt)
     q = integrate_quaternion(state.quaternion, *omega, dt)
     quat = state.quaternion
     for k in range(4):

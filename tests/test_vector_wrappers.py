@@ -267,31 +267,40 @@ def test_bad_arguments_name_the_argument():
         VectorWindShear(TiltedHexarotorEnv())
 
 
-def single_gusts(env, steps, seed):
-    """The gust of every step of a single env under DrydenWind (reset info on the autoreset steps)."""
-    _, info = env.reset(seed=seed)
-    out, done = [], False
-    for _ in range(steps):
-        if done:
-            _, info = env.reset()
-            done = False
-        else:
-            _, _, terminated, truncated, info = env.step(np.full(6, CLIMB))
-            done = terminated or truncated
-        out.append(info["disturbance"]["sources"]["DrydenWind"]["gust_uvw"])
+def single_gusts(env, segments):
+    """The gust of every step of a single env under DrydenWind (reset info on the autoreset steps), over segments
+    ``(seed, steps)``: a reset with that seed (None: seedless), then that many steps."""
+    out = []
+    for seed, steps in segments:
+        _, info = env.reset(seed=seed)
+        done = False
+        for _ in range(steps):
+            if done:
+                _, info = env.reset()
+                done = False
+            else:
+                _, _, terminated, truncated, info = env.step(np.full(6, CLIMB))
+                done = terminated or truncated
+            out.append(info["disturbance"]["sources"]["DrydenWind"]["gust_uvw"])
     return np.array(out)
 
 
 def test_batched_dryden_filter_gives_each_vehicle_the_single_env_gusts_across_blocks_and_resets():
     """The filter steps all vehicles as one array and reads each vehicle's normals in blocks of 64 steps: over
-    150 steps (three blocks, five seedless autoresets) vehicle i's gusts are those of a single env reset with
-    seed 4 + i, to 1e-12 m/s; a second reset(seed=4) starts every vehicle's stream over."""
+    150 steps (three blocks, five seedless autoresets), a seedless reset mid-block and 20 more steps, vehicle i's
+    gusts are those of a single env reset with seed 4 + i, to 1e-12 m/s; a second reset(seed=4) starts every
+    vehicle's stream over (the rows drawn ahead are dropped)."""
     vector = VectorDrydenWind(TiltedHexarotorVectorEnv(3, duration=0.1), w20=9.0)
+    segments = ((4, 150), (None, 20))
     for _ in range(2):
-        vector.reset(seed=4)
-        got = np.array([(vector.step(np.full((3, 6), CLIMB)), vector.gust_uvw.copy())[1] for _ in range(150)])
+        got = []
+        for seed, steps in segments:
+            vector.reset(seed=seed)
+            got += [(vector.step(np.full((3, 6), CLIMB)), vector.gust_uvw.copy())[1] for _ in range(steps)]
+        got = np.array(got)
         for i in range(3):
             single = DrydenWind(TiltedHexarotorEnv(duration=0.1), w20=9.0)
-            assert_allclose(got[:, i], single_gusts(single, 150, seed=4 + i), rtol=0.0, atol=1e-12)
+            want = single_gusts(single, [(4 + i if seed is not None else None, n) for seed, n in segments])
+            assert_allclose(got[:, i], want, rtol=0.0, atol=1e-12)
             single.close()
     assert np.std(got[:, 0, 0]) > 0.1  # m/s: real turbulence (sigma_u of 9 m/s at 10 ft is about 1.7 m/s)

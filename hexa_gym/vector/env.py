@@ -245,7 +245,6 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         self.just_reset = np.zeros(self.num_envs, dtype=bool)
         self.just_reset[ids] = True
         obs = self._observe().T
-        self._obs = self._obs.copy()  # the last step returned it
         self._obs[ids] = obs[ids]
         return self._obs.copy(), self._info(np.zeros(self.num_envs, dtype=np.int64))
 
@@ -296,7 +295,7 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         )
         self._steps += 1
         o = self._observe()  # (30, N): one row per observation entry
-        finite = None if np.isfinite(o.sum()) else np.isfinite(o).all(axis=0)  # a sum is finite iff every entry is
+        finite = None if np.isfinite(o.sum()) else np.isfinite(o).all(axis=0)  # a finite sum: every entry is finite
         tilt, out, impact, took_off = crash_flags(
             o[0], o[1], o[2], o[3], o[4], self._bounds_l, self.max_tilt, self._took_off
         )
@@ -318,8 +317,8 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
             codes[ids] = 0
         self.just_reset = done.copy()
         self._autoreset = terminated | truncated
-        self._obs = obs  # a new array every step: kept only to stand in for a later non-finite observation
-        return obs, reward, terminated, truncated, self._info(codes)
+        self._obs = obs  # stands in for a later non-finite observation: the caller gets a copy
+        return obs.copy(), reward, terminated, truncated, self._info(codes)
 
     # ------------------------------------------------------------------ helpers
     def _observe(self) -> Array:

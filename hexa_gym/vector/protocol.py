@@ -11,7 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.kinematics import euler_from_matrix, euler_rates_from_body_components, matrix_from_quaternion
+from hexa_gym.kinematics import euler_from_matrix, euler_rates_from_body_components
 from hexa_gym.params import HexarotorParams
 from hexa_gym.protocol import State
 from hexa_gym.vector.params import BatchParams
@@ -81,19 +81,26 @@ class BatchedProtocol:
             self._ext_f += f
             self._ext_t += t
 
+    def source_wrench(self, source: str) -> tuple[Array, Array]:
+        """The ``(force_world N, torque_body N m)`` that ``source`` set, (N, 3) each (zero rows where none)."""
+        f, t = self._wrench_sources.get(str(source), (None, None))
+        if f is None:
+            return np.zeros((self.num_envs, 3)), np.zeros((self.num_envs, 3))
+        return f.T.copy(), t.T.copy()
+
     @property
     def external_wrench(self) -> tuple[Array, Array]:
         """Summed ``(force_world N, torque_body N m)``, shape (N, 3) each."""
         return self._ext_f.T.copy(), self._ext_t.T.copy()
 
     def _euler(self) -> tuple:
-        return euler_from_matrix(matrix_from_quaternion(self._state.quaternion))
+        return euler_from_matrix(self._state.rotation_matrix())
 
     @property
     def true_state(self) -> State:
         """The true body states (no sensor noise), every field with a leading axis of N."""
         s = self._state
-        r = matrix_from_quaternion(s.quaternion)
+        r = s.rotation_matrix()
         phi, theta, psi = euler_from_matrix(r)
         rates = euler_rates_from_body_components(phi, theta, *s.omega_body)
         return State(
@@ -104,6 +111,11 @@ class BatchedProtocol:
             angular_velocity_body=s.omega_body.T.copy(),
             rotation=np.stack(r, axis=1).reshape(self.num_envs, 3, 3),
         )
+
+    @property
+    def true_velocity(self) -> Array:
+        """``true_state.velocity`` (m/s, world, (N, 3)) without computing the rest of the state."""
+        return self._state.velocity.T.copy()
 
     @property
     def true_params(self) -> BatchParams:

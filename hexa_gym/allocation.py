@@ -16,15 +16,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from itertools import product
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym.box_qp import BoxQP, box_least_squares, brute_force_box_least_squares  # noqa: F401 (importable from here)
 from hexa_gym.kinematics import rot_x, rot_z
 from hexa_gym.params import HexarotorParams
 
 Array = NDArray[np.float64]
+
 
 DEFAULT_MAX_CONDITION = 1.0e3
 """Largest condition number of ``F`` accepted by :class:`Allocator` (default 14.7 at 20 deg)."""
@@ -36,7 +37,6 @@ The wrench is normalised by the weight ``m g`` (forces) and ``m g L`` (torques),
 compares like with like. When the rotors cannot give the requested wrench, the thrust (z force)
 is kept first, then roll and pitch torque (they hold the attitude, hence every force direction),
 then the lateral force; the yaw torque, whose authority is smallest and least urgent, gives way first."""
-_MAX_PDAS_ITER = 12
 WRENCH_LIMIT = 1.0e6
 """Largest wrench component (N or N m) passed to the constrained solve; larger requests are scaled to it."""
 
@@ -152,134 +152,6 @@ class AllocationResult:
     requested_wrench: Array
 
 
-def box_least_squares(
-    H: Array, c: Array, upper: float, x0: Array | None = None, max_iter: int = _MAX_PDAS_ITER
-) -> Array:
-    """Exact minimiser of ``1/2 x^T H x - c^T x`` over ``0 <= x <= upper``, for each row of ``c``.
-
-    ``H`` (n, n) is symmetric positive definite, ``c`` has shape (n,) or (m, n). A primal-dual
-    active-set iteration (Hintermueller, Ito and Kunisch 2002) runs on every row at once: the
-    variables whose bound is active are fixed there, the rest solve the reduced linear system, and
-    the active sets are re-guessed from ``x - grad / diag(H)`` until they repeat and the KKT
-    conditions hold. Rows where that does not happen within ``max_iter`` iterations (it can cycle
-    for a general ``H``) are finished by :func:`_primal_active_set`, which is finite for a strictly
-    convex problem. ``x0`` is the unconstrained minimiser ``H^-1 c`` if already known.
-    """
-    if c.ndim == 1:
-        return _pdas_one(H, c, upper, np.linalg.solve(H, c) if x0 is None else x0, max_iter)
-    C = c
-    m, n = C.shape
-    X = np.linalg.solve(H, C.T).T if x0 is None else x0.copy()
-    d = np.diag(H)
-    eye = np.eye(n)
-    lo, hi = X < 0.0, X > upper
-    todo = np.arange(m)  # rows whose active sets still change
-    converged = np.zeros(m, dtype=bool)
-    for _ in range(max_iter):
-        Ct, lt, ht = C[todo], lo[todo], hi[todo]
-        active = lt | ht
-        M = np.where(active[:, :, None], eye, H)
-        Xt = np.linalg.solve(M, np.where(lt, 0.0, np.where(ht, upper, Ct))[:, :, None])[:, :, 0]
-        v = Xt - (Xt @ H - Ct) / d  # H symmetric
-        new_lo = np.where(active, v < 0.0, Xt < 0.0)
-        new_hi = np.where(active, v > upper, Xt > upper)
-        same = np.all(new_lo == lt, axis=1) & np.all(new_hi == ht, axis=1)
-        X[todo], lo[todo], hi[todo] = Xt, new_lo, new_hi
-        converged[todo[same]] = True
-        todo = todo[~same]
-        if todo.size == 0:
-            break
-    tol = 1e-9 * (1.0 + np.abs(C).max(axis=1))[:, None]
-    grad = X @ H - C
-    ok = converged & np.all(X >= -1e-12, axis=1) & np.all(X <= upper * (1 + 1e-12), axis=1)
-    ok &= np.all(np.where(lo, grad >= -tol, True) & np.where(hi, grad <= tol, True), axis=1)
-    ok &= np.all(np.where(lo | hi, True, np.abs(grad) <= 1e3 * tol), axis=1)
-    for i in np.flatnonzero(~ok):
-        X[i] = _primal_active_set(H, C[i], upper)
-    return np.clip(X, 0.0, upper)
-
-
-def _pdas_one(H: Array, c: Array, upper: float, x: Array, max_iter: int) -> Array:
-    """:func:`box_least_squares` for one problem (the same iteration on 1-D arrays: fewer numpy calls)."""
-    d = np.diag(H)
-    eye = np.eye(c.shape[0])
-    lo, hi = x < 0.0, x > upper
-    for _ in range(max_iter):
-        active = lo | hi
-        x = np.linalg.solve(np.where(active[:, None], eye, H), np.where(lo, 0.0, np.where(hi, upper, c)))
-        grad = H @ x - c
-        v = x - grad / d
-        new_lo = np.where(active, v < 0.0, x < 0.0)
-        new_hi = np.where(active, v > upper, x > upper)
-        if (new_lo == lo).all() and (new_hi == hi).all():
-            tol = 1e-9 * (1.0 + float(np.abs(c).max()))
-            free = ~active
-            if (
-                x.min() >= -1e-12
-                and x.max() <= upper * (1 + 1e-12)
-                and (grad[lo] >= -tol).all()
-                and (grad[hi] <= tol).all()
-                and (np.abs(grad[free]) <= 1e3 * tol).all()
-            ):
-                return np.clip(x, 0.0, upper)
-            break
-        lo, hi = new_lo, new_hi
-    return _primal_active_set(H, c, upper)
-
-
-def _primal_active_set(H: Array, c: Array, upper: float) -> Array:
-    """Textbook primal active-set method (Nocedal and Wright, Algorithm 16.3) for one bounded QP."""
-    n = c.shape[0]
-    x = np.clip(np.linalg.solve(H, c), 0.0, upper)
-    fixed = (x <= 0.0) | (x >= upper)
-    tol = 1e-12 * (1.0 + float(np.max(np.abs(c))))
-    for _ in range(10 * n + 10):
-        free = ~fixed
-        target = x.copy()  # minimiser with the fixed variables held where they are
-        if free.any():
-            rhs = c[free] - H[np.ix_(free, fixed)] @ x[fixed]
-            target[free] = np.linalg.solve(H[np.ix_(free, free)], rhs)
-        p = target - x
-        alpha, block = 1.0, -1
-        for i in np.flatnonzero(free):
-            if p[i] < 0.0 and x[i] + alpha * p[i] < 0.0:
-                alpha, block = -x[i] / p[i], i
-            elif p[i] > 0.0 and x[i] + alpha * p[i] > upper:
-                alpha, block = (upper - x[i]) / p[i], i
-        if block >= 0:  # a bound blocks the step: stop there and fix it
-            x = x + alpha * p
-            x[block] = 0.0 if p[block] < 0.0 else upper
-            fixed[block] = True
-            continue
-        x = target
-        g = H @ x - c
-        mult = np.where(x <= 0.0, g, -g)  # >= 0 at the optimum for a variable held at its bound
-        mult[free] = np.inf
-        j = int(np.argmin(mult))
-        if not fixed.any() or mult[j] >= -tol:
-            return x
-        fixed[j] = False
-    raise RuntimeError("the active-set allocation did not converge (a degenerate problem)")  # pragma: no cover
-
-
-def brute_force_box_least_squares(H: Array, c: Array, upper: float) -> Array:
-    """Reference solution for tests: try every (free, at 0, at upper) pattern, keep the best feasible one."""
-    n = c.shape[0]
-    best, best_cost = None, math.inf
-    for pattern in product((0, 1, 2), repeat=n):
-        pat = np.array(pattern)
-        x = np.where(pat == 1, 0.0, np.where(pat == 2, upper, 0.0))
-        free = pat == 0
-        if free.any():
-            rhs = c[free] - H[np.ix_(free, ~free)] @ x[~free]
-            x[free] = np.linalg.solve(H[np.ix_(free, free)], rhs)
-        if np.all(x >= -1e-12) and np.all(x <= upper + 1e-12):
-            cost = 0.5 * x @ H @ x - c @ x
-            if cost < best_cost:
-                best, best_cost = x, cost
-    return np.asarray(best)
-
-
 class Allocator:
     """Wrench <-> thrust <-> rotor-speed maps for one airframe (eqs. 37-39, corrected), saturation-aware.
 
@@ -289,7 +161,7 @@ class Allocator:
     .. math:: \\min_{0 \\le f \\le T_{max}} \\; \\| W N^{-1} (F f - u) \\|^2
 
     (``N`` normalises forces by ``m g`` and torques by ``m g L``, ``W = diag(priority)``,
-    :data:`DEFAULT_PRIORITY`), solved exactly by :func:`box_least_squares`. Clipping each rotor
+    :data:`DEFAULT_PRIORITY`), solved exactly by :class:`~hexa_gym.box_qp.BoxQP`. Clipping each rotor
     on its own instead (eq. 39) distorts the wrench: a roll request that drives one rotor below
     zero also adds a net upward force. Both one wrench (6,) and a batch (m, 6) are accepted.
 
@@ -345,7 +217,8 @@ class Allocator:
         # more rotors than wrench components: a tiny pull towards F^+ u makes the solution unique
         self._H: Array = A.T @ A + (1e-9 * np.trace(A.T @ A) / n * np.eye(n) if n > 6 else 0.0)
         self._AtA = A.T @ A
-        self._Wsq = (w / scale) ** 2
+        self._qp = BoxQP(self._H, self.max_thrust)  # remembers the active-set patterns it meets
+        self._FtW = F.T * (w / scale) ** 2  # F^T diag(w / scale)^2: a wrench to the QP linear term
 
     @property
     def n_rotors(self) -> int:
@@ -370,36 +243,37 @@ class Allocator:
         Exactly ``F^+ wrench`` where that is feasible. ``wrench``: shape (6,) or (m, 6).
         """
         u = np.asarray(wrench, dtype=float)
-        with np.errstate(over="ignore", invalid="ignore"):
-            raw = u @ self.pinv.T
         T = self.max_thrust
+        with np.errstate(over="ignore", invalid="ignore"):
+            raw = self.pinv @ u.T  # (n,) or (n, m): columns, where the per-env min and max are fast
         if u.ndim == 1:
             if raw.min() >= 0.0 and raw.max() <= T:  # NaN fails both: handled below
                 return raw
             u, raw = self._bounded(u, raw)
-            return box_least_squares(self._H, self._c(raw, u), T, raw if self.n_rotors == 6 else None)
-        bad = np.flatnonzero(~((raw.min(axis=1) >= 0.0) & (raw.max(axis=1) <= T)))
+            return self._qp.solve(self._c(raw, u), raw if self.n_rotors == 6 else None)
+        bad = np.flatnonzero(~((raw.min(axis=0) >= 0.0) & (raw.max(axis=0) <= T)))
         if bad.size:
-            u, raw = self._bounded(u, raw)
-            raw = raw.copy()
-            x0 = raw[bad] if self.n_rotors == 6 else None
-            raw[bad] = box_least_squares(self._H, self._c(raw[bad], u[bad]), T, x0)
-        return raw
+            uT, raw = self._bounded(u.T, raw)
+            x0 = raw[:, bad] if self.n_rotors == 6 else None
+            raw[:, bad] = self._qp.solve_columns(self._c(raw[:, bad], uT[:, bad]), x0)
+        return np.ascontiguousarray(raw.T)
 
     def _bounded(self, u: Array, raw: Array) -> tuple[Array, Array]:
-        """``ValueError`` for a non-finite wrench; one beyond :data:`WRENCH_LIMIT` is scaled down to it
-        (far outside what the rotors give, so the allocation is the same as for the limit's direction)."""
-        if not np.all(np.isfinite(u)):
-            raise ValueError(f"wrench must be finite (force N, torque N m), got {u.tolist()}")
-        peak = np.abs(u).max(axis=-1, keepdims=True)
-        if np.any(peak > WRENCH_LIMIT):
-            u = u * np.minimum(1.0, WRENCH_LIMIT / peak)
-            raw = u @ self.pinv.T
+        """``ValueError`` for a non-finite wrench (6,) or wrenches (6, m); one beyond :data:`WRENCH_LIMIT` is
+        scaled down to it (far outside what the rotors give, so the allocation is the same as for the limit's
+        direction). Returns the wrench and ``F^+`` of it."""
+        if not np.isfinite(u).all():
+            bad = u if u.ndim == 1 else u.T[~np.isfinite(u).all(axis=0)][0]
+            raise ValueError(f"wrench must be finite (force N, torque N m), got {bad.tolist()}")
+        if np.abs(u).max() > WRENCH_LIMIT:
+            u = u * np.minimum(1.0, WRENCH_LIMIT / np.abs(u).max(axis=0))
+            raw = self.pinv @ u
         return u, raw
 
     def _c(self, raw: Array, u: Array) -> Array:
-        """Linear term ``A^T W u`` of the allocation QP (``= H F^+ u`` when F is square)."""
-        return (u * self._Wsq) @ self.matrix if self.n_rotors != 6 else raw @ self._AtA
+        """Linear term ``A^T W u`` of the allocation QP (``= H F^+ u`` when F is square), for one wrench (6,) or
+        the columns of (6, m)."""
+        return self._AtA @ raw if self.n_rotors == 6 else self._FtW @ u
 
     def wrench_to_speeds(self, wrench: ArrayLike) -> AllocationResult:
         """Rotor speeds in rad/s for a body wrench (6,) or a batch (m, 6): :meth:`feasible_thrusts`, then

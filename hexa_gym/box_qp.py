@@ -1,0 +1,226 @@
+"""Exact solver of the box-constrained convex QP behind the saturated allocation (:mod:`hexa_gym.allocation`).
+
+.. math::  \\min_{0 \\le x \\le x_{max}} \\; \\tfrac12 x^T H x - c^T x, \\qquad H \\succ 0
+
+for one linear term ``c`` (n,) or a batch (m, n). A primal-dual active-set iteration (Hintermueller,
+Ito and Kunisch 2002) guesses, per row, which variables sit at 0 or at ``x_max``; the rest solve the
+reduced linear system; the guess is updated from ``x - grad / diag(H)`` until it repeats and the KKT
+conditions hold. Rows where that does not happen (it can cycle for a general ``H``) are finished by
+the textbook primal active-set method, which is finite for a strictly convex problem. The answer is
+exact either way: the minimiser of the QP, verified by its KKT conditions.
+
+**Why it is fast on a batch.** For an active-set *pattern* (each variable free, at 0 or at
+``x_max``: ``3^n`` patterns) the reduced minimiser is affine in ``c``, ``x = G c + b``. :class:`BoxQP`
+keeps ``G`` and ``b`` of each pattern it meets in a table (filled on first use, for ``n <= 8``), so
+one iteration over a batch is a table look-up and a batched matrix-vector product instead of one
+linear solve per row; rows whose answer is ``x = 0`` (``c <= 0``, the KKT conditions at the lower
+corner) are settled before the iteration.
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import product
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+MAX_PDAS_ITER = 12
+"""Primal-dual iterations before a row is handed to the primal active-set method."""
+MAX_TABLE_ROTORS = 8
+"""Largest ``n`` with a pattern table (``3^n`` patterns of an (n, n) matrix: 3.4 MB at n = 8)."""
+
+
+class BoxQP:
+    """``min 1/2 x^T H x - c^T x`` over ``0 <= x <= upper`` for a fixed ``H`` (n, n) and ``upper``.
+
+    ``H`` must be symmetric positive definite (not checked here: :class:`~hexa_gym.allocation.Allocator`
+    builds it). :meth:`solve` takes ``c`` of shape (n,) or (m, n).
+
+    Example
+    -------
+    >>> qp = BoxQP(np.array([[2.0, 1.0], [1.0, 2.0]]), upper=1.0)
+    >>> qp.solve(np.array([3.0, -3.0])).tolist()  # unconstrained (3, -3); x2 held at 0, x1 = 3 / 2 at the bound
+    [1.0, 0.0]
+    """
+
+    def __init__(self, H: Array, upper: float, max_iter: int = MAX_PDAS_ITER) -> None:
+        self.H = np.asarray(H, dtype=float)
+        self.upper = float(upper)
+        self.max_iter = int(max_iter)
+        n = self.H.shape[0]
+        self._d = np.diag(self.H).copy()
+        self._eye = np.eye(n)
+        self._pow3 = 3 ** np.arange(n)
+        self._pow3f = self._pow3.astype(float)
+        self._table = n <= MAX_TABLE_ROTORS
+        if self._table:  # G (3^n, n, n) and b (3^n, n) of each pattern code sum(state_k 3^k), state 0/1/2
+            self._G = np.empty((3**n, n, n))
+            self._b = np.empty((3**n, n))
+            self._have = np.zeros(3**n, dtype=bool)
+
+    # --------------------------------------------------------------- patterns
+    def _fill(self, codes: NDArray[np.int64]) -> None:
+        """Compute ``G`` and ``b`` of the patterns ``codes`` (distinct): ``M x = free * c + upper * hi``, where
+        ``M`` is ``H`` with the rows of the bounded variables replaced by identity rows."""
+        S = codes[:, None] // self._pow3 % 3  # (k, n): 0 free, 1 at 0, 2 at upper
+        free = S == 0
+        Minv = np.linalg.inv(np.where(free[:, :, None], self.H, self._eye))
+        self._G[codes] = Minv * (free[:, :, None] & free[:, None, :])  # bounded rows: exactly 0 ...
+        b = self.upper * (Minv @ (S == 2)[:, :, None].astype(float))[:, :, 0]
+        self._b[codes] = np.where(free, b, np.where(S == 2, self.upper, 0.0))  # ... plus exactly their bound
+        self._have[codes] = True
+
+    def _minimisers(self, C: Array, S: NDArray[np.int8]) -> Array:
+        """Minimiser for each column ``c`` of ``C`` (n, k) with the bounded variables of ``S`` (n, k; 0 free,
+        1 at 0, 2 at upper) held at their bounds, shape (n, k)."""
+        if not self._table:
+            rhs = np.where(S == 1, 0.0, np.where(S == 2, self.upper, C)).T[:, :, None]
+            return np.linalg.solve(np.where((S.T > 0)[:, :, None], self._eye, self.H), rhs)[:, :, 0].T
+        codes = (self._pow3f @ S).astype(np.intp)
+        missing = ~self._have[codes]
+        if missing.any():
+            self._fill(np.unique(codes[missing]))
+        return np.einsum("kij,jk->ik", self._G[codes], C) + self._b[codes].T
+
+    def _minimiser(self, c: Array, s: NDArray[np.int8]) -> Array:
+        """:meth:`_minimisers` for one ``c`` (n,) (fewer numpy calls)."""
+        if not self._table:
+            return self._minimisers(c[:, None], s[:, None])[:, 0]
+        code = int(self._pow3 @ s)
+        if not self._have[code]:
+            self._fill(np.array([code]))
+        return self._G[code] @ c + self._b[code]
+
+    def _state(self, y: Array) -> NDArray[np.int8]:
+        """Guessed pattern: 1 where ``y < 0``, 2 where ``y > upper``, else 0 (free)."""
+        return (y < 0.0).view(np.int8) + 2 * (y > self.upper).view(np.int8)
+
+    def _kkt(self, X: Array, C: Array, S: NDArray[np.int8]) -> NDArray[np.bool_]:
+        """Whether each column of ``X`` (n,) or (n, m) with pattern ``S`` meets the KKT conditions (within rounding)."""
+        tol = 1e-9 * (1.0 + np.abs(C).max(axis=0))
+        grad = self.H @ X - C
+        ok = (X >= -1e-12) & (X <= self.upper * (1 + 1e-12))
+        ok &= np.where(S == 0, np.abs(grad) <= 1e3 * tol, np.where(S == 1, grad >= -tol, grad <= tol))
+        return ok.all(axis=0)
+
+    # --------------------------------------------------------------- solve
+    def solve(self, c: Array, x0: Array | None = None) -> Array:
+        """The minimiser for each row of ``c`` ((n,) or (m, n)); ``x0``: the unconstrained ``H^-1 c`` if known."""
+        if c.ndim == 1:
+            return self._solve_one(c, np.linalg.solve(self.H, c) if x0 is None else x0)
+        return self.solve_columns(c.T, None if x0 is None else x0.T).T
+
+    def solve_columns(self, C: Array, X: Array | None = None) -> Array:
+        """:meth:`solve` for the columns of ``C`` (n, m) (the layout where row-wise reductions are fast).
+
+        Block exchange with a single-exchange backup (Kim and Park 2011, after Murty): each column
+        changes every variable whose status is wrong while that makes the number of wrong ones fall
+        (one step of grace), else only the last one, which rules out the cycles of the plain
+        primal-dual iteration."""
+        n, m = C.shape
+        X = np.linalg.solve(self.H, C) if X is None else X.copy()
+        S = self._state(X)
+        zero = C.max(axis=0) <= 0.0  # the KKT conditions of x = 0: no variable gains by leaving it
+        X[:, zero], S[:, zero] = 0.0, 1
+        converged, best, grace = zero.copy(), np.full(m, n + 1), np.zeros(m, dtype=bool)
+        todo = np.flatnonzero(~zero)
+        for _ in range(self.max_iter):
+            if todo.size == 0:
+                break
+            Ct, St = C[:, todo], S[:, todo]
+            Xt = self._minimisers(Ct, St)
+            Sn = self._state(np.where(St > 0, Xt - (self.H @ Xt - Ct) / self._d[:, None], Xt))
+            wrong = Sn != St
+            count = wrong.sum(axis=0)
+            better = count < best[todo]
+            single = np.flatnonzero(~(better | grace[todo]))
+            if single.size:  # only the last wrong variable changes
+                last = n - 1 - np.argmax(wrong[::-1, single], axis=0)
+                status = Sn[last, single]
+                Sn[:, single] = St[:, single]
+                Sn[last, single] = status
+            grace[todo], best[todo] = better, np.minimum(best[todo], count)
+            X[:, todo], S[:, todo] = Xt, Sn
+            done = count == 0
+            converged[todo[done]] = True
+            todo = todo[~done]
+        for i in np.flatnonzero(~(converged & self._kkt(X, C, S))):
+            X[:, i] = self._primal_active_set(C[:, i])
+        return np.clip(X, 0.0, self.upper)
+
+    def _solve_one(self, c: Array, x: Array) -> Array:
+        """:meth:`solve` for one row: the plain primal-dual iteration on 1-D arrays."""
+        if c.max() <= 0.0:
+            return np.zeros_like(c)
+        s = self._state(x)
+        for _ in range(self.max_iter):
+            x = self._minimiser(c, s)
+            sn = self._state(np.where(s > 0, x - (self.H @ x - c) / self._d, x))
+            if (sn == s).all():
+                if self._kkt(x, c, s):
+                    return np.clip(x, 0.0, self.upper)
+                break
+            s = sn
+        return self._primal_active_set(c)
+
+    def _primal_active_set(self, c: Array) -> Array:
+        """Textbook primal active-set method (Nocedal and Wright, Algorithm 16.3) for one row ``c``."""
+        n, upper = c.shape[0], self.upper
+        x = np.clip(np.linalg.solve(self.H, c), 0.0, upper)
+        fixed = (x <= 0.0) | (x >= upper)
+        tol = 1e-12 * (1.0 + float(np.max(np.abs(c))))
+        for _ in range(10 * n + 10):
+            free = ~fixed
+            # minimiser with the fixed variables held where they are (exactly on their bounds)
+            target = self._minimiser(c, np.where(fixed, np.where(x >= upper, 2, 1), 0).astype(np.int8))
+            p = target - x
+            alpha, block = 1.0, -1
+            for i in np.flatnonzero(free):
+                if p[i] < 0.0 and x[i] + alpha * p[i] < 0.0:
+                    alpha, block = -x[i] / p[i], i
+                elif p[i] > 0.0 and x[i] + alpha * p[i] > upper:
+                    alpha, block = (upper - x[i]) / p[i], i
+            if block >= 0:  # a bound blocks the step: stop there and fix it
+                x = x + alpha * p
+                x[block] = 0.0 if p[block] < 0.0 else upper
+                fixed[block] = True
+                continue
+            x = target
+            g = self.H @ x - c
+            mult = np.where(x <= 0.0, g, -g)  # >= 0 at the optimum for a variable held at its bound
+            mult[free] = np.inf
+            j = int(np.argmin(mult))
+            if not fixed.any() or mult[j] >= -tol:
+                return x
+            fixed[j] = False
+        raise RuntimeError("the active-set allocation did not converge (a degenerate problem)")  # pragma: no cover
+
+
+def box_least_squares(
+    H: Array, c: Array, upper: float, x0: Array | None = None, max_iter: int = MAX_PDAS_ITER
+) -> Array:
+    """Exact minimiser of ``1/2 x^T H x - c^T x`` over ``0 <= x <= upper``, for each row of ``c`` ((n,) or
+    (m, n)); ``H`` (n, n) symmetric positive definite. A one-off :class:`BoxQP` (keep one for repeated
+    solves with the same ``H``: it remembers the active-set patterns it has met)."""
+    return BoxQP(H, upper, max_iter).solve(c, x0)
+
+
+def brute_force_box_least_squares(H: Array, c: Array, upper: float) -> Array:
+    """Reference solution for tests: try every (free, at 0, at upper) pattern, keep the best feasible one."""
+    n = c.shape[0]
+    best, best_cost = None, math.inf
+    for pattern in product((0, 1, 2), repeat=n):
+        pat = np.array(pattern)
+        x = np.where(pat == 1, 0.0, np.where(pat == 2, upper, 0.0))
+        free = pat == 0
+        if free.any():
+            rhs = c[free] - H[np.ix_(free, ~free)] @ x[~free]
+            x[free] = np.linalg.solve(H[np.ix_(free, free)], rhs)
+        if np.all(x >= -1e-12) and np.all(x <= upper + 1e-12):
+            cost = 0.5 * x @ H @ x - c @ x
+            if cost < best_cost:
+                best, best_cost = x, cost
+    return np.asarray(best)

@@ -27,10 +27,17 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
-MAX_PDAS_ITER = 12
-"""Primal-dual iterations before a row is handed to the primal active-set method."""
+MAX_PDAS_ITER = 24
+"""Active-set iterations before a row is handed to the primal active-set method (at most 14 for the
+allocation's QP in tests/test_allocation_qp.py; most rows take 1 to 5)."""
 MAX_TABLE_ROTORS = 8
 """Largest ``n`` with a pattern table (``3^n`` patterns of an (n, n) matrix: 3.4 MB at n = 8)."""
+MAX_TABLE_CONDITION = 1.0e7
+"""Largest condition number of ``H`` with a pattern table (1.1e6 for the default hexarotor).
+
+``x = G c`` through a stored inverse loses about ``cond(H) eps`` of relative accuracy where a solve
+keeps the residual small; beyond this bound (for example the regularised ``H`` of more than six
+rotors, 7e9) each iteration solves its reduced systems instead."""
 
 
 class BoxQP:
@@ -55,30 +62,41 @@ class BoxQP:
         self._eye = np.eye(n)
         self._pow3 = 3 ** np.arange(n)
         self._pow3f = self._pow3.astype(float)
-        self._table = n <= MAX_TABLE_ROTORS
+        self._table = n <= MAX_TABLE_ROTORS and np.linalg.cond(self.H) <= MAX_TABLE_CONDITION
         if self._table:  # G (3^n, n, n) and b (3^n, n) of each pattern code sum(state_k 3^k), state 0/1/2
             self._G = np.empty((3**n, n, n))
             self._b = np.empty((3**n, n))
             self._have = np.zeros(3**n, dtype=bool)
 
     # --------------------------------------------------------------- patterns
-    def _fill(self, codes: NDArray[np.int64]) -> None:
-        """Compute ``G`` and ``b`` of the patterns ``codes`` (distinct): ``M x = free * c + upper * hi``, where
-        ``M`` is ``H`` with the rows of the bounded variables replaced by identity rows."""
-        S = codes[:, None] // self._pow3 % 3  # (k, n): 0 free, 1 at 0, 2 at upper
+    def _reduced(self, S: NDArray[np.int8]) -> tuple[Array, Array]:
+        """``H`` with the rows and columns of the bounded variables of each pattern ``S`` (k, n) replaced by
+        those of the identity (k, n, n), and the bounded variables' values (k, n).
+
+        Its inverse is ``H_ff^-1`` on the free variables ``f`` (and the identity on the others), so
+        ``x = M^-1 (free * (c - H x_bound)) + x_bound`` is the reduced minimiser, as accurate as
+        ``H_ff`` allows (the free block is solved on its own)."""
         free = S == 0
-        Minv = np.linalg.inv(np.where(free[:, :, None], self.H, self._eye))
-        self._G[codes] = Minv * (free[:, :, None] & free[:, None, :])  # bounded rows: exactly 0 ...
-        b = self.upper * (Minv @ (S == 2)[:, :, None].astype(float))[:, :, 0]
-        self._b[codes] = np.where(free, b, np.where(S == 2, self.upper, 0.0))  # ... plus exactly their bound
+        M = np.where(free[:, :, None] & free[:, None, :], self.H, self._eye)
+        return M, np.where(S == 2, self.upper, 0.0)
+
+    def _fill(self, codes: NDArray[np.int64]) -> None:
+        """Compute ``G`` and ``b`` (``x = G c + b``) of the patterns ``codes`` (distinct)."""
+        S = (codes[:, None] // self._pow3 % 3).astype(np.int8)  # (k, n): 0 free, 1 at 0, 2 at upper
+        M, bound = self._reduced(S)
+        free = S == 0
+        G = np.linalg.inv(M) * (free[:, :, None] & free[:, None, :])
+        self._G[codes] = G
+        self._b[codes] = bound - (G @ (bound @ self.H)[:, :, None])[:, :, 0]
         self._have[codes] = True
 
     def _minimisers(self, C: Array, S: NDArray[np.int8]) -> Array:
         """Minimiser for each column ``c`` of ``C`` (n, k) with the bounded variables of ``S`` (n, k; 0 free,
         1 at 0, 2 at upper) held at their bounds, shape (n, k)."""
         if not self._table:
-            rhs = np.where(S == 1, 0.0, np.where(S == 2, self.upper, C)).T[:, :, None]
-            return np.linalg.solve(np.where((S.T > 0)[:, :, None], self._eye, self.H), rhs)[:, :, 0].T
+            M, bound = self._reduced(S.T)
+            rhs = np.where(S.T == 0, C.T - bound @ self.H, 0.0)
+            return (np.linalg.solve(M, rhs[:, :, None])[:, :, 0] + bound).T
         codes = (self._pow3f @ S).astype(np.intp)
         missing = ~self._have[codes]
         if missing.any():
@@ -152,18 +170,25 @@ class BoxQP:
         return np.clip(X, 0.0, self.upper)
 
     def _solve_one(self, c: Array, x: Array) -> Array:
-        """:meth:`solve` for one row: the plain primal-dual iteration on 1-D arrays."""
+        """:meth:`solve_columns` for one ``c`` (n,): the same iteration on 1-D arrays (fewer numpy calls)."""
         if c.max() <= 0.0:
             return np.zeros_like(c)
         s = self._state(x)
+        best, grace = c.shape[0] + 1, False
         for _ in range(self.max_iter):
             x = self._minimiser(c, s)
             sn = self._state(np.where(s > 0, x - (self.H @ x - c) / self._d, x))
-            if (sn == s).all():
+            wrong = np.flatnonzero(sn != s)
+            if wrong.size == 0:
                 if self._kkt(x, c, s):
                     return np.clip(x, 0.0, self.upper)
                 break
-            s = sn
+            better = wrong.size < best
+            if not (better or grace):  # only the last wrong variable changes
+                j = wrong[-1]
+                status, sn = sn[j], s.copy()
+                sn[j] = status
+            grace, best, s = better, min(best, wrong.size), sn
         return self._primal_active_set(c)
 
     def _primal_active_set(self, c: Array) -> Array:
@@ -174,8 +199,10 @@ class BoxQP:
         tol = 1e-12 * (1.0 + float(np.max(np.abs(c))))
         for _ in range(10 * n + 10):
             free = ~fixed
-            # minimiser with the fixed variables held where they are (exactly on their bounds)
-            target = self._minimiser(c, np.where(fixed, np.where(x >= upper, 2, 1), 0).astype(np.int8))
+            target = x.copy()  # minimiser with the fixed variables held where they are (a solve: no table)
+            if free.any():
+                rhs = c[free] - self.H[np.ix_(free, fixed)] @ x[fixed]
+                target[free] = np.linalg.solve(self.H[np.ix_(free, free)], rhs)
             p = target - x
             alpha, block = 1.0, -1
             for i in np.flatnonzero(free):

@@ -254,21 +254,24 @@ class Allocator:
         bad = np.flatnonzero(~((raw.min(axis=0) >= 0.0) & (raw.max(axis=0) <= T)))
         if bad.size:
             uT, raw = self._bounded(u.T, raw)
-            x0 = raw[:, bad] if self.n_rotors == 6 else None
-            raw[:, bad] = self._qp.solve_columns(self._c(raw[:, bad], uT[:, bad]), x0)
+            if self.n_rotors == 6:
+                x0 = raw[:, bad]
+                raw[:, bad] = self._qp.solve_columns(self._AtA @ x0, x0)
+            else:
+                raw[:, bad] = self._qp.solve_columns(self._FtW @ uT[:, bad])
         return np.ascontiguousarray(raw.T)
 
     def _bounded(self, u: Array, raw: Array) -> tuple[Array, Array]:
         """``ValueError`` for a non-finite wrench (6,) or wrenches (6, m); one beyond :data:`WRENCH_LIMIT` is
         scaled down to it (far outside what the rotors give, so the allocation is the same as for the limit's
         direction). Returns the wrench and ``F^+`` of it."""
+        if np.abs(u).max() <= WRENCH_LIMIT:  # False for NaN too
+            return u, raw
         if not np.isfinite(u).all():
             bad = u if u.ndim == 1 else u.T[~np.isfinite(u).all(axis=0)][0]
             raise ValueError(f"wrench must be finite (force N, torque N m), got {bad.tolist()}")
-        if np.abs(u).max() > WRENCH_LIMIT:
-            u = u * np.minimum(1.0, WRENCH_LIMIT / np.abs(u).max(axis=0))
-            raw = self.pinv @ u
-        return u, raw
+        u = u * np.minimum(1.0, WRENCH_LIMIT / np.abs(u).max(axis=0))
+        return u, self.pinv @ u
 
     def _c(self, raw: Array, u: Array) -> Array:
         """Linear term ``A^T W u`` of the allocation QP (``= H F^+ u`` when F is square), for one wrench (6,) or

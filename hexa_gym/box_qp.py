@@ -58,15 +58,14 @@ class BoxQP:
         self.upper = float(upper)
         self.max_iter = int(max_iter)
         n = self.H.shape[0]
-        self._d = np.diag(self.H).copy()
+        self._inv_d = 1.0 / np.diag(self.H)
+        self._inv_d_col = self._inv_d[:, None]
         self._eye = np.eye(n)
         self._pow3 = 3 ** np.arange(n)
         self._pow3f = self._pow3.astype(float)
         self._table = n <= MAX_TABLE_ROTORS and np.linalg.cond(self.H) <= MAX_TABLE_CONDITION
-        if self._table:  # G (3^n, n, n) and b (3^n, n) of each pattern code sum(state_k 3^k), state 0/1/2
-            self._G = np.empty((3**n, n, n))
-            self._b = np.empty((3**n, n))
-            self._have = np.zeros(3**n, dtype=bool)
+        self._G: Array | None = None  # (3^n, n, n), built at the first constrained solve
+        self._bT: Array | None = None  # (n, 3^n)
 
     # --------------------------------------------------------------- patterns
     def _reduced(self, S: NDArray[np.int8]) -> tuple[Array, Array]:
@@ -80,15 +79,15 @@ class BoxQP:
         M = np.where(free[:, :, None] & free[:, None, :], self.H, self._eye)
         return M, np.where(S == 2, self.upper, 0.0)
 
-    def _fill(self, codes: NDArray[np.int64]) -> None:
-        """Compute ``G`` and ``b`` (``x = G c + b``) of the patterns ``codes`` (distinct)."""
-        S = (codes[:, None] // self._pow3 % 3).astype(np.int8)  # (k, n): 0 free, 1 at 0, 2 at upper
+    def _build_table(self) -> None:
+        """``G`` and ``b`` (``x = G c + b``) of every pattern, indexed by its code ``sum_k s_k 3^k``."""
+        codes = np.arange(3 ** self.H.shape[0])
+        S = (codes[:, None] // self._pow3 % 3).astype(np.int8)  # (3^n, n): 0 free, 1 at 0, 2 at upper
         M, bound = self._reduced(S)
         free = S == 0
         G = np.linalg.inv(M) * (free[:, :, None] & free[:, None, :])
-        self._G[codes] = G
-        self._b[codes] = bound - (G @ (bound @ self.H)[:, :, None])[:, :, 0]
-        self._have[codes] = True
+        self._bT = (bound - (G @ (bound @ self.H)[:, :, None])[:, :, 0]).T.copy()
+        self._G = G
 
     def _minimisers(self, C: Array, S: NDArray[np.int8]) -> Array:
         """Minimiser for each column ``c`` of ``C`` (n, k) with the bounded variables of ``S`` (n, k; 0 free,
@@ -97,32 +96,32 @@ class BoxQP:
             M, bound = self._reduced(S.T)
             rhs = np.where(S.T == 0, C.T - bound @ self.H, 0.0)
             return (np.linalg.solve(M, rhs[:, :, None])[:, :, 0] + bound).T
+        if self._G is None:
+            self._build_table()
         codes = (self._pow3f @ S).astype(np.intp)
-        missing = ~self._have[codes]
-        if missing.any():
-            self._fill(np.unique(codes[missing]))
-        return np.einsum("kij,jk->ik", self._G[codes], C) + self._b[codes].T
+        return np.einsum("kij,jk->ik", self._G[codes], C) + self._bT[:, codes]
 
     def _minimiser(self, c: Array, s: NDArray[np.int8]) -> Array:
         """:meth:`_minimisers` for one ``c`` (n,) (fewer numpy calls)."""
         if not self._table:
             return self._minimisers(c[:, None], s[:, None])[:, 0]
+        if self._G is None:
+            self._build_table()
         code = int(self._pow3 @ s)
-        if not self._have[code]:
-            self._fill(np.array([code]))
-        return self._G[code] @ c + self._b[code]
+        return self._G[code] @ c + self._bT[:, code]
 
     def _state(self, y: Array) -> NDArray[np.int8]:
         """Guessed pattern: 1 where ``y < 0``, 2 where ``y > upper``, else 0 (free)."""
         return (y < 0.0).view(np.int8) + 2 * (y > self.upper).view(np.int8)
 
-    def _kkt(self, X: Array, C: Array, S: NDArray[np.int8]) -> NDArray[np.bool_]:
-        """Whether each column of ``X`` (n,) or (n, m) with pattern ``S`` meets the KKT conditions (within rounding)."""
+    def _kkt(self, X: Array, C: Array) -> NDArray[np.bool_]:
+        """Whether each column of ``X`` (n,) or (n, m) meets the KKT conditions (within rounding): in the box,
+        gradient ``>= 0`` at 0, ``<= 0`` at ``upper``, ``= 0`` in between."""
         tol = 1e-9 * (1.0 + np.abs(C).max(axis=0))
         grad = self.H @ X - C
-        ok = (X >= -1e-12) & (X <= self.upper * (1 + 1e-12))
-        ok &= np.where(S == 0, np.abs(grad) <= 1e3 * tol, np.where(S == 1, grad >= -tol, grad <= tol))
-        return ok.all(axis=0)
+        at0, at_upper = X <= 0.0, X >= self.upper
+        ok = np.where(at0, (grad >= -tol) & (X >= -1e-12), np.abs(grad) <= 1e3 * tol)
+        return np.where(at_upper, (grad <= tol) & (X <= self.upper * (1 + 1e-12)), ok).all(axis=0)
 
     # --------------------------------------------------------------- solve
     def solve(self, c: Array, x0: Array | None = None) -> Array:
@@ -131,43 +130,54 @@ class BoxQP:
             return self._solve_one(c, np.linalg.solve(self.H, c) if x0 is None else x0)
         return self.solve_columns(c.T, None if x0 is None else x0.T).T
 
-    def solve_columns(self, C: Array, X: Array | None = None) -> Array:
-        """:meth:`solve` for the columns of ``C`` (n, m) (the layout where row-wise reductions are fast).
+    def solve_columns(self, C: Array, X0: Array | None = None) -> Array:
+        """:meth:`solve` for the columns of ``C`` (n, m) (the layout where per-column reductions are fast).
 
         Block exchange with a single-exchange backup (Kim and Park 2011, after Murty): each column
         changes every variable whose status is wrong while that makes the number of wrong ones fall
-        (one step of grace), else only the last one, which rules out the cycles of the plain
-        primal-dual iteration."""
+        (with one step of grace), else only the last one, which rules out the cycles of the plain
+        primal-dual iteration. Only the unfinished columns are carried from one iteration to the next.
+        A column whose status guess repeats meets the KKT conditions' signs exactly (bounded variables
+        sit on their bounds, free ones inside them, the multipliers have the right sign); the
+        stationarity of its free variables is checked at the end."""
         n, m = C.shape
-        X = np.linalg.solve(self.H, C) if X is None else X.copy()
-        S = self._state(X)
-        zero = C.max(axis=0) <= 0.0  # the KKT conditions of x = 0: no variable gains by leaving it
-        X[:, zero], S[:, zero] = 0.0, 1
-        converged, best, grace = zero.copy(), np.full(m, n + 1), np.zeros(m, dtype=bool)
-        todo = np.flatnonzero(~zero)
+        X = np.zeros((n, m))
+        todo = np.flatnonzero(C.max(axis=0) > 0.0)  # elsewhere x = 0 meets the KKT conditions (grad = -c >= 0)
+        Ct = C[:, todo]
+        St = self._state(np.linalg.solve(self.H, Ct) if X0 is None else X0[:, todo])
+        best, grace = np.full(todo.size, n + 1), np.zeros(todo.size, dtype=bool)  # fewest wrong so far
+        finished, minimisers = [], []
         for _ in range(self.max_iter):
             if todo.size == 0:
                 break
-            Ct, St = C[:, todo], S[:, todo]
             Xt = self._minimisers(Ct, St)
-            Sn = self._state(np.where(St > 0, Xt - (self.H @ Xt - Ct) / self._d[:, None], Xt))
+            Sn = self._state(np.where(St > 0, Xt - (self.H @ Xt - Ct) * self._inv_d_col, Xt))
             wrong = Sn != St
             count = wrong.sum(axis=0)
-            better = count < best[todo]
-            single = np.flatnonzero(~(better | grace[todo]))
+            better = count < best
+            single = np.flatnonzero(~(better | grace))
             if single.size:  # only the last wrong variable changes
                 last = n - 1 - np.argmax(wrong[::-1, single], axis=0)
                 status = Sn[last, single]
                 Sn[:, single] = St[:, single]
                 Sn[last, single] = status
-            grace[todo], best[todo] = better, np.minimum(best[todo], count)
-            X[:, todo], S[:, todo] = Xt, Sn
             done = count == 0
-            converged[todo[done]] = True
-            todo = todo[~done]
-        for i in np.flatnonzero(~(converged & self._kkt(X, C, S))):
-            X[:, i] = self._primal_active_set(C[:, i])
-        return np.clip(X, 0.0, self.upper)
+            if done.any():
+                finished.append(todo[done])
+                minimisers.append(Xt[:, done])
+                keep = np.flatnonzero(~done)
+                todo, Ct, St, count, better = todo[keep], Ct[:, keep], Sn[:, keep], count[keep], better[keep]
+                best = best[keep]
+            else:
+                St = Sn
+            best, grace = np.minimum(best, count), better
+        if finished:
+            idx = np.concatenate(finished)
+            X[:, idx] = np.concatenate(minimisers, axis=1)
+            todo = np.concatenate([todo, idx[~self._kkt(X[:, idx], C[:, idx])]])
+        for i in todo:  # out of iterations, or not stationary to rounding
+            X[:, i] = np.clip(self._primal_active_set(C[:, i]), 0.0, self.upper)
+        return X
 
     def _solve_one(self, c: Array, x: Array) -> Array:
         """:meth:`solve_columns` for one ``c`` (n,): the same iteration on 1-D arrays (fewer numpy calls)."""
@@ -177,11 +187,11 @@ class BoxQP:
         best, grace = c.shape[0] + 1, False
         for _ in range(self.max_iter):
             x = self._minimiser(c, s)
-            sn = self._state(np.where(s > 0, x - (self.H @ x - c) / self._d, x))
+            sn = self._state(np.where(s > 0, x - (self.H @ x - c) * self._inv_d, x))
             wrong = np.flatnonzero(sn != s)
             if wrong.size == 0:
-                if self._kkt(x, c, s):
-                    return np.clip(x, 0.0, self.upper)
+                if self._kkt(x, c):
+                    return x
                 break
             better = wrong.size < best
             if not (better or grace):  # only the last wrong variable changes
@@ -189,7 +199,7 @@ class BoxQP:
                 status, sn = sn[j], s.copy()
                 sn[j] = status
             grace, best, s = better, min(best, wrong.size), sn
-        return self._primal_active_set(c)
+        return np.clip(self._primal_active_set(c), 0.0, self.upper)
 
     def _primal_active_set(self, c: Array) -> Array:
         """Textbook primal active-set method (Nocedal and Wright, Algorithm 16.3) for one row ``c``."""

@@ -244,13 +244,15 @@ class Allocator:
         """
         u = np.asarray(wrench, dtype=float)
         T = self.max_thrust
-        with np.errstate(over="ignore", invalid="ignore"):
-            raw = self.pinv @ u.T  # (n,) or (n, m): columns, where the per-env min and max are fast
         if u.ndim == 1:
+            with np.errstate(over="ignore", invalid="ignore"):
+                raw = self.pinv.dot(u)  # dot: a third of matmul's overhead for one vector
             if raw.min() >= 0.0 and raw.max() <= T:  # NaN fails both: handled below
                 return raw
             u, raw = self._bounded(u, raw)
             return self._qp.solve(self._c(raw, u), raw if self.n_rotors == 6 else None)
+        with np.errstate(over="ignore", invalid="ignore"):
+            raw = self.pinv @ u.T  # (n, m): columns, where the per-env min and max are fast
         bad = np.flatnonzero(~((raw.min(axis=0) >= 0.0) & (raw.max(axis=0) <= T)))
         if bad.size:
             uT, raw = self._bounded(u.T, raw)
@@ -276,7 +278,7 @@ class Allocator:
     def _c(self, raw: Array, u: Array) -> Array:
         """Linear term ``A^T W u`` of the allocation QP (``= H F^+ u`` when F is square), for one wrench (6,) or
         the columns of (6, m)."""
-        return self._AtA @ raw if self.n_rotors == 6 else self._FtW @ u
+        return self._AtA.dot(raw) if self.n_rotors == 6 else self._FtW.dot(u)
 
     def wrench_to_speeds(self, wrench: ArrayLike) -> AllocationResult:
         """Rotor speeds in rad/s for a body wrench (6,) or a batch (m, 6): :meth:`feasible_thrusts`, then

@@ -4,17 +4,21 @@
 
 for one linear term ``c`` (n,) or a batch (m, n). A primal-dual active-set iteration (Hintermueller,
 Ito and Kunisch 2002) guesses, per row, which variables sit at 0 or at ``x_max``; the rest solve the
-reduced linear system; the guess is updated from ``x - grad / diag(H)`` until it repeats and the KKT
-conditions hold. Rows where that does not happen (it can cycle for a general ``H``) are finished by
-the textbook primal active-set method, which is finite for a strictly convex problem. The answer is
-exact either way: the minimiser of the QP, verified by its KKT conditions.
+reduced linear system; the guess is updated from ``x - grad / diag(H)`` until it repeats. That plain
+iteration can cycle for a general ``H`` (it does for 0.1 to 2 % of the saturated allocations in
+experiments/benchmark_policies.py), so a row whose number of wrong guesses stops falling changes one variable at a time
+(Kim and Park 2011, after Murty), which ends. A row still unsolved after :data:`MAX_PDAS_ITER`
+iterations, or whose answer fails the KKT check, is finished by the textbook primal active-set
+method, finite for a strictly convex problem. The answer is exact either way: the minimiser of the
+QP, verified by its KKT conditions.
 
 **Why it is fast on a batch.** For an active-set *pattern* (each variable free, at 0 or at
 ``x_max``: ``3^n`` patterns) the reduced minimiser is affine in ``c``, ``x = G c + b``. :class:`BoxQP`
-keeps ``G`` and ``b`` of each pattern it meets in a table (filled on first use, for ``n <= 8``), so
-one iteration over a batch is a table look-up and a batched matrix-vector product instead of one
-linear solve per row; rows whose answer is ``x = 0`` (``c <= 0``, the KKT conditions at the lower
-corner) are settled before the iteration.
+builds ``G`` and ``b`` of every pattern once (729 for six rotors, at its first constrained solve),
+so one iteration over a batch is a table look-up and a batched matrix-vector product instead of one
+linear solve per row. Rows whose answer is ``x = 0`` (``c <= 0``: the KKT conditions at the lower
+corner) are settled before the iteration, and the batch is held as columns (n, m), where the
+per-row reductions (is a guess wrong, how many) are fast.
 """
 
 from __future__ import annotations
@@ -49,7 +53,7 @@ class BoxQP:
     Example
     -------
     >>> qp = BoxQP(np.array([[2.0, 1.0], [1.0, 2.0]]), upper=1.0)
-    >>> qp.solve(np.array([3.0, -3.0])).tolist()  # unconstrained (3, -3); x2 held at 0, x1 = 3 / 2 at the bound
+    >>> qp.solve(np.array([3.0, -3.0])).tolist()  # unconstrained (3, -3); x2 at 0 leaves x1 = 3/2, held at 1
     [1.0, 0.0]
     """
 
@@ -107,8 +111,8 @@ class BoxQP:
             return self._minimisers(c[:, None], s[:, None])[:, 0]
         if self._G is None:
             self._build_table()
-        code = int(self._pow3 @ s)
-        return self._G[code] @ c + self._bT[:, code]
+        code = int(self._pow3.dot(s))
+        return self._G[code].dot(c) + self._bT[:, code]
 
     def _state(self, y: Array) -> NDArray[np.int8]:
         """Guessed pattern: 1 where ``y < 0``, 2 where ``y > upper``, else 0 (free)."""
@@ -118,7 +122,7 @@ class BoxQP:
         """Whether each column of ``X`` (n,) or (n, m) meets the KKT conditions (within rounding): in the box,
         gradient ``>= 0`` at 0, ``<= 0`` at ``upper``, ``= 0`` in between."""
         tol = 1e-9 * (1.0 + np.abs(C).max(axis=0))
-        grad = self.H @ X - C
+        grad = self.H.dot(X) - C
         at0, at_upper = X <= 0.0, X >= self.upper
         ok = np.where(at0, (grad >= -tol) & (X >= -1e-12), np.abs(grad) <= 1e3 * tol)
         return np.where(at_upper, (grad <= tol) & (X <= self.upper * (1 + 1e-12)), ok).all(axis=0)
@@ -187,7 +191,7 @@ class BoxQP:
         best, grace = c.shape[0] + 1, False
         for _ in range(self.max_iter):
             x = self._minimiser(c, s)
-            sn = self._state(np.where(s > 0, x - (self.H @ x - c) * self._inv_d, x))
+            sn = self._state(np.where(s > 0, x - (self.H.dot(x) - c) * self._inv_d, x))
             wrong = np.flatnonzero(sn != s)
             if wrong.size == 0:
                 if self._kkt(x, c):
@@ -226,7 +230,7 @@ class BoxQP:
                 fixed[block] = True
                 continue
             x = target
-            g = self.H @ x - c
+            g = self.H.dot(x) - c
             mult = np.where(x <= 0.0, g, -g)  # >= 0 at the optimum for a variable held at its bound
             mult[free] = np.inf
             j = int(np.argmin(mult))
@@ -241,7 +245,7 @@ def box_least_squares(
 ) -> Array:
     """Exact minimiser of ``1/2 x^T H x - c^T x`` over ``0 <= x <= upper``, for each row of ``c`` ((n,) or
     (m, n)); ``H`` (n, n) symmetric positive definite. A one-off :class:`BoxQP` (keep one for repeated
-    solves with the same ``H``: it remembers the active-set patterns it has met)."""
+    solves with the same ``H``: it builds its pattern table once)."""
     return BoxQP(H, upper, max_iter).solve(c, x0)
 
 

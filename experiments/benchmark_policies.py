@@ -15,7 +15,11 @@ sample) saturates about half the calls.
 
 **A batch.** ``predict`` on ``(N, 30)`` observations (N = ``--batch``, default 1024) drawn from the
 smooth list: array code, one call for every env; the figure is the median per call divided by N
-(target <= 2 us per env). The same from the harsh list (most SMC rows saturated) is printed beside it.
+(target <= 2 us per env). The same from the harsh list is printed beside it. For SMC even the smooth
+list is mostly saturated (about 85 % of the rows, 40 % asking for no thrust at all): eq. 43 has no
+gravity term, so at the set point it asks for little thrust (in flight it hovers 4.9 cm low,
+docs/paper-notes.md#e10, where none of these rows would saturate); its figure is that of the
+constrained allocation (:mod:`hexa_gym.box_qp`).
 
 The last line printed is a JSON object with every figure.
 """

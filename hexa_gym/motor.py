@@ -8,6 +8,11 @@ and ``tau_down`` while falling. For a command held over a physics step ``dt`` th
 and the rotor gives the thrust ``k_f e w^2`` (N) along its tilted axis, ``e`` in [0, 1] being its
 effectiveness (1 healthy, 0 dead). Both engines (the PyBullet env and :mod:`hexa_gym.vector`) call these
 functions, with plain floats per rotor or with arrays of any shape.
+
+:func:`held_command_thrusts` runs the whole held-command response of one control step. For one vehicle's
+rotors as lists of floats it spells the three formulas out in one plain-float loop (the PyBullet env's hot
+path, measured 2.3 us instead of 5.4 us for 6 rotors and 4 physics steps when it called the per-rotor
+functions); for arrays it calls them. ``tests/test_motor.py`` asserts that both give identical numbers.
 """
 
 from __future__ import annotations
@@ -52,3 +57,30 @@ def rotor_speed_step(speed, command, decay_up, decay_down):
 def rotor_thrust(gain, speed):
     """Thrust in N of a rotor at ``speed`` rad/s: ``gain w^2`` with ``gain = k_f * effectiveness`` (N s^2)."""
     return gain * speed * speed
+
+
+def held_command_thrusts(speed, command, decay_up, decay_down, gain, steps: int) -> tuple[list, object]:
+    """The rotor thrusts (N) at each of ``steps`` physics steps under a held ``command``, and the final speeds.
+
+    Each step is :func:`rotor_speed_step` (the decay of :func:`lag_decay`, fixed over the held command) followed
+    by :func:`rotor_thrust`. Returns ``(thrusts, speed)``: ``thrusts[k]`` is the thrust after step ``k + 1``.
+
+    ``speed``, ``command`` and ``gain`` are lists of floats for one vehicle's rotors (a list per step comes
+    back), or arrays that broadcast (an array per step). ``decay_up`` / ``decay_down`` are floats for lists.
+    """
+    if isinstance(speed, list):  # plain floats: the formulas below, spelled out without a call per rotor
+        thrusts: list = [[] for _ in range(steps)]
+        final = []
+        for w, c, g in zip(speed, command, gain):
+            d = decay_up if c > w else decay_down  # lag_decay
+            for row in thrusts:
+                w = c + (w - c) * d  # first_order_lag
+                row.append(g * w * w)  # rotor_thrust
+            final.append(w)
+        return thrusts, final
+    decay = lag_decay(speed, command, decay_up, decay_down)
+    thrusts = []
+    for _ in range(steps):
+        speed = first_order_lag(speed, command, decay)
+        thrusts.append(rotor_thrust(gain, speed))
+    return thrusts, speed

@@ -28,7 +28,7 @@ from hexa_gym import validation
 from hexa_gym.allocation import Allocator
 from hexa_gym.kinematics import wrap_angle
 from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
-from hexa_gym.policy_io import observation_batch
+from hexa_gym.policy_io import list_memory, observation_batch, renew_memory
 
 Array = NDArray[np.float64]
 
@@ -152,6 +152,7 @@ class ClassicalPolicy(ABC):
         self._inertia_l = [float(v) for v in self.params.inertia]
         self._F = self.allocator.matrix
         self._inv_k_f = 1.0 / float(self.params.k_f)
+        self._one_memory = list_memory(self._new_memory)  # (new, reset) of the single-env memory list
         self._memories: list[Any] = [self._new_memory()]
         self._batch: Any = None  # memory of arrays for a batch of observations
         self._batched = False  # whether the last call was a batch
@@ -203,22 +204,14 @@ class ClassicalPolicy(ABC):
             ``state``, unchanged.
         """
         del deterministic
-        flag = isinstance(episode_start, bool)  # the common case (the runner passes one every step): no array
-        batch, starts, single = observation_batch(observation, None if flag else episode_start)
-        first = episode_start if flag else bool(starts[0])
-        if flag and not single:
-            starts = np.full(batch.shape[0], episode_start)
+        batch, starts, single = observation_batch(observation, episode_start)
         if single:
-            if self._batched:
-                self._memories, self._batched = [self._new_memory()], False
-            if first:
-                self._memories[0] = self._new_memory()
+            self._memories = renew_memory(None if self._batched else self._memories, starts, *self._one_memory)
+            self._batched = False
             return self._act(batch[0], self._memories[0]).astype(self.dtype, copy=False), state
-        n = batch.shape[0]
-        if not self._batched or self._batch is None or self._batch_size(self._batch) != n:
-            self._batch, self._batched = self._new_batch(n), True
-        elif starts.any():
-            self._reset_batch(self._batch, starts)
+        memory = self._batch if self._batched else None
+        self._batch = renew_memory(memory, starts, self._new_batch, self._reset_batch, self._batch_size)
+        self._batched = True
         return self._act_batch(batch, self._batch).astype(self.dtype, copy=False), state
 
     def reset(self) -> None:

@@ -54,11 +54,12 @@ class RewardWeights:
         raise TypeError(f"{name} must be a RewardWeights or a mapping of its fields, got {type(weights).__name__}")
 
 
-def _norm3(a, b, c):
-    """Euclidean norm of (a, b, c) without overflowing the squares: ``math.hypot`` for floats, ``numpy.hypot`` for arrays."""
-    if isinstance(a, float):
-        return math.hypot(a, b, c)
+def _hypot3(a, b, c):
+    """Euclidean norm of arrays (a, b, c) without overflowing the squares (``math.hypot`` serves floats)."""
     return np.hypot(np.hypot(a, b), c)
+
+
+_TWO_PI = 2.0 * math.pi
 
 
 def tracking_reward(
@@ -77,21 +78,24 @@ def tracking_reward(
         Subtract ``weights.crash`` (the step that terminates the episode); a bool array for a batch.
 
     One formula for one env (plain floats, the PyBullet env's hot path) and a batch (arrays,
-    :mod:`hexa_gym.vector`); ``hover_speed`` may be an (N,) array.
+    :mod:`hexa_gym.vector`); ``hover_speed`` may be an (N,) array. The norms do not overflow the squares
+    (``hypot``).
     """
     o = obs
-    ex, ey, ez = o[12] - o[0], o[13] - o[1], o[14] - o[2]
+    norm = math.hypot if isinstance(o[0], float) else _hypot3
+    pi = math.pi
     # Inline wrap on env.step's hot path: three calls of hexa_gym.kinematics.wrap_angle, even on its plain-float
-    # path, cost +0.4 to +0.6 us a step here (measured 2026-12-14); only the norm is used, so the [-pi, pi) of this
-    # line and the (-pi, pi] of wrap_angle give the same reward.
-    ea = [(o[15 + i] - o[3 + i] + math.pi) % (2 * math.pi) - math.pi for i in range(3)]
-    evx, evy, evz = o[18] - o[6], o[19] - o[7], o[20] - o[8]
-    effort = sum(((w - hover_speed) / omega_max) ** 2 for w in speeds) / len(speeds)
+    # path, cost +0.4 to +0.6 us a step here (measured 2026-12-14); only the norm is used, so the [-pi, pi) of these
+    # lines and the (-pi, pi] of wrap_angle give the same reward.
+    attitude = norm(
+        (o[15] - o[3] + pi) % _TWO_PI - pi, (o[16] - o[4] + pi) % _TWO_PI - pi, (o[17] - o[5] + pi) % _TWO_PI - pi
+    )
+    effort = sum([((w - hover_speed) / omega_max) ** 2 for w in speeds]) / len(speeds)
     r = (
         weights.alive
-        - weights.position * _norm3(ex, ey, ez)
-        - weights.attitude * _norm3(ea[0], ea[1], ea[2])
-        - weights.velocity * _norm3(evx, evy, evz)
+        - weights.position * norm(o[12] - o[0], o[13] - o[1], o[14] - o[2])
+        - weights.attitude * attitude
+        - weights.velocity * norm(o[18] - o[6], o[19] - o[7], o[20] - o[8])
         - weights.effort * effort
     )
     return r - weights.crash * crashed

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from importlib import resources
-from itertools import repeat
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -34,7 +33,7 @@ from hexa_gym.kinematics import (
     matrix_from_quaternion,
     rotate,
 )
-from hexa_gym.motor import first_order_lag, lag_decay, motor_decays, rotor_thrust
+from hexa_gym.motor import held_command_thrusts, motor_decays
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, GROUND_CLEARANCE, HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
@@ -294,19 +293,16 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._last_cmd, self._n_clipped, self._saturated = cmd_l, n_clipped, saturated
 
         cid, body = self._client, self._body
-        w = self._w
-        gain = self._gain
-        up, down = self._decay_up, self._decay_down
-        F = self._F
+        wrench = self._F.dot  # thrusts (N) -> body wrench (N, N m); the same numbers as F @ thrust, a little faster
         ext = self._ext
         pose = self._pose  # read at the end of the last step (or reset): the body has not moved since
-        # the motor model of both engines (hexa_gym.motor): an exact first-order lag under the held command,
-        # whose decay (up or down) stays the same over the control step
-        decay = list(map(lag_decay, w, cmd_l, repeat(up), repeat(down)))
-        for _ in range(self.substeps):
-            w = list(map(first_order_lag, w, cmd_l, decay))
-            thrust = list(map(rotor_thrust, gain, w))
-            fx, fy, fz, tx, ty, tz = (F @ thrust).tolist()  # body wrench (N, N m)
+        # the motor model of both engines (hexa_gym.motor): the exact first-order lag under the held command,
+        # all sub-steps at once (the rotors do not depend on the body)
+        thrusts, self._w = held_command_thrusts(
+            self._w, cmd_l, self._decay_up, self._decay_down, self._gain, self.substeps
+        )
+        for thrust in thrusts:
+            fx, fy, fz, tx, ty, tz = wrench(thrust).tolist()
             pos, quat = pose if pose is not None else p.getBasePositionAndOrientation(body, physicsClientId=cid)
             pose = None
             r = matrix_from_quaternion(quat)
@@ -316,8 +312,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
             p.applyExternalForce(body, -1, force, pos, p.WORLD_FRAME, physicsClientId=cid)
             p.applyExternalTorque(body, -1, torque, p.WORLD_FRAME, physicsClientId=cid)
             p.stepSimulation(physicsClientId=cid)
-        self._w = w
-        self._thrust = thrust
+        self._thrust = thrusts[-1]
         self._steps += 1
         self._time = self._steps * self.control_dt
 

@@ -1,8 +1,11 @@
-"""The action of ``TiltedHexarotor-v0``: its space and the check every ``step`` runs on it.
+"""The action of ``TiltedHexarotor-v0``: its space, the check every ``step`` runs on it, and the rotor commands.
 
 ``action_mode="speeds"``: rotor speed commands in rad/s, ``Box(0, omega_max, (n,))``.
 ``action_mode="wrench"``: a body force (N) and torque (N m), ``Box(-w_max, w_max, (6,))`` with
 ``w_max`` the force ``n * max_thrust`` and the torque ``n * max_thrust * (L + sigma)``.
+
+:func:`rotor_commands` turns a checked action into the rotor speed commands the motors get, and says which
+rotors are saturated (a command at 0 or ``omega_max``, whoever clipped it).
 """
 
 from __future__ import annotations
@@ -12,7 +15,9 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
+from numpy.typing import NDArray
 
+from hexa_gym.allocation import Allocator
 from hexa_gym.params import HexarotorParams
 
 
@@ -50,3 +55,26 @@ def check_action(action: Any, size: int, mode: str) -> list[float]:
         if bad:
             raise ValueError(f"action must be finite; entries {bad} are NaN or inf: {values}")
     return values
+
+
+def rotor_commands(
+    action: list[float], mode: str, omega_max: float, wrench_box: list[tuple[float, float]], allocator: Allocator
+) -> tuple[list[float], int, NDArray[np.bool_] | None]:
+    """``(commands, n_clipped, saturated)`` for an action checked by :func:`check_action`.
+
+    ``"speeds"``: the commands are the action clipped to ``[0, omega_max]`` rad/s, ``n_clipped`` the entries
+    changed. ``"wrench"``: the wrench is clipped to ``wrench_box`` (per axis ``(low, high)``, N and N m) and
+    allocated by ``allocator`` (prioritised, saturation-aware; :mod:`hexa_gym.allocation`); ``n_clipped`` counts
+    the rotors at a limit. ``saturated`` is the bool mask of rotors whose command sits at 0 or ``omega_max``,
+    or None when none does (the common case: no array is built).
+    """
+    if mode == "speeds":
+        commands = [0.0 if v < 0.0 else (omega_max if v > omega_max else v) for v in action]
+        n_clipped = 0 if commands == action else sum(c != v for c, v in zip(commands, action))
+    else:
+        box = [lo if v < lo else (hi if v > hi else v) for v, (lo, hi) in zip(action, wrench_box)]  # no overflow
+        commands = allocator.wrench_to_speeds(np.array(box)).speeds.tolist()
+        n_clipped = sum(1 for v in commands if v <= 0.0 or v >= omega_max)
+    if min(commands) > 0.0 and max(commands) < omega_max:
+        return commands, n_clipped, None
+    return commands, n_clipped, np.array([v <= 0.0 or v >= omega_max for v in commands])

@@ -2,8 +2,9 @@
 
 Engine glue only: the math lives in :mod:`hexa_gym.allocation`, :mod:`hexa_gym.kinematics` and
 :mod:`hexa_gym.params`, the observation layout in :mod:`hexa_gym.observation`, the wrapper
-protocol in :mod:`hexa_gym.protocol`; the checked settings in :mod:`hexa_gym.envs.config`, the start
-in :mod:`hexa_gym.envs.initial_state`, the reward in :mod:`hexa_gym.envs.reward` and the crash rule in
+protocol in :mod:`hexa_gym.protocol`, the rotor model in :mod:`hexa_gym.motor`; the checked settings in
+:mod:`hexa_gym.envs.config`, the action and its rotor commands in :mod:`hexa_gym.envs.actions`, the start in
+:mod:`hexa_gym.envs.initial_state`, the reward in :mod:`hexa_gym.envs.reward` and the crash rule in
 :mod:`hexa_gym.envs.termination`.
 """
 
@@ -21,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator, allocation_matrix, geometry_from_params
 from hexa_gym.envs import initial_state as start
-from hexa_gym.envs.actions import action_space, check_action
+from hexa_gym.envs.actions import action_space, check_action, rotor_commands
 from hexa_gym.envs.config import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
 from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_flags, crash_reason
@@ -276,20 +277,12 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         if self._needs_reset:
             self._require_open()
             raise RuntimeError("call reset() before step() (and after an episode ends)")
-        a = check_action(action, self._n, self.action_mode)
-        if self.action_mode == "speeds":
-            omega_max = self._omega_max
-            cmd_l = [0.0 if v < 0.0 else (omega_max if v > omega_max else v) for v in a]
-            n_clipped = 0 if cmd_l == a else sum(c != v for c, v in zip(cmd_l, a))
-        else:  # prioritised, saturation-aware allocation (hexa_gym.allocation)
-            a = [lo if v < lo else (hi if v > hi else v) for v, (lo, hi) in zip(a, self._wrench_box)]  # no overflow
-            cmd_l = self.allocator.wrench_to_speeds(np.array(a)).speeds.tolist()
-            n_clipped = sum(1 for v in cmd_l if v <= 0.0 or v >= self._omega_max)
-        # honest saturation: a rotor whose command sits at 0 or w_max, whoever clipped it
-        if min(cmd_l) > 0.0 and max(cmd_l) < self._omega_max:
+        cmd_l, n_clipped, saturated = rotor_commands(
+            check_action(action, self._n, self.action_mode), self.action_mode, self._omega_max, self._wrench_box,
+            self.allocator,
+        )  # fmt: skip
+        if saturated is None:
             saturated = self._no_saturation
-        else:
-            saturated = np.array([v <= 0.0 or v >= self._omega_max for v in cmd_l])
         self._last_cmd, self._n_clipped, self._saturated = cmd_l, n_clipped, saturated
 
         cid, body = self._client, self._body

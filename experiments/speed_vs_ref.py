@@ -9,7 +9,8 @@ Each ``--ref LABEL=WHERE`` names a source tree: a directory holding a ``hexa_gym
 this repository (exported with ``git archive`` into a temporary directory). The tree this script lives in is
 always measured too, as ``this``. Every round runs one subprocess per tree, in alternating order, with
 ``PYTHONPATH`` pointing at that tree, so that the load of a shared machine falls on all versions alike; the
-script prints the median over rounds of each figure (each round's figure is its fastest timed chunk) (microseconds per call) and its ratio to the first ``--ref``.
+script prints the median over rounds of each figure (each round's figure is its fastest timed chunk, in the
+process's CPU time by default, so that the time a busy machine makes it wait is left out) (microseconds per call) and its ratio to the first ``--ref``.
 
 Figures (public API only, so that old versions run them too):
 
@@ -40,13 +41,14 @@ from hexa_gym.controllers import ADRCPolicy, PDPolicy, SMCPolicy
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
 
 steps, repeats = int(sys.argv[1]), int(sys.argv[2])
+clock = time.process_time if sys.argv[3] == "cpu" else time.perf_counter
 
 def best_chunk(fn, n):
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn(n)
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return min(times) / n * 1e6  # the least-disturbed chunk of this process
 
 def env_step(physics_hz, control_hz, n):
@@ -94,10 +96,10 @@ def _tree(label: str, where: str, tmp: Path, repo: Path) -> Path:
     return dest
 
 
-def _measure(tree: Path, steps: int, repeats: int) -> dict[str, float]:
+def _measure(tree: Path, steps: int, repeats: int, clock: str) -> dict[str, float]:
     env = {**os.environ, "PYTHONPATH": str(tree)}
     done = subprocess.run(
-        [sys.executable, "-c", _WORKER, str(steps), str(repeats)],
+        [sys.executable, "-c", _WORKER, str(steps), str(repeats), clock],
         env=env,
         cwd=tree,
         capture_output=True,
@@ -114,6 +116,12 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5, help="alternating rounds (default 5)")
     parser.add_argument("--steps", type=int, default=4000, help="calls per timed chunk (default 4000)")
     parser.add_argument("--repeats", type=int, default=5, help="timed chunks per figure and round (default 5)")
+    parser.add_argument(
+        "--clock",
+        choices=("cpu", "wall"),
+        default="cpu",
+        help="cpu: the process's CPU time (default; a busy shared machine's waiting is left out), wall: wall time",
+    )
     args = parser.parse_args()
 
     repo = Path(__file__).resolve().parents[1]
@@ -131,13 +139,13 @@ def main() -> None:
         for r in range(args.rounds):
             order = labels if r % 2 == 0 else labels[::-1]
             for label in order:
-                for f, v in _measure(trees[label], args.steps, args.repeats).items():
+                for f, v in _measure(trees[label], args.steps, args.repeats, args.clock).items():
                     samples[label][f].append(v)
             print(f"round {r + 1}/{args.rounds} done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
 
     medians = {label: {f: statistics.median(v) for f, v in s.items()} for label, s in samples.items()}
     base = labels[0]
-    print(f"median us per call over {args.rounds} alternating rounds (ratio to {base})")
+    print(f"median us per call ({args.clock} time) over {args.rounds} alternating rounds (ratio to {base})")
     print(f"{'figure':<16}" + "".join(f"{label:>22}" for label in labels))
     for f in FIGURES:
         cells = [f"{medians[label][f]:8.2f} ({medians[label][f] / medians[base][f]:5.3f})" for label in labels]

@@ -210,7 +210,8 @@ def wrap_angle(angle: ArrayLike) -> Array:
     >>> wrap_angle([math.pi + 0.5, -math.pi - 0.5]).round(6).tolist()
     [-2.641593, 2.641593]
     """
-    if isinstance(angle, float | int) and not isinstance(angle, bool):
+    # ``type(angle) is float`` first: the common case, and a union isinstance costs about 0.3 us a call
+    if type(angle) is float or (isinstance(angle, (float, int)) and not isinstance(angle, bool)):
         if -_PI < angle <= _PI:
             return float(angle)  # type: ignore[return-value]
         return _PI - (_PI - float(angle)) % _TWO_PI  # type: ignore[return-value]

@@ -191,9 +191,9 @@ def test_non_finite_engine_state_terminates_with_last_finite_observation(env, ho
     real_observe = env._observe
 
     def broken(ref):
-        obs = real_observe(ref)
-        obs[4] = np.nan
-        return obs
+        obs, values = real_observe(ref)
+        obs[4] = values[4] = np.nan
+        return obs, values
 
     monkeypatch.setattr(env, "_observe", broken)
     obs, reward, term, trunc, info = env.step(hover_action)

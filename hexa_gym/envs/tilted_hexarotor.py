@@ -143,7 +143,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._thrust: list[float] = [0.0] * n  # N
         self._omega_max = float(params.omega_max)
         self._no_saturation = np.zeros(n, dtype=bool)
-        self._ref_cache: tuple[Reference | None, Array] = (None, np.zeros(18))
+        self._ref_cache: tuple[Reference | None, list[float]] = (None, [0.0] * 18)
         self._obs = np.zeros(OBS_SIZE)
         self._pose: tuple | None = None  # (position, quaternion) of the last engine read
 
@@ -262,7 +262,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._last_cmd = list(self._w)
         self._n_clipped = 0
         self._saturated = self._no_saturation
-        self._obs = self._observe(ref)
+        self._obs = self._observe(ref)[0]
         if not (math.isfinite(sum(self._obs.tolist())) or np.isfinite(self._obs).all()):
             self._needs_reset = True
             raise ValueError(
@@ -310,8 +310,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._time = self._steps * self.control_dt
 
         ref = self.task.sample(self._time)  # checked in _observe when it changes
-        obs = self._observe(ref)
-        values = obs.tolist()
+        obs, values = self._observe(ref)
         if not math.isfinite(sum(values)):
             reason, obs = "numerical", self._obs.copy()
             values = obs.tolist()
@@ -329,8 +328,8 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         return obs, reward, crashed, truncated, self._info(crashed, reason)
 
     # ------------------------------------------------------------------ helpers
-    def _observe(self, ref: Reference) -> Array:
-        """Read the engine state and build the observation (pure-float math: this is the hot path)."""
+    def _observe(self, ref: Reference) -> tuple[Array, list[float]]:
+        """Read the engine state: the observation, and the same 30 numbers as plain floats (the hot path)."""
         self._pose = pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
         vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
         # the kinematics of both engines (hexa_gym.kinematics): Euler angles from R_b (eq. 16), body rates
@@ -340,12 +339,10 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         rates = euler_rates_from_body_components(phi, theta, *body_rates_from_world(r, *ang))
         cached, ref18 = self._ref_cache
         if ref is not cached:
-            ref18 = reference_vector(ref, self._time)
+            ref18 = reference_vector(ref, self._time).tolist()
             self._ref_cache = (ref, ref18)
-        obs = np.empty(OBS_SIZE)
-        obs[:12] = (*pos, phi, theta, psi, *vel, *rates)
-        obs[12:] = ref18
-        return obs
+        values = [*pos, phi, theta, psi, *vel, *rates, *ref18]
+        return np.array(values), values
 
     def _info(self, crashed: bool, reason: str | None) -> dict[str, Any]:
         ext = self._ext

@@ -8,9 +8,10 @@ Usage::
 Each ``--ref LABEL=WHERE`` names a source tree: a directory holding a ``hexa_gym`` package, or a git commit of
 this repository (exported with ``git archive`` into a temporary directory). The tree this script lives in is
 always measured too, as ``this``. Every round runs one subprocess per tree, in alternating order, with
-``PYTHONPATH`` pointing at that tree, so that the load of a shared machine falls on all versions alike; the
-script prints the median over rounds of each figure (each round's figure is its fastest timed chunk, in the
-process's CPU time by default, so that the time a busy machine makes it wait is left out) (microseconds per call) and its ratio to the first ``--ref``.
+``PYTHONPATH`` pointing at that tree, so that the load of a shared machine falls on all versions alike. A
+round's figure is its fastest timed chunk, in the process's CPU time by default (the time a busy machine makes
+it wait is left out); the script prints, per figure, the median and the fastest over rounds, in microseconds
+per call, with the ratio to the first ``--ref``, then one JSON line with every sample.
 
 Figures (public API only, so that old versions run them too):
 
@@ -144,12 +145,14 @@ def main() -> None:
             print(f"round {r + 1}/{args.rounds} done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
 
     medians = {label: {f: statistics.median(v) for f, v in s.items()} for label, s in samples.items()}
+    fastest = {label: {f: min(v) for f, v in s.items()} for label, s in samples.items()}
     base = labels[0]
-    print(f"median us per call ({args.clock} time) over {args.rounds} alternating rounds (ratio to {base})")
-    print(f"{'figure':<16}" + "".join(f"{label:>22}" for label in labels))
-    for f in FIGURES:
-        cells = [f"{medians[label][f]:8.2f} ({medians[label][f] / medians[base][f]:5.3f})" for label in labels]
-        print(f"{f:<16}" + "".join(f"{c:>22}" for c in cells))
+    for name, table in (("median", medians), ("fastest round", fastest)):
+        print(f"{name}: us per call ({args.clock} time) over {args.rounds} alternating rounds (ratio to {base})")
+        print(f"{'figure':<16}" + "".join(f"{label:>22}" for label in labels))
+        for f in FIGURES:
+            cells = [f"{table[label][f]:8.2f} ({table[label][f] / table[base][f]:5.3f})" for label in labels]
+            print(f"{f:<16}" + "".join(f"{c:>22}" for c in cells))
     print(json.dumps({"medians_us": medians, "samples_us": samples}))
 
 

@@ -145,7 +145,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._no_saturation = np.zeros(n, dtype=bool)
         self._ref_cache: tuple[Reference | None, list[float]] = (None, [0.0] * 18)
         self._obs = np.zeros(OBS_SIZE)
-        self._pose: tuple | None = None  # (position, quaternion) of the last engine read
+        self._pose: tuple | None = None  # (position, R_b's 9 entries) of the last engine read
 
     # ------------------------------------------------------------------ configuration
     def _set_task(self, task: Trajectory | None, duration: float, initial_state: str | dict[str, Any]) -> None:
@@ -296,9 +296,11 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         )
         for thrust in thrusts:
             fx, fy, fz, tx, ty, tz = wrench(thrust).tolist()
-            pos, quat = pose if pose is not None else p.getBasePositionAndOrientation(body, physicsClientId=cid)
-            pose = None
-            r = matrix_from_quaternion(quat)
+            if pose is None:
+                pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=cid)
+                r = matrix_from_quaternion(quat)
+            else:
+                (pos, r), pose = pose, None
             gx, gy, gz = rotate(r, fx, fy, fz)
             force = (gx + ext[0], gy + ext[1], gz + ext[2])
             torque = rotate(r, tx + ext[3], ty + ext[4], tz + ext[5])
@@ -330,11 +332,12 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
     # ------------------------------------------------------------------ helpers
     def _observe(self, ref: Reference) -> tuple[Array, list[float]]:
         """Read the engine state: the observation, and the same 30 numbers as plain floats (the hot path)."""
-        self._pose = pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
+        pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
         vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
         # the kinematics of both engines (hexa_gym.kinematics): Euler angles from R_b (eq. 16), body rates
         # R^T omega_world, then eta_dot = Omega(eta)^-1 omega_body (eq. 18's Omega)
         r = matrix_from_quaternion(quat)
+        self._pose = pos, r  # the next step's first sub-step starts from this pose
         phi, theta, psi = euler_from_matrix(r)
         rates = euler_rates_from_body_components(phi, theta, *body_rates_from_world(r, *ang))
         cached, ref18 = self._ref_cache

@@ -116,7 +116,11 @@ def observation_batch(
 
 
 def renew_memory(
-    memory: Any, starts: NDArray[np.bool_], new: Callable[[int], Any], reset: Callable[[Any, Any], None], size=len
+    memory: Any,
+    starts: NDArray[np.bool_],
+    new: Callable[[int], Any],
+    reset: Callable[[Any, Any], None],
+    size: Callable[[Any], int] = len,
 ) -> Any:
     """A policy's internal state for the ``len(starts)`` envs of this ``predict`` call.
 

@@ -228,3 +228,22 @@ def test_init_noise_never_starts_inside_the_ground():
     heights = [env.reset(seed=s)[0][2] for s in range(20)]
     assert min(heights) == GROUND_CLEARANCE and max(heights) > GROUND_CLEARANCE
     env.close()
+
+
+def test_rotor_commands_clip_count_and_flag_the_rotors_at_a_limit(params):
+    from hexa_gym.allocation import Allocator
+    from hexa_gym.envs.actions import action_space, rotor_commands
+
+    alloc, w_max = Allocator(params), params.omega_max
+    box = list(zip(*(b.tolist() for b in (action_space(params, "wrench").low, action_space(params, "wrench").high))))
+    h = params.hover_speed
+    assert rotor_commands([h] * 6, "speeds", w_max, box, alloc) == ([h] * 6, 0, None)  # none at a limit: no array
+    cmd, n, sat = rotor_commands([h, -3.0, h, 1e9, h, w_max], "speeds", w_max, box, alloc)
+    assert cmd == [h, 0.0, h, w_max, h, w_max] and n == 2  # w_max itself is not clipped, but sits at the limit
+    np.testing.assert_array_equal(sat, [False, True, False, True, False, True])
+    cmd, n, sat = rotor_commands([0.0, 0.0, params.mass * params.g, 0.0, 0.0, 0.0], "wrench", w_max, box, alloc)
+    np.testing.assert_allclose(cmd, h, rtol=1e-9)  # the hover wrench is the hover speeds (eq. 39)
+    assert n == 0 and sat is None
+    cmd, n, sat = rotor_commands([0.0, 0.0, 1e9, 0.0, 0.0, 0.0], "wrench", w_max, box, alloc)
+    np.testing.assert_allclose(cmd, w_max)  # clipped to the box, then every rotor at full speed
+    assert n == 6 and sat.all()

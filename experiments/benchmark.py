@@ -22,6 +22,9 @@ RSS growth, and ends with one JSON line holding ``env_step_us``, ``floor_step_us
 ``vector_adrc_steps_per_s`` (N = 1024), ``vector_speedup`` (vector over single) and more. Targets (issue 2):
 ratio <= 1.5 at 240/240 Hz, reset <= 2 ms, RSS growth < 1 MB over 1e5 steps; (issue 10): vector_speedup >= 50,
 vector_adrc_steps_per_s >= 250k.
+
+To compare ``env.step`` and ``predict`` with another version of the code side by side (alternating processes),
+use ``experiments/speed_vs_ref.py``.
 """
 
 from __future__ import annotations

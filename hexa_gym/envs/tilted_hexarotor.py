@@ -2,8 +2,9 @@
 
 Engine glue only: the math lives in :mod:`hexa_gym.allocation`, :mod:`hexa_gym.kinematics` and
 :mod:`hexa_gym.params`, the observation layout in :mod:`hexa_gym.observation`, the wrapper
-protocol in :mod:`hexa_gym.protocol`; the checked settings in :mod:`hexa_gym.envs.config`, the start
-in :mod:`hexa_gym.envs.initial_state`, the reward in :mod:`hexa_gym.envs.reward` and the crash rule in
+protocol in :mod:`hexa_gym.protocol`, the rotor model in :mod:`hexa_gym.motor`; the checked settings in
+:mod:`hexa_gym.envs.config`, the action and its rotor commands in :mod:`hexa_gym.envs.actions`, the start in
+:mod:`hexa_gym.envs.initial_state`, the reward in :mod:`hexa_gym.envs.reward` and the crash rule in
 :mod:`hexa_gym.envs.termination`.
 """
 
@@ -11,7 +12,6 @@ from __future__ import annotations
 
 import math
 from importlib import resources
-from itertools import repeat
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator, allocation_matrix, geometry_from_params
 from hexa_gym.envs import initial_state as start
-from hexa_gym.envs.actions import action_space, check_action
+from hexa_gym.envs.actions import action_space, check_action, rotor_commands
 from hexa_gym.envs.config import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
 from hexa_gym.envs.reward import RewardWeights, tracking_reward
 from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_flags, crash_reason
@@ -34,7 +34,7 @@ from hexa_gym.kinematics import (
     matrix_from_quaternion,
     rotate,
 )
-from hexa_gym.motor import first_order_lag, lag_decay, motor_decays, rotor_thrust
+from hexa_gym.motor import held_command_thrusts, motor_decays
 from hexa_gym.observation import OBS_SIZE
 from hexa_gym.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, GROUND_CLEARANCE, HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
@@ -143,9 +143,9 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._thrust: list[float] = [0.0] * n  # N
         self._omega_max = float(params.omega_max)
         self._no_saturation = np.zeros(n, dtype=bool)
-        self._ref_cache: tuple[Reference | None, Array] = (None, np.zeros(18))
+        self._ref_cache: tuple[Reference | None, list[float]] = (None, [0.0] * 18)
         self._obs = np.zeros(OBS_SIZE)
-        self._pose: tuple | None = None  # (position, quaternion) of the last engine read
+        self._pose: tuple | None = None  # (position, R_b's 9 entries) of the last engine read
 
     # ------------------------------------------------------------------ configuration
     def _set_task(self, task: Trajectory | None, duration: float, initial_state: str | dict[str, Any]) -> None:
@@ -262,7 +262,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._last_cmd = list(self._w)
         self._n_clipped = 0
         self._saturated = self._no_saturation
-        self._obs = self._observe(ref)
+        self._obs = self._observe(ref)[0]
         if not (math.isfinite(sum(self._obs.tolist())) or np.isfinite(self._obs).all()):
             self._needs_reset = True
             raise ValueError(
@@ -277,53 +277,42 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         if self._needs_reset:
             self._require_open()
             raise RuntimeError("call reset() before step() (and after an episode ends)")
-        a = check_action(action, self._n, self.action_mode)
-        if self.action_mode == "speeds":
-            omega_max = self._omega_max
-            cmd_l = [0.0 if v < 0.0 else (omega_max if v > omega_max else v) for v in a]
-            n_clipped = 0 if cmd_l == a else sum(c != v for c, v in zip(cmd_l, a))
-        else:  # prioritised, saturation-aware allocation (hexa_gym.allocation)
-            a = [lo if v < lo else (hi if v > hi else v) for v, (lo, hi) in zip(a, self._wrench_box)]  # no overflow
-            cmd_l = self.allocator.wrench_to_speeds(np.array(a)).speeds.tolist()
-            n_clipped = sum(1 for v in cmd_l if v <= 0.0 or v >= self._omega_max)
-        # honest saturation: a rotor whose command sits at 0 or w_max, whoever clipped it
-        if min(cmd_l) > 0.0 and max(cmd_l) < self._omega_max:
+        cmd_l, n_clipped, saturated = rotor_commands(
+            check_action(action, self._n, self.action_mode), self.action_mode, self._omega_max, self._wrench_box,
+            self.allocator,
+        )  # fmt: skip
+        if saturated is None:
             saturated = self._no_saturation
-        else:
-            saturated = np.array([v <= 0.0 or v >= self._omega_max for v in cmd_l])
         self._last_cmd, self._n_clipped, self._saturated = cmd_l, n_clipped, saturated
 
         cid, body = self._client, self._body
-        w = self._w
-        gain = self._gain
-        up, down = self._decay_up, self._decay_down
-        F = self._F
+        wrench = self._F.dot  # thrusts (N) -> body wrench (N, N m); the same numbers as F @ thrust, a little faster
         ext = self._ext
         pose = self._pose  # read at the end of the last step (or reset): the body has not moved since
-        # the motor model of both engines (hexa_gym.motor): an exact first-order lag under the held command,
-        # whose decay (up or down) stays the same over the control step
-        decay = list(map(lag_decay, w, cmd_l, repeat(up), repeat(down)))
-        for _ in range(self.substeps):
-            w = list(map(first_order_lag, w, cmd_l, decay))
-            thrust = list(map(rotor_thrust, gain, w))
-            fx, fy, fz, tx, ty, tz = (F @ thrust).tolist()  # body wrench (N, N m)
-            pos, quat = pose if pose is not None else p.getBasePositionAndOrientation(body, physicsClientId=cid)
-            pose = None
-            r = matrix_from_quaternion(quat)
+        # the motor model of both engines (hexa_gym.motor): the exact first-order lag under the held command,
+        # all sub-steps at once (the rotors do not depend on the body)
+        thrusts, self._w = held_command_thrusts(
+            self._w, cmd_l, self._decay_up, self._decay_down, self._gain, self.substeps
+        )
+        for thrust in thrusts:
+            fx, fy, fz, tx, ty, tz = wrench(thrust).tolist()
+            if pose is None:
+                pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=cid)
+                r = matrix_from_quaternion(quat)
+            else:
+                (pos, r), pose = pose, None
             gx, gy, gz = rotate(r, fx, fy, fz)
             force = (gx + ext[0], gy + ext[1], gz + ext[2])
             torque = rotate(r, tx + ext[3], ty + ext[4], tz + ext[5])
             p.applyExternalForce(body, -1, force, pos, p.WORLD_FRAME, physicsClientId=cid)
             p.applyExternalTorque(body, -1, torque, p.WORLD_FRAME, physicsClientId=cid)
             p.stepSimulation(physicsClientId=cid)
-        self._w = w
-        self._thrust = thrust
+        self._thrust = thrusts[-1]
         self._steps += 1
         self._time = self._steps * self.control_dt
 
         ref = self.task.sample(self._time)  # checked in _observe when it changes
-        obs = self._observe(ref)
-        values = obs.tolist()
+        obs, values = self._observe(ref)
         if not math.isfinite(sum(values)):
             reason, obs = "numerical", self._obs.copy()
             values = obs.tolist()
@@ -341,23 +330,22 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         return obs, reward, crashed, truncated, self._info(crashed, reason)
 
     # ------------------------------------------------------------------ helpers
-    def _observe(self, ref: Reference) -> Array:
-        """Read the engine state and build the observation (pure-float math: this is the hot path)."""
-        self._pose = pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
+    def _observe(self, ref: Reference) -> tuple[Array, list[float]]:
+        """Read the engine state: the observation, and the same 30 numbers as plain floats (the hot path)."""
+        pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
         vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
         # the kinematics of both engines (hexa_gym.kinematics): Euler angles from R_b (eq. 16), body rates
         # R^T omega_world, then eta_dot = Omega(eta)^-1 omega_body (eq. 18's Omega)
         r = matrix_from_quaternion(quat)
+        self._pose = pos, r  # the next step's first sub-step starts from this pose
         phi, theta, psi = euler_from_matrix(r)
         rates = euler_rates_from_body_components(phi, theta, *body_rates_from_world(r, *ang))
         cached, ref18 = self._ref_cache
         if ref is not cached:
-            ref18 = reference_vector(ref, self._time)
+            ref18 = reference_vector(ref, self._time).tolist()
             self._ref_cache = (ref, ref18)
-        obs = np.empty(OBS_SIZE)
-        obs[:12] = (*pos, phi, theta, psi, *vel, *rates)
-        obs[12:] = ref18
-        return obs
+        values = [*pos, phi, theta, psi, *vel, *rates, *ref18]
+        return np.array(values), values
 
     def _info(self, crashed: bool, reason: str | None) -> dict[str, Any]:
         ext = self._ext

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 from hexa_gym.evaluation.paper_cases import takeoff
 from hexa_gym.evaluation.scenario import Scenario, WrapperSpec
+from hexa_gym.turbulence import KNOT
 from hexa_gym.wrappers import DrydenWind, ModelMismatch, MotorFault, SensorNoise
-from hexa_gym.wrappers.dryden import KNOT
 
 ONSET_S = 10.0
 """When the rotor fault starts, s."""

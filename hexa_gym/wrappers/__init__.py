@@ -16,8 +16,9 @@ wrapper adds what it applied to ``info["disturbance"]`` (see :mod:`hexa_gym.wrap
     env = SensorNoise(env)                     # outermost: noise on what the policy sees
 """
 
+from hexa_gym.turbulence import DrydenGust, dryden_low_altitude
 from hexa_gym.wrappers.base import DisturbanceWrapper, WrenchWrapper, add_disturbance_info
-from hexa_gym.wrappers.dryden import DrydenGust, DrydenWind, dryden_low_altitude
+from hexa_gym.wrappers.dryden import DrydenWind
 from hexa_gym.wrappers.faults import MotorFault
 from hexa_gym.wrappers.host import ExternalWrenchMixin, WrenchRegistry, pybullet_true_state
 from hexa_gym.wrappers.payload import PayloadMass
@@ -26,12 +27,12 @@ from hexa_gym.wrappers.schedules import (
     Payload,
     WindBlow,
     WindShear,
-    WrenchSchedule,
     payload_force,
     wind_blow_force,
     wind_shear_force,
 )
 from hexa_gym.wrappers.sensing import SensorNoise
+from hexa_gym.wrappers.wrench_schedule import WrenchSchedule
 
 __all__ = [
     "DisturbanceWrapper",

@@ -35,7 +35,7 @@ from gymnasium.vector import VectorEnv, VectorWrapper
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.wrappers.base import stream_seed, unique_source
-from hexa_gym.wrappers.schedules import checked_wrench
+from hexa_gym.wrappers.wrench_schedule import checked_wrench
 
 Array = NDArray[np.float64]
 

@@ -82,6 +82,10 @@ def main(argv: list[str] | None = None) -> None:
         "--n-envs", type=int, default=None, help="envs: vehicles (vector, default 256) or processes (pybullet, 2)"
     )
     parser.add_argument("--base", default="pd", choices=["pd", "smc", "adrc"], help="base controller (default pd)")
+    parser.add_argument(
+        "--actor", default="zero_error", choices=["zero_error", "mlp"],
+        help="PPO actor: zero_error (default: no residual at zero tracking error, hexa_gym.rl.network) or SB3's mlp",
+    )  # fmt: skip
     parser.add_argument("--out", default="runs/residual", help="output folder (default runs/residual)")
     parser.add_argument("--no-eval", action="store_true", help="skip the final evaluation")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -139,11 +143,16 @@ def main(argv: list[str] | None = None) -> None:
         base_name=args.base,
         progress_bar=not args.no_progress,
         engine=args.engine,
+        actor=args.actor,
     )
     record["command"] = "python experiments/train_residual.py " + " ".join(argv if argv is not None else sys.argv[1:])
     stem = out / f"residual_ppo_{args.base}"
     png = plot_training_curve(
-        out / "monitor.monitor.csv", out / "training_curve.png", record.get("validation"), record.get("selected_step")
+        out / "monitor.monitor.csv",
+        out / "training_curve.png",
+        record.get("validation"),
+        record.get("selected_step"),
+        record.get("validation_episodes"),
     )
     print(
         f"trained in {record['train_wall_s']:.0f} s; final mean episode return {record['final_mean_episode_return']:.1f}; "

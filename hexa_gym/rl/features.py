@@ -42,6 +42,10 @@ sine, the reference acceleration and the leaky integral of the position error.""
 
 N_FEATURES = len(FEATURE_NAMES)
 
+ERROR_FEATURES: tuple[bool, ...] = tuple(n.startswith(("e_", "int_e_", "sin_e_")) for n in FEATURE_NAMES)
+"""Which features are tracking errors (pose and rate errors, the yaw error's sine, the integral of the position
+error): all zero when the base tracks perfectly. The others (roll, pitch, reference acceleration) are context."""
+
 
 def _observations(obs: ArrayLike) -> Array:
     o = np.asarray(obs, dtype=np.float64)

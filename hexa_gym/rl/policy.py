@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -19,10 +18,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.allocation import Allocator
+from hexa_gym.observation import EULER
 from hexa_gym.params import DEFAULT_CONTROL_HZ
 from hexa_gym.policy_io import observation_batch
-from hexa_gym.rl.features import applied_residual
-from hexa_gym.rl.residual import N_FEATURES, ResidualConfig, ResidualFeatures, combine
+from hexa_gym.rl.features import applied_residual, leaky_integral, residual_features, residual_speeds
+from hexa_gym.rl.residual import N_FEATURES, ResidualConfig
 
 Array = NDArray[np.float64]
 
@@ -43,13 +43,6 @@ def make_base(name: str, env: Any | None = None, **kwargs: Any) -> Any:
     return cls.from_env(env, **kwargs) if env is not None else cls(**kwargs)
 
 
-@dataclass
-class _Memory:
-    features: ResidualFeatures
-    residual: Array = field(default_factory=lambda: np.zeros(6))
-    count: int = 0
-
-
 class ResidualPolicy:
     """Base controller plus a learned residual wrench, as one deterministic policy.
 
@@ -66,6 +59,9 @@ class ResidualPolicy:
 
     The residual is recomputed every ``config.repeat`` calls and held in between, as in training.
     Call ``reset()`` (or pass ``episode_start``) at the start of each episode.
+
+    ``predict`` takes one observation (30,) or a batch (N, 30) and is array code throughout: the features of the
+    vehicles whose residual is due go through the actor in one call, and the wrenches are allocated together.
     """
 
     def __init__(
@@ -83,10 +79,13 @@ class ResidualPolicy:
         self.allocator = Allocator(params if params is not None else base.params)
         self._scale = np.array(config.scale)
         self._dt = config.repeat * float(getattr(base, "control_dt", 1.0 / DEFAULT_CONTROL_HZ))
-        self._memories: list[_Memory] = [self._new_memory()]
+        self._clear(1)
 
-    def _new_memory(self) -> _Memory:
-        return _Memory(ResidualFeatures(self.config))
+    def _clear(self, n: int) -> None:
+        """Per-vehicle memory for ``n`` vehicles: the leaky integral (m s), the held residual, the call count."""
+        self._integral = np.zeros((n, 3))
+        self._held = np.zeros((n, 6))
+        self._count = np.zeros(n, dtype=np.int64)
 
     # ----------------------------------------------------------------- loading
     @classmethod
@@ -149,7 +148,7 @@ class ResidualPolicy:
     # ----------------------------------------------------------------- interface
     def reset(self) -> None:
         """Clear the residual's and the base's internal state."""
-        self._memories = [self._new_memory() for _ in self._memories]
+        self._clear(len(self._count))
         if hasattr(self.base, "reset"):
             self.base.reset()
 
@@ -163,26 +162,36 @@ class ResidualPolicy:
         """Rotor speeds (rad/s) for ``observation`` of shape (30,) or (n_envs, 30) (SB3 signature)."""
         batch, starts, single = observation_batch(observation, episode_start)
         n = batch.shape[0]
-        if len(self._memories) != n:
-            self._memories = [self._new_memory() for _ in range(n)]
-        for i in np.flatnonzero(starts):
-            self._memories[i] = self._new_memory()
+        if len(self._count) != n:
+            self._clear(n)
+        if starts.any():
+            self._integral[starts], self._held[starts], self._count[starts] = 0.0, 0.0, 0
         base_obs, base_starts = (batch[0], bool(starts[0])) if single else (batch, starts)
         base_speeds, _ = self.base.predict(base_obs, episode_start=base_starts, deterministic=True)
         base_speeds = np.asarray(base_speeds, dtype=float).reshape(n, -1)
-        out = np.empty_like(base_speeds)
-        for i, mem in enumerate(self._memories):
-            if mem.count % self.config.repeat == 0:
-                feats = mem.features.update(batch[i], self._dt)
-                action, _ = self.model.predict(feats, deterministic=deterministic)
-                mem.residual = applied_residual(
-                    np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self._scale, self.config
-                )
-            mem.count += 1
-            out[i], _ = combine(self.allocator, base_speeds[i], mem.residual, batch[i, 3:6])
+        due = self._count % self.config.repeat == 0
+        if due.any():
+            integral = leaky_integral(self._integral[due], batch[due], self._dt, self.config.integral_tau_s)
+            self._integral[due] = integral
+            action = self.residual_action(residual_features(batch[due], integral, self.config), deterministic)
+            self._held[due] = applied_residual(np.clip(action, -1.0, 1.0) * self._scale, self.config)
+        self._count += 1
+        out, _ = residual_speeds(self.allocator, base_speeds, self._held, batch[:, EULER])
         return (out[0] if single else out), state
+
+    def residual_action(self, features: NDArray[np.float32], deterministic: bool = True) -> Array:
+        """The model's action in [-1, 1]^6 for features (N, 21), one call for the batch: the Gaussian's mean
+        (``deterministic``, straight through the torch actor without gradients) or a sample (SB3's predict)."""
+        if not deterministic:
+            action, _ = self.model.predict(features, deterministic=False)
+            return np.asarray(action, dtype=float)
+        import torch
+
+        with torch.no_grad():
+            mean = self.model.policy.get_distribution(torch.as_tensor(features)).mode()
+        return mean.numpy().astype(float)
 
     @property
     def residual(self) -> Array:
         """The residual wrench held now (world force N, body torque N m) of the first env."""
-        return self._memories[0].residual.copy()
+        return self._held[0].copy()

@@ -33,6 +33,7 @@ from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
 from hexa_gym.rl.domain import RandomHoverTask, RandomWindAndPayload, VectorRandomWindAndPayload, draw_training_task
+from hexa_gym.rl.network import ZeroErrorPolicy
 from hexa_gym.rl.residual import ResidualActionWrapper, ResidualConfig
 
 EPISODE_S = 8.0
@@ -143,9 +144,16 @@ PPO_SETTINGS: dict[str, dict[str, Any]] = {
 
 DEFAULT_N_ENVS = {"vector": 256, "pybullet": 2}
 
-TRAINING_CONFIG = ResidualConfig(deadband=0.05)
-"""The residual trained by default: a dead band of 5 % of the scale, so that the policy's small outputs (a bias
-of the network, noise in the features) leave the base alone in undisturbed flight."""
+TRAINING_CONFIG = ResidualConfig()
+"""The residual trained by default: no dead band. The previous checkpoint needed one (5 % of the scale) to hide the
+bias of a plain MLP actor in undisturbed flight; with the zero-error actor (:data:`ACTORS`) there is no bias to
+hide, and a dead band only stops the residual from correcting the mm-level errors of the clean cases (400k-step
+comparison: with a 2 % or 5 % dead band the residual never acted in ``paper_tracking`` and
+``paper_smc_comparison`` and tied PD to the 0.1 mm; without one it beat PD in both)."""
+
+ACTORS: dict[str, Any] = {"zero_error": ZeroErrorPolicy, "mlp": "MlpPolicy"}
+"""The PPO actor-critic by name: ``"zero_error"`` (default, :class:`~hexa_gym.rl.network.ZeroErrorPolicy`: the mean
+residual is zero when the tracking errors and their integral are) or ``"mlp"`` (SB3's ``MlpPolicy``)."""
 
 LOG_STD_INIT = -1.5
 """Initial log standard deviation of PPO's Gaussian, in units of the scale (about 0.22 of it)."""
@@ -200,6 +208,7 @@ def train(
     eval_every: int = 250_000,
     eval_episodes: int | None = None,
     engine: str = "vector",
+    actor: str = "zero_error",
 ) -> tuple[Any, dict[str, Any]]:
     """Train a residual with PPO; write TensorBoard logs, checkpoints, the final model and curves.
 
@@ -220,6 +229,8 @@ def train(
 
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if actor not in ACTORS:
+        raise ValueError(f"actor must be one of {', '.join(ACTORS)}, got {actor!r}")
     n_envs = DEFAULT_N_ENVS[engine] if n_envs is None else n_envs
     if not (isinstance(n_envs, int) and n_envs >= 1):
         raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
@@ -244,7 +255,7 @@ def train(
     steps_per_episode = int(round(EPISODE_S * 250 / config.repeat))
     ppo = PPO_SETTINGS[engine]
     model = PPO(
-        "MlpPolicy",
+        ACTORS[actor],
         venv,
         n_steps=ppo["n_steps"],
         batch_size=min(ppo["batch_size"], ppo["n_steps"] * n_envs),
@@ -294,6 +305,7 @@ def train(
         "config": config.to_dict(),
         "base": base_name,
         "algorithm": "PPO",
+        "actor": actor,
         "engine": engine,
         "timesteps": int(model.num_timesteps),
         "requested_timesteps": int(timesteps),
@@ -357,9 +369,14 @@ def training_curve(monitor_csv: Path, window: int = 20) -> list[tuple[int, float
 
 
 def plot_training_curve(
-    monitor_csv: Path, png: Path, validation: list[dict[str, float]] | None = None, selected_step: int | None = None
+    monitor_csv: Path,
+    png: Path,
+    validation: list[dict[str, float]] | None = None,
+    selected_step: int | None = None,
+    validation_episodes: int | None = None,
 ) -> Path | None:
-    """Save the moving-average training return (and the validation returns) against RL steps as a PNG."""
+    """Save the moving-average training return (and the validation returns, each the mean over
+    ``validation_episodes`` held-out episodes) against RL steps as a PNG."""
     curve = training_curve(monitor_csv)
     if not curve:
         return None
@@ -374,14 +391,15 @@ def plot_training_curve(
     if validation:
         vx = [v["timesteps"] for v in validation]
         vy = [v["mean_return"] for v in validation]
-        ax.plot(vx, vy, "o-", ms=4, label="validation (10 held-out episodes)")
+        episodes = f"{validation_episodes} " if validation_episodes else ""
+        ax.plot(vx, vy, "o-", ms=4, label=f"validation ({episodes}held-out episodes)")
         if selected_step is not None and selected_step in vx:
             i = vx.index(selected_step)
             ax.plot([vx[i]], [vy[i]], "r*", ms=12, label="shipped (best validation)")
     ax.legend(fontsize=7, loc="lower right")
     ax.set_xlabel("RL steps (50 Hz decisions)")
     ax.set_ylabel("episode return")
-    ax.set_title("Residual PPO on a PD base, domain-randomized hover")
+    ax.set_title("Residual PPO on a PD base, domain-randomized tasks")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(png, dpi=120)

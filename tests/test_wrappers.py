@@ -318,3 +318,43 @@ def test_record_constructor_args() -> None:
         (example,) = finder.find(cls, globs={})  # the class docstring's example, run for real
         assert example.examples, f"{name} has no docstring example"
         assert runner.run(example).failed == 0, f"{name}'s docstring example fails"
+
+
+# ------------------------------------------------------------------------ random wind and payload episodes
+def test_random_wind_and_payload_is_eqs_41_42_at_its_drawn_phase_and_draws_from_its_own_stream() -> None:
+    from hexa_gym.wrappers import RandomWindAndPayload
+
+    env = RandomWindAndPayload(ToyPointMassEnv(), max_wind_n=1.0, max_payload_n=6.0, p=1.0, horizon_s=8.0)
+    env.reset(seed=4)
+    base_draw = env.unwrapped.np_random.uniform()  # the env's own generator: untouched by the wrapper
+    other = ToyPointMassEnv()
+    other.reset(seed=4)
+    assert base_draw == other.unwrapped.np_random.uniform()
+    ep = env.episode
+    inside = [t for t in np.arange(0.0, 8.0, 0.01) if ep.shear_start <= t <= ep.shear_start + ep.shear_duration]
+    outside_all = [
+        t
+        for t in np.arange(0.0, 8.0, 0.01)
+        if not any(s <= t <= s + d for s, d in ((ep.shear_start, ep.shear_duration), (ep.blow_start, ep.blow_duration),
+                                                 (ep.payload_start, ep.payload_duration)))
+    ]  # fmt: skip
+    t = inside[len(inside) // 2]
+    blow_on = ep.blow_start <= t <= ep.blow_start + ep.blow_duration
+    payload_on = ep.payload_start <= t <= ep.payload_start + ep.payload_duration
+    arg = t / 2 + float(ep.shear_phase)  # eq. 41 at w = 1/2 rad/s, shifted by the drawn phase
+    barg = t / 2 + float(ep.blow_phase)
+    expected = np.array(
+        [
+            ep.shear_amp[0] * np.sign(np.cos(arg)) + blow_on * ep.blow_amp[0] * np.cos(barg),
+            ep.shear_amp[1] * np.sign(np.sin(arg)) + blow_on * ep.blow_amp[1] * np.sin(barg),
+            payload_on * float(ep.payload_n),
+        ]
+    )
+    force, torque = env.wrench(float(t), None)
+    np.testing.assert_allclose(force, expected, atol=1e-12)
+    np.testing.assert_array_equal(torque, np.zeros(3))
+    for t in outside_all[:5]:
+        np.testing.assert_array_equal(env.wrench(float(t), None)[0], np.zeros(3))
+    again = RandomWindAndPayload(ToyPointMassEnv(), max_wind_n=1.0, max_payload_n=6.0, p=1.0, horizon_s=8.0)
+    again.reset(seed=4)
+    np.testing.assert_array_equal(again.episode.shear_amp, ep.shear_amp)  # a seed fixes the episode

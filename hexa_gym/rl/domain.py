@@ -1,28 +1,38 @@
-"""Domain randomization for training the residual: random set points and random wind/payload episodes.
+"""Domain randomization for training the residual: random set points and training tasks.
 
-Everything is drawn from the env's ``np_random`` at reset, so a seed fixes the whole episode. The batched twins for
-the vector engine: :func:`draw_hover_task` as the sampler of :class:`~hexa_gym.vector.tasks.HoverSetPointsVectorEnv`
-and :class:`VectorRandomWindAndPayload`; :func:`wind_payload_force` is the one formula for both.
+The tasks are drawn from the env's ``np_random`` at reset, so a seed fixes them. The batched twin for the vector
+engine is :func:`draw_hover_task` as the sampler of :class:`~hexa_gym.vector.tasks.HoverSetPointsVectorEnv`. The
+random wind and payload episodes of the training distribution are a disturbance wrapper like the others:
+:class:`hexa_gym.wrappers.RandomWindAndPayload` and :class:`hexa_gym.vector.wrappers.VectorRandomWindAndPayload`
+(re-exported here).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from hexa_gym.params import GROUND_CLEARANCE
-from hexa_gym.protocol import State
 from hexa_gym.trajectories import Hover, Lemniscate, SetPoint
-from hexa_gym.validation import MAX_FORCE_N, check_range, check_vector3
-from hexa_gym.vector.wrappers.base import VectorDisturbance
-from hexa_gym.wrappers.base import WrenchWrapper
+from hexa_gym.validation import check_range, check_vector3
+from hexa_gym.vector.wrappers.random_wind import VectorRandomWindAndPayload
+from hexa_gym.wrappers.random_wind import RandomWindAndPayload, WindPayloadEpisode, wind_payload_force
 
 Array = NDArray[np.float64]
+
+__all__ = [
+    "RandomHoverTask",
+    "RandomWindAndPayload",
+    "VectorRandomWindAndPayload",
+    "WindPayloadEpisode",
+    "draw_hover_task",
+    "draw_training_task",
+    "wind_payload_force",
+]
 
 HOVER_LOW_M, HOVER_HIGH_M = np.array([-1.0, -1.0, 1.0]), np.array([1.0, 1.0, 3.0])
 """The box the set points are drawn in, m (that of :class:`RandomHoverTask`)."""
@@ -125,157 +135,3 @@ def draw_training_task(rng: np.random.Generator) -> tuple[Any, str | dict[str, A
         a=a, b=float(rng.uniform(-0.1, 0.2)), f_t=f_t, origin=origin, ramp=float(rng.uniform(0.5, 2.0)), yaw=yaw
     )
     return task, "air"
-
-
-@dataclass
-class WindPayloadEpisode:
-    """One episode of :class:`RandomWindAndPayload` (one vehicle: the shapes below; N vehicles: a leading N axis).
-
-    Amplitudes in N (``shear_amp``, ``blow_amp`` (2,): x, y; ``payload_n`` (): downward, <= 0), phases in rad,
-    windows ``[start, end]`` in s (2,).
-    """
-
-    shear_amp: Array
-    shear_phase: Array
-    shear_window: Array
-    blow_amp: Array
-    blow_phase: Array
-    blow_window: Array
-    payload_n: Array
-    payload_window: Array
-
-    @classmethod
-    def draw(
-        cls, rng: np.random.Generator, max_wind_n: float, max_payload_n: float, p: float, horizon_s: float
-    ) -> WindPayloadEpisode:
-        """Each disturbance present with probability ``p``; amplitudes, phases and windows uniform."""
-
-        def window() -> Array:
-            start = rng.uniform(0.0, 0.7 * horizon_s)
-            return np.array([start, start + rng.uniform(1.0, horizon_s)])
-
-        on = rng.uniform(size=3) < p
-        return cls(
-            shear_amp=rng.uniform(-max_wind_n, max_wind_n, 2) * on[0],
-            shear_phase=np.asarray(rng.uniform(0, 2 * math.pi)),
-            shear_window=window(),
-            blow_amp=rng.uniform(-max_wind_n, max_wind_n, 2) * on[1],
-            blow_phase=np.asarray(rng.uniform(0, 2 * math.pi)),
-            blow_window=window(),
-            payload_n=np.asarray(-rng.uniform(0, max_payload_n) * on[2]),
-            payload_window=window(),
-        )
-
-    @classmethod
-    def stack(cls, episodes: list[WindPayloadEpisode]) -> WindPayloadEpisode:
-        """N vehicles' episodes as one with a leading N axis."""
-        return cls(**{f.name: np.stack([getattr(e, f.name) for e in episodes]) for f in fields(cls)})
-
-
-def wind_payload_force(t: ArrayLike, ep: WindPayloadEpisode) -> Array:
-    """World force in N at time ``t`` s: shear (eq. 41's square wave), blow (eq. 42's sinusoid), each at
-    ``t / 2 + phase`` rad, and the payload, each inside its window. ``t`` () with ``ep`` of one vehicle gives
-    (3,); ``t`` (N,) with ``ep`` of N vehicles gives (N, 3)."""
-    t = np.asarray(t, dtype=np.float64)
-
-    def inside(w: Array) -> Array:
-        return ((w[..., 0] <= t) & (t <= w[..., 1]))[..., None]
-
-    s = t / 2 + ep.shear_phase
-    b = t / 2 + ep.blow_phase
-    shear = ep.shear_amp * np.sign(np.stack([np.cos(s), np.sin(s)], axis=-1)) * inside(ep.shear_window)
-    blow = ep.blow_amp * np.stack([np.cos(b), np.sin(b)], axis=-1) * inside(ep.blow_window)
-    payload = ep.payload_n * inside(ep.payload_window)[..., 0]
-    return np.concatenate([shear + blow, payload[..., None]], axis=-1)
-
-
-def _check_wind_payload(max_wind_n: float, max_payload_n: float, p: float, horizon_s: float) -> None:
-    check_range("max_wind_n", max_wind_n, 0.0, MAX_FORCE_N, "N")
-    check_range("max_payload_n", max_payload_n, 0.0, MAX_FORCE_N, "N")
-    check_range("horizon_s", horizon_s, 1.0, 1e6, "s")  # windows last at least 1 s
-    check_range("p", p, 0.0, 1.0)
-
-
-class RandomWindAndPayload(WrenchWrapper):
-    """Wind shear (eq. 41 shape), wind blow (eq. 42 shape) and a payload force, each with a random
-    amplitude, phase and time window drawn at every reset (each present with probability ``p``).
-
-    Parameters
-    ----------
-    env:
-        Any env with the :mod:`hexa_gym.protocol`.
-    max_wind_n:
-        Largest horizontal amplitude per axis of shear and blow, N.
-    max_payload_n:
-        Largest downward payload force, N.
-    p:
-        Probability that each of the three disturbances is present in an episode.
-    horizon_s:
-        Windows are drawn inside [0, horizon_s].
-    """
-
-    uses_state = False
-
-    def __init__(
-        self,
-        env: gym.Env,
-        max_wind_n: float = 1.0,
-        max_payload_n: float = 6.0,
-        p: float = 0.7,
-        horizon_s: float = 8.0,
-        source: str | None = None,
-    ) -> None:
-        gym.utils.RecordConstructorArgs.__init__(
-            self, max_wind_n=max_wind_n, max_payload_n=max_payload_n, p=p, horizon_s=horizon_s, source=source
-        )
-        WrenchWrapper.__init__(self, env, source)
-        _check_wind_payload(max_wind_n, max_payload_n, p, horizon_s)
-        self.max_wind_n, self.max_payload_n, self.p, self.horizon_s = max_wind_n, max_payload_n, p, horizon_s
-        self._ep: WindPayloadEpisode | None = None
-
-    def on_reset(self) -> dict[str, Any]:
-        self._ep = WindPayloadEpisode.draw(
-            self.base.np_random, self.max_wind_n, self.max_payload_n, self.p, self.horizon_s
-        )
-        return {}
-
-    def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
-        if self._ep is None:
-            return np.zeros(3), np.zeros(3)
-        return wind_payload_force(t, self._ep), np.zeros(3)
-
-
-class VectorRandomWindAndPayload(VectorDisturbance):
-    """The batched :class:`RandomWindAndPayload` (same arguments): each vehicle draws its own episode at its reset,
-    from its own stream of this wrapper (:mod:`hexa_gym.vector.wrappers.base`), and feels
-    :func:`wind_payload_force` at its own ``sim_time``."""
-
-    twin = "RandomWindAndPayload"
-
-    def __init__(
-        self,
-        env: Any,
-        max_wind_n: float = 1.0,
-        max_payload_n: float = 6.0,
-        p: float = 0.7,
-        horizon_s: float = 8.0,
-        source: str | None = None,
-    ) -> None:
-        super().__init__(env, source)
-        _check_wind_payload(max_wind_n, max_payload_n, p, horizon_s)
-        self.max_wind_n, self.max_payload_n, self.p, self.horizon_s = max_wind_n, max_payload_n, p, horizon_s
-        n = self.env.unwrapped.num_envs
-        self._episodes = [WindPayloadEpisode.draw(np.random.default_rng(0), 0.0, 0.0, 0.0, 1.0)] * n  # no force
-        self._batch = WindPayloadEpisode.stack(self._episodes)
-
-    def on_reset(self, ids: NDArray[np.intp]) -> None:
-        for i in ids.tolist():
-            self._episodes[i] = WindPayloadEpisode.draw(
-                self.rng(i), self.max_wind_n, self.max_payload_n, self.p, self.horizon_s
-            )
-        if len(ids):
-            self._batch = WindPayloadEpisode.stack(self._episodes)
-
-    def apply(self) -> None:
-        base = self.env.unwrapped
-        base.set_external_wrench(self.source, wind_payload_force(base.sim_time, self._batch))

@@ -22,6 +22,7 @@ from hexa_gym.wrappers.dryden import DrydenWind
 from hexa_gym.wrappers.faults import MotorFault
 from hexa_gym.wrappers.host import ExternalWrenchMixin, WrenchRegistry, pybullet_true_state
 from hexa_gym.wrappers.payload import PayloadMass
+from hexa_gym.wrappers.random_wind import RandomWindAndPayload
 from hexa_gym.wrappers.randomization import ModelMismatch, ParameterRandomization
 from hexa_gym.wrappers.schedules import (
     Payload,
@@ -44,6 +45,7 @@ __all__ = [
     "ParameterRandomization",
     "Payload",
     "PayloadMass",
+    "RandomWindAndPayload",
     "SensorNoise",
     "WindBlow",
     "WindShear",

@@ -30,71 +30,89 @@ DEFAULT_PERIOD_S = 4.0 * math.pi
 """Period of eqs. 41/42 in s: cos(t/2) repeats every 4 pi s."""
 
 
-def active_window(t: ArrayLike, start: float, duration: float) -> Any:
-    """True on the closed window ``start <= t <= start + duration`` (times in s); a bool for a
-    scalar ``t``, a bool array of the shape of ``t`` for an array."""
-    if np.ndim(t) == 0:
+def active_window(t: ArrayLike, start: ArrayLike, duration: ArrayLike) -> Any:
+    """True on the closed window ``start <= t <= start + duration`` (times in s); a bool for scalars, else a
+    bool array of the broadcast shape (e.g. one window per vehicle: ``t``, ``start`` and ``duration`` of shape (N,))."""
+    if np.ndim(t) == 0 and np.ndim(start) == 0 and np.ndim(duration) == 0:
         return bool(start <= t <= start + duration)
     tt = np.asarray(t, dtype=float)
-    return (start <= tt) & (tt <= start + duration)
+    return (start <= tt) & (tt <= np.add(start, duration))
 
 
 def _sign(x: float) -> float:
     return (x > 0.0) - (x < 0.0)
 
 
+def _scalars(*values: Any) -> bool:
+    return all(np.ndim(v) == 0 for v in values)
+
+
+def _axes(amplitude: ArrayLike) -> tuple[Any, Any]:
+    """``(A_x, A_y)`` of an amplitude in N: one number for both axes, or per axis (..., 2)."""
+    a = np.asarray(amplitude, dtype=float)
+    if a.ndim and a.shape[-1] == 2:
+        return a[..., 0], a[..., 1]
+    return a, a
+
+
 def wind_shear_force(
     t: ArrayLike,
-    amplitude: float = 0.5,
-    start: float = 31.0,
-    duration: float = 14.0,
+    amplitude: ArrayLike = 0.5,
+    start: ArrayLike = 31.0,
+    duration: ArrayLike = 14.0,
     period: float = DEFAULT_PERIOD_S,
+    phase: ArrayLike = 0.0,
 ) -> Array:
     """Eq. 41: square-wave wind shear, force in N (world frame).
 
-    ``f = A (sign(cos(w t)), sign(sin(w t)), 0)`` with ``w = 2 pi / period`` (rad/s) on
-    ``start <= t <= start + duration`` (s), zero outside. The defaults (0.5 N, 31-45 s,
-    ``w`` = 1/2 rad/s) are the paper's. ``t`` is a time in s (result shape (3,)) or an array of
-    times (result shape ``t.shape + (3,)``); a pure function, for plots, batched envs and domain
-    randomization alike. (A scalar ``t`` takes a plain-float path: same formula, 5x faster.)
+    ``f = (A_x sign(cos(w t + phase)), A_y sign(sin(w t + phase)), 0)`` with ``w = 2 pi / period`` (rad/s) on
+    ``start <= t <= start + duration`` (s), zero outside. The defaults (0.5 N on both axes, 31-45 s,
+    ``w`` = 1/2 rad/s, no phase) are the paper's. ``t`` is a time in s (result shape (3,)) or an array of
+    times (result shape ``t.shape + (3,)``); ``amplitude`` is one number or per axis (x, y), and it, ``phase``
+    (rad), ``start`` and ``duration`` may carry the same leading shape as ``t`` (one episode per vehicle). A
+    pure function, for plots, batched envs and domain randomization alike. (Scalars take a plain-float path:
+    same formula, 5x faster.)
     """
     w = 2.0 * math.pi / period
-    if np.ndim(t) == 0:
+    if _scalars(t, amplitude, start, duration, phase):
         if not active_window(t, start, duration):
             return np.zeros(3)
-        return np.array([amplitude * _sign(math.cos(w * t)), amplitude * _sign(math.sin(w * t)), 0.0])
-    tt = np.asarray(t, dtype=float)
-    on = active_window(tt, start, duration)
-    return _planar(amplitude * np.sign(np.cos(w * tt)), amplitude * np.sign(np.sin(w * tt)), on)
+        arg = w * t + phase
+        return np.array([amplitude * _sign(math.cos(arg)), amplitude * _sign(math.sin(arg)), 0.0])
+    arg = w * np.asarray(t, dtype=float) + phase
+    ax, ay = _axes(amplitude)
+    return _planar(ax * np.sign(np.cos(arg)), ay * np.sign(np.sin(arg)), active_window(t, start, duration))
 
 
 def wind_blow_force(
     t: ArrayLike,
-    amplitude: float = 0.5,
-    start: float = 22.0,
-    duration: float = 10.0,
+    amplitude: ArrayLike = 0.5,
+    start: ArrayLike = 22.0,
+    duration: ArrayLike = 10.0,
     period: float = DEFAULT_PERIOD_S,
+    phase: ArrayLike = 0.0,
 ) -> Array:
     """Eq. 42: rotating wind blow, force in N (world frame).
 
-    ``f = A (cos(w t), sin(w t), 0)`` with ``w = 2 pi / period`` (rad/s) on
-    ``start <= t <= start + duration`` (s), zero outside. The defaults (0.5 N, 22-32 s,
-    ``w`` = 1/2 rad/s) are the paper's. ``t``: a time in s or an array of times, as in
-    :func:`wind_shear_force`.
+    ``f = (A_x cos(w t + phase), A_y sin(w t + phase), 0)`` with ``w = 2 pi / period`` (rad/s) on
+    ``start <= t <= start + duration`` (s), zero outside. The defaults (0.5 N, 22-32 s, ``w`` = 1/2 rad/s,
+    no phase) are the paper's. Arguments as in :func:`wind_shear_force`.
     """
     w = 2.0 * math.pi / period
-    if np.ndim(t) == 0:
+    if _scalars(t, amplitude, start, duration, phase):
         if not active_window(t, start, duration):
             return np.zeros(3)
-        return np.array([amplitude * math.cos(w * t), amplitude * math.sin(w * t), 0.0])
-    tt = np.asarray(t, dtype=float)
-    return _planar(amplitude * np.cos(w * tt), amplitude * np.sin(w * tt), active_window(tt, start, duration))
+        arg = w * t + phase
+        return np.array([amplitude * math.cos(arg), amplitude * math.sin(arg), 0.0])
+    arg = w * np.asarray(t, dtype=float) + phase
+    ax, ay = _axes(amplitude)
+    return _planar(ax * np.cos(arg), ay * np.sin(arg), active_window(t, start, duration))
 
 
-def payload_force(t: ArrayLike, start: float, duration: float = 12.0, force_z: float = -5.0) -> Array:
+def payload_force(t: ArrayLike, start: ArrayLike, duration: ArrayLike = 12.0, force_z: ArrayLike = -5.0) -> Array:
     """Section 5.2: a constant vertical force ``force_z`` (N, world z, default -5 N) on
-    ``start <= t <= start + duration`` (s), zero outside; shape (3,), or ``t.shape + (3,)`` for
-    an array of times."""
+    ``start <= t <= start + duration`` (s), zero outside; shape (3,), or ``shape + (3,)`` for arrays
+    (``force_z``, ``start`` and ``duration`` may carry a leading vehicle axis like ``t``)."""
     on = np.asarray(active_window(t, start, duration), dtype=float)
     out = np.zeros(on.shape + (3,))
     out[..., 2] = force_z * on
@@ -102,7 +120,8 @@ def payload_force(t: ArrayLike, start: float, duration: float = 12.0, force_z: f
 
 
 def _planar(x: Array, y: Array, on: Array) -> Array:
-    """Stack (x, y, 0) on a new last axis, zero where ``on`` is False."""
+    """Stack (x, y, 0) on a new last axis, zero where ``on`` is False (all three broadcast together)."""
+    x, y, on = np.broadcast_arrays(x, y, np.asarray(on))
     return np.stack([x, y, np.zeros_like(x)], axis=-1) * on[..., None]
 
 

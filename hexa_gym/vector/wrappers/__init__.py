@@ -15,6 +15,7 @@ Gymnasium 1.x next-step autoreset resets vehicles inside ``step``).
 from hexa_gym.vector.wrappers.airframe import VectorMotorFault, VectorParameterRandomization
 from hexa_gym.vector.wrappers.base import VectorDisturbance, per_vehicle_time
 from hexa_gym.vector.wrappers.dryden import VectorDrydenWind
+from hexa_gym.vector.wrappers.random_wind import VectorRandomWindAndPayload
 from hexa_gym.vector.wrappers.schedules import VectorPayload, VectorWindBlow, VectorWindShear, VectorWrenchSchedule
 from hexa_gym.vector.wrappers.sensing import VectorSensorNoise
 
@@ -24,6 +25,7 @@ __all__ = [
     "VectorMotorFault",
     "VectorParameterRandomization",
     "VectorPayload",
+    "VectorRandomWindAndPayload",
     "VectorSensorNoise",
     "VectorWindBlow",
     "VectorWindShear",

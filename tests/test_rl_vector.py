@@ -87,7 +87,11 @@ def test_wind_payload_force_one_formula_single_and_batch():
         inside = ep.shear_start <= t[i] <= ep.shear_start + ep.shear_duration
         shear = ep.shear_amp * np.sign([math.cos(s), math.sin(s)]) * inside
         b = t[i] / 2 + float(ep.blow_phase)
-        blow = ep.blow_amp * np.array([math.cos(b), math.sin(b)]) * (ep.blow_start <= t[i] <= ep.blow_start + ep.blow_duration)
+        blow = (
+            ep.blow_amp
+            * np.array([math.cos(b), math.sin(b)])
+            * (ep.blow_start <= t[i] <= ep.blow_start + ep.blow_duration)
+        )
         payload = float(ep.payload_n) * (ep.payload_start <= t[i] <= ep.payload_start + ep.payload_duration)
         np.testing.assert_allclose(forces[i], [*(shear + blow), payload], atol=1e-12)
     env = TiltedHexarotorVectorEnv(2)

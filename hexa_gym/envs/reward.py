@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from hexa_gym.kinematics import wrap_angle
 from hexa_gym.validation import real
 
 MAX_WEIGHT = 1e6
@@ -59,9 +60,6 @@ def _hypot3(a, b, c):
     return np.hypot(np.hypot(a, b), c)
 
 
-_TWO_PI = 2.0 * math.pi
-
-
 def tracking_reward(
     obs: list[float], speeds: list[float], hover_speed: float, omega_max: float, weights: RewardWeights, crashed: bool
 ) -> float:
@@ -71,7 +69,7 @@ def tracking_reward(
     ----------
     obs:
         The observation as a list of 30 floats (:mod:`hexa_gym.observation`); errors are reference minus
-        state, the yaw error wrapped to [-pi, pi). For a batch of N, an array of shape (30, N).
+        state, the angle errors wrapped to (-pi, pi] (:func:`hexa_gym.kinematics.wrap_angle`). For a batch of N, an array of shape (30, N).
     speeds:
         Actual rotor speeds in rad/s; ``u = (w - hover_speed) / omega_max``. For a batch, shape (n, N).
     crashed:
@@ -83,13 +81,8 @@ def tracking_reward(
     """
     o = obs
     norm = math.hypot if isinstance(o[0], float) else _hypot3
-    pi = math.pi
-    # Inline wrap on env.step's hot path: three calls of hexa_gym.kinematics.wrap_angle, even on its plain-float
-    # path, cost +0.4 to +0.6 us a step here (measured 2026-12-14); only the norm is used, so the [-pi, pi) of these
-    # lines and the (-pi, pi] of wrap_angle give the same reward.
-    attitude = norm(
-        (o[15] - o[3] + pi) % _TWO_PI - pi, (o[16] - o[4] + pi) % _TWO_PI - pi, (o[17] - o[5] + pi) % _TWO_PI - pi
-    )
+    wrap = wrap_angle  # the one wrap, (-pi, pi]: a plain-float fast path for one env, np.mod for a batch
+    attitude = norm(wrap(o[15] - o[3]), wrap(o[16] - o[4]), wrap(o[17] - o[5]))
     effort = sum([((w - hover_speed) / omega_max) ** 2 for w in speeds]) / len(speeds)
     r = (
         weights.alive

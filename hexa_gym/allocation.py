@@ -245,6 +245,14 @@ class Allocator:
         u = np.asarray(wrench, dtype=float)
         T = self.max_thrust
         if u.ndim == 1:
+            # fast path in plain floats: a finite wrench within WRENCH_LIMIT (so F^+ u cannot overflow, no errstate)
+            # whose F^+ u is already within [0, T_max]; about 2 us less than the numpy reductions below per call
+            ul = u.tolist()
+            if len(ul) == 6 and math.isfinite(sum(ul)) and -WRENCH_LIMIT <= min(ul) and max(ul) <= WRENCH_LIMIT:
+                raw = self.pinv.dot(u)
+                rl = raw.tolist()
+                if 0.0 <= min(rl) and max(rl) <= T:
+                    return raw
             with np.errstate(over="ignore", invalid="ignore"):
                 raw = self.pinv.dot(u)  # dot: a third of matmul's overhead for one vector
             if raw.min() >= 0.0 and raw.max() <= T:  # NaN fails both: handled below

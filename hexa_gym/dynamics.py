@@ -9,6 +9,14 @@ is ``-g e3``)
 so that ``x2_dot = B2(eta) u + delta_1 + delta_2`` (eq. 19) with ``u = (u_f, u_tau)`` the body
 force (N) and body torque (N m). Here ``tau_u`` is an external torque in the body frame, which is
 what the env applies; the paper's ``tau_u`` in eq. 18 is ``Omega^T tau_u`` in our notation.
+
+``M`` and ``C`` (eq. 18, :func:`euler_inertia_matrix`, :func:`coriolis_matrix`) are the reference, for any inertia
+tensor, and :func:`state_derivative` integrates them. For the airframe's diagonal inertia the terms the
+controllers use every step have component kernels (floats for one state, arrays (N,) for a batch, like those of
+:mod:`hexa_gym.kinematics`): :func:`wrench_from_acceleration` (``B2^-1 a``), :func:`acceleration_from_wrench`
+(``B2 u``) and :func:`delta_1_components`. The matrix forms :func:`input_matrix`, :func:`input_matrix_inverse` and
+:func:`delta_1` are those kernels applied to the identity, so each formula is written once; the tests check the
+kernels against ``M`` and ``C``.
 """
 
 from __future__ import annotations
@@ -18,12 +26,25 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix, skew
+from hexa_gym.kinematics import (
+    euler_rate_matrix,
+    euler_rate_matrix_dot,
+    euler_sincos,
+    matrix_from_sincos,
+    omega_dot_times,
+    omega_solve,
+    omega_times,
+    rotate,
+    rotate_back,
+    rotation_matrix,
+    skew,
+)
 from hexa_gym.params import HexarotorParams
 
 Array = NDArray[np.float64]
 
 E3 = np.array([0.0, 0.0, 1.0])
+_EYE6 = tuple(np.eye(6))  # the identity's rows: a kernel applied to them gives its matrix
 
 
 def _inertia(inertia: ArrayLike) -> Array:
@@ -62,6 +83,67 @@ def coriolis_matrix(eta: ArrayLike, eta_dot: ArrayLike, inertia: ArrayLike) -> A
     return Om.T @ skew(w) @ I @ Om + Om.T @ I @ Om_dot
 
 
+def _diagonal(inertia: ArrayLike) -> tuple[float, float, float]:
+    """The diagonal ``(I_xx, I_yy, I_zz)`` in kg m^2 of a diagonal (3,) or a diagonal tensor (3, 3), else ``ValueError``."""
+    arr = np.asarray(inertia, dtype=float)
+    if arr.shape == (3, 3) and np.count_nonzero(arr - np.diag(np.diag(arr))) == 0:
+        arr = np.diag(arr)
+    if arr.shape != (3,):
+        raise ValueError(
+            "inertia must be the diagonal (I_xx, I_yy, I_zz) in kg m^2, shape (3,), or a diagonal (3, 3) tensor, "
+            f"got {np.asarray(inertia).tolist()} (for a full tensor use euler_inertia_matrix and coriolis_matrix)"
+        )
+    ixx, iyy, izz = arr.tolist()
+    return ixx, iyy, izz
+
+
+def wrench_from_acceleration(r: tuple, sc: tuple, a, mass, inertia) -> tuple:
+    """``u = B2(eta)^-1 a = (m R_b^T a_p, I_b Omega a_eta)``: the body wrench (N, N m) for an acceleration ``a``.
+
+    Component kernel (eq. 19 inverted, closed form): ``a`` is 6 entries (m/s^2, rad/s^2), ``r`` the 9 entries of
+    ``R_b`` (:func:`~hexa_gym.kinematics.matrix_from_sincos` of ``sc``) and ``sc``
+    :func:`~hexa_gym.kinematics.euler_sincos` of the attitude, all floats or all arrays of one shape; ``mass`` in kg,
+    ``inertia`` the diagonal ``(I_xx, I_yy, I_zz)`` in kg m^2. Returns 6 entries. Since
+    ``M = Omega^T I_b Omega``, ``(M^-1 Omega^T)^-1 = I_b Omega``.
+    """
+    ax, ay, az, a_phi, a_theta, a_psi = a
+    ixx, iyy, izz = inertia
+    fx, fy, fz = rotate_back(r, ax, ay, az)
+    p, q, rr = omega_times(sc, a_phi, a_theta, a_psi)
+    return mass * fx, mass * fy, mass * fz, ixx * p, iyy * q, izz * rr
+
+
+def acceleration_from_wrench(r: tuple, sc: tuple, u, mass, inertia) -> tuple:
+    """``B2(eta) u = (R_b u_f / m, Omega^-1 I_b^-1 u_tau)``: the acceleration (m/s^2, rad/s^2) a body wrench gives.
+
+    Component kernel of eq. 19 (gravity and Coriolis terms aside, see :func:`delta_1_components`); arguments as
+    :func:`wrench_from_acceleration`, ``u`` the 6 entries of the wrench (N, N m).
+    """
+    fx, fy, fz, tx, ty, tz = u
+    ixx, iyy, izz = inertia
+    inv_m = 1.0 / mass
+    ax, ay, az = rotate(r, fx, fy, fz)
+    return (ax * inv_m, ay * inv_m, az * inv_m, *omega_solve(sc, tx / ixx, ty / iyy, tz / izz))
+
+
+def delta_1_components(sc: tuple, dphi, dtheta, dpsi, mass, inertia, g: float) -> tuple:
+    """``delta_1`` of eqs. 19-20 (m/s^2, rad/s^2) for a diagonal inertia: what the airframe does with no wrench.
+
+    .. math::  \\delta_1 = \\begin{bmatrix} -g e_3 \\\\ -M^{-1} C \\dot\\eta \\end{bmatrix},
+               \\qquad -M^{-1} C \\dot\\eta = \\Omega^{-1} (\\dot\\omega_0 - \\dot\\Omega \\dot\\eta)
+
+    with ``w = Omega eta_dot`` and ``w_dot_0 = -I_b^-1 (w x I_b w)`` the body-rate acceleration at zero torque
+    (:func:`rigid_body_accelerations` with no wrench; eq. 18 with ``u = 0``). Component kernel: ``sc`` from
+    :func:`~hexa_gym.kinematics.euler_sincos` and the Euler rates (rad/s) are floats or arrays of one shape; ``mass``
+    (kg) is passed through to :func:`rigid_body_accelerations` (the result does not depend on it). Returns 6 entries;
+    the first three, ``-g e3``, are floats even for a batch (they broadcast).
+    """
+    w = omega_times(sc, dphi, dtheta, dpsi)
+    lin, w_dot = rigid_body_accelerations((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), w, mass, inertia, g)
+    c0, c1, c2 = omega_dot_times(sc, dphi, dtheta, dphi, dtheta, dpsi)
+    return (*lin, *omega_solve(sc, w_dot[0] - c0, w_dot[1] - c1, w_dot[2] - c2))
+
+
 def input_matrix(eta: ArrayLike, mass: float, inertia: ArrayLike) -> Array:
     """``B2(eta)`` of eq. 19, shape (6, 6): ``x2_dot = B2 u + ...`` for the body wrench ``u``.
 
@@ -69,46 +151,36 @@ def input_matrix(eta: ArrayLike, mass: float, inertia: ArrayLike) -> Array:
                      \\begin{bmatrix} R_b & 0 \\\\ 0 & \\Omega^T \\end{bmatrix}
                    = \\mathrm{blockdiag}(R_b / m,\\ M^{-1} \\Omega^T)
 
-    Invertible away from gimbal lock (theta = +-pi/2; assumption A1).
+    :func:`acceleration_from_wrench` applied to the identity; ``inertia`` diagonal (3,) (or a diagonal tensor)
+    in kg m^2. Invertible away from gimbal lock (theta = +-pi/2; assumption A1).
     """
-    B2 = np.zeros((6, 6))
-    B2[:3, :3] = rotation_matrix(eta) / mass
-    Om = euler_rate_matrix(eta)
-    M = Om.T @ _inertia(inertia) @ Om
-    B2[3:, 3:] = np.linalg.solve(M, Om.T)
-    return B2
+    sc = euler_sincos(*(float(v) for v in eta))
+    return np.array(acceleration_from_wrench(matrix_from_sincos(sc), sc, _EYE6, float(mass), _diagonal(inertia)))
 
 
 def input_matrix_inverse(eta: ArrayLike, mass: float, inertia: ArrayLike) -> Array:
     """``B2(eta)^-1`` in closed form, shape (6, 6): ``blockdiag(m R_b^T, I_b Omega)``.
 
-    Since ``M = Omega^T I_b Omega``, ``(M^-1 Omega^T)^-1 = Omega^-T M = I_b Omega``: a body torque
-    that gives the Euler acceleration ``a`` (ignoring ``C``) is ``I_b Omega a``.
+    :func:`wrench_from_acceleration` applied to the identity: a body torque that gives the Euler acceleration
+    ``a`` (ignoring ``C``) is ``I_b Omega a``. ``inertia`` diagonal (3,) (or a diagonal tensor) in kg m^2.
     """
-    Binv = np.zeros((6, 6))
-    Binv[:3, :3] = mass * rotation_matrix(eta).T
-    Binv[3:, 3:] = _inertia(inertia) @ euler_rate_matrix(eta)
-    return Binv
+    sc = euler_sincos(*(float(v) for v in eta))
+    return np.array(wrench_from_acceleration(matrix_from_sincos(sc), sc, _EYE6, float(mass), _diagonal(inertia)))
 
 
 def delta_1(eta: ArrayLike, eta_dot: ArrayLike, mass: float, inertia: ArrayLike, g: float) -> Array:
-    """Gravity and Coriolis terms of eqs. 19-20 in acceleration units, shape (6,).
+    """Gravity and Coriolis terms of eqs. 19-20 in acceleration units, shape (6,) (:func:`delta_1_components`).
 
     .. math::  \\delta_1 = \\begin{bmatrix} -g e_3 \\\\ -M^{-1} C \\dot\\eta \\end{bmatrix}
 
     Eq. 20 prints ``B2^-1 [-g e3; -C eta_dot]``; eqs. 19 and 23 add ``delta_1`` straight to
     ``x2_dot`` and to ``v``, which only holds in acceleration units, so this reads eq. 20 as
-    ``blockdiag(m I, M)^-1 [-m g e3; -C eta_dot]``. Gravity is ``-g e3`` (docs/paper-notes.md#e6). ``mass`` is
-    unused by the formula; it is kept so every dynamics function takes the same airframe arguments.
+    ``blockdiag(m I, M)^-1 [-m g e3; -C eta_dot]``. Gravity is ``-g e3`` (docs/paper-notes.md#e6). ``mass`` (kg)
+    does not enter the result; ``inertia`` diagonal (3,) (or a diagonal tensor) in kg m^2.
     """
-    del mass
-    eta_dot = np.asarray(eta_dot, dtype=float)
-    M = euler_inertia_matrix(eta, inertia)
-    C = coriolis_matrix(eta, eta_dot, inertia)
-    out = np.empty(6)
-    out[:3] = -g * E3
-    out[3:] = -np.linalg.solve(M, C @ eta_dot)
-    return out
+    sc = euler_sincos(float(eta[0]), float(eta[1]), 0.0)  # Omega does not read the yaw
+    dphi, dtheta, dpsi = (float(v) for v in eta_dot)
+    return np.array(delta_1_components(sc, dphi, dtheta, dpsi, float(mass), _diagonal(inertia), float(g)))
 
 
 def state_derivative(

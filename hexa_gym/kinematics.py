@@ -3,11 +3,16 @@
 Euler angles ``eta = (phi, theta, psi)`` are roll, pitch and yaw in the Z-Y-X convention:
 ``R_b(eta) = R_z(psi) R_y(theta) R_x(phi)`` (paper eq. 16) maps body vectors to the world frame.
 
-One state or many: the component kernels (:func:`matrix_from_quaternion`, :func:`euler_from_matrix`,
-:func:`euler_rates_from_body_components`, :func:`body_rates_from_euler_rates`,
-:func:`quaternion_from_euler`, :func:`integrate_quaternion`) take their inputs component by component.
-Pass plain floats for one vehicle (the PyBullet env's hot path, ``math`` functions, no array overhead) or
-arrays of shape (N,) for N vehicles (the vector engine, numpy ufuncs); the formula is written once.
+One state or many: the component kernels (:func:`matrix_from_euler`, :func:`omega_times`,
+:func:`omega_solve`, :func:`omega_dot_times`, :func:`matrix_from_quaternion`, :func:`euler_from_matrix`,
+:func:`quaternion_from_euler`, :func:`integrate_quaternion`, ...) take their inputs component by component.
+Pass plain floats for one vehicle (the PyBullet env's and ``predict``'s hot paths, ``math`` functions, no array
+overhead) or arrays of shape (N,) for N vehicles (the vector engine, batched ``predict``, numpy ufuncs). Each
+formula is written once, in a kernel; the matrix functions (:func:`rotation_matrix`, :func:`euler_rate_matrix`,
+:func:`euler_rate_matrix_dot`) apply those kernels to the columns of the identity.
+
+The Euler-angle kernels take ``sc = euler_sincos(phi, theta, psi)``, the sines and cosines of the angles, so a
+caller that needs ``R_b`` and ``Omega`` of one attitude (a controller step) evaluates them once.
 """
 
 from __future__ import annotations
@@ -21,6 +26,9 @@ Array = NDArray[np.float64]
 
 COS_THETA_FLOOR = 1e-9
 """Smallest ``|cos(theta)|`` used when dividing by it (the Euler-rate map is singular at theta = +-pi/2)."""
+
+_sin, _cos = math.sin, math.cos
+_EYE3 = tuple(np.eye(3))  # the identity's rows: a kernel applied to them gives its matrix
 
 
 class _ScalarOps:
@@ -59,7 +67,8 @@ class _ArrayOps:
 
 def ops(x: object) -> type[_ScalarOps] | type[_ArrayOps]:
     """The function set for ``x``: ``math`` for a plain float, numpy for an array."""
-    return _ScalarOps if isinstance(x, (float, int)) else _ArrayOps
+    # ``type(x) is float`` first: the one-state hot path, and a union isinstance costs about 50 ns more
+    return _ScalarOps if type(x) is float or isinstance(x, (float, int)) else _ArrayOps
 
 
 def rot_x(angle: float) -> Array:
@@ -80,8 +89,43 @@ def rot_z(angle: float) -> Array:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def euler_sincos(phi, theta, psi) -> tuple:
+    """``sc = (sin phi, cos phi, sin theta, cos theta, sin psi, cos psi)`` of Euler angles in rad (floats or arrays).
+
+    The input of the Euler-angle kernels (:func:`matrix_from_sincos`, :func:`omega_times`, :func:`omega_solve`,
+    :func:`omega_dot_times`); ``Omega`` reads only the first four.
+    """
+    if type(phi) is float:  # one state: math directly (the controllers' per-step path, about 100 ns saved)
+        return _sin(phi), _cos(phi), _sin(theta), _cos(theta), _sin(psi), _cos(psi)
+    m = ops(phi)
+    return m.sin(phi), m.cos(phi), m.sin(theta), m.cos(theta), m.sin(psi), m.cos(psi)
+
+
+def matrix_from_sincos(sc: tuple) -> tuple:
+    """The 9 row-major entries of ``R_b(eta) = R_z(psi) R_y(theta) R_x(phi)`` (eq. 16), from :func:`euler_sincos`.
+
+    Floats or arrays, like ``sc``; the one closed form of ``R_b`` (:func:`rotation_matrix` is built on it).
+    """
+    sf, cf, st, ct, sp, cp = sc
+    return (
+        cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,
+        sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,
+        -st, ct * sf, ct * cf,
+    )  # fmt: skip
+
+
+def matrix_from_euler(phi, theta, psi) -> tuple:
+    """The 9 row-major entries of ``R_b(eta)`` (eq. 16) from Euler angles in rad, floats or arrays.
+
+    >>> r = matrix_from_euler(0.0, 0.0, math.pi / 2)  # yaw 90 deg: body x points along world y
+    >>> [round(v, 12) + 0.0 for v in r[0::3]]
+    [0.0, 1.0, 0.0]
+    """
+    return matrix_from_sincos(euler_sincos(phi, theta, psi))
+
+
 def rotation_matrix(eta: ArrayLike) -> Array:
-    """Body-to-world rotation ``R_b(eta)`` of eq. 16, shape (3, 3).
+    """Body-to-world rotation ``R_b(eta)`` of eq. 16, shape (3, 3) (:func:`matrix_from_euler` as a matrix).
 
     Parameters
     ----------
@@ -89,16 +133,7 @@ def rotation_matrix(eta: ArrayLike) -> Array:
         Euler angles (phi, theta, psi) in rad.
     """
     phi, theta, psi = (float(v) for v in eta)
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    return np.array(
-        [
-            [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
-            [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
-            [-st, ct * sf, ct * cf],
-        ]
-    )
+    return np.array(matrix_from_euler(phi, theta, psi)).reshape(3, 3)
 
 
 def euler_from_rotation(R: ArrayLike) -> Array:
@@ -121,30 +156,61 @@ def euler_from_matrix(r: tuple) -> tuple:
     return m.atan2(r21, r22), -m.asin(m.clip(r20, -1.0, 1.0)), m.atan2(r10, r00)
 
 
+def omega_times(sc: tuple, x, y, z) -> tuple:
+    """``Omega(eta) (x, y, z)``: body rates from Euler rates (the paper's ``w = Omega eta_dot``), floats or arrays.
+
+    .. math::  \\Omega(\\eta) = \\begin{bmatrix} 1 & 0 & -s_\\theta \\\\ 0 & c_\\phi & c_\\theta s_\\phi
+               \\\\ 0 & -s_\\phi & c_\\theta c_\\phi \\end{bmatrix}
+
+    ``sc`` from :func:`euler_sincos` (``sin psi`` and ``cos psi`` are not read).
+    """
+    sf, cf, st, ct, _, _ = sc
+    return x - st * z, cf * y + ct * sf * z, -sf * y + ct * cf * z
+
+
+def omega_solve(sc: tuple, x, y, z) -> tuple:
+    """``Omega(eta)^-1 (x, y, z)``: Euler rates from body rates (closed form, no solve), floats or arrays.
+
+    ``cos(theta)`` is floored at :data:`COS_THETA_FLOOR` in magnitude, so the result stays finite at gimbal lock.
+    """
+    sf, cf, st, ct, _, _ = sc
+    if not (type(ct) is float and abs(ct) > COS_THETA_FLOOR):  # the float test first: one state, no call
+        ct = ops(ct).floor_abs(ct, COS_THETA_FLOOR)
+    k = (y * sf + z * cf) / ct
+    return x + k * st, y * cf - z * sf, k
+
+
+def omega_dot_times(sc: tuple, dphi, dtheta, x, y, z) -> tuple:
+    """``Omega_dot(eta, eta_dot) (x, y, z)``, the time derivative of ``Omega`` along the Euler rates, floats or arrays.
+
+    ``dphi, dtheta`` in rad/s (``Omega`` does not depend on psi); ``sc`` from :func:`euler_sincos`.
+    """
+    sf, cf, st, ct, _, _ = sc
+    return (
+        -ct * dtheta * z,
+        -sf * dphi * y + (-st * sf * dtheta + ct * cf * dphi) * z,
+        -cf * dphi * y + (-st * cf * dtheta - ct * sf * dphi) * z,
+    )
+
+
+def _sincos_phi_theta(phi, theta) -> tuple:
+    """:func:`euler_sincos` without the yaw, which ``Omega`` does not read (zero yaw in its place)."""
+    m = ops(phi)
+    return m.sin(phi), m.cos(phi), m.sin(theta), m.cos(theta), 0.0, 1.0
+
+
 def euler_rate_matrix(eta: ArrayLike) -> Array:
     """``Omega(eta)`` of the paper: body angular velocity = ``Omega(eta) @ eta_dot``, shape (3, 3).
 
-    Singular at theta = +-pi/2 (gimbal lock).
+    :func:`omega_times` applied to the identity's columns. Singular at theta = +-pi/2 (gimbal lock).
     """
-    phi, theta = float(eta[0]), float(eta[1])
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    return np.array([[1.0, 0.0, -st], [0.0, cf, ct * sf], [0.0, -sf, ct * cf]])
+    return np.array(omega_times(_sincos_phi_theta(float(eta[0]), float(eta[1])), *_EYE3))
 
 
 def euler_rate_matrix_dot(eta: ArrayLike, eta_dot: ArrayLike) -> Array:
-    """Time derivative of ``Omega(eta)`` along ``eta_dot``, shape (3, 3)."""
-    phi, theta = float(eta[0]), float(eta[1])
-    dphi, dtheta = float(eta_dot[0]), float(eta_dot[1])
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    return np.array(
-        [
-            [0.0, 0.0, -ct * dtheta],
-            [0.0, -sf * dphi, -st * sf * dtheta + ct * cf * dphi],
-            [0.0, -cf * dphi, -st * cf * dtheta - ct * sf * dphi],
-        ]
-    )
+    """Time derivative of ``Omega(eta)`` along ``eta_dot``, shape (3, 3) (:func:`omega_dot_times` as a matrix)."""
+    sc = _sincos_phi_theta(float(eta[0]), float(eta[1]))
+    return np.array(omega_dot_times(sc, float(eta_dot[0]), float(eta_dot[1]), *_EYE3))
 
 
 def euler_rates_from_body_rates(eta: ArrayLike, omega_body: ArrayLike) -> Array:
@@ -154,15 +220,11 @@ def euler_rates_from_body_rates(eta: ArrayLike, omega_body: ArrayLike) -> Array:
 
 
 def euler_rates_from_body_components(phi, theta, p, q, r) -> tuple:
-    """``eta_dot = Omega(eta)^-1 (p, q, r)`` in rad/s, component by component (floats or arrays).
+    """``eta_dot = Omega(eta)^-1 (p, q, r)`` in rad/s from the angles, component by component (floats or arrays).
 
-    ``cos(theta)`` is floored at :data:`COS_THETA_FLOOR` in magnitude, so the rates stay finite at gimbal lock.
+    :func:`omega_solve`; ``cos(theta)`` is floored at :data:`COS_THETA_FLOOR` in magnitude.
     """
-    m = ops(phi)
-    sf, cf = m.sin(phi), m.cos(phi)
-    st, ct = m.sin(theta), m.floor_abs(m.cos(theta), COS_THETA_FLOOR)
-    k = (q * sf + r * cf) / ct
-    return p + k * st, q * cf - r * sf, k
+    return omega_solve(_sincos_phi_theta(phi, theta), p, q, r)
 
 
 def rotate(r: tuple, x, y, z) -> tuple:
@@ -182,11 +244,8 @@ body_rates_from_world = rotate_back
 
 
 def body_rates_from_euler_rates(phi, theta, dphi, dtheta, dpsi) -> tuple:
-    """``Omega(eta) eta_dot``: body rates (p, q, r) in rad/s from Euler rates, component by component."""
-    m = ops(phi)
-    sf, cf = m.sin(phi), m.cos(phi)
-    st, ct = m.sin(theta), m.cos(theta)
-    return dphi - st * dpsi, cf * dtheta + ct * sf * dpsi, -sf * dtheta + ct * cf * dpsi
+    """``Omega(eta) eta_dot``: body rates (p, q, r) in rad/s from Euler rates, component by component (:func:`omega_times`)."""
+    return omega_times(_sincos_phi_theta(phi, theta), dphi, dtheta, dpsi)
 
 
 def skew(v: ArrayLike) -> Array:

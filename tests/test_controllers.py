@@ -106,18 +106,30 @@ def test_smc_default_is_scaled_to_authority() -> None:
     assert g.z_offset() == pytest.approx(9.81 / 200.0)
 
 
-def test_closed_form_b2_and_delta1_match_dynamics() -> None:
+def test_policies_use_the_dynamics_b2_and_delta1() -> None:
+    """The laws' ``B2^-1 a`` and ``B2 u`` (one env in floats, a batch in arrays) and PD's ``delta_1`` equal the
+    matrix forms of :mod:`hexa_gym.dynamics` with the nominal params; PD with zero errors asks for ``-delta_1``."""
     rng = np.random.default_rng(0)
     policy = PDPolicy()
-    for _ in range(5):
-        eta, eta_dot, a = rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3), rng.normal(0, 3, 6)
-        u, cache = policy._wrench_from_accel(list(a), list(eta))
-        assert_allclose(u, input_matrix_inverse(eta, P.mass, P.inertia) @ a, atol=1e-12)
-        assert_allclose(policy._accel_from_wrench(u, cache), a, atol=1e-12)
-        assert_allclose(input_matrix(eta, P.mass, P.inertia) @ u, a, atol=1e-12)
-        assert_allclose(
-            policy._delta_1(list(eta), list(eta_dot)), delta_1(eta, eta_dot, P.mass, P.inertia, P.g), atol=1e-12
-        )
+    n = 5
+    obs = np.zeros((n, 30))
+    obs[:, 3:6] = rng.uniform(-1, 1, (n, 3))
+    obs[:, 9:12] = rng.uniform(-2, 2, (n, 3))
+    obs[:, 12:24] = obs[:, 0:12]  # the reference equals the state: no errors, no feedforward
+    a = rng.normal(0, 3, (n, 6))
+    att_b = policy._attitude(obs.T)
+    u_b = np.stack(policy._wrench(a.T, att_b), axis=1)
+    bu_b = np.stack(policy._accel(u_b.T, att_b), axis=1)
+    for i in range(n):
+        eta, eta_dot = obs[i, 3:6], obs[i, 9:12]
+        att = policy._attitude(obs[i].tolist())
+        u = policy._wrench(a[i].tolist(), att)
+        assert_allclose(u, input_matrix_inverse(eta, P.mass, P.inertia) @ a[i], atol=1e-12)
+        assert_allclose(policy._accel(u, att), a[i], atol=1e-12)
+        assert_allclose(input_matrix(eta, P.mass, P.inertia) @ u, a[i], atol=1e-12)
+        assert_allclose(u_b[i], u, atol=1e-12)
+        assert_allclose(bu_b[i], a[i], atol=1e-12)
+        assert_allclose(policy.desired_acceleration(obs[i]), -delta_1(eta, eta_dot, P.mass, P.inertia, P.g), atol=1e-12)
 
 
 def test_pd_warns_for_sampled_unstable_gains_like_adrc() -> None:

@@ -153,3 +153,84 @@ def test_body_rate_newton_euler_agrees_with_the_euler_coordinate_model():
     assert_allclose(lin, x2_dot[:3], atol=1e-12)
     eta_ddot = np.linalg.solve(Om, np.array(ang) - euler_rate_matrix_dot(eta, eta_dot) @ eta_dot)
     assert_allclose(eta_ddot, x2_dot[3:], atol=1e-10)
+
+
+def _reference_b2(eta: np.ndarray) -> np.ndarray:
+    """Eq. 19 from its definition: ``blockdiag(m I, M)^-1 blockdiag(R_b, Omega^T)`` with ``M`` of eq. 18."""
+    B2 = np.zeros((6, 6))
+    B2[:3, :3] = rotation_matrix(eta) / P.mass
+    Om = euler_rate_matrix(eta)
+    B2[3:, 3:] = np.linalg.solve(euler_inertia_matrix(eta, P.inertia), Om.T)
+    return B2
+
+
+def _reference_delta_1(eta: np.ndarray, eta_dot: np.ndarray) -> np.ndarray:
+    """Eq. 20 in acceleration units from ``M`` and ``C`` of eq. 18: ``(-g e3, -M^-1 C eta_dot)``."""
+    M, C = euler_inertia_matrix(eta, P.inertia), coriolis_matrix(eta, eta_dot, P.inertia)
+    return np.concatenate([[0.0, 0.0, -P.g], -np.linalg.solve(M, C @ eta_dot)])
+
+
+def test_b2_and_delta_1_kernels_equal_the_matrix_definitions_for_floats_and_batches() -> None:
+    """``B2 u``, ``B2^-1 a`` and ``delta_1`` component kernels (one state in floats, N states in (N,) arrays) and
+    the matrix functions built on them equal eqs. 19-20 computed from M and C of eq. 18."""
+    from hexa_gym.dynamics import acceleration_from_wrench, delta_1_components, wrench_from_acceleration
+    from hexa_gym.kinematics import euler_sincos, matrix_from_sincos
+
+    rng = np.random.default_rng(5)
+    n = 30
+    eta = rng.uniform([-1.2, -1.2, -np.pi], [1.2, 1.2, np.pi], (n, 3))
+    eta_dot = rng.normal(0.0, 2.0, (n, 3))
+    u = rng.normal(0.0, 5.0, (n, 6))
+    a = rng.normal(0.0, 5.0, (n, 6))
+    inertia = tuple(P.inertia)
+    sc_b = euler_sincos(*eta.T)
+    r_b = matrix_from_sincos(sc_b)
+    bu_b = np.array(acceleration_from_wrench(r_b, sc_b, u.T, P.mass, inertia))  # (6, n)
+    binv_a_b = np.array(wrench_from_acceleration(r_b, sc_b, a.T, P.mass, inertia))
+    d1_b = np.array(np.broadcast_arrays(*delta_1_components(sc_b, *eta_dot.T, P.mass, inertia, P.g)))
+    for i in range(n):
+        e, ed = eta[i], eta_dot[i]
+        B2 = _reference_b2(e)
+        d1 = _reference_delta_1(e, ed)
+        sc = euler_sincos(*e.tolist())
+        r = matrix_from_sincos(sc)
+        assert_allclose(
+            acceleration_from_wrench(r, sc, u[i].tolist(), P.mass, inertia), B2 @ u[i], rtol=1e-12, atol=1e-12
+        )
+        assert_allclose(
+            wrench_from_acceleration(r, sc, a[i].tolist(), P.mass, inertia),
+            np.linalg.solve(B2, a[i]),
+            rtol=1e-10,
+            atol=1e-12,
+        )
+        assert_allclose(delta_1_components(sc, *ed.tolist(), P.mass, inertia, P.g), d1, rtol=1e-10, atol=1e-12)
+        assert_allclose(bu_b[:, i], B2 @ u[i], rtol=1e-12, atol=1e-12)
+        assert_allclose(binv_a_b[:, i], np.linalg.solve(B2, a[i]), rtol=1e-10, atol=1e-12)
+        assert_allclose(d1_b[:, i], d1, rtol=1e-10, atol=1e-12)
+        assert_allclose(input_matrix(e, P.mass, P.inertia), B2, rtol=1e-12, atol=1e-14)
+        assert_allclose(input_matrix_inverse(e, P.mass, P.inertia), np.linalg.inv(B2), rtol=1e-10, atol=1e-12)
+        assert_allclose(delta_1(e, ed, P.mass, P.inertia, P.g), d1, rtol=1e-10, atol=1e-12)
+
+
+def test_delta_1_is_the_gyroscopic_euler_acceleration() -> None:
+    """A spin about body z alone (phi = theta = 0, only psi_dot) has w x I w = 0: delta_1 is gravity only.
+
+    At eta = 0 with eta_dot = (p, q, 0), derived by hand: w = (p, q, 0) (Omega is the identity), Euler's equation
+    gives the body acceleration ``(0, 0, -(I_yy - I_xx) p q / I_zz)``, and ``Omega_dot eta_dot = (0, 0, -p q)``
+    (from the (3, 2) entry ``-sin(phi)`` of Omega times theta_dot), so
+    ``eta_ddot = Omega^-1 (w_dot - Omega_dot eta_dot) = (0, 0, -(I_yy - I_xx) p q / I_zz + p q)``.
+    """
+    assert_allclose(delta_1(np.zeros(3), [0.0, 0.0, 3.0], P.mass, P.inertia, P.g), [0, 0, -P.g, 0, 0, 0], atol=1e-15)
+    p, q = 2.0, 1.5
+    ixx, iyy, izz = P.inertia
+    d1 = delta_1(np.zeros(3), [p, q, 0.0], P.mass, P.inertia, P.g)
+    assert_allclose(d1, [0.0, 0.0, -P.g, 0.0, 0.0, -(iyy - ixx) * p * q / izz + p * q], atol=1e-12)
+
+
+def test_b2_functions_reject_a_full_inertia_tensor() -> None:
+    """The closed-form B2 and delta_1 are for the airframe's diagonal inertia; a full tensor gets a clear error."""
+    with pytest.raises(ValueError, match="inertia must be the diagonal"):
+        input_matrix(np.zeros(3), P.mass, I_FULL)
+    with pytest.raises(ValueError, match="inertia must be the diagonal"):
+        delta_1(np.zeros(3), np.ones(3), P.mass, I_FULL, P.g)
+    assert_allclose(input_matrix(np.zeros(3), P.mass, np.diag(P.inertia)), input_matrix(np.zeros(3), P.mass, P.inertia))

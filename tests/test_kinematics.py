@@ -115,3 +115,71 @@ def test_rotate_and_rotate_back_are_R_and_R_transpose():
         r = matrix_from_quaternion(quaternion_from_euler(*eta.tolist()))
         assert_allclose(rotate(r, *v), rotation_matrix(eta) @ v, atol=1e-12)
         assert_allclose(rotate_back(r, *v), rotation_matrix(eta).T @ v, atol=1e-12)
+
+
+def _omega_by_finite_differences(eta: np.ndarray, eta_dot: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    """Body rates ``vee(R^T R_dot)`` with ``R = R_z R_y R_x`` (eq. 16) built from the elementary rotations."""
+
+    def R(e: np.ndarray) -> np.ndarray:
+        return rot_z(e[2]) @ rot_y(e[1]) @ rot_x(e[0])
+
+    W = R(eta).T @ (R(eta + h * eta_dot) - R(eta - h * eta_dot)) / (2 * h)
+    return np.array([W[2, 1], W[0, 2], W[1, 0]])
+
+
+def test_euler_kernels_match_independent_references_for_floats_and_batches():
+    """R_b entries, Omega, Omega^-1 and Omega_dot from :func:`euler_sincos`, as floats and as (N,) arrays.
+
+    References: ``R_z(psi) R_y(theta) R_x(phi)`` from the elementary rotations, the body rates ``vee(R^T R_dot)``
+    by central differences, and ``d/dt Omega`` by central differences of ``Omega``.
+    """
+    from hexa_gym.kinematics import (
+        euler_sincos,
+        matrix_from_euler,
+        matrix_from_sincos,
+        omega_dot_times,
+        omega_solve,
+        omega_times,
+    )
+
+    rng = np.random.default_rng(21)
+    n = 40
+    eta = rng.uniform([-1.3, -1.3, -np.pi], [1.3, 1.3, np.pi], (n, 3))
+    eta_dot = rng.normal(0.0, 2.0, (n, 3))
+    v = rng.normal(0.0, 3.0, (n, 3))
+    sc_b = euler_sincos(*eta.T)
+    r_b = np.array(matrix_from_sincos(sc_b))  # (9, n)
+    w_b = np.array(omega_times(sc_b, *eta_dot.T))
+    back_b = np.array(omega_solve(sc_b, *v.T))
+    wdot_b = np.array(omega_dot_times(sc_b, eta_dot[:, 0], eta_dot[:, 1], *v.T))
+    h = 1e-6
+    for i in range(n):
+        e, ed = eta[i], eta_dot[i]
+        sc = euler_sincos(*e.tolist())
+        assert all(type(c) is float for c in sc)  # the one-state path stays in plain floats
+        r = matrix_from_sincos(sc)
+        assert_allclose(np.reshape(r, (3, 3)), rot_z(e[2]) @ rot_y(e[1]) @ rot_x(e[0]), atol=1e-14)
+        assert_allclose(matrix_from_euler(*e.tolist()), r, atol=0.0)
+        assert_allclose(r_b[:, i], r, atol=1e-15)
+        w = omega_times(sc, *ed.tolist())
+        assert_allclose(w, _omega_by_finite_differences(e, ed), atol=1e-7)
+        assert_allclose(w_b[:, i], w, atol=1e-14)
+        assert_allclose(omega_times(sc, *omega_solve(sc, *v[i].tolist())), v[i], atol=1e-11)
+        assert_allclose(back_b[:, i], omega_solve(sc, *v[i].tolist()), rtol=1e-14, atol=1e-14)
+        sc_p, sc_m = euler_sincos(*(e + h * ed).tolist()), euler_sincos(*(e - h * ed).tolist())
+        num = (np.array(omega_times(sc_p, *v[i])) - np.array(omega_times(sc_m, *v[i]))) / (2 * h)
+        assert_allclose(omega_dot_times(sc, ed[0], ed[1], *v[i].tolist()), num, atol=1e-7)
+        assert_allclose(wdot_b[:, i], omega_dot_times(sc, ed[0], ed[1], *v[i].tolist()), atol=1e-14)
+
+
+def test_omega_solve_stays_finite_at_gimbal_lock():
+    """At theta = pi/2 the floor on |cos(theta)| keeps Omega^-1 finite, for a float and for an array."""
+    from hexa_gym.kinematics import COS_THETA_FLOOR, euler_sincos, omega_solve
+
+    sc = euler_sincos(0.2, np.pi / 2, 0.0)
+    out = omega_solve(sc, 0.1, 0.2, 0.3)
+    assert np.isfinite(out).all()
+    assert abs(out[2]) <= (0.2 + 0.3) / COS_THETA_FLOOR
+    out_b = omega_solve(euler_sincos(np.array([0.2, 0.2]), np.array([np.pi / 2, 0.0]), np.zeros(2)), 0.1, 0.2, 0.3)
+    assert np.isfinite(np.array(out_b)).all()
+    assert_allclose(np.array(out_b)[:, 0], out, rtol=1e-12)

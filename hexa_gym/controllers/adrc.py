@@ -232,9 +232,10 @@ class ADRCPolicy(ClassicalPolicy):
         a = self._law(o, observer.estimates[2].tolist(), active, SCALAR_OPS)
         memory.steps += 1
         eta = o[3:6]
-        u, cache = self._wrench_from_accel(a, eta)
+        attitude = self._attitude(o)
+        u = self._wrench(a, attitude)
         action, achieved = self._allocate(u)
-        memory.last_bu = self._accel_from_wrench(achieved.tolist(), cache)
+        memory.last_bu = self._accel(achieved.tolist(), attitude)
         memory.last_wrench = u
         memory.last_achieved = achieved
         memory.last_eta = eta
@@ -279,10 +280,10 @@ class ADRCPolicy(ClassicalPolicy):
         active = (batch.steps >= self._on_after_steps).astype(float)
         a = self._law(o, observer.estimates[2].reshape(n, 6).T, active, ARRAY_OPS)
         batch.steps += 1
-        u, cache = self._wrench_from_accel(a, o[3:6], ARRAY_OPS)
-        batch.last_wrench = np.stack(u, axis=1)
+        attitude = self._attitude(o)
+        batch.last_wrench = np.stack(self._wrench(a, attitude), axis=1)
         action, batch.last_achieved = self._allocate(batch.last_wrench)
-        batch.last_bu = np.stack(self._accel_from_wrench(batch.last_achieved.T, cache), axis=1)
+        batch.last_bu = np.stack(self._accel(batch.last_achieved.T, attitude), axis=1)
         batch.last_eta = obs[:, 3:6].copy()
         return action
 
@@ -304,10 +305,11 @@ class ADRCPolicy(ClassicalPolicy):
 
     @property
     def disturbance_torque_body(self) -> Array:
-        """Estimated total torque ``I_b Omega(eta) x3_hat[3:]`` in N m, body frame."""
-        from hexa_gym.kinematics import euler_rate_matrix
+        """Estimated total torque ``I_b Omega(eta) x3_hat[3:]`` in N m, body frame (the torque of ``B2^-1 x3_hat``)."""
+        from hexa_gym.dynamics import input_matrix_inverse
 
-        return self._inertia * (euler_rate_matrix(self.memory.last_eta) @ self.memory.observer.x3_hat[3:])
+        binv = input_matrix_inverse(self.memory.last_eta, self._mass, self._inertia)
+        return binv[3:, 3:] @ self.memory.observer.x3_hat[3:]
 
     @property
     def last_achieved_wrench(self) -> Array:

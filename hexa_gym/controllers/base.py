@@ -11,8 +11,9 @@ env axis, so a batch costs array operations, not a Python loop over envs.
 
 **One formula for both.** The laws are written once, on "columns": ``o[k]`` is observation entry
 ``k``, a float for one env (a list of floats) or an array of shape (n_envs,) (rows of ``obs.T``).
-Only ``+ - * /`` and the functions of :class:`_Ops` appear in them (``math`` for floats, numpy for
-arrays), so the same lines serve a single env (fast scalar Python) and a batch.
+Only ``+ - * /``, the functions of :class:`_Ops` (``math`` for floats, numpy for arrays) and the component
+kernels of :mod:`hexa_gym.kinematics` and :mod:`hexa_gym.dynamics` (``R_b``, ``B2``, ``B2^-1``, ``delta_1``)
+appear in them, so the same lines serve a single env (fast scalar Python) and a batch.
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym import validation
 from hexa_gym.allocation import Allocator
-from hexa_gym.kinematics import wrap_angle
+from hexa_gym.dynamics import acceleration_from_wrench, wrench_from_acceleration
+from hexa_gym.kinematics import euler_sincos, matrix_from_sincos, wrap_angle
 from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
 from hexa_gym.policy_io import list_memory, observation_batch, renew_memory
 
@@ -72,9 +74,6 @@ def control_period(control_hz: Any, control_dt: Any) -> float:
 class _Ops:
     """The few functions the laws use, for one env (floats, ``math``)."""
 
-    sin = staticmethod(math.sin)
-    cos = staticmethod(math.cos)
-
     wrap = staticmethod(wrap_angle)  # (-pi, pi], a plain-float fast path inside
 
     @staticmethod
@@ -88,9 +87,6 @@ class _Ops:
 
 class _ArrayOps:
     """The same functions for a batch (numpy arrays of shape (n_envs,))."""
-
-    sin = staticmethod(np.sin)
-    cos = staticmethod(np.cos)
 
     wrap = staticmethod(wrap_angle)
 
@@ -280,49 +276,23 @@ class ClassicalPolicy(ABC):
         return _View(last_wrench=batch.last_wrench[0], last_achieved=batch.last_achieved[0])
 
     # --------------------------------------------------------------- shared math
-    def _wrench_from_accel(self, a: Any, eta: Any, ops: Any = SCALAR_OPS) -> tuple[list[Any], tuple[Any, ...]]:
-        """``u = B2(eta)^-1 a = (m R_b^T a_p, I_b Omega a_eta)`` in N and N m (closed form).
+    @staticmethod
+    def _attitude(o: Any) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+        """``(r, sc)`` of the observed attitude ``eta = o[3:6]``: ``R_b``'s 9 entries and the Euler sines/cosines.
 
-        ``a`` (6 entries) and ``eta`` (3) are floats (``ops = SCALAR_OPS``) or arrays of shape (n,)
-        (``ARRAY_OPS``). Returns the wrench (6 entries) and a cache of ``R_b`` (row-major, 9 entries)
-        and ``(sin phi, cos phi, sin theta, cos theta)`` for :meth:`_accel_from_wrench`.
+        What :meth:`_wrench` and :meth:`_accel` (and :func:`hexa_gym.dynamics.delta_1_components`) take, computed
+        once per step; floats or arrays (n,) like the observation columns ``o``.
         """
-        phi, theta, psi = eta[0], eta[1], eta[2]
-        sf, cf = ops.sin(phi), ops.cos(phi)
-        st, ct = ops.sin(theta), ops.cos(theta)
-        sp, cp = ops.sin(psi), ops.cos(psi)
-        r00, r01, r02 = cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf
-        r10, r11, r12 = sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf
-        r20, r21, r22 = -st, ct * sf, ct * cf
-        m = self._mass
-        I0, I1, I2 = self._inertia_l
-        ax, ay, az, a4, a5, a6 = a
-        u = [
-            m * (r00 * ax + r10 * ay + r20 * az),
-            m * (r01 * ax + r11 * ay + r21 * az),
-            m * (r02 * ax + r12 * ay + r22 * az),
-            I0 * (a4 - st * a6),
-            I1 * (cf * a5 + ct * sf * a6),
-            I2 * (-sf * a5 + ct * cf * a6),
-        ]
-        return u, (r00, r01, r02, r10, r11, r12, r20, r21, r22, sf, cf, st, ct)
+        sc = euler_sincos(o[3], o[4], o[5])
+        return matrix_from_sincos(sc), sc
 
-    def _accel_from_wrench(self, u: Any, cache: tuple[Any, ...]) -> list[Any]:
-        """``B2(eta) u = (R_b u_f / m, Omega^-1 I_b^-1 u_tau)`` in m/s^2 and rad/s^2 (closed form, floats or arrays)."""
-        r00, r01, r02, r10, r11, r12, r20, r21, r22, sf, cf, st, ct = cache
-        fx, fy, fz, tx, ty, tz = u
-        inv_m = 1.0 / self._mass
-        I0, I1, I2 = self._inertia_l
-        p, q, r = tx / I0, ty / I1, tz / I2
-        k = (q * sf + r * cf) / ct
-        return [
-            (r00 * fx + r01 * fy + r02 * fz) * inv_m,
-            (r10 * fx + r11 * fy + r12 * fz) * inv_m,
-            (r20 * fx + r21 * fy + r22 * fz) * inv_m,
-            p + k * st,
-            q * cf - r * sf,
-            k,
-        ]
+    def _wrench(self, a: Any, attitude: tuple[Any, ...]) -> tuple[Any, ...]:
+        """``u = B2(eta)^-1 a`` in N and N m with the nominal params (:func:`hexa_gym.dynamics.wrench_from_acceleration`)."""
+        return wrench_from_acceleration(attitude[0], attitude[1], a, self._mass, self._inertia_l)
+
+    def _accel(self, u: Any, attitude: tuple[Any, ...]) -> tuple[Any, ...]:
+        """``B2(eta) u`` in m/s^2 and rad/s^2 with the nominal params (:func:`hexa_gym.dynamics.acceleration_from_wrench`)."""
+        return acceleration_from_wrench(attitude[0], attitude[1], u, self._mass, self._inertia_l)
 
     @staticmethod
     def _errors(o: Any, ops: Any = SCALAR_OPS) -> tuple[list[Any], list[Any]]:

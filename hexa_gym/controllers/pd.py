@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, resolve_feedback
 from hexa_gym.controllers.stability import worst_spectral_radius
+from hexa_gym.dynamics import delta_1_components
 from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
 
 Array = NDArray[np.float64]
@@ -94,35 +95,21 @@ class PDPolicy(ClassicalPolicy):
 
     def desired_acceleration(self, obs: Array) -> list[float]:
         """``v - delta_1 + x2d_dot`` in m/s^2 and rad/s^2 (6 floats), for one observation (30,)."""
-        return self._law(obs.tolist(), SCALAR_OPS)
+        o = obs.tolist()
+        return self._law(o, self._attitude(o)[1], SCALAR_OPS)
 
-    def _law(self, o: Any, ops: Any) -> list[Any]:
-        """``v - delta_1 + x2d_dot`` on observation columns (floats, or arrays (n,) for a batch)."""
+    def _law(self, o: Any, sc: Any, ops: Any) -> list[Any]:
+        """``v - delta_1 + x2d_dot`` on observation columns (floats, or arrays (n,) for a batch); ``sc``: the
+        Euler sines and cosines of the observed attitude (:meth:`_attitude`)."""
         e1, e2 = self._errors(o, ops)
-        d1 = self._delta_1(o[3:6], o[9:12], ops)
+        d1 = delta_1_components(sc, o[9], o[10], o[11], self._mass, self._inertia_l, self._g)
         kp, kd = self._kp_l, self._kd_l
         return [kp[i] * e1[i] + kd[i] * e2[i] + o[24 + i] - d1[i] for i in range(6)]
 
-    def _delta_1(self, eta: Any, eta_dot: Any, ops: Any = SCALAR_OPS) -> list[Any]:
-        """:func:`hexa_gym.dynamics.delta_1` in closed form for a diagonal inertia (floats or arrays).
-
-        ``M^-1 C eta_dot = Omega^-1 [I^-1 (w x I w) + Omega_dot eta_dot]`` with ``w = Omega eta_dot``.
-        """
-        phi, theta = eta[0], eta[1]
-        dphi, dth, dpsi = eta_dot[0], eta_dot[1], eta_dot[2]
-        sf, cf = ops.sin(phi), ops.cos(phi)
-        st, ct = ops.sin(theta), ops.cos(theta)
-        I0, I1, I2 = self._inertia_l
-        w0, w1, w2 = dphi - st * dpsi, cf * dth + ct * sf * dpsi, -sf * dth + ct * cf * dpsi
-        b0 = (I2 - I1) * w1 * w2 / I0 - ct * dth * dpsi
-        b1 = (I0 - I2) * w2 * w0 / I1 - sf * dphi * dth + (-st * sf * dth + ct * cf * dphi) * dpsi
-        b2 = (I1 - I0) * w0 * w1 / I2 - cf * dphi * dth + (-st * cf * dth - ct * sf * dphi) * dpsi
-        k = (b1 * sf + b2 * cf) / ct  # Omega^-1 b
-        return [0.0, 0.0, -self._g, -(b0 + k * st), -(b1 * cf - b2 * sf), -k]
-
     def _act(self, obs: Array, memory: _PDMemory) -> Array:
         o = obs.tolist()
-        u, _ = self._wrench_from_accel(self._law(o, SCALAR_OPS), o[3:6])
+        attitude = self._attitude(o)
+        u = self._wrench(self._law(o, attitude[1], SCALAR_OPS), attitude)
         action, achieved = self._allocate(u)
         memory.last_wrench = np.array(u)
         memory.last_achieved = achieved
@@ -130,7 +117,8 @@ class PDPolicy(ClassicalPolicy):
 
     def _act_batch(self, obs: Array, batch: _PDBatch) -> Array:
         o = obs.T  # o[k]: entry k of every env, shape (n,)
-        u, _ = self._wrench_from_accel(self._law(o, ARRAY_OPS), o[3:6], ARRAY_OPS)
+        attitude = self._attitude(o)
+        u = self._wrench(self._law(o, attitude[1], ARRAY_OPS), attitude)
         batch.last_wrench = np.stack(u, axis=1)
         action, batch.last_achieved = self._allocate(batch.last_wrench)
         return action

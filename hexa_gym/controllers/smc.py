@@ -176,7 +176,7 @@ class SMCPolicy(ClassicalPolicy):
     def _act(self, obs: Array, memory: _SMCMemory) -> Array:
         o = obs.tolist()
         a, s = self._law(o, SCALAR_OPS)
-        u, _ = self._wrench_from_accel(a, o[3:6])
+        u = self._wrench(a, self._attitude(o))
         action, achieved = self._allocate(u)
         memory.last_surface = np.array(s)
         memory.last_wrench = np.array(u)
@@ -186,7 +186,7 @@ class SMCPolicy(ClassicalPolicy):
     def _act_batch(self, obs: Array, batch: _SMCBatch) -> Array:
         o = obs.T
         a, s = self._law(o, ARRAY_OPS)
-        u, _ = self._wrench_from_accel(a, o[3:6], ARRAY_OPS)
+        u = self._wrench(a, self._attitude(o))
         batch.last_surface = np.stack(s, axis=1)
         batch.last_wrench = np.stack(u, axis=1)
         action, batch.last_achieved = self._allocate(batch.last_wrench)

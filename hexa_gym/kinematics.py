@@ -118,8 +118,8 @@ def matrix_from_euler(phi, theta, psi) -> tuple:
     """The 9 row-major entries of ``R_b(eta)`` (eq. 16) from Euler angles in rad, floats or arrays.
 
     >>> r = matrix_from_euler(0.0, 0.0, math.pi / 2)  # yaw 90 deg: body x points along world y
-    >>> [round(v, 12) + 0.0 for v in r[0::3]]
-    [0.0, 1.0, 0.0]
+    >>> tuple(round(v, 12) + 0.0 for v in r[0::3])  # R_b's first column: body x in world axes
+    (0.0, 1.0, 0.0)
     """
     return matrix_from_sincos(euler_sincos(phi, theta, psi))
 

@@ -246,7 +246,7 @@ class Allocator:
         T = self.max_thrust
         if u.ndim == 1:
             # fast path in plain floats: a finite wrench within WRENCH_LIMIT (so F^+ u cannot overflow, no errstate)
-            # whose F^+ u is already within [0, T_max]; about 2 us less than the numpy reductions below per call
+            # whose F^+ u is already within [0, T_max]; about 1.7 us a call less than errstate and the numpy reductions below
             ul = u.tolist()
             if len(ul) == 6 and math.isfinite(sum(ul)) and -WRENCH_LIMIT <= min(ul) and max(ul) <= WRENCH_LIMIT:
                 raw = self.pinv.dot(u)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -32,8 +33,8 @@ Array = NDArray[np.float64]
 class _ADRCMemory:
     observer: SMESO
     steps: int = 0
-    last_bu: list[float] = field(default_factory=lambda: [0.0] * 6)
-    last_wrench: list[float] = field(default_factory=lambda: [0.0] * 6)
+    last_bu: Sequence[float] = field(default_factory=lambda: [0.0] * 6)  # B2 u, 6 floats (m/s^2, rad/s^2)
+    last_wrench: Sequence[float] = field(default_factory=lambda: [0.0] * 6)  # 6 floats (N, N m)
     last_achieved: Array = field(default_factory=lambda: np.zeros(6))
     last_eta: list[float] = field(default_factory=lambda: [0.0] * 3)
 

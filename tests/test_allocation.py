@@ -168,3 +168,15 @@ def test_huge_and_non_finite_wrenches(alloc, params):
     np.testing.assert_allclose(res.speeds, same.speeds)
     with pytest.raises(ValueError, match="wrench must be finite"):
         alloc.wrench_to_speeds(np.array([np.nan, 0, 20.0, 0, 0, 0]))
+
+
+@pytest.mark.parametrize("k", range(6))
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf], ids=["nan", "inf", "-inf"])
+def test_a_non_finite_entry_anywhere_is_rejected(alloc, params, k, bad):
+    """The one-wrench fast path checks finiteness in plain floats; a NaN or inf in any position still gets the
+    ValueError (Python's min/max alone would miss a NaN that is not first), never NaN thrusts."""
+    u = alloc.matrix @ np.full(params.n_rotors, 0.5 * params.max_thrust)  # comfortably feasible
+    np.testing.assert_array_equal(alloc.feasible_thrusts(u), alloc.pinv @ u)
+    u[k] = bad
+    with pytest.raises(ValueError, match="wrench must be finite"):
+        alloc.feasible_thrusts(u)

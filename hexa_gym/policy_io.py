@@ -48,7 +48,10 @@ def check_observation_values(batch: Array, limit: float = OBS_LIMIT) -> None:
     accepts quickly (it is at most ``limit**2`` only if every entry is within ``limit``; NaN fails the
     comparison), and otherwise ``max(|obs|)`` decides.
     """
-    if not batch.size or np.vdot(batch, batch) <= limit * limit or float(np.abs(batch).max()) <= limit:
+    # the sum of squares only for one observation: a BLAS dot on a large batch may start threads that fight
+    # over a small machine's cores (milliseconds, seen under load); max(|obs|) is a plain reduction
+    one = batch.size <= OBS_SIZE
+    if not batch.size or (one and np.vdot(batch, batch) <= limit * limit) or float(np.abs(batch).max()) <= limit:
         return
     flat = batch.reshape(-1, OBS_SIZE)
     nonfinite = sorted(set((np.flatnonzero(~np.isfinite(flat)) % OBS_SIZE).tolist()))

@@ -22,6 +22,8 @@ import numpy as np
 from gymnasium.wrappers import RecordVideo
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym.kinematics import rot_x, rot_z
+
 CAMERA = {"distance_m": 2.0, "yaw_deg": 45.0, "pitch_deg": -25.0, "fov_deg": 60.0, "near_m": 0.05, "far_m": 50.0,
           "width_px": 320, "height_px": 240}  # fmt: skip
 """The camera of ``TiltedHexarotorEnv.render`` (target: the vehicle's position; z up)."""
@@ -37,9 +39,7 @@ def view_matrix(target: ArrayLike, distance_m: float, yaw_deg: float, pitch_deg:
     ``Rz(yaw) Rx(pitch) (0, 0, 1)`` (OpenGL look-at: the camera looks along its -z).
     """
     yaw, pitch = math.radians(yaw_deg), math.radians(pitch_deg)
-    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, math.cos(pitch), -math.sin(pitch)], [0.0, math.sin(pitch), math.cos(pitch)]])
-    rot = rz @ rx
+    rot = rot_z(yaw) @ rot_x(pitch)
     target = np.asarray(target, dtype=float)
     eye = target + rot @ np.array([0.0, -distance_m, 0.0])
     up = rot @ np.array([0.0, 0.0, 1.0])

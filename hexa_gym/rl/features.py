@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.kinematics import matrix_from_quaternion, quaternion_from_euler, rotate_back, wrap_angle
+from hexa_gym.kinematics import matrix_from_euler, rotate_back, wrap_angle
 from hexa_gym.observation import EULER, EULER_RATES, OBS_SIZE, POSITION, REF_ACC, REF_POSE, REF_VEL, VELOCITY
 
 if TYPE_CHECKING:
@@ -95,7 +95,7 @@ def world_to_body(force: ArrayLike, euler: ArrayLike) -> Array:
     """``R_b(eta)^T f``: world vectors (3,) or (N, 3) in body axes, for Euler angles (3,) or (N, 3) in rad."""
     f = np.asarray(force, dtype=np.float64)
     e = np.asarray(euler, dtype=np.float64)
-    r = matrix_from_quaternion(quaternion_from_euler(e[..., 0], e[..., 1], e[..., 2]))
+    r = matrix_from_euler(e[..., 0], e[..., 1], e[..., 2])
     return np.stack(rotate_back(r, f[..., 0], f[..., 1], f[..., 2]), axis=-1)
 
 

@@ -1,7 +1,7 @@
 """The vector engine's physics: N free rigid bodies with rotor lag, held in arrays (numpy, no Python loop per vehicle).
 
 With numba installed, :func:`control_step` can instead run the same kernels compiled in one loop
-(:mod:`hexa_gym.vector._numba`): about 1.3 to 2 times the env steps per second at N = 1024, after about 1 s
+(:mod:`hexa_gym.vector._numba`): about 1.5 times the env steps per second at N = 1024, after about 1 s
 of compilation on first use (0.1 s once cached on disk).
 
 State arrays are component-first, shape (k, N), so that unpacking gives one (N,) array per component and

@@ -7,6 +7,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from test_wrappers import ALL_WRAPPERS
 from toy_env import ToyPointMassEnv
 
 from hexa_gym.wrappers import (
@@ -20,32 +21,6 @@ from hexa_gym.wrappers import (
     WindShear,
     WrenchSchedule,
 )
-
-ALL_WRAPPERS = {
-    "WindShear": lambda env: WindShear(env),
-    "WindBlow": lambda env: WindBlow(env),
-    "Payload": lambda env: Payload(env, start=0.5),
-    "PayloadMass": lambda env: PayloadMass(env, start=0.5),
-    "WrenchSchedule": lambda env: WrenchSchedule(env, table=[(0.0, (1.0, 0.0, 0.0))]),
-    "DrydenWind": lambda env: DrydenWind(env),
-    "SensorNoise": lambda env: SensorNoise(env),
-    "ParameterRandomization": lambda env: ParameterRandomization(env),
-    "MotorFault": lambda env: MotorFault(env, rotor=1, fraction=0.3, start=0.5),
-}
-
-
-def run(env: gym.Env, n: int, seed: int = 0) -> list[dict]:
-    """Reset with ``seed``, hold the toy's nominal hover command for ``n`` steps, return the infos."""
-    _, info = env.reset(seed=seed)
-    infos = [info]
-    for _ in range(n):
-        infos.append(env.step(env.unwrapped.hover_action())[4])
-    return infos
-
-
-def step_starting_at(infos: list[dict], dt: float, t: float) -> dict:
-    """Info of the step that starts at time ``t`` (``infos[0]`` is the reset info)."""
-    return infos[int(round(t / dt)) + 1]
 
 
 # ------------------------------------------------------------------------ bad input

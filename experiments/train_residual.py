@@ -116,8 +116,9 @@ def main(argv: list[str] | None = None) -> None:
         return
 
     from hexa_gym.rl import ResidualPolicy
+    from hexa_gym.rl.curves import plot_training_curve
     from hexa_gym.rl.evaluate import compare_residual, format_table
-    from hexa_gym.rl.training import plot_training_curve, train
+    from hexa_gym.rl.training import train
 
     if args.readme and not args.evaluate:
         parser.error("--readme needs --evaluate")

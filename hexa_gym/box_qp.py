@@ -146,7 +146,8 @@ class BoxQP:
         stationarity of its free variables is checked at the end."""
         n, m = C.shape
         X = np.zeros((n, m))
-        todo = np.flatnonzero(C.max(axis=0) > 0.0)  # elsewhere x = 0 meets the KKT conditions (grad = -c >= 0)
+        # elsewhere x = 0 meets the KKT conditions (grad = -c >= 0); a NaN column is not settled (NaN, as one row)
+        todo = np.flatnonzero(~(C.max(axis=0) <= 0.0))
         Ct = C[:, todo]
         St = self._state(np.linalg.solve(self.H, Ct) if X0 is None else X0[:, todo])
         best, grace = np.full(todo.size, n + 1), np.zeros(todo.size, dtype=bool)  # fewest wrong so far

@@ -4,7 +4,7 @@ and the KKT conditions, on its batched (pattern-table) path, its cycle-free exch
 import numpy as np
 import pytest
 
-from hexa_gym.allocation import Allocator
+from hexa_gym.allocation import Allocator, box_least_squares
 from hexa_gym.box_qp import MAX_TABLE_ROTORS, BoxQP, brute_force_box_least_squares
 from hexa_gym.params import HexarotorParams
 
@@ -117,3 +117,12 @@ def test_eight_rotor_allocation_meets_kkt_of_the_weighted_problem():
     H = A.T @ A + 1e-9 * np.trace(A.T @ A) / 8 * np.eye(8)
     C = (U[bad] * (alloc.priority / scale) ** 2) @ alloc.matrix
     assert_kkt(H, C, alloc.feasible_thrusts(U[bad]), p8.max_thrust, tol=1e-6)
+
+
+def test_a_nan_row_is_answered_nan_as_one_wrench_is():
+    """A NaN in a batch row gives NaN for that row, as for one row, never a silent x = 0; the others are solved."""
+    H = 2.0 * np.eye(2)  # diagonal: x = clip(c / 2, 0, 1) exactly
+    batch = box_least_squares(H, np.array([[np.nan, 1.0], [3.0, -3.0]]), 1.0)
+    assert np.isnan(box_least_squares(H, np.array([np.nan, 1.0]), 1.0)).all()
+    assert np.isnan(batch[0]).all()
+    np.testing.assert_allclose(batch[1], [1.0, 0.0])

@@ -46,6 +46,22 @@ def test_next_step_autoreset_like_sync_vector_env():
     assert envs.just_reset.all()
 
 
+def test_masked_reset_keeps_the_other_vehicles_pending_autoreset():
+    """As SyncVectorEnv: a reset with reset_mask resets only those envs; an env whose episode just ended and was
+    not in the mask still autoresets at the next step (it is never stepped past its end)."""
+    envs = TiltedHexarotorVectorEnv(2, duration=5 / 250)
+    envs.reset(seed=0)
+    for _ in range(5):
+        _, _, _, trunc, _ = envs.step(hover(2))
+    assert trunc.all()
+    _, info = envs.reset(options={"reset_mask": np.array([False, True])})
+    assert_allclose(info["sim_time"][1], 0.0)
+    obs, rew, term, trunc, info = envs.step(hover(2))
+    assert rew[0] == 0.0 and not (term[0] or trunc[0])  # vehicle 0: the pending autoreset, not a 6th step
+    assert_allclose(info["sim_time"], [0.0, 1 / 250])
+    assert envs.just_reset.tolist() == [True, False]
+
+
 def test_crash_terminates_and_names_the_reason():
     """Rotors stopped in the air: free fall from 1 m, ground impact after take-off height was cleared."""
     envs = TiltedHexarotorVectorEnv(2, duration=5.0)

@@ -98,6 +98,19 @@ def test_equations_accept_an_array_of_times() -> None:
     assert_allclose(wind_blow_force(tt)[:, :2], 0.5 * np.stack([np.cos(tt / 2), np.sin(tt / 2)], axis=1))
 
 
+def test_equations_take_one_episode_per_vehicle() -> None:
+    """Per-vehicle amplitudes (N,) stay per vehicle even for N = 2; per-axis amplitudes need an axis beyond t's."""
+    t = np.array([32.0, 32.0])
+    per_vehicle = wind_blow_force(t, amplitude=np.array([1.0, 3.0]))
+    assert_allclose(per_vehicle[1], wind_blow_force(32.0, amplitude=3.0))
+    assert_allclose(per_vehicle[0], wind_blow_force(32.0, amplitude=1.0))
+    per_axis = wind_shear_force(t, amplitude=np.array([[1.0, 2.0], [3.0, 4.0]]), phase=np.array([0.0, math.pi]))
+    assert_allclose(per_axis[0, :2], [1.0 * np.sign(np.cos(16.0)), 2.0 * np.sign(np.sin(16.0))])
+    assert_allclose(per_axis[1, :2], [3.0 * np.sign(np.cos(16.0 + math.pi)), 4.0 * np.sign(np.sin(16.0 + math.pi))])
+    assert_allclose(payload_force(12.0, start=10.0, force_z=np.array([-1.0, -2.0]))[:, 2], [-1.0, -2.0])
+    assert_array_equal(wind_shear_force(np.array([np.nan, 40.0]))[0], np.zeros(3))  # no window at t = NaN
+
+
 def test_wrappers_apply_the_equations_at_the_step_start_time() -> None:
     dt = 0.25
     env = Payload(WindBlow(WindShear(ToyPointMassEnv(dt))), start=10.0)

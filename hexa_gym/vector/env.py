@@ -241,7 +241,7 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
                     self.np_randoms[i] = seeding.np_random(int(seeds[i]))[0]
         self._reset_envs(ids)
         self._needs_reset = False
-        self._autoreset[:] = False
+        self._autoreset[ids] = False  # as SyncVectorEnv: a masked reset keeps the others' pending autoresets
         self.just_reset = np.zeros(self.num_envs, dtype=bool)
         self.just_reset[ids] = True
         obs = self._observe().T

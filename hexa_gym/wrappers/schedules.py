@@ -47,10 +47,12 @@ def _scalars(*values: Any) -> bool:
     return all(np.ndim(v) == 0 for v in values)
 
 
-def _axes(amplitude: ArrayLike) -> tuple[Any, Any]:
-    """``(A_x, A_y)`` of an amplitude in N: one number for both axes, or per axis (..., 2)."""
+def _axes(amplitude: ArrayLike, t: ArrayLike) -> tuple[Any, Any]:
+    """``(A_x, A_y)`` of an amplitude in N: per axis when it has one trailing axis of 2 beyond the dimensions of
+    ``t`` ((2,) for one time, (N, 2) for N vehicles' times), else one value for both axes (a number, or one per
+    element of ``t``)."""
     a = np.asarray(amplitude, dtype=float)
-    if a.ndim and a.shape[-1] == 2:
+    if a.ndim == np.ndim(t) + 1 and a.shape[-1] == 2:
         return a[..., 0], a[..., 1]
     return a, a
 
@@ -68,7 +70,8 @@ def wind_shear_force(
     ``f = (A_x sign(cos(w t + phase)), A_y sign(sin(w t + phase)), 0)`` with ``w = 2 pi / period`` (rad/s) on
     ``start <= t <= start + duration`` (s), zero outside. The defaults (0.5 N on both axes, 31-45 s,
     ``w`` = 1/2 rad/s, no phase) are the paper's. ``t`` is a time in s (result shape (3,)) or an array of
-    times (result shape ``t.shape + (3,)``); ``amplitude`` is one number or per axis (x, y), and it, ``phase``
+    times (result shape ``t.shape + (3,)``); ``amplitude`` is one number, or per axis (x, y) with one trailing
+    axis of 2 beyond the dimensions of ``t`` ((2,) for one time, (N, 2) for N vehicles), and it, ``phase``
     (rad), ``start`` and ``duration`` may carry the same leading shape as ``t`` (one episode per vehicle). A
     pure function, for plots, batched envs and domain randomization alike. (Scalars take a plain-float path:
     same formula, 5x faster.)
@@ -80,7 +83,7 @@ def wind_shear_force(
         arg = w * t + phase
         return np.array([amplitude * _sign(math.cos(arg)), amplitude * _sign(math.sin(arg)), 0.0])
     arg = w * np.asarray(t, dtype=float) + phase
-    ax, ay = _axes(amplitude)
+    ax, ay = _axes(amplitude, t)
     return _planar(ax * np.sign(np.cos(arg)), ay * np.sign(np.sin(arg)), active_window(t, start, duration))
 
 
@@ -105,7 +108,7 @@ def wind_blow_force(
         arg = w * t + phase
         return np.array([amplitude * math.cos(arg), amplitude * math.sin(arg), 0.0])
     arg = w * np.asarray(t, dtype=float) + phase
-    ax, ay = _axes(amplitude)
+    ax, ay = _axes(amplitude, t)
     return _planar(ax * np.cos(arg), ay * np.sin(arg), active_window(t, start, duration))
 
 
@@ -113,16 +116,16 @@ def payload_force(t: ArrayLike, start: ArrayLike, duration: ArrayLike = 12.0, fo
     """Section 5.2: a constant vertical force ``force_z`` (N, world z, default -5 N) on
     ``start <= t <= start + duration`` (s), zero outside; shape (3,), or ``shape + (3,)`` for arrays
     (``force_z``, ``start`` and ``duration`` may carry a leading vehicle axis like ``t``)."""
-    on = np.asarray(active_window(t, start, duration), dtype=float)
+    on, fz = np.broadcast_arrays(np.asarray(active_window(t, start, duration), dtype=float), np.asarray(force_z, float))
     out = np.zeros(on.shape + (3,))
-    out[..., 2] = force_z * on
+    out[..., 2] = fz * on
     return out
 
 
 def _planar(x: Array, y: Array, on: Array) -> Array:
     """Stack (x, y, 0) on a new last axis, zero where ``on`` is False (all three broadcast together)."""
     x, y, on = np.broadcast_arrays(x, y, np.asarray(on))
-    return np.stack([x, y, np.zeros_like(x)], axis=-1) * on[..., None]
+    return np.where(on[..., None], np.stack([x, y, np.zeros_like(x)], axis=-1), 0.0)  # off: 0, even for t = NaN
 
 
 def check_window(start: Any, duration: Any) -> tuple[float, float]:

@@ -159,7 +159,7 @@ class VectorDisturbance(VectorWrapper):
         obs, info = self.env.reset(seed=seed, options=options)
         ids = self._just_reset()
         self._seed_streams(seed, ids)
-        self.pending[:] = False  # a reset clears every pending autoreset of the engine
+        self.pending[ids] = False  # as the engine: a reset clears the pending autoresets of the vehicles it resets
         self.on_reset(ids)
         obs = self.on_observation(obs, ids, stepped=False)
         return obs, self._report(info, stepped=False)

@@ -29,7 +29,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
-from hexa_gym.rl.domain import RandomHoverTask, RandomWindAndPayload
+from hexa_gym.rl.domain import RandomHoverTask
 from hexa_gym.wrappers import (
     DrydenWind,
     ModelMismatch,
@@ -37,6 +37,7 @@ from hexa_gym.wrappers import (
     ParameterRandomization,
     Payload,
     PayloadMass,
+    RandomWindAndPayload,
     SensorNoise,
     WindBlow,
     WindShear,

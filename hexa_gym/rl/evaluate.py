@@ -44,9 +44,9 @@ def randomized_scenario() -> Scenario:
     The same wrappers with the same settings, innermost first, so that the evaluation's truth tap sits
     inside them; ``tests/test_rl.py`` checks that the two stacks agree.
     """
-    from hexa_gym.rl.domain import RandomHoverTask, RandomWindAndPayload
+    from hexa_gym.rl.domain import RandomHoverTask
     from hexa_gym.rl.training import EPISODE_S
-    from hexa_gym.wrappers import DrydenWind, ParameterRandomization, SensorNoise
+    from hexa_gym.wrappers import DrydenWind, ParameterRandomization, RandomWindAndPayload, SensorNoise
 
     wrappers = (
         WrapperSpec(RandomHoverTask),

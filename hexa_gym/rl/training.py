@@ -33,7 +33,7 @@ from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
 from hexa_gym.rl.curves import training_curve
-from hexa_gym.rl.domain import RandomHoverTask, RandomWindAndPayload, VectorRandomWindAndPayload, draw_training_task
+from hexa_gym.rl.domain import RandomHoverTask, draw_training_task
 from hexa_gym.rl.network import ZeroErrorPolicy
 from hexa_gym.rl.residual import ResidualActionWrapper, ResidualConfig
 
@@ -62,7 +62,7 @@ def make_randomized_env(randomize: bool = True) -> gym.Env:
     a payload (up to 6 N) in a random window, and Dryden turbulence (W20 = 3 m/s) with sensor noise.
     With ``randomize=False`` only the random set point remains.
     """
-    from hexa_gym.wrappers import DrydenWind, ParameterRandomization, SensorNoise
+    from hexa_gym.wrappers import DrydenWind, ParameterRandomization, RandomWindAndPayload, SensorNoise
 
     env: gym.Env = RandomHoverTask(TiltedHexarotorEnv(duration=EPISODE_S))
     if randomize:
@@ -100,7 +100,12 @@ def make_vector_randomized_env(num_envs: int, randomize: bool = True) -> Any:
     with the same ranges; each vehicle also draws its own task (hover, take-off or lemniscate).
     """
     from hexa_gym.vector.tasks import PerVehicleTaskVectorEnv
-    from hexa_gym.vector.wrappers import VectorDrydenWind, VectorParameterRandomization, VectorSensorNoise
+    from hexa_gym.vector.wrappers import (
+        VectorDrydenWind,
+        VectorParameterRandomization,
+        VectorRandomWindAndPayload,
+        VectorSensorNoise,
+    )
 
     env: Any = PerVehicleTaskVectorEnv(num_envs, draw_training_task, duration=EPISODE_S)
     if randomize:

@@ -6,10 +6,10 @@ Usage::
 
 **One env.** Each policy is fed a fixed list of observations near a hover at (0, 0, 2) m with
 small, varied errors (a smooth sequence, so the observer sees a plausible flight; built with
-:func:`hexa_gym.observation.build_observation`, no PyBullet) and timed call by call with
+:func:`hexa_gym.task.observation.build_observation`, no PyBullet) and timed call by call with
 ``time.perf_counter_ns``. Calls are split by whether the rotors could give the requested wrench
 (``policy.saturated``): the unsaturated median is the figure for ADRC + SMESO's <= 30 us target,
-the saturated one (the prioritised box-constrained allocation, :mod:`hexa_gym.allocation`) for
+the saturated one (the prioritised box-constrained allocation, :mod:`hexa_gym.model.allocation`) for
 the <= 100 us target. A second, harsher list (random errors of 1 cm / 0.01 rad, 0.02 m/s per
 sample) saturates about half the calls.
 
@@ -19,7 +19,7 @@ smooth list: array code, one call for every env; the figure is the median per ca
 list is mostly saturated (about 85 % of the rows, 40 % asking for no thrust at all): eq. 43 has no
 gravity term, so at the set point it asks for little thrust (in flight it hovers 4.9 cm low,
 docs/paper-notes.md#e10, where none of these rows would saturate); its figure is that of the
-constrained allocation (:mod:`hexa_gym.box_qp`).
+constrained allocation (:mod:`hexa_gym.model.box_qp`).
 
 The last line printed is a JSON object with every figure.
 """
@@ -34,7 +34,7 @@ import time
 import numpy as np
 
 from hexa_gym.controllers import ADRCPolicy, PDPolicy, SMCPolicy
-from hexa_gym.observation import build_observation
+from hexa_gym.task.observation import build_observation
 
 TARGET_US = {"single_unsaturated_adrc_smeso": 30.0, "single_saturated_adrc_smeso": 100.0, "batch_per_env": 2.0}
 

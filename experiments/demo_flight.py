@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 import hexa_gym  # noqa: F401
-from hexa_gym.observation import split_observation
+from hexa_gym.task.observation import split_observation
 
 PUSH_N = 1.0
 """The demo's push along x (N), from t = 2 s."""

@@ -27,9 +27,9 @@ from tqdm.auto import tqdm
 import hexa_gym  # noqa: F401
 from hexa_gym.controllers import ADRCPolicy, ObserverGains
 from hexa_gym.controllers.tuning import THRUST_SIGMAS, choose_eps
-from hexa_gym.params import HexarotorParams
-from hexa_gym.sensing import SensingModel
-from hexa_gym.trajectories import Hover
+from hexa_gym.disturbances.sensing import SensingModel
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task.trajectories import Hover
 from hexa_gym.wrappers import SensorNoise
 
 SCALES = (0.5, 1.0, 2.0)

@@ -11,7 +11,7 @@ Importing the package registers ``TiltedHexarotor-v0``::
 
 from gymnasium.envs.registration import register, registry
 
-from hexa_gym.params import GRAVITY, HexarotorParams
+from hexa_gym.model.params import GRAVITY, HexarotorParams
 
 __version__ = "0.1.0"
 

@@ -183,7 +183,7 @@ class ObservationLayout:
         6 indices of the world-frame velocity in m/s and the Euler rates in rad/s.
 
     An env declares its layout as an ``observation_layout`` attribute; hexa_gym's own
-    observation (:mod:`hexa_gym.observation`) is :data:`HEXA_GYM_LAYOUT`.
+    observation (:mod:`hexa_gym.task.observation`) is :data:`HEXA_GYM_LAYOUT`.
     """
 
     x1: tuple[int, ...]

@@ -182,7 +182,7 @@ def reference_vector(ref: object, t: float) -> Array:
     """``ref``'s pose, velocity and acceleration as one finite float64 vector of shape (18,).
 
     ``t`` (s) is only named in the message. ``TypeError`` unless ``ref`` is a
-    :class:`~hexa_gym.trajectories.Reference` (or has its three attributes) of real numbers; ``ValueError``
+    :class:`~hexa_gym.task.trajectories.Reference` (or has its three attributes) of real numbers; ``ValueError``
     for the wrong shapes or a NaN/inf entry, so a bad task is caught where it is sampled and never becomes a
     NaN observation.
     """

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import HealthCheck, settings
 
 import hexa_gym  # noqa: F401  (registers TiltedHexarotor-v0)
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.params import HexarotorParams
 
 # CI (the default): the same examples on every run, a bounded number of them, and 1 s per example at most.
 # ``HYPOTHESIS_PROFILE=explore`` searches with fresh random examples, ten times as many.

@@ -20,8 +20,8 @@ import pytest
 from hypothesis import settings
 from hypothesis import strategies as st
 
-from hexa_gym.params import HexarotorParams
-from hexa_gym.trajectories import Hover
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task.trajectories import Hover
 
 FUZZ_MARKS = [
     pytest.mark.filterwarnings("error:overflow encountered:RuntimeWarning"),

@@ -3,8 +3,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from hexa_gym.allocation import Allocator, allocation_matrix, geometry_from_params, tilted_rotor_geometry
-from hexa_gym.params import GRAVITY, HexarotorParams
+from hexa_gym.model.allocation import Allocator, allocation_matrix, geometry_from_params, tilted_rotor_geometry
+from hexa_gym.model.params import GRAVITY, HexarotorParams
 
 
 @pytest.fixture
@@ -84,7 +84,7 @@ def test_other_rotor_counts_work():
 
 
 # ----------------------------------------------------------------------------- saturation-aware allocation
-from hexa_gym.allocation import box_least_squares, brute_force_box_least_squares  # noqa: E402
+from hexa_gym.model.allocation import box_least_squares, brute_force_box_least_squares  # noqa: E402
 
 
 def _random_wrenches(params, n, seed=0):

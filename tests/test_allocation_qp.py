@@ -1,12 +1,12 @@
-"""The exact box-constrained solve behind the saturated allocation (hexa_gym.box_qp), checked against brute force
+"""The exact box-constrained solve behind the saturated allocation (hexa_gym.model.box_qp), checked against brute force
 and the KKT conditions, on its batched (pattern-table) path, its cycle-free exchange rule and its n > 8 path."""
 
 import numpy as np
 import pytest
 
-from hexa_gym.allocation import Allocator, box_least_squares
-from hexa_gym.box_qp import MAX_TABLE_ROTORS, BoxQP, brute_force_box_least_squares
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.allocation import Allocator, box_least_squares
+from hexa_gym.model.box_qp import MAX_TABLE_ROTORS, BoxQP, brute_force_box_least_squares
+from hexa_gym.model.params import HexarotorParams
 
 
 def assert_kkt(H, C, X, upper, tol=1e-7):

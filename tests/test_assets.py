@@ -4,7 +4,7 @@ import numpy as np
 import pybullet as p
 
 from hexa_gym.envs.tilted_hexarotor import URDF_PATH, TiltedHexarotorEnv
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.params import HexarotorParams
 
 
 def test_urdf_inertial_equals_default_params():

@@ -16,10 +16,10 @@ from numpy.testing import assert_allclose
 from hexa_gym.controllers import ADRCPolicy, ObserverGains, PDPolicy, SMCGains, SMCPolicy
 from hexa_gym.controllers.gains import CHANNELS
 from hexa_gym.controllers.stability import worst_spectral_radius
-from hexa_gym.dynamics import delta_1, input_matrix, input_matrix_inverse
-from hexa_gym.observation import build_observation
-from hexa_gym.params import HexarotorParams
-from hexa_gym.trajectories import Hover, YawSetPoint
+from hexa_gym.model.dynamics import delta_1, input_matrix, input_matrix_inverse
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task.observation import build_observation
+from hexa_gym.task.trajectories import Hover, YawSetPoint
 
 P = HexarotorParams()
 SETTLED_S = 1.0  # the error is judged over the last second of each run
@@ -108,7 +108,7 @@ def test_smc_default_is_scaled_to_authority() -> None:
 
 def test_policies_use_the_dynamics_b2_and_delta1() -> None:
     """The laws' ``B2^-1 a`` and ``B2 u`` (one env in floats, a batch in arrays) and PD's ``delta_1`` equal the
-    matrix forms of :mod:`hexa_gym.dynamics` with the nominal params; PD with zero errors asks for ``-delta_1``."""
+    matrix forms of :mod:`hexa_gym.model.dynamics` with the nominal params; PD with zero errors asks for ``-delta_1``."""
     rng = np.random.default_rng(0)
     policy = PDPolicy()
     n = 5

@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from hexa_gym.controllers import ADRCPolicy, PDPolicy, SMCPolicy
-from hexa_gym.observation import build_observation
+from hexa_gym.task.observation import build_observation
 
 
 def hover_obs(pose=(0.0, 0.0, 2.0, 0.0, 0.0, 0.0), ref=(0.0, 0.0, 2.0, 0.0, 0.0, 0.0)) -> np.ndarray:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hexa_gym.dynamics import (
+from hexa_gym.model.dynamics import (
     coriolis_matrix,
     delta_1,
     euler_inertia_matrix,
@@ -19,8 +19,8 @@ from hexa_gym.dynamics import (
     lateral_acceleration_limit,
     state_derivative,
 )
-from hexa_gym.kinematics import euler_rate_matrix, rotation_matrix
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.kinematics import euler_rate_matrix, rotation_matrix
+from hexa_gym.model.params import HexarotorParams
 
 P = HexarotorParams()
 I_FULL = np.array([[0.03, 0.002, -0.001], [0.002, 0.05, 0.003], [-0.001, 0.003, 0.09]])
@@ -118,7 +118,7 @@ def test_authority_matches_closed_form() -> None:
 
 
 def test_expm_matches_closed_forms():
-    from hexa_gym.linalg import expm
+    from hexa_gym.model.linalg import expm
 
     w, t = 3.0, 0.7  # rotation generator: exp gives the rotation matrix
     np.testing.assert_allclose(
@@ -133,8 +133,8 @@ def test_expm_matches_closed_forms():
 def test_body_rate_newton_euler_agrees_with_the_euler_coordinate_model():
     """rigid_body_accelerations (I w_dot = tau - w x I w) and state_derivative (eq. 18, M eta_ddot + C eta_dot
     = Omega^T tau) describe the same motion: eta_ddot = Omega^-1 (w_dot - Omega_dot eta_dot)."""
-    from hexa_gym.dynamics import rigid_body_accelerations, state_derivative
-    from hexa_gym.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
+    from hexa_gym.model.dynamics import rigid_body_accelerations, state_derivative
+    from hexa_gym.model.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
 
     params = HexarotorParams()
     eta = np.array([0.2, -0.3, 0.7])
@@ -173,8 +173,8 @@ def _reference_delta_1(eta: np.ndarray, eta_dot: np.ndarray) -> np.ndarray:
 def test_b2_and_delta_1_kernels_equal_the_matrix_definitions_for_floats_and_batches() -> None:
     """``B2 u``, ``B2^-1 a`` and ``delta_1`` component kernels (one state in floats, N states in (N,) arrays) and
     the matrix functions built on them equal eqs. 19-20 computed from M and C of eq. 18."""
-    from hexa_gym.dynamics import acceleration_from_wrench, delta_1_components, wrench_from_acceleration
-    from hexa_gym.kinematics import euler_sincos, matrix_from_sincos
+    from hexa_gym.model.dynamics import acceleration_from_wrench, delta_1_components, wrench_from_acceleration
+    from hexa_gym.model.kinematics import euler_sincos, matrix_from_sincos
 
     rng = np.random.default_rng(5)
     n = 30

@@ -8,8 +8,8 @@ import pybullet as p
 import pytest
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
-from hexa_gym.params import HexarotorParams
-from hexa_gym.trajectories import Hover
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task.trajectories import Hover
 
 
 @pytest.fixture
@@ -159,7 +159,7 @@ def test_closed_env_says_it_is_closed():
 
 
 def test_human_render_without_a_display_raises_instead_of_ending_the_process(monkeypatch):
-    import hexa_gym.envs.config as module
+    import hexa_gym.task.settings as module
 
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.setattr(module.sys, "platform", "linux")
@@ -183,7 +183,7 @@ def test_default_check_env_with_render_checks_passes_headless(monkeypatch):
 def test_a_display_variable_without_a_server_is_no_display(monkeypatch):
     import ctypes.util
 
-    import hexa_gym.envs.config as module
+    import hexa_gym.task.settings as module
 
     if ctypes.util.find_library("X11") is None:
         pytest.skip("libX11 is not installed: DISPLAY cannot be probed and is trusted")

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from hexa_gym.envs.tilted_hexarotor import GROUND_CLEARANCE, TiltedHexarotorEnv
-from hexa_gym.params import HexarotorParams
-from hexa_gym.trajectories import Hover
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task.trajectories import Hover
 
 
 @pytest.fixture
@@ -143,7 +143,7 @@ def test_numpy_scalars_are_numbers_everywhere(hover_action):
 
 
 def test_reward_weights_mapping_is_accepted_and_bad_weights_rejected(hover_action):
-    from hexa_gym.envs.reward import RewardWeights
+    from hexa_gym.task.reward import RewardWeights
 
     env = TiltedHexarotorEnv(reward_weights={"alive": 2.5})
     assert env.reward_weights == RewardWeights(alive=2.5)
@@ -175,7 +175,7 @@ class _NaNAfter:
         self.t_bad = t_bad
 
     def sample(self, t):
-        from hexa_gym.trajectories import Reference
+        from hexa_gym.task.trajectories import Reference
 
         return Reference(np.array([0.0, 0.0, 1.0, 0.0, 0.0, np.nan if t >= self.t_bad else 0.0]))
 
@@ -231,8 +231,8 @@ def test_init_noise_never_starts_inside_the_ground():
 
 
 def test_rotor_commands_clip_count_and_flag_the_rotors_at_a_limit(params):
-    from hexa_gym.allocation import Allocator
-    from hexa_gym.envs.actions import action_space, rotor_commands
+    from hexa_gym.model.allocation import Allocator
+    from hexa_gym.task.actions import action_space, rotor_commands
 
     alloc, w_max = Allocator(params), params.omega_max
     box = list(zip(*(b.tolist() for b in (action_space(params, "wrench").low, action_space(params, "wrench").high))))

@@ -8,9 +8,9 @@ import pybullet as p
 import pytest
 
 from hexa_gym.envs.tilted_hexarotor import GROUND_CLEARANCE, TiltedHexarotorEnv
-from hexa_gym.observation import split_observation
-from hexa_gym.params import GRAVITY
-from hexa_gym.trajectories import Hover
+from hexa_gym.model.params import GRAVITY
+from hexa_gym.task.observation import split_observation
+from hexa_gym.task.trajectories import Hover
 
 
 @pytest.fixture
@@ -161,7 +161,7 @@ def test_heavier_true_mass_falls_at_the_expected_rate(env, params, hover_action)
 
 
 def test_matrix_from_quaternion_matches_pybullet_and_eq_16():
-    from hexa_gym.kinematics import matrix_from_quaternion, rotation_matrix
+    from hexa_gym.model.kinematics import matrix_from_quaternion, rotation_matrix
 
     rng = np.random.default_rng(0)
     for _ in range(20):
@@ -173,7 +173,7 @@ def test_matrix_from_quaternion_matches_pybullet_and_eq_16():
 
 
 def test_tracking_reward_closed_form():
-    from hexa_gym.envs.reward import RewardWeights, tracking_reward
+    from hexa_gym.task.reward import RewardWeights, tracking_reward
 
     obs = np.zeros(30)
     obs[12:15] = [0.3, 0.0, 0.4]  # 0.5 m position error

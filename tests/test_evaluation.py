@@ -63,8 +63,8 @@ def test_realistic_cases_repeat_the_paper_cases_with_rotors_sensing():
 def test_policies_are_told_the_sensing_model_only():
     import gymnasium as gym
 
+    from hexa_gym.disturbances.sensing import SensingModel
     from hexa_gym.evaluation.policies import sensing_model_of
-    from hexa_gym.sensing import SensingModel
     from hexa_gym.wrappers import SensorNoise, WindShear
 
     env = SensorNoise(WindShear(gym.make("TiltedHexarotor-v0")), preset="rotors")

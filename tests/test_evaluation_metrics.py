@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from hexa_gym.evaluation.metrics import METRIC_UNITS, RunLog, clean_for_json, compute_metrics, event_metrics
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.params import HexarotorParams
 
 DT = 0.004  # s, 250 Hz
 P = HexarotorParams()

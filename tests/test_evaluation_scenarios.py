@@ -20,7 +20,7 @@ from hexa_gym.evaluation.scenarios import (
     get_scenario,
     realistic_twin,
 )
-from hexa_gym.trajectories import Hover, Lemniscate, SetPoint
+from hexa_gym.task.trajectories import Hover, Lemniscate, SetPoint
 from hexa_gym.wrappers.schedules import DEFAULT_PERIOD_S
 
 K = QUICK_TIME_SCALE

@@ -38,7 +38,7 @@ from hexa_gym.controllers import (
     SMCGains,
     SMCPolicy,
 )
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.params import HexarotorParams
 
 pytestmark = FUZZ_MARKS
 

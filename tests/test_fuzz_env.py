@@ -30,11 +30,11 @@ from fuzz_helpers import (
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hexa_gym.allocation import Allocator
-from hexa_gym.envs.reward import RewardWeights, tracking_reward
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv, display_available
-from hexa_gym.params import HexarotorParams
-from hexa_gym.trajectories import Hover, Reference
+from hexa_gym.model.allocation import Allocator
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task.reward import RewardWeights, tracking_reward
+from hexa_gym.task.trajectories import Hover, Reference
 
 pytestmark = FUZZ_MARKS
 

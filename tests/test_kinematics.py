@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hexa_gym.kinematics import (
+from hexa_gym.model.kinematics import (
     euler_from_rotation,
     euler_rate_matrix,
     euler_rate_matrix_dot,
@@ -60,7 +60,7 @@ def test_skew_and_wrap() -> None:
 
 def test_component_kernels_serve_one_state_and_a_batch_alike():
     """Floats (one vehicle) and (N,) arrays (a batch) give the same numbers from the one formula."""
-    from hexa_gym.kinematics import (
+    from hexa_gym.model.kinematics import (
         body_rates_from_euler_rates,
         euler_from_matrix,
         euler_rates_from_body_components,
@@ -87,7 +87,7 @@ def test_component_kernels_serve_one_state_and_a_batch_alike():
 def test_quaternion_from_euler_matches_pybullet():
     import pybullet as p
 
-    from hexa_gym.kinematics import quaternion_from_euler
+    from hexa_gym.model.kinematics import quaternion_from_euler
 
     for eta in ETAS:
         assert_allclose(quaternion_from_euler(*eta.tolist()), p.getQuaternionFromEuler(eta.tolist()), atol=1e-12)
@@ -96,8 +96,8 @@ def test_quaternion_from_euler_matches_pybullet():
 @pytest.mark.parametrize("rates", [(3.0, -5.0, 8.0), (1e-5, 2e-5, -1e-5)])
 def test_integrate_quaternion_is_the_exact_rotation(rates):
     """q exp(omega dt / 2) equals R(q) expm([omega]_x dt) (Rodrigues), for large and tiny rates."""
-    from hexa_gym.kinematics import integrate_quaternion, matrix_from_quaternion, quaternion_from_euler
-    from hexa_gym.linalg import expm
+    from hexa_gym.model.kinematics import integrate_quaternion, matrix_from_quaternion, quaternion_from_euler
+    from hexa_gym.model.linalg import expm
 
     q0 = quaternion_from_euler(0.3, -0.2, 1.0)
     dt = 0.01
@@ -108,7 +108,7 @@ def test_integrate_quaternion_is_the_exact_rotation(rates):
 
 
 def test_rotate_and_rotate_back_are_R_and_R_transpose():
-    from hexa_gym.kinematics import matrix_from_quaternion, quaternion_from_euler, rotate, rotate_back
+    from hexa_gym.model.kinematics import matrix_from_quaternion, quaternion_from_euler, rotate, rotate_back
 
     v = np.array([0.3, -1.2, 2.0])
     for eta in ETAS:
@@ -133,7 +133,7 @@ def test_euler_kernels_match_independent_references_for_floats_and_batches():
     References: ``R_z(psi) R_y(theta) R_x(phi)`` from the elementary rotations, the body rates ``vee(R^T R_dot)``
     by central differences, and ``d/dt Omega`` by central differences of ``Omega``.
     """
-    from hexa_gym.kinematics import (
+    from hexa_gym.model.kinematics import (
         euler_sincos,
         matrix_from_euler,
         matrix_from_sincos,
@@ -174,7 +174,7 @@ def test_euler_kernels_match_independent_references_for_floats_and_batches():
 
 def test_omega_solve_stays_finite_at_gimbal_lock():
     """At theta = pi/2 the floor on |cos(theta)| keeps Omega^-1 finite, for a float and for an array."""
-    from hexa_gym.kinematics import COS_THETA_FLOOR, euler_sincos, omega_solve
+    from hexa_gym.model.kinematics import COS_THETA_FLOOR, euler_sincos, omega_solve
 
     sc = euler_sincos(0.2, np.pi / 2, 0.0)
     out = omega_solve(sc, 0.1, 0.2, 0.3)

@@ -1,4 +1,4 @@
-"""The rotor model (hexa_gym.motor): the exact first-order lag, and one kernel for one vehicle and a batch."""
+"""The rotor model (hexa_gym.model.motor): the exact first-order lag, and one kernel for one vehicle and a batch."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.testing import assert_allclose, assert_array_equal
 
-from hexa_gym.motor import held_command_thrusts, motor_decays, rotor_speed_step, rotor_thrust
+from hexa_gym.model.motor import held_command_thrusts, motor_decays, rotor_speed_step, rotor_thrust
 
 
 def test_held_command_follows_the_exponential_of_its_time_constant():

@@ -13,8 +13,8 @@ from numpy.testing import assert_allclose
 from hexa_gym.controllers import ADRCPolicy, ObserverGains, SMCPolicy
 from hexa_gym.controllers.noise import ChannelNoise, discrete_lyapunov, predicted_error, refresh_pattern
 from hexa_gym.controllers.tuning import channel_noises, choose_boundary_layer, choose_eps
-from hexa_gym.sensing import SensingModel
-from hexa_gym.trajectories import Hover
+from hexa_gym.disturbances.sensing import SensingModel
+from hexa_gym.task.trajectories import Hover
 from hexa_gym.wrappers import SensorNoise
 
 DT = 1.0 / 250.0

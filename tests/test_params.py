@@ -3,7 +3,7 @@ from dataclasses import FrozenInstanceError, replace
 import numpy as np
 import pytest
 
-from hexa_gym.params import GRAVITY, HexarotorParams
+from hexa_gym.model.params import GRAVITY, HexarotorParams
 
 
 def test_defaults_are_corrected_table_1(params):

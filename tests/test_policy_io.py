@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hexa_gym.observation import FIELD_NAMES, OBS_SIZE
-from hexa_gym.policy_io import OBS_LIMIT, observation_batch
+from hexa_gym.controllers.policy_io import OBS_LIMIT, observation_batch
+from hexa_gym.task.observation import FIELD_NAMES, OBS_SIZE
 
 
 def test_single_observation_is_one_row_and_batch_keeps_its_rows():

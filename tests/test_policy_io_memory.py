@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hexa_gym.observation import OBS_SIZE
-from hexa_gym.policy_io import OBS_LIMIT, list_memory, observation_batch, renew_memory
+from hexa_gym.controllers.policy_io import OBS_LIMIT, list_memory, observation_batch, renew_memory
+from hexa_gym.task.observation import OBS_SIZE
 
 
 def test_list_memory_renews_only_the_envs_that_start():

@@ -12,13 +12,13 @@ pytest.importorskip("stable_baselines3")
 
 from gymnasium.wrappers import RescaleAction  # noqa: E402
 
-from hexa_gym.allocation import Allocator  # noqa: E402
 from hexa_gym.controllers import PDPolicy  # noqa: E402
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv  # noqa: E402
-from hexa_gym.kinematics import rotation_matrix  # noqa: E402
+from hexa_gym.model.allocation import Allocator  # noqa: E402
+from hexa_gym.model.kinematics import rotation_matrix  # noqa: E402
 from hexa_gym.rl import SHIPPED_CHECKPOINT, ResidualActionWrapper, ResidualConfig, ResidualPolicy  # noqa: E402
 from hexa_gym.rl.training import make_training_env, train  # noqa: E402
-from hexa_gym.trajectories import Hover  # noqa: E402
+from hexa_gym.task.trajectories import Hover  # noqa: E402
 
 
 class Recorder(gym.Wrapper):
@@ -203,7 +203,7 @@ def test_rl_evaluation_scores_the_true_state_not_the_noisy_observation():
     """An open-loop policy flies the same with and without sensor noise, so a score of the truth is equal."""
     from hexa_gym.evaluation import Scenario
     from hexa_gym.evaluation.scenarios import WrapperSpec
-    from hexa_gym.params import HexarotorParams
+    from hexa_gym.model.params import HexarotorParams
     from hexa_gym.rl.evaluate import rollout
     from hexa_gym.wrappers import SensorNoise
 

@@ -11,10 +11,10 @@ torch = pytest.importorskip("torch")
 from gymnasium import spaces  # noqa: E402
 
 from hexa_gym.controllers import PDPolicy  # noqa: E402
-from hexa_gym.observation import EULER, POSITION, REF_POSE, build_observation  # noqa: E402
 from hexa_gym.rl import ResidualPolicy  # noqa: E402
 from hexa_gym.rl.features import ERROR_FEATURES, FEATURE_NAMES, N_FEATURES  # noqa: E402
 from hexa_gym.rl.network import ZeroErrorMlpExtractor, ZeroErrorPolicy  # noqa: E402
+from hexa_gym.task.observation import EULER, POSITION, REF_POSE, build_observation  # noqa: E402
 
 
 def _random_actor(seed: int = 0) -> ZeroErrorPolicy:

@@ -13,10 +13,10 @@ pytest.importorskip("stable_baselines3")
 
 from gymnasium.vector import AutoresetMode  # noqa: E402
 
-from hexa_gym.allocation import Allocator  # noqa: E402
 from hexa_gym.controllers import PDPolicy  # noqa: E402
-from hexa_gym.kinematics import rotation_matrix  # noqa: E402
-from hexa_gym.params import HexarotorParams  # noqa: E402
+from hexa_gym.model.allocation import Allocator  # noqa: E402
+from hexa_gym.model.kinematics import rotation_matrix  # noqa: E402
+from hexa_gym.model.params import HexarotorParams  # noqa: E402
 from hexa_gym.rl.domain import (  # noqa: E402
     VectorRandomWindAndPayload,
     WindPayloadEpisode,
@@ -28,7 +28,7 @@ from hexa_gym.rl.residual import ResidualConfig, ResidualFeatures, combine  # no
 from hexa_gym.rl.sb3_vec import SB3VecEnv  # noqa: E402
 from hexa_gym.rl.training import make_vector_training_env  # noqa: E402
 from hexa_gym.rl.vector_residual import VectorResidualWrapper  # noqa: E402
-from hexa_gym.trajectories import Hover  # noqa: E402
+from hexa_gym.task.trajectories import Hover  # noqa: E402
 from hexa_gym.vector import TiltedHexarotorVectorEnv  # noqa: E402
 from hexa_gym.vector.tasks import PerVehicleTaskVectorEnv  # noqa: E402
 

@@ -1,4 +1,4 @@
-"""The sensing model (hexa_gym.sensing) and SensorNoise: noise statistics, delay, rate, layout."""
+"""The sensing model (hexa_gym.disturbances.sensing) and SensorNoise: noise statistics, delay, rate, layout."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
+from hexa_gym.disturbances.sensing import PRESETS, SensingModel
 from hexa_gym.protocol import HEXA_GYM_LAYOUT
-from hexa_gym.sensing import PRESETS, SensingModel
 from hexa_gym.wrappers import SensorNoise
 
 
@@ -185,7 +185,7 @@ def test_bad_sensor_noise_arguments(kwargs: dict, match: str) -> None:
 
 
 def test_model_must_be_a_sensing_model() -> None:
-    with pytest.raises(TypeError, match="model must be a hexa_gym.sensing.SensingModel"):
+    with pytest.raises(TypeError, match="model must be a hexa_gym.disturbances.sensing.SensingModel"):
         SensorNoise(SignalEnv(), model={"std_x1": 0.1})
 
 

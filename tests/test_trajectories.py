@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hexa_gym.trajectories import (
+from hexa_gym.task.trajectories import (
     Hover,
     Lemniscate,
     Piecewise,

@@ -8,8 +8,8 @@ from numpy.testing import assert_allclose
 
 from hexa_gym.controllers import ADRCPolicy
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
-from hexa_gym.params import HexarotorParams
-from hexa_gym.trajectories import Hover
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task.trajectories import Hover
 from hexa_gym.vector import TiltedHexarotorVectorEnv
 from hexa_gym.wrappers import WindShear
 from hexa_gym.wrappers.schedules import wind_shear_force

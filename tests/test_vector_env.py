@@ -9,8 +9,8 @@ from numpy.testing import assert_allclose
 
 import hexa_gym  # noqa: F401
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
-from hexa_gym.params import HexarotorParams
-from hexa_gym.trajectories import Hover
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task.trajectories import Hover
 from hexa_gym.vector import BatchParams, TiltedHexarotorVectorEnv
 
 P = HexarotorParams()

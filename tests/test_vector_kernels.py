@@ -7,8 +7,8 @@ import math
 import numpy as np
 from numpy.testing import assert_allclose
 
-from hexa_gym.envs.termination import REASONS, crash_codes, crash_flags, crash_reason
-from hexa_gym.motor import motor_decays, rotor_speed_step, rotor_thrust
+from hexa_gym.model.motor import motor_decays, rotor_speed_step, rotor_thrust
+from hexa_gym.task.termination import REASONS, crash_codes, crash_flags, crash_reason
 
 BOUNDS = [[-10.0, 10.0], [-10.0, 10.0], [-1.0, 20.0]]
 

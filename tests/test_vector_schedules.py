@@ -8,10 +8,10 @@ import pytest
 from numpy.testing import assert_allclose
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.params import HexarotorParams
 from hexa_gym.vector import TiltedHexarotorVectorEnv
-from hexa_gym.vector.wrappers import VectorWrenchSchedule
 from hexa_gym.wrappers import WrenchSchedule
+from hexa_gym.wrappers.vector import VectorWrenchSchedule
 
 P = HexarotorParams()
 CLIMB = np.full((2, 6), 1.02 * P.hover_speed)  # rad/s: the vehicles climb, so the velocity is not zero

@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.testing import assert_allclose
 
+from hexa_gym.disturbances.sensing import SensingModel
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
-from hexa_gym.params import HexarotorParams
-from hexa_gym.sensing import SensingModel
+from hexa_gym.model.params import HexarotorParams
 from hexa_gym.vector import TiltedHexarotorVectorEnv
-from hexa_gym.vector.wrappers import (
+from hexa_gym.wrappers import DrydenWind, ParameterRandomization, SensorNoise, WindShear
+from hexa_gym.wrappers.vector import (
     VectorDrydenWind,
     VectorMotorFault,
     VectorParameterRandomization,
@@ -19,7 +20,6 @@ from hexa_gym.vector.wrappers import (
     VectorWindShear,
     VectorWrenchSchedule,
 )
-from hexa_gym.wrappers import DrydenWind, ParameterRandomization, SensorNoise, WindShear
 
 P = HexarotorParams()
 

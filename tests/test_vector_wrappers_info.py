@@ -8,16 +8,16 @@ import pytest
 from numpy.testing import assert_allclose
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.params import HexarotorParams
 from hexa_gym.vector import TiltedHexarotorVectorEnv
-from hexa_gym.vector.wrappers import (
+from hexa_gym.wrappers import DrydenWind, MotorFault, ParameterRandomization, SensorNoise, WindShear
+from hexa_gym.wrappers.vector import (
     VectorDrydenWind,
     VectorMotorFault,
     VectorParameterRandomization,
     VectorSensorNoise,
     VectorWindShear,
 )
-from hexa_gym.wrappers import DrydenWind, MotorFault, ParameterRandomization, SensorNoise, WindShear
 
 CLIMB = 1.02 * HexarotorParams().hover_speed  # rad/s
 N, DURATION_S, STEPS = 2, 0.1, 30  # 25 steps an episode: the autoreset step and a few after it

@@ -11,8 +11,8 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from toy_env import ToyPointMassEnv
 
-from hexa_gym.observation import X1, X2
-from hexa_gym.params import GRAVITY
+from hexa_gym.model.params import GRAVITY
+from hexa_gym.task.observation import X1, X2
 from hexa_gym.wrappers import (
     DrydenWind,
     MotorFault,

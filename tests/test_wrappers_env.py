@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from hexa_gym.observation import VELOCITY
+from hexa_gym.task.observation import VELOCITY
 from hexa_gym.wrappers import (
     DrydenWind,
     MotorFault,

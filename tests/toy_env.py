@@ -7,7 +7,7 @@ force held over the step (zero-order hold), so the acceleration of a step is exa
 ``(u * mean(rotor_effectiveness) + F_ext) / m - g e_z``.
 
 Action: wrench command (force N world, torque N m body), shape (6,).
-Observation: the hexa_gym layout of :mod:`hexa_gym.observation`, with a constant reference.
+Observation: the hexa_gym layout of :mod:`hexa_gym.task.observation`, with a constant reference.
 """
 
 from __future__ import annotations
@@ -18,10 +18,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hexa_gym.kinematics import rotation_matrix
-from hexa_gym.observation import OBS_SIZE, build_observation
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.kinematics import rotation_matrix
+from hexa_gym.model.params import HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
+from hexa_gym.task.observation import OBS_SIZE, build_observation
 
 REF_POSE = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
 

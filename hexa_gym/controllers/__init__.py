@@ -7,7 +7,7 @@
 Each constructs with no arguments for the default airframe and the env's 250 Hz control rate;
 ``Policy.from_env(env)`` matches an env's rate, nominal params and action mode, and
 ``ADRCPolicy.for_sensing(model)`` / ``SMCPolicy.for_sensing(model)`` tune the observer time scale /
-boundary layer for a :class:`hexa_gym.sensing.SensingModel` (:mod:`~hexa_gym.controllers.tuning`,
+boundary layer for a :class:`hexa_gym.disturbances.sensing.SensingModel` (:mod:`~hexa_gym.controllers.tuning`,
 from the noise propagation of :mod:`~hexa_gym.controllers.noise`).
 """
 

@@ -24,7 +24,7 @@ from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, _V
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, resolve_feedback
 from hexa_gym.controllers.observers import SMESO, LinearESO
 from hexa_gym.controllers.stability import worst_spectral_radius
-from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -155,7 +155,7 @@ class ADRCPolicy(ClassicalPolicy):
     ) -> ADRCPolicy:
         """An ADRC whose observer time scale eps (and, with the default gains, lateral bandwidth) suits ``model``.
 
-        ``model``: a :class:`hexa_gym.sensing.SensingModel` or a preset name. eps minimises the
+        ``model``: a :class:`hexa_gym.disturbances.sensing.SensingModel` or a preset name. eps minimises the
         predicted position error from the noise plus a stated force step of ``design_step_n`` N,
         keeping the rotor-thrust noise within the hover thrust; z may get a faster eps
         (:func:`hexa_gym.controllers.tuning.observer_gains_for`). With ``gains="default"`` (the
@@ -307,7 +307,7 @@ class ADRCPolicy(ClassicalPolicy):
     @property
     def disturbance_torque_body(self) -> Array:
         """Estimated total torque ``I_b Omega(eta) x3_hat[3:]`` in N m, body frame (the torque of ``B2^-1 x3_hat``)."""
-        from hexa_gym.dynamics import input_matrix_inverse
+        from hexa_gym.model.dynamics import input_matrix_inverse
 
         binv = input_matrix_inverse(self.memory.last_eta, self._mass, self._inertia)
         return binv[3:, 3:] @ self.memory.observer.x3_hat[3:]

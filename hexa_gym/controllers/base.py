@@ -1,6 +1,6 @@
 """Base class of the classical policies: the stable-baselines3 ``predict`` interface.
 
-A policy maps the env's observation (:mod:`hexa_gym.observation`) to rotor speed commands in
+A policy maps the env's observation (:mod:`hexa_gym.task.observation`) to rotor speed commands in
 rad/s (or to a body wrench for envs built with ``action_mode="wrench"``). Every classical law
 here computes a desired acceleration ``a`` (6,) in the paper's coordinates, turns it into the
 body wrench ``u = B2(eta)^-1 a`` (eq. 23 and after) with the *nominal* params it was given, and
@@ -12,7 +12,7 @@ env axis, so a batch costs array operations, not a Python loop over envs.
 **One formula for both.** The laws are written once, on "columns": ``o[k]`` is observation entry
 ``k``, a float for one env (a list of floats) or an array of shape (n_envs,) (rows of ``obs.T``).
 Only ``+ - * /``, the functions of :class:`_Ops` (``math`` for floats, numpy for arrays) and the component
-kernels of :mod:`hexa_gym.kinematics` and :mod:`hexa_gym.dynamics` (``R_b``, ``B2``, ``B2^-1``, ``delta_1``)
+kernels of :mod:`hexa_gym.model.kinematics` and :mod:`hexa_gym.model.dynamics` (``R_b``, ``B2``, ``B2^-1``, ``delta_1``)
 appear in them, so the same lines serve a single env (fast scalar Python) and a batch.
 """
 
@@ -26,11 +26,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym import validation
-from hexa_gym.allocation import Allocator
-from hexa_gym.dynamics import acceleration_from_wrench, wrench_from_acceleration
-from hexa_gym.kinematics import euler_sincos, matrix_from_sincos, wrap_angle
-from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
-from hexa_gym.policy_io import list_memory, observation_batch, renew_memory
+from hexa_gym.controllers.policy_io import list_memory, observation_batch, renew_memory
+from hexa_gym.model.allocation import Allocator
+from hexa_gym.model.dynamics import acceleration_from_wrench, wrench_from_acceleration
+from hexa_gym.model.kinematics import euler_sincos, matrix_from_sincos, wrap_angle
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -280,18 +280,18 @@ class ClassicalPolicy(ABC):
     def _attitude(o: Any) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
         """``(r, sc)`` of the observed attitude ``eta = o[3:6]``: ``R_b``'s 9 entries and the Euler sines/cosines.
 
-        What :meth:`_wrench` and :meth:`_accel` (and :func:`hexa_gym.dynamics.delta_1_components`) take, computed
+        What :meth:`_wrench` and :meth:`_accel` (and :func:`hexa_gym.model.dynamics.delta_1_components`) take, computed
         once per step; floats or arrays (n,) like the observation columns ``o``.
         """
         sc = euler_sincos(o[3], o[4], o[5])
         return matrix_from_sincos(sc), sc
 
     def _wrench(self, a: Any, attitude: tuple[Any, ...]) -> tuple[Any, ...]:
-        """``u = B2(eta)^-1 a`` in N and N m with the nominal params (:func:`hexa_gym.dynamics.wrench_from_acceleration`)."""
+        """``u = B2(eta)^-1 a`` in N and N m with the nominal params (:func:`hexa_gym.model.dynamics.wrench_from_acceleration`)."""
         return wrench_from_acceleration(attitude[0], attitude[1], a, self._mass, self._inertia_l)
 
     def _accel(self, u: Any, attitude: tuple[Any, ...]) -> tuple[Any, ...]:
-        """``B2(eta) u`` in m/s^2 and rad/s^2 with the nominal params (:func:`hexa_gym.dynamics.acceleration_from_wrench`)."""
+        """``B2(eta) u`` in m/s^2 and rad/s^2 with the nominal params (:func:`hexa_gym.model.dynamics.acceleration_from_wrench`)."""
         return acceleration_from_wrench(attitude[0], attitude[1], u, self._mass, self._inertia_l)
 
     @staticmethod
@@ -306,7 +306,7 @@ class ClassicalPolicy(ABC):
     def _allocate(self, u: list[float] | Array) -> tuple[Array, Array]:
         """Action and the wrench the rotors actually give (eqs. 38-39, saturation-aware).
 
-        The thrusts are :meth:`hexa_gym.allocation.Allocator.feasible_thrusts`: exactly ``F^+ u``
+        The thrusts are :meth:`hexa_gym.model.allocation.Allocator.feasible_thrusts`: exactly ``F^+ u``
         when that lies in ``[0, T_max]``, else the prioritised box-constrained least-squares
         solution (thrust and roll/pitch kept first). Returns ``(action, achieved_wrench)``.
         """

@@ -14,7 +14,7 @@ linear part) and the defaults were picked to keep it stable with margin at 250 H
   pitch) and -6 rad/s (yaw); i.e. ``kp = w^2``, ``kd = 2 w``. Yaw is slower because its authority
   at hover is only about 1.4 N m (docs/paper-notes.md#e11): a 10 deg yaw step asks 0.6 N m. The lateral ``kp = 9``
   turns a 0.2 m position step into the weakest lateral authority (1.8 m/s^2, docs/paper-notes.md#e8); use
-  :class:`~hexa_gym.trajectories.SetPoint` transitions for larger moves.
+  :class:`~hexa_gym.task.trajectories.SetPoint` transitions for larger moves.
 * observer: triple pole at ``-1/eps`` with ``eps = 0.03`` s (33 rad/s): 3-10x the feedback
   bandwidth, below the motor pole (40-80 rad/s). The sampled ADRC loop then stays stable for an
   input effectiveness between about 0.23x and 4x the nominal one, in every channel and for both
@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym import validation
-from hexa_gym.params import GRAVITY, HexarotorParams
+from hexa_gym.model.params import GRAVITY, HexarotorParams
 
 Array = NDArray[np.float64]
 Vector6 = tuple[float, float, float, float, float, float]
@@ -310,11 +310,11 @@ class SMCGains:
         """Table 1 with the attitude gains scaled to what the rotors deliver at hover (docs/paper-notes.md#e11).
 
         For each attitude axis the switching gain becomes ``fraction * tau_max / I`` (rad/s^2),
-        where ``tau_max`` is :func:`hexa_gym.dynamics.hover_authority`; the derivative gain is
+        where ``tau_max`` is :func:`hexa_gym.model.dynamics.hover_authority`; the derivative gain is
         scaled by the same factor. The translational gains stay as printed. For the default
         airframe and ``fraction = 0.5``: kp = (37.4, 24.5, 7.2) and kd = (56.1, 36.8, 14.4).
         """
-        from hexa_gym.dynamics import hover_authority
+        from hexa_gym.model.dynamics import hover_authority
 
         if not 0.0 < fraction <= 1.0:
             raise ValueError(f"fraction must be in (0, 1], got {fraction!r}")

@@ -5,7 +5,7 @@ The channel is the one of :mod:`~hexa_gym.controllers.stability`: a double integ
 through the motor lag, a zero-order hold at ``dt``, the feedback ``u = -kp y - kd v - x3_hat``
 (ADRC, eq. 29 at a set point) fed by the linear part of the ESO (eq. 30, first-order hold of the
 measured pose), or the SMC boundary-layer law (eq. 43 inside the layer, no observer). What the
-controller sees is the measurement of :class:`hexa_gym.sensing.SensingModel`: the pose ``y`` and
+controller sees is the measurement of :class:`hexa_gym.disturbances.sensing.SensingModel`: the pose ``y`` and
 rate ``v``, ``delay`` control steps old, refreshed every ``hold`` steps and held in between, with
 white noise of variance ``var_y``, ``var_v`` added at each refresh. Attitude noise also turns the
 thrust: it enters the lateral channels as an acceleration noise of ``g sigma_eta`` (``var_a``).
@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
-from hexa_gym.linalg import expm
+from hexa_gym.model.linalg import expm
 
 Array = NDArray[np.float64]
 

@@ -33,9 +33,9 @@ from numpy.typing import ArrayLike, NDArray
 from hexa_gym import validation
 from hexa_gym.controllers.gains import ObserverGains
 from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
-from hexa_gym.kinematics import wrap_angle
-from hexa_gym.linalg import expm
-from hexa_gym.params import DEFAULT_CONTROL_HZ
+from hexa_gym.model.kinematics import wrap_angle
+from hexa_gym.model.linalg import expm
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ
 
 Array = NDArray[np.float64]
 

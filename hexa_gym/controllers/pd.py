@@ -19,8 +19,8 @@ from numpy.typing import NDArray
 from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, resolve_feedback
 from hexa_gym.controllers.stability import worst_spectral_radius
-from hexa_gym.dynamics import delta_1_components
-from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
+from hexa_gym.model.dynamics import delta_1_components
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 
 Array = NDArray[np.float64]
 

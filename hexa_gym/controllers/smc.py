@@ -22,7 +22,7 @@ from hexa_gym import validation
 from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, resolve_params
 from hexa_gym.controllers.gains import CHANNELS, SMCGains
 from hexa_gym.controllers.stability import worst_spectral_radius
-from hexa_gym.params import DEFAULT_CONTROL_HZ, HexarotorParams
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 
 Array = NDArray[np.float64]
 

@@ -17,7 +17,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.linalg import expm
+from hexa_gym.model.linalg import expm
 
 Array = NDArray[np.float64]
 

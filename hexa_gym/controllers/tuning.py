@@ -1,7 +1,7 @@
 """Tuning rules from a sensing model: the ADRC observer time scale eps and the SMC boundary layer.
 
 Both rules know the same things: the airframe's nominal params, the control rate, the feedback
-gains and the sensing model (:class:`hexa_gym.sensing.SensingModel`), never the disturbance a
+gains and the sensing model (:class:`hexa_gym.disturbances.sensing.SensingModel`), never the disturbance a
 scenario will apply. Each candidate is scored with :func:`hexa_gym.controllers.noise.predicted_error`
 on the position channels (x, y, z):
 
@@ -27,7 +27,6 @@ from typing import Any
 
 import numpy as np
 
-from hexa_gym.allocation import Allocator
 from hexa_gym.controllers.gains import FeedbackGains, ObserverGains, SMCGains
 from hexa_gym.controllers.noise import (
     DESIGN_STEP_N,
@@ -37,7 +36,8 @@ from hexa_gym.controllers.noise import (
     predicted_error,
     refresh_pattern,
 )
-from hexa_gym.params import DEFAULT_CONTROL_HZ, GRAVITY, HexarotorParams
+from hexa_gym.model.allocation import Allocator
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ, GRAVITY, HexarotorParams
 
 THRUST_SIGMAS = 3.0
 """How many standard deviations of thrust noise must fit between the hover thrust and zero."""
@@ -60,9 +60,9 @@ def _check_positive(name: str, value: Any, allow_zero: bool = False) -> float:
 
 
 def resolve_model(model: Any) -> Any:
-    """A :class:`hexa_gym.sensing.SensingModel`, or a preset name (``"rotors"``, ``"mocap"``, ``"ideal"``)."""
+    """A :class:`hexa_gym.disturbances.sensing.SensingModel`, or a preset name (``"rotors"``, ``"mocap"``, ``"ideal"``)."""
     if isinstance(model, str):
-        from hexa_gym.sensing import SensingModel
+        from hexa_gym.disturbances.sensing import SensingModel
 
         return SensingModel.preset(model)
     if not all(hasattr(model, a) for a in ("variance_x1", "variance_x2", "delay_s", "rate_hz")):
@@ -74,7 +74,7 @@ def channel_noises(model: Any, control_dt: float, g: float = GRAVITY) -> tuple[C
     """The six :class:`ChannelNoise` (x, y, z, roll, pitch, yaw) of a sensing model at ``control_dt`` s.
 
     ``model`` needs ``variance_x1``, ``variance_x2`` (6,), ``delay_s`` and ``rate_hz``, as
-    :class:`hexa_gym.sensing.SensingModel` has. Roll noise turns the thrust towards y and pitch
+    :class:`hexa_gym.disturbances.sensing.SensingModel` has. Roll noise turns the thrust towards y and pitch
     noise towards x: an acceleration noise of ``g sigma`` in those channels.
     """
     model = resolve_model(model)
@@ -272,7 +272,7 @@ def choose_gains_and_eps(
     """
     from dataclasses import replace
 
-    from hexa_gym.dynamics import hover_authority
+    from hexa_gym.model.dynamics import hover_authority
 
     params = HexarotorParams() if params is None else params
     base = FeedbackGains()

@@ -1,11 +1,11 @@
 """``TiltedHexarotor-v0``: a passively tilted, fully actuated hexarotor in PyBullet.
 
-Engine glue only: the math lives in :mod:`hexa_gym.allocation`, :mod:`hexa_gym.kinematics` and
-:mod:`hexa_gym.params`, the observation layout in :mod:`hexa_gym.observation`, the wrapper
-protocol in :mod:`hexa_gym.protocol`, the rotor model in :mod:`hexa_gym.motor`; the checked settings in
-:mod:`hexa_gym.envs.config`, the action and its rotor commands in :mod:`hexa_gym.envs.actions`, the start in
-:mod:`hexa_gym.envs.initial_state`, the reward in :mod:`hexa_gym.envs.reward` and the crash rule in
-:mod:`hexa_gym.envs.termination`.
+Engine glue only: the math lives in :mod:`hexa_gym.model.allocation`, :mod:`hexa_gym.model.kinematics` and
+:mod:`hexa_gym.model.params`, the observation layout in :mod:`hexa_gym.task.observation`, the wrapper
+protocol in :mod:`hexa_gym.protocol`, the rotor model in :mod:`hexa_gym.model.motor`; the checked settings in
+:mod:`hexa_gym.task.settings`, the action and its rotor commands in :mod:`hexa_gym.task.actions`, the start in
+:mod:`hexa_gym.task.initial_state`, the reward in :mod:`hexa_gym.task.reward` and the crash rule in
+:mod:`hexa_gym.task.termination`.
 """
 
 from __future__ import annotations
@@ -20,13 +20,8 @@ import pybullet as p
 from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.allocation import Allocator, allocation_matrix, geometry_from_params
-from hexa_gym.envs import initial_state as start
-from hexa_gym.envs.actions import action_space, check_action, rotor_commands
-from hexa_gym.envs.config import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
-from hexa_gym.envs.reward import RewardWeights, tracking_reward
-from hexa_gym.envs.termination import TAKE_OFF_HEIGHT, crash_flags, crash_reason
-from hexa_gym.kinematics import (
+from hexa_gym.model.allocation import Allocator, allocation_matrix, geometry_from_params
+from hexa_gym.model.kinematics import (
     body_rates_from_world,
     euler_from_matrix,
     euler_rate_matrix,
@@ -34,11 +29,16 @@ from hexa_gym.kinematics import (
     matrix_from_quaternion,
     rotate,
 )
-from hexa_gym.motor import held_command_thrusts, motor_decays
-from hexa_gym.observation import OBS_SIZE
-from hexa_gym.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, GROUND_CLEARANCE, HexarotorParams
+from hexa_gym.model.motor import held_command_thrusts, motor_decays
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, GROUND_CLEARANCE, HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
-from hexa_gym.trajectories import Reference, Trajectory
+from hexa_gym.task import initial_state as start
+from hexa_gym.task.actions import action_space, check_action, rotor_commands
+from hexa_gym.task.observation import OBS_SIZE
+from hexa_gym.task.reward import RewardWeights, tracking_reward
+from hexa_gym.task.settings import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
+from hexa_gym.task.termination import TAKE_OFF_HEIGHT, crash_flags, crash_reason
+from hexa_gym.task.trajectories import Reference, Trajectory
 from hexa_gym.validation import real_array, reference_vector
 from hexa_gym.wrappers.host import ExternalWrenchMixin, pybullet_true_state
 
@@ -60,10 +60,10 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
       outside are clipped, ``info["n_clipped"]``); ``"wrench"``: a body force (N) and torque (N m), clipped
       to the box and allocated with the *nominal* params. NaN/inf raise ``ValueError``, complex, bool or
       str ``TypeError``.
-    - **Observation**: 30 floats (:mod:`hexa_gym.observation`): ``x1 = (p, eta)``, ``x2``, then the
+    - **Observation**: 30 floats (:mod:`hexa_gym.task.observation`): ``x1 = (p, eta)``, ``x2``, then the
       reference pose, velocity and acceleration.
-    - **Reward**: :func:`~hexa_gym.envs.reward.tracking_reward` with :class:`RewardWeights`.
-    - **Episode end**: terminated on a crash (:mod:`hexa_gym.envs.termination`), truncated at ``duration``.
+    - **Reward**: :func:`~hexa_gym.task.reward.tracking_reward` with :class:`RewardWeights`.
+    - **Episode end**: terminated on a crash (:mod:`hexa_gym.task.termination`), truncated at ``duration``.
     - **Arguments**: ``task``, ``duration`` (s), ``initial_state`` (``"air"``, ``"ground"`` or a dict),
       ``physics_hz`` / ``control_hz`` (default 1000 / 250), ``params`` (the *true* airframe),
       ``action_mode``, ``render_mode``, ``reward_weights``, ``max_tilt_deg``, ``bounds`` (m),
@@ -289,7 +289,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         wrench = self._F.dot  # thrusts (N) -> body wrench (N, N m); the same numbers as F @ thrust, a little faster
         ext = self._ext
         pose = self._pose  # read at the end of the last step (or reset): the body has not moved since
-        # the motor model of both engines (hexa_gym.motor): the exact first-order lag under the held command,
+        # the motor model of both engines (hexa_gym.model.motor): the exact first-order lag under the held command,
         # all sub-steps at once (the rotors do not depend on the body)
         thrusts, self._w = held_command_thrusts(
             self._w, cmd_l, self._decay_up, self._decay_down, self._gain, self.substeps
@@ -334,7 +334,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         """Read the engine state: the observation, and the same 30 numbers as plain floats (the hot path)."""
         pos, quat = p.getBasePositionAndOrientation(self._body, physicsClientId=self._client)
         vel, ang = p.getBaseVelocity(self._body, physicsClientId=self._client)
-        # the kinematics of both engines (hexa_gym.kinematics): Euler angles from R_b (eq. 16), body rates
+        # the kinematics of both engines (hexa_gym.model.kinematics): Euler angles from R_b (eq. 16), body rates
         # R^T omega_world, then eta_dot = Omega(eta)^-1 omega_body (eq. 18's Omega)
         r = matrix_from_quaternion(quat)
         self._pose = pos, r  # the next step's first sub-step starts from this pose

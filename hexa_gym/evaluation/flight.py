@@ -3,7 +3,7 @@
 :class:`PaperFlight` takes off, goes to the start of the lemniscate (eq. 40), flies it and hovers.
 The printed ``f_t = 0.5`` Hz asks for 41 m/s^2 sideways, far beyond the airframe
 (docs/paper-notes.md#e8): :func:`flyable_frequency` picks the fastest ``f_t`` the
-feasibility check (:mod:`hexa_gym.feasibility`) accepts with a margin, and the stress case keeps
+feasibility check (:mod:`hexa_gym.task.feasibility`) accepts with a margin, and the stress case keeps
 the paper's :data:`STRESS_F_T_HZ`.
 """
 
@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
-from hexa_gym.trajectories import Hover, Lemniscate, Piecewise, SetPoint
+from hexa_gym.model.params import GROUND_CLEARANCE, HexarotorParams
+from hexa_gym.task.trajectories import Hover, Lemniscate, Piecewise, SetPoint
 from hexa_gym.validation import check_nonnegative, integer, positive, real, real_array
 
 FEASIBILITY_MARGIN = 0.6
@@ -28,7 +28,7 @@ MAX_LOOPS = 10**6
 def flyable_frequency(params: HexarotorParams | None = None, margin: float = FEASIBILITY_MARGIN) -> float:
     """Largest f_t on a 0.01 Hz grid whose lemniscate (a = 1.4 m) is feasible with ``margin``.
 
-    Uses :meth:`Lemniscate.feasibility <hexa_gym.trajectories.Lemniscate.feasibility>`
+    Uses :meth:`Lemniscate.feasibility <hexa_gym.task.trajectories.Lemniscate.feasibility>`
     (docs/paper-notes.md#e8): the peak horizontal acceleration must stay below ``margin`` times the
     weakest-direction authority (1.8 m/s^2 for the default airframe).
     """
@@ -44,7 +44,7 @@ class PaperFlight(Piecewise):
     """The paper's tracking case (section 5.1): take off, go to the start, fly eq. 40, hover.
 
     1. Take off from ``(x0, y0, ground_z)`` to ``takeoff_height`` (minimum jerk, ``takeoff_s``);
-       ``ground_z`` = :data:`hexa_gym.params.GROUND_CLEARANCE` (0.1 m) is where the env rests the centre
+       ``ground_z`` = :data:`hexa_gym.model.params.GROUND_CLEARANCE` (0.1 m) is where the env rests the centre
        of mass on the ground.
     2. Go to the lemniscate's start ``(x0 + a, y0, takeoff_height)`` (minimum jerk, ``goto_s``).
     3. Fly ``loops`` periods of the lemniscate (duration ``loops / f_t + ramp_s``), with smooth
@@ -53,7 +53,7 @@ class PaperFlight(Piecewise):
 
     Lengths in m, times in s, ``f_t`` in Hz. The default f_t = 0.08 Hz is flyable (peak 1.06 m/s^2;
     docs/paper-notes.md#e8); pass ``f_t=0.5`` for the paper's stress case. :attr:`total_duration`
-    gives the flight length in s; the segments are a :class:`~hexa_gym.trajectories.Piecewise`'s.
+    gives the flight length in s; the segments are a :class:`~hexa_gym.task.trajectories.Piecewise`'s.
     """
 
     def __init__(

@@ -5,9 +5,9 @@ Each takes off over 6 s and hovers for 30 s in all; a disturbance that starts, s
 
 from __future__ import annotations
 
+from hexa_gym.disturbances.turbulence import KNOT
 from hexa_gym.evaluation.paper_cases import takeoff
 from hexa_gym.evaluation.scenario import Scenario, WrapperSpec
-from hexa_gym.turbulence import KNOT
 from hexa_gym.wrappers import DrydenWind, ModelMismatch, MotorFault, SensorNoise
 
 ONSET_S = 10.0

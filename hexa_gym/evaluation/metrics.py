@@ -45,13 +45,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.kinematics import wrap_angle
-from hexa_gym.params import GRAVITY
+from hexa_gym.model.kinematics import wrap_angle
+from hexa_gym.model.params import GRAVITY
 
 Array = NDArray[np.float64]
 
 GRAVITY_M_S2 = GRAVITY
-"""Gravity in m/s^2: :data:`hexa_gym.params.GRAVITY` (this name is kept for the plots)."""
+"""Gravity in m/s^2: :data:`hexa_gym.model.params.GRAVITY` (this name is kept for the plots)."""
 LIFTOFF_Z_M = 0.15
 """Height (m) above which a flight that started on the ground (z = 0.1 m) counts as airborne."""
 

@@ -3,7 +3,7 @@
 Each function returns one full-length :class:`~hexa_gym.evaluation.scenario.Scenario` (the paper's
 timings; :meth:`~hexa_gym.evaluation.scenario.Scenario.scaled` gives the short versions).
 :func:`realistic` repeats a case with ``SensorNoise(preset="rotors")`` (RotorS odometry: 1 cm,
-0.017 rad, 0.01 m/s, 0.01 rad/s, 100 Hz; :mod:`hexa_gym.sensing`) outermost.
+0.017 rad, 0.01 m/s, 0.01 rad/s, 100 Hz; :mod:`hexa_gym.disturbances.sensing`) outermost.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import numpy as np
 from hexa_gym.evaluation.claims import PaperClaim
 from hexa_gym.evaluation.flight import STRESS_F_T_HZ, PaperFlight, flyable_frequency
 from hexa_gym.evaluation.scenario import Scenario, WrapperSpec
-from hexa_gym.params import GROUND_CLEARANCE
-from hexa_gym.trajectories import SetPoint
+from hexa_gym.model.params import GROUND_CLEARANCE
+from hexa_gym.task.trajectories import SetPoint
 from hexa_gym.wrappers import Payload, SensorNoise, WindBlow, WindShear
 from hexa_gym.wrappers.base import Array
 from hexa_gym.wrappers.schedules import wind_shear_force

@@ -11,7 +11,7 @@ name                policy
 ==================  ==========================================================================
 
 Knowledge of the sensor: where the scenario's env has a ``SensorNoise`` wrapper, every policy is
-told its :class:`~hexa_gym.sensing.SensingModel` (as a datasheet would), never the disturbance:
+told its :class:`~hexa_gym.disturbances.sensing.SensingModel` (as a datasheet would), never the disturbance:
 the ADRCs get eps from :meth:`ADRCPolicy.from_env_for_sensing`, SMC its boundary layer from
 :meth:`SMCPolicy.from_env_for_sensing`; PD has no noise-relevant parameter (its gains are the
 ADRC's). With perfect sensing every policy keeps its defaults.
@@ -25,10 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from hexa_gym.params import DEFAULT_PHYSICS_HZ
+from hexa_gym.model.params import DEFAULT_PHYSICS_HZ
 
 PHYSICS_HZ = DEFAULT_PHYSICS_HZ
-"""Physics rate of every run, Hz: the env's default (:data:`hexa_gym.params.DEFAULT_PHYSICS_HZ`)."""
+"""Physics rate of every run, Hz: the env's default (:data:`hexa_gym.model.params.DEFAULT_PHYSICS_HZ`)."""
 
 
 @dataclass(frozen=True)
@@ -56,7 +56,7 @@ class PolicyUnavailable(RuntimeError):
 
 
 def sensing_model_of(env: Any) -> Any:
-    """The :class:`~hexa_gym.sensing.SensingModel` of the outermost ``SensorNoise`` in ``env``'s
+    """The :class:`~hexa_gym.disturbances.sensing.SensingModel` of the outermost ``SensorNoise`` in ``env``'s
     wrapper chain, or ``None`` when there is none or it is ideal."""
     from hexa_gym.wrappers import SensorNoise
 

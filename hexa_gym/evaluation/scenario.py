@@ -7,8 +7,8 @@ version of the same case for tests by one rule, applied to every time in it:
   the time the observer enters the feedback are multiplied by ``time_scale``;
 * so is every time argument of every wrapper (:data:`TIME_ARGUMENTS`: ``start``, ``duration``,
   ``period``), given or left at its default: eq. 41's square waves switch ``1 / time_scale`` times as often;
-* so are the task's transition times (a :class:`~hexa_gym.trajectories.SetPoint`'s ``t0`` and
-  ``duration``; a :class:`~hexa_gym.trajectories.Hover` has none). A task of another type scales by
+* so are the task's transition times (a :class:`~hexa_gym.task.trajectories.SetPoint`'s ``t0`` and
+  ``duration``; a :class:`~hexa_gym.task.trajectories.Hover` has none). A task of another type scales by
   its own ``scaled(time_scale)`` method: the only one is the tracking flight,
   :meth:`PaperFlight.scaled <hexa_gym.evaluation.flight.PaperFlight.scaled>`, whose lemniscate also
   shrinks by ``time_scale ** 2`` so that its peak acceleration stays what the airframe can fly.
@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from hexa_gym.trajectories import Hover, SetPoint, Trajectory
+from hexa_gym.task.trajectories import Hover, SetPoint, Trajectory
 
 if TYPE_CHECKING:
     from hexa_gym.evaluation.claims import PaperClaim
@@ -135,7 +135,7 @@ class Scenario:
         The paper's numbers against which ours are judged in the report
         (:class:`~hexa_gym.evaluation.claims.PaperClaim`).
     sensing:
-        Name of the :meth:`SensingModel.preset <hexa_gym.sensing.SensingModel.preset>` the
+        Name of the :meth:`SensingModel.preset <hexa_gym.disturbances.sensing.SensingModel.preset>` the
         scenario's ``SensorNoise`` applies (``None``: perfect sensing, or the wrapper's defaults).
     paper_case:
         For a case that repeats a paper case under realistic sensing, the name of that case.

@@ -22,7 +22,7 @@ import numpy as np
 from gymnasium.wrappers import RecordVideo
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.kinematics import rot_x, rot_z
+from hexa_gym.model.kinematics import rot_x, rot_z
 
 CAMERA = {"distance_m": 2.0, "yaw_deg": 45.0, "pitch_deg": -25.0, "fov_deg": 60.0, "near_m": 0.05, "far_m": 50.0,
           "width_px": 320, "height_px": 240}  # fmt: skip

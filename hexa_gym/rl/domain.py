@@ -3,7 +3,7 @@
 The tasks are drawn from the env's ``np_random`` at reset, so a seed fixes them. The batched twin for the vector
 engine is :func:`draw_hover_task` as the sampler of :class:`~hexa_gym.vector.tasks.HoverSetPointsVectorEnv`. The
 random wind and payload episodes of the training distribution are a disturbance wrapper like the others:
-:class:`hexa_gym.wrappers.RandomWindAndPayload` and :class:`hexa_gym.vector.wrappers.VectorRandomWindAndPayload`
+:class:`hexa_gym.wrappers.RandomWindAndPayload` and :class:`hexa_gym.wrappers.vector.VectorRandomWindAndPayload`
 (re-exported here).
 """
 
@@ -16,11 +16,11 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.params import GROUND_CLEARANCE
-from hexa_gym.trajectories import Hover, Lemniscate, SetPoint
+from hexa_gym.model.params import GROUND_CLEARANCE
+from hexa_gym.task.trajectories import Hover, Lemniscate, SetPoint
 from hexa_gym.validation import check_range, check_vector3
-from hexa_gym.vector.wrappers.random_wind import VectorRandomWindAndPayload
 from hexa_gym.wrappers.random_wind import RandomWindAndPayload, WindPayloadEpisode, wind_payload_force
+from hexa_gym.wrappers.vector.random_wind import VectorRandomWindAndPayload
 
 Array = NDArray[np.float64]
 
@@ -112,8 +112,8 @@ def draw_training_task(rng: np.random.Generator) -> tuple[Any, str | dict[str, A
 
     - ``hover``: :func:`draw_hover_task` (a set point, a start up to 0.3 m away);
     - ``takeoff``: from the ground below a random set point, a minimum-jerk climb
-      (:class:`~hexa_gym.trajectories.SetPoint`) of 3-6 s starting at 0-1 s, as the paper's cases take off;
-    - ``lemniscate``: eq. 40 (:class:`~hexa_gym.trajectories.Lemniscate`) with half-width 0.3-1.4 m, a peak
+      (:class:`~hexa_gym.task.trajectories.SetPoint`) of 3-6 s starting at 0-1 s, as the paper's cases take off;
+    - ``lemniscate``: eq. 40 (:class:`~hexa_gym.task.trajectories.Lemniscate`) with half-width 0.3-1.4 m, a peak
       acceleration of 0.2-1.2 m/s^2 (flyable, NOTES E8), climb -0.1..0.2 m/s, a 0.5-2 s smooth start, from the
       air at its start point.
     """

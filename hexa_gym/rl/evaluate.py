@@ -16,8 +16,8 @@ import numpy as np
 
 from hexa_gym.evaluation import RunLog, Scenario, fly, make_env
 from hexa_gym.evaluation.scenarios import WrapperSpec
-from hexa_gym.params import DEFAULT_CONTROL_HZ
-from hexa_gym.trajectories import Hover
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ
+from hexa_gym.task.trajectories import Hover
 
 HELDOUT_SEED0 = 10_000
 """First seed of the held-out episodes (training uses 0-1999, validation 5000 on)."""

@@ -17,12 +17,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.allocation import Allocator
-from hexa_gym.observation import EULER
-from hexa_gym.params import DEFAULT_CONTROL_HZ
-from hexa_gym.policy_io import observation_batch
+from hexa_gym.controllers.policy_io import observation_batch
+from hexa_gym.model.allocation import Allocator
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ
 from hexa_gym.rl.features import applied_residual, leaky_integral, residual_features, residual_speeds
 from hexa_gym.rl.residual import N_FEATURES, ResidualConfig
+from hexa_gym.task.observation import EULER
 
 Array = NDArray[np.float64]
 

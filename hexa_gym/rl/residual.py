@@ -31,8 +31,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.allocation import Allocator
-from hexa_gym.observation import OBS_SIZE, split_observation
+from hexa_gym.model.allocation import Allocator
 from hexa_gym.rl.features import (
     N_FEATURES,
     applied_residual,
@@ -40,6 +39,7 @@ from hexa_gym.rl.features import (
     residual_features,
     residual_speeds,
 )
+from hexa_gym.task.observation import OBS_SIZE, split_observation
 
 Array = NDArray[np.float64]
 
@@ -197,7 +197,7 @@ class ResidualActionWrapper(gym.Wrapper):
     Parameters
     ----------
     env:
-        An env in ``action_mode="speeds"`` whose observation follows :mod:`hexa_gym.observation`
+        An env in ``action_mode="speeds"`` whose observation follows :mod:`hexa_gym.task.observation`
         (``TiltedHexarotor-v0``, possibly under disturbance wrappers).
     base:
         Any policy with the SB3 ``predict`` signature returning rotor speeds (``PDPolicy``,

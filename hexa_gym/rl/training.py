@@ -100,7 +100,7 @@ def make_vector_randomized_env(num_envs: int, randomize: bool = True) -> Any:
     with the same ranges; each vehicle also draws its own task (hover, take-off or lemniscate).
     """
     from hexa_gym.vector.tasks import PerVehicleTaskVectorEnv
-    from hexa_gym.vector.wrappers import (
+    from hexa_gym.wrappers.vector import (
         VectorDrydenWind,
         VectorParameterRandomization,
         VectorRandomWindAndPayload,

@@ -1,7 +1,7 @@
 """Optional numba kernel of :func:`hexa_gym.vector.engine.control_step`: the same kernels, compiled, one loop.
 
-It compiles the very functions the numpy path calls (:mod:`hexa_gym.motor`, :mod:`hexa_gym.kinematics`,
-:mod:`hexa_gym.dynamics`) with ``numba.njit`` and runs them per vehicle in one compiled loop, so no formula is
+It compiles the very functions the numpy path calls (:mod:`hexa_gym.model.motor`, :mod:`hexa_gym.model.kinematics`,
+:mod:`hexa_gym.model.dynamics`) with ``numba.njit`` and runs them per vehicle in one compiled loop, so no formula is
 written a second time; only the loop order differs (vehicle by vehicle instead of array by array). Compiled on
 first use and cached on disk (``cache=True``); importing this module fails without numba, and the engine then
 uses numpy.
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from hexa_gym import dynamics, kinematics, motor
+from hexa_gym.model import dynamics, kinematics, motor
 
 _lag = numba.njit(motor.first_order_lag, cache=True)
 _thrust = numba.njit(motor.rotor_thrust, cache=True)

@@ -5,13 +5,13 @@ With numba installed, :func:`control_step` can instead run the same kernels comp
 of compilation on first use (0.1 s once cached on disk).
 
 State arrays are component-first, shape (k, N), so that unpacking gives one (N,) array per component and
-the component kernels of :mod:`hexa_gym.kinematics`, :mod:`hexa_gym.dynamics` and :mod:`hexa_gym.motor`
+the component kernels of :mod:`hexa_gym.model.kinematics`, :mod:`hexa_gym.model.dynamics` and :mod:`hexa_gym.model.motor`
 run unchanged on a batch.
 
 Integration: semi-implicit (symplectic) Euler at the physics rate, as Bullet integrates a free base
 (``btMultiBody``): forces and the gyroscopic term at the current state give the accelerations; velocities are
 stepped first, then the position with the new velocity and the attitude by the exact rotation
-``q <- q exp(omega_b dt / 2)`` with the new body rates (:func:`hexa_gym.kinematics.integrate_quaternion`).
+``q <- q exp(omega_b dt / 2)`` with the new body rates (:func:`hexa_gym.model.kinematics.integrate_quaternion`).
 The rotor speeds step before the forces, with the exact first-order lag, as in the PyBullet env.
 
 Ground: the plane z = 0 is a rule, not a contact solver: a body whose centre of mass falls below
@@ -26,10 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.dynamics import rigid_body_accelerations, semi_implicit_euler
-from hexa_gym.envs.initial_state import GROUND_CLEARANCE
-from hexa_gym.kinematics import integrate_quaternion, matrix_from_quaternion, rotate
-from hexa_gym.motor import first_order_lag, lag_decay, rotor_thrust
+from hexa_gym.model.dynamics import rigid_body_accelerations, semi_implicit_euler
+from hexa_gym.model.kinematics import integrate_quaternion, matrix_from_quaternion, rotate
+from hexa_gym.model.motor import first_order_lag, lag_decay, rotor_thrust
+from hexa_gym.task.initial_state import GROUND_CLEARANCE
 
 Array = NDArray[np.float64]
 

@@ -18,19 +18,19 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.allocation import Allocator
-from hexa_gym.envs.reward import RewardWeights, tracking_reward
-from hexa_gym.envs.termination import NUMERICAL, REASONS, crash_codes, crash_flags
-from hexa_gym.kinematics import (
+from hexa_gym.model.allocation import Allocator
+from hexa_gym.model.kinematics import (
     euler_rates_from_body_components,
 )
-from hexa_gym.motor import motor_decays
-from hexa_gym.observation import OBS_SIZE
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.motor import motor_decays
+from hexa_gym.model.params import HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT
-from hexa_gym.trajectories import Trajectory
+from hexa_gym.task.episodes import TaskSampler, VehicleTasks
+from hexa_gym.task.observation import OBS_SIZE
+from hexa_gym.task.reward import RewardWeights, tracking_reward
+from hexa_gym.task.termination import NUMERICAL, REASONS, crash_codes, crash_flags
+from hexa_gym.task.trajectories import Trajectory
 from hexa_gym.vector.engine import HAVE_NUMBA, BatchModel, BatchState, control_step
-from hexa_gym.vector.episodes import TaskSampler, VehicleTasks
 from hexa_gym.vector.params import BatchParams, allocation_matrices
 from hexa_gym.vector.protocol import BatchedProtocol
 
@@ -51,7 +51,7 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
 
     Per-vehicle tasks: ``task_sampler(rng) -> (task, initial_state)`` (instead of ``task`` and
     ``initial_state``) is called at every reset of vehicle ``i``, autoresets included, with ``np_randoms[i]``
-    and gives that vehicle's task and start for its new episode (:mod:`hexa_gym.vector.episodes`);
+    and gives that vehicle's task and start for its new episode (:mod:`hexa_gym.task.episodes`);
     ``init_noise`` then perturbs that start. ``tasks`` lists each vehicle's current task.
 
     Observations ``(N, 30)``, actions ``(N, 6)``, rewards, terminations and truncations ``(N,)``.

@@ -1,6 +1,6 @@
 """Per-vehicle true parameters of the vector engine, held as arrays.
 
-:class:`BatchParams` is the batched form of :class:`~hexa_gym.params.HexarotorParams`: one entry per
+:class:`BatchParams` is the batched form of :class:`~hexa_gym.model.params.HexarotorParams`: one entry per
 vehicle for every field the engine simulates (mass, inertia, arm length, tilt, ``k_f``, ``sigma``, motor
 lags). Every vehicle is validated by building its :class:`HexarotorParams` (one validation rule).
 """
@@ -14,8 +14,8 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.allocation import allocation_matrix, tilted_rotor_geometry
-from hexa_gym.params import GRAVITY, HexarotorParams
+from hexa_gym.model.allocation import allocation_matrix, tilted_rotor_geometry
+from hexa_gym.model.params import GRAVITY, HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -131,7 +131,7 @@ class BatchParams:
 def allocation_matrices(batch: BatchParams) -> Array:
     """Per-vehicle allocation matrices ``F`` (thrusts N -> body wrench), shape (N, 6, n_rotors).
 
-    Built from the geometry (:func:`hexa_gym.allocation.allocation_matrix`), once per distinct airframe.
+    Built from the geometry (:func:`hexa_gym.model.allocation.allocation_matrix`), once per distinct airframe.
     """
     cache: dict[tuple[float, float, float], Array] = {}
     out = np.empty((batch.num_envs, 6, batch.n_rotors))

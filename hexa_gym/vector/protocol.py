@@ -11,8 +11,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.kinematics import euler_from_matrix, euler_rates_from_body_components
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.kinematics import euler_from_matrix, euler_rates_from_body_components
+from hexa_gym.model.params import HexarotorParams
 from hexa_gym.protocol import State
 from hexa_gym.vector.params import BatchParams
 

@@ -2,15 +2,15 @@
 
 :class:`PerVehicleTaskVectorEnv` is :class:`~hexa_gym.vector.TiltedHexarotorVectorEnv` with its public
 ``task_sampler`` hook made the required second argument (``PerVehicleTaskVectorEnv(N, sampler)`` is
-``TiltedHexarotorVectorEnv(N, task_sampler=sampler)``); see :mod:`hexa_gym.vector.episodes` for the rules.
+``TiltedHexarotorVectorEnv(N, task_sampler=sampler)``); see :mod:`hexa_gym.task.episodes` for the rules.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from hexa_gym.task.episodes import TaskSampler
 from hexa_gym.vector.env import TiltedHexarotorVectorEnv
-from hexa_gym.vector.episodes import TaskSampler
 
 __all__ = ["PerVehicleTaskVectorEnv", "TaskSampler"]
 
@@ -23,7 +23,7 @@ class PerVehicleTaskVectorEnv(TiltedHexarotorVectorEnv):
     num_envs:
         Number of vehicles.
     sampler:
-        :data:`~hexa_gym.vector.episodes.TaskSampler`, called with ``np_randoms[i]`` at every reset of vehicle
+        :data:`~hexa_gym.task.episodes.TaskSampler`, called with ``np_randoms[i]`` at every reset of vehicle
         ``i`` (the env's ``task_sampler``).
     **kwargs:
         Those of :class:`TiltedHexarotorVectorEnv` except ``task``, ``initial_state`` and ``task_sampler``.

@@ -16,7 +16,7 @@ wrapper adds what it applied to ``info["disturbance"]`` (see :mod:`hexa_gym.wrap
     env = SensorNoise(env)                     # outermost: noise on what the policy sees
 """
 
-from hexa_gym.turbulence import DrydenGust, dryden_low_altitude
+from hexa_gym.disturbances.turbulence import DrydenGust, dryden_low_altitude
 from hexa_gym.wrappers.base import DisturbanceWrapper, WrenchWrapper, add_disturbance_info
 from hexa_gym.wrappers.dryden import DrydenWind
 from hexa_gym.wrappers.faults import MotorFault

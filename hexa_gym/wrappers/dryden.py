@@ -3,7 +3,7 @@
 Turbulence model
 ----------------
 The MIL-F-8785C low-altitude Dryden spectra, their shaping filters and the exact-discretised gust process
-(:class:`~hexa_gym.turbulence.DrydenGust`) live in :mod:`hexa_gym.turbulence`; this module adds the mean wind,
+(:class:`~hexa_gym.disturbances.turbulence.DrydenGust`) live in :mod:`hexa_gym.disturbances.turbulence`; this module adds the mean wind,
 the drag force and the wrapper. The white noise comes only from the wrapper's own generator (``rng``, 5 standard
 normals per step; see :mod:`hexa_gym.wrappers.base`).
 
@@ -31,8 +31,8 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike
 
+from hexa_gym.disturbances.turbulence import KNOT, DrydenGust, dryden_low_altitude
 from hexa_gym.protocol import State
-from hexa_gym.turbulence import KNOT, DrydenGust, dryden_low_altitude
 from hexa_gym.validation import as_real, check_flag, check_range, check_vector3
 from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
 
@@ -153,7 +153,7 @@ class DrydenWind(WrenchWrapper, gym.utils.RecordConstructorArgs):
     -------
     >>> import gymnasium as gym, hexa_gym
     >>> from hexa_gym.wrappers import DrydenWind
-    >>> from hexa_gym.turbulence import KNOT
+    >>> from hexa_gym.disturbances.turbulence import KNOT
     >>> env = DrydenWind(gym.make("TiltedHexarotor-v0"), w20=30 * KNOT)  # moderate: 30 kt at 20 ft
     >>> obs, info = env.reset(seed=3)     # the same seed gives the same gusts
     >>> small = DrydenWind(gym.make("TiltedHexarotor-v0"), area=(0.0015, 0.0015, 0.004))  # a 27 g quadrotor's areas

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.kinematics import euler_from_rotation, euler_rates_from_body_rates
+from hexa_gym.model.kinematics import euler_from_rotation, euler_rates_from_body_rates
 from hexa_gym.protocol import State
 from hexa_gym.validation import Array, check_vector3
 

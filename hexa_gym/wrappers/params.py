@@ -2,7 +2,7 @@
 
 The wrappers that read or change ``true_params`` (:class:`~hexa_gym.wrappers.PayloadMass`,
 :class:`~hexa_gym.wrappers.ParameterRandomization`) never require a
-:class:`~hexa_gym.params.HexarotorParams`. They state the fields they use and check them at
+:class:`~hexa_gym.model.params.HexarotorParams`. They state the fields they use and check them at
 construction (:func:`check_params_fields`); a new value is made with :func:`replace_fields`,
 which keeps the params' own type (a dataclass, frozen or not, a ``NamedTuple``, or any object
 that can be copied and have its attributes set). Fields and units:

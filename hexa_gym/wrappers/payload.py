@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.params import GRAVITY
+from hexa_gym.model.params import GRAVITY
 from hexa_gym.protocol import State
 from hexa_gym.validation import check_range, check_vector3
 from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
@@ -34,7 +34,7 @@ PARAMS_FIELDS = ("mass", "inertia")
 
 
 def gravity_of(params: Any) -> float:
-    """``params.g`` in m/s^2 if the params have it, else :data:`hexa_gym.params.GRAVITY`."""
+    """``params.g`` in m/s^2 if the params have it, else :data:`hexa_gym.model.params.GRAVITY`."""
     return float(getattr(params, "g", GRAVITY))
 
 
@@ -87,7 +87,7 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
 
     Needs ``sim_time``, ``set_external_wrench``, ``true_state``, ``true_params`` and
     ``set_true_params``; the params may be of any type with ``mass`` and ``inertia`` (and ``g``,
-    else :data:`hexa_gym.params.GRAVITY`), see :mod:`hexa_gym.wrappers.params`.
+    else :data:`hexa_gym.model.params.GRAVITY`), see :mod:`hexa_gym.wrappers.params`.
     source:
         Name of this wrapper's external-wrench source (default ``"PayloadMass"``).
 

@@ -5,7 +5,7 @@ draws, for each of the three disturbances, whether it is present, its amplitude,
 (:class:`WindPayloadEpisode`), and the force is :func:`wind_payload_force`, a sum of the schedules' own
 :func:`~hexa_gym.wrappers.schedules.wind_shear_force`, :func:`~hexa_gym.wrappers.schedules.wind_blow_force` and
 :func:`~hexa_gym.wrappers.schedules.payload_force`. The draws come from the wrapper's own stream
-(:mod:`hexa_gym.wrappers.base`); the batched twin is :class:`hexa_gym.vector.wrappers.VectorRandomWindAndPayload`.
+(:mod:`hexa_gym.wrappers.base`); the batched twin is :class:`hexa_gym.wrappers.vector.VectorRandomWindAndPayload`.
 """
 
 from __future__ import annotations

@@ -10,8 +10,8 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike
 
+from hexa_gym.disturbances.sensing import SensingModel
 from hexa_gym.protocol import ObservationLayout, has_member, protocol_chain
-from hexa_gym.sensing import SensingModel
 from hexa_gym.validation import check_range
 from hexa_gym.wrappers.base import Array, DisturbanceMixin, add_disturbance_info, check_env
 
@@ -43,7 +43,7 @@ def make_sensing_model(
         if given:
             raise ValueError(f"{which} sets every noise field; do not also pass {', '.join(given)}")
         if model is not None and not isinstance(model, SensingModel):
-            raise TypeError(f"model must be a hexa_gym.sensing.SensingModel, got {type(model).__name__}")
+            raise TypeError(f"model must be a hexa_gym.disturbances.sensing.SensingModel, got {type(model).__name__}")
         return model if model is not None else SensingModel.preset(preset)
     values = {
         "std_x1": DEFAULT_STD_X1,
@@ -147,7 +147,7 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
     after each multiple of ``1 / rate_hz`` s (counted from reset) and held until the next one;
     with ``delay_s`` the observation shows the measurement taken ``delay_s`` earlier (for the
     first ``delay_s`` after a reset it shows the reset measurement). A held measurement keeps
-    its noise. The model follows RotorS's odometry plugin (see :mod:`hexa_gym.sensing`).
+    its noise. The model follows RotorS's odometry plugin (see :mod:`hexa_gym.disturbances.sensing`).
 
     **Attitude noise is applied per Euler angle**: the noise is added to (phi, theta, psi)
     directly. RotorS applies it as a small body-frame rotation ``q * q(theta)``; near level
@@ -174,15 +174,15 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
     rate_hz:
         Measurement rate in Hz, at most the control rate; ``None`` (default): every step.
     model:
-        A :class:`hexa_gym.sensing.SensingModel` giving all of the above at once.
+        A :class:`hexa_gym.disturbances.sensing.SensingModel` giving all of the above at once.
     preset:
-        Name of a :meth:`SensingModel.preset <hexa_gym.sensing.SensingModel.preset>`
+        Name of a :meth:`SensingModel.preset <hexa_gym.disturbances.sensing.SensingModel.preset>`
         (``"ideal"``, ``"rotors"``, ``"mocap"``). ``model`` and ``preset`` exclude each other
         and the individual noise arguments.
     x1_indices, x2_indices:
         Where x1 and x2 are in the observation: slices or 6 indices each, (x, y, z, phi,
         theta, psi) and their rates. Default: the env's ``observation_layout`` (hexa_gym's
-        envs declare the 30-float layout of :mod:`hexa_gym.observation`); an env without one
+        envs declare the 30-float layout of :mod:`hexa_gym.task.observation`); an env without one
         must pass them.
     control_dt:
         Time between two ``step`` calls of the wrapped env, s, needed for ``delay_s`` and

@@ -1,7 +1,7 @@
 """The general wrench schedule: a force or wrench given as ``fn(t)``, ``fn(t, state)`` or a table of times.
 
 The pure pieces (:func:`accepts_state`, :func:`as_wrench`, :func:`checked_wrench`, :func:`table_wrench`,
-:func:`check_table`) are shared with the batched :class:`~hexa_gym.vector.wrappers.VectorWrenchSchedule`.
+:func:`check_table`) are shared with the batched :class:`~hexa_gym.wrappers.vector.VectorWrenchSchedule`.
 """
 
 from __future__ import annotations

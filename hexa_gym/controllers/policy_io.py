@@ -10,7 +10,7 @@ classical policies (:mod:`hexa_gym.controllers`) and :class:`hexa_gym.rl.Residua
 Example
 -------
 >>> import numpy as np
->>> from hexa_gym.policy_io import observation_batch
+>>> from hexa_gym.controllers.policy_io import observation_batch
 >>> batch, starts, single = observation_batch(np.zeros(30), episode_start=True)
 >>> batch.shape, starts.tolist(), single
 ((1, 30), [True], True)
@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.observation import FIELD_NAMES, OBS_SIZE
+from hexa_gym.task.observation import FIELD_NAMES, OBS_SIZE
 
 Array = NDArray[np.float64]
 
@@ -88,7 +88,7 @@ def observation_batch(
     Parameters
     ----------
     observation:
-        One observation, shape (30,), or a batch, shape (n_envs, 30), of real numbers (:mod:`hexa_gym.observation`).
+        One observation, shape (30,), or a batch, shape (n_envs, 30), of real numbers (:mod:`hexa_gym.task.observation`).
     episode_start:
         None, a bool, or shape (n_envs,) (a single observation takes one value only).
     limit:

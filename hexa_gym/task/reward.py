@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from hexa_gym.kinematics import wrap_angle
+from hexa_gym.model.kinematics import wrap_angle
 from hexa_gym.validation import real
 
 MAX_WEIGHT = 1e6
@@ -68,8 +68,8 @@ def tracking_reward(
     Parameters
     ----------
     obs:
-        The observation as a list of 30 floats (:mod:`hexa_gym.observation`); errors are reference minus
-        state, the angle errors wrapped to (-pi, pi] (:func:`hexa_gym.kinematics.wrap_angle`). For a batch of N, an array of shape (30, N).
+        The observation as a list of 30 floats (:mod:`hexa_gym.task.observation`); errors are reference minus
+        state, the angle errors wrapped to (-pi, pi] (:func:`hexa_gym.model.kinematics.wrap_angle`). For a batch of N, an array of shape (30, N).
     speeds:
         Actual rotor speeds in rad/s; ``u = (w - hover_speed) / omega_max``. For a batch, shape (n, N).
     crashed:

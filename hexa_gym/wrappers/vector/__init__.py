@@ -3,7 +3,7 @@
 Each wrapper is the batched twin of one in :mod:`hexa_gym.wrappers`, takes its arguments and calls the same
 pure functions for its physics (eqs. 41/42 and the payload force, ``randomize_params``, ``DrydenGust`` and
 ``drag_force``, the sensing model and measurement schedule); schedules of time are evaluated once per distinct
-vehicle time. Random draws follow the single-env rules (:mod:`hexa_gym.vector.wrappers.base`): one stream per
+vehicle time. Random draws follow the single-env rules (:mod:`hexa_gym.wrappers.vector.base`): one stream per
 vehicle and wrapper, derived from the seed and the wrapper's ``source`` name, so vehicle ``i`` of
 ``reset(seed=s)`` draws what the single-env twin draws on a single env reset with ``seed=s + i``, and adding or
 removing a wrapper leaves the others' draws bit-identical. The env's own generators are never drawn from.
@@ -12,12 +12,12 @@ Wrappers act on the vehicles that ``env.unwrapped.just_reset`` names after each 
 Gymnasium 1.x next-step autoreset resets vehicles inside ``step``).
 """
 
-from hexa_gym.vector.wrappers.airframe import VectorMotorFault, VectorParameterRandomization
-from hexa_gym.vector.wrappers.base import VectorDisturbance, per_vehicle_time
-from hexa_gym.vector.wrappers.dryden import VectorDrydenWind
-from hexa_gym.vector.wrappers.random_wind import VectorRandomWindAndPayload
-from hexa_gym.vector.wrappers.schedules import VectorPayload, VectorWindBlow, VectorWindShear, VectorWrenchSchedule
-from hexa_gym.vector.wrappers.sensing import VectorSensorNoise
+from hexa_gym.wrappers.vector.airframe import VectorMotorFault, VectorParameterRandomization
+from hexa_gym.wrappers.vector.base import VectorDisturbance, per_vehicle_time
+from hexa_gym.wrappers.vector.dryden import VectorDrydenWind
+from hexa_gym.wrappers.vector.random_wind import VectorRandomWindAndPayload
+from hexa_gym.wrappers.vector.schedules import VectorPayload, VectorWindBlow, VectorWindShear, VectorWrenchSchedule
+from hexa_gym.wrappers.vector.sensing import VectorSensorNoise
 
 __all__ = [
     "VectorDisturbance",

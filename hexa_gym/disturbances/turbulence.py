@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.linalg import expm
+from hexa_gym.model.linalg import expm
 from hexa_gym.validation import as_real, check_range, check_vector3
 
 Array = np.ndarray
@@ -147,7 +147,7 @@ class DrydenGust:
     any leading batch axis (``x`` of shape (5,) for one vehicle, (N, 5) for N): :meth:`initial_state` maps 5
     standard normals per vehicle to a stationary draw, :meth:`advance` steps ``x_{k+1} = A_d x_k + L_q w_k``
     with 5 new standard normals ``w_k`` per vehicle, :meth:`gust` is the output (u, v, w) in m/s. The
-    single-env :class:`DrydenWind` and the batched :class:`~hexa_gym.vector.wrappers.VectorDrydenWind` both
+    single-env :class:`DrydenWind` and the batched :class:`~hexa_gym.wrappers.vector.VectorDrydenWind` both
     call it. For one vehicle, :meth:`reset` and :meth:`step` hold the state and draw the normals from a
     generator (5 per call, in the order of the state).
     """

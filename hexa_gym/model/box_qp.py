@@ -1,4 +1,4 @@
-"""Exact solver of the box-constrained convex QP behind the saturated allocation (:mod:`hexa_gym.allocation`).
+"""Exact solver of the box-constrained convex QP behind the saturated allocation (:mod:`hexa_gym.model.allocation`).
 
 .. math::  \\min_{0 \\le x \\le x_{max}} \\; \\tfrac12 x^T H x - c^T x, \\qquad H \\succ 0
 
@@ -47,7 +47,7 @@ rotors, 7e9) each iteration solves its reduced systems instead."""
 class BoxQP:
     """``min 1/2 x^T H x - c^T x`` over ``0 <= x <= upper`` for a fixed ``H`` (n, n) and ``upper``.
 
-    ``H`` must be symmetric positive definite (not checked here: :class:`~hexa_gym.allocation.Allocator`
+    ``H`` must be symmetric positive definite (not checked here: :class:`~hexa_gym.model.allocation.Allocator`
     builds it). :meth:`solve` takes ``c`` of shape (n,) or (m, n).
 
     Example

@@ -13,7 +13,7 @@ what the env applies; the paper's ``tau_u`` in eq. 18 is ``Omega^T tau_u`` in ou
 ``M`` and ``C`` (eq. 18, :func:`euler_inertia_matrix`, :func:`coriolis_matrix`) are the reference, for any inertia
 tensor, and :func:`state_derivative` integrates them. For the airframe's diagonal inertia the terms the
 controllers use every step have component kernels (floats for one state, arrays (N,) for a batch, like those of
-:mod:`hexa_gym.kinematics`): :func:`wrench_from_acceleration` (``B2^-1 a``), :func:`acceleration_from_wrench`
+:mod:`hexa_gym.model.kinematics`): :func:`wrench_from_acceleration` (``B2^-1 a``), :func:`acceleration_from_wrench`
 (``B2 u``) and :func:`delta_1_components`. The matrix forms :func:`input_matrix`, :func:`input_matrix_inverse` and
 :func:`delta_1` are those kernels applied to the identity, so each formula is written once; the tests check the
 kernels against ``M`` and ``C``.
@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.kinematics import (
+from hexa_gym.model.kinematics import (
     euler_rate_matrix,
     euler_rate_matrix_dot,
     euler_sincos,
@@ -39,7 +39,7 @@ from hexa_gym.kinematics import (
     rotation_matrix,
     skew,
 )
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.params import HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -101,8 +101,8 @@ def wrench_from_acceleration(r: tuple, sc: tuple, a, mass, inertia) -> tuple:
     """``u = B2(eta)^-1 a = (m R_b^T a_p, I_b Omega a_eta)``: the body wrench (N, N m) for an acceleration ``a``.
 
     Component kernel (eq. 19 inverted, closed form): ``a`` is 6 entries (m/s^2, rad/s^2), ``r`` the 9 entries of
-    ``R_b`` (:func:`~hexa_gym.kinematics.matrix_from_sincos` of ``sc``) and ``sc``
-    :func:`~hexa_gym.kinematics.euler_sincos` of the attitude, all floats or all arrays of one shape; ``mass`` in kg,
+    ``R_b`` (:func:`~hexa_gym.model.kinematics.matrix_from_sincos` of ``sc``) and ``sc``
+    :func:`~hexa_gym.model.kinematics.euler_sincos` of the attitude, all floats or all arrays of one shape; ``mass`` in kg,
     ``inertia`` the diagonal ``(I_xx, I_yy, I_zz)`` in kg m^2. Returns 6 entries. Since
     ``M = Omega^T I_b Omega``, ``(M^-1 Omega^T)^-1 = I_b Omega``.
     """
@@ -134,7 +134,7 @@ def delta_1_components(sc: tuple, dphi, dtheta, dpsi, mass, inertia, g: float) -
 
     with ``w = Omega eta_dot`` and ``w_dot_0 = -I_b^-1 (w x I_b w)`` the body-rate acceleration at zero torque
     (:func:`rigid_body_accelerations` with no wrench; eq. 18 with ``u = 0``). Component kernel: ``sc`` from
-    :func:`~hexa_gym.kinematics.euler_sincos` and the Euler rates (rad/s) are floats or arrays of one shape; ``mass``
+    :func:`~hexa_gym.model.kinematics.euler_sincos` and the Euler rates (rad/s) are floats or arrays of one shape; ``mass``
     (kg) is passed through to :func:`rigid_body_accelerations` (the result does not depend on it). Returns 6 entries;
     the first three, ``-g e3``, are floats even for a batch (they broadcast).
     """
@@ -244,7 +244,7 @@ def hover_authority(params: HexarotorParams) -> Array:
     ``[0, k_f omega_max^2]`` (eqs. 38-39, no clipping). It is what a controller can ask for in one
     axis while holding hover (docs/paper-notes.md#e8, #e11).
     """
-    from hexa_gym.allocation import Allocator  # local import: keeps dynamics importable alone
+    from hexa_gym.model.allocation import Allocator  # local import: keeps dynamics importable alone
 
     alloc = Allocator(params)
     t_h = alloc.pinv @ hover_wrench(params)

@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.params import GROUND_CLEARANCE, HexarotorParams
-from hexa_gym.trajectories import Hover, Reference, sample_reference
+from hexa_gym.model.params import GROUND_CLEARANCE, HexarotorParams
+from hexa_gym.task.trajectories import Hover, Reference, sample_reference
 from hexa_gym.validation import positive, real_array
 
 Array = NDArray[np.float64]

@@ -13,10 +13,10 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym import feasibility
-from hexa_gym.feasibility import Feasibility  # re-exported: it used to live here
-from hexa_gym.kinematics import wrap_angle
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.kinematics import wrap_angle
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task import feasibility
+from hexa_gym.task.feasibility import Feasibility  # re-exported: it used to live here
 from hexa_gym.validation import (
     positive,
     real,
@@ -314,21 +314,21 @@ class Lemniscate:
     def end_time(self) -> float | None:
         return None if self.duration is None else self.t0 + self.duration
 
-    # The feasibility analysis lives in hexa_gym.feasibility; these methods are its short names.
+    # The feasibility analysis lives in hexa_gym.task.feasibility; these methods are its short names.
     def max_speed(self, n: int = 4096) -> float:
-        """Largest speed in m/s at full path speed: :func:`hexa_gym.feasibility.max_speed`."""
+        """Largest speed in m/s at full path speed: :func:`hexa_gym.task.feasibility.max_speed`."""
         return feasibility.max_speed(self, n)
 
     def max_acceleration(self, n: int = 4096) -> float:
-        """Largest horizontal acceleration in m/s^2 at full path speed: :func:`hexa_gym.feasibility.max_acceleration`."""
+        """Largest horizontal acceleration in m/s^2 at full path speed: :func:`hexa_gym.task.feasibility.max_acceleration`."""
         return feasibility.max_acceleration(self, n)
 
     def feasibility(self, params: HexarotorParams | None = None) -> Feasibility:
-        """Peak acceleration against the airframe's authority: :func:`hexa_gym.feasibility.lemniscate_feasibility`."""
+        """Peak acceleration against the airframe's authority: :func:`hexa_gym.task.feasibility.lemniscate_feasibility`."""
         return feasibility.lemniscate_feasibility(self, params)
 
     def check_feasible(self, params: HexarotorParams | None = None) -> None:
-        """``ValueError`` if the airframe cannot fly it: :func:`hexa_gym.feasibility.check_lemniscate_feasible`."""
+        """``ValueError`` if the airframe cannot fly it: :func:`hexa_gym.task.feasibility.check_lemniscate_feasible`."""
         feasibility.check_lemniscate_feasible(self, params)
 
     def __repr__(self) -> str:

@@ -11,10 +11,10 @@ from gymnasium import spaces
 from gymnasium.vector import VectorEnv
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym.disturbances.sensing import SensingModel
 from hexa_gym.protocol import ObservationLayout
-from hexa_gym.sensing import SensingModel
-from hexa_gym.vector.wrappers.base import Array, VectorDisturbance
 from hexa_gym.wrappers.sensing import make_sensing_model, measurement_due, next_sample_s, sensor_offset
+from hexa_gym.wrappers.vector.base import Array, VectorDisturbance
 
 _NOISE_FIELDS = ("std_x1", "std_x2", "bias_x1", "bias_x2", "uniform_x1", "uniform_x2")
 
@@ -83,7 +83,7 @@ class VectorSensorNoise(VectorDisturbance):
     ``x1_indices``, ``x2_indices``, ``control_dt``, ``source``; see there for units and defaults) and, per
     vehicle, the same measurements: the wrapper calls the single one's pure functions
     (:func:`~hexa_gym.wrappers.sensing.make_sensing_model`, ``measurement_due``, ``next_sample_s``,
-    ``sensor_offset``) and vehicle ``i`` draws from its own stream (:mod:`hexa_gym.vector.wrappers.base`).
+    ``sensor_offset``) and vehicle ``i`` draws from its own stream (:mod:`hexa_gym.wrappers.vector.base`).
     Batched extras: a noise field may be an (N, 6) array and ``model`` a sequence of N models (one per
     vehicle; all share ``delay_s`` and ``rate_hz``). Vehicles whose model has no random noise draw nothing.
 

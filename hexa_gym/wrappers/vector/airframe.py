@@ -10,16 +10,16 @@ from gymnasium.vector import VectorEnv
 from numpy.typing import NDArray
 
 from hexa_gym.validation import integer
-from hexa_gym.vector.wrappers.base import Array, VectorDisturbance
 from hexa_gym.wrappers.base import check_finite, check_nonnegative
 from hexa_gym.wrappers.randomization import check_randomizable, randomize_params, relative_ranges
+from hexa_gym.wrappers.vector.base import Array, VectorDisturbance
 
 
 class VectorParameterRandomization(VectorDisturbance):
     """At every vehicle's reset, draw its true params (the batched :class:`~hexa_gym.wrappers.ParameterRandomization`).
 
     Vehicle ``i`` draws with :func:`~hexa_gym.wrappers.randomization.randomize_params` from its own stream of
-    this wrapper (see :mod:`hexa_gym.vector.wrappers.base`), around the params its resets restore; the
+    this wrapper (see :mod:`hexa_gym.wrappers.vector.base`), around the params its resets restore; the
     arguments are the relative half-widths of the single-env wrapper, checked as there for every vehicle.
     ``factors`` holds each vehicle's latest factors (a dict per vehicle).
     """

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hexa_gym.params import GROUND_CLEARANCE
+from hexa_gym.model.params import GROUND_CLEARANCE
 
 TAKE_OFF_HEIGHT = GROUND_CLEARANCE + 0.1
 """Height in m of the centre of mass above which the vehicle counts as airborne."""

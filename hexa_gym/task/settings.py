@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.envs.reward import RewardWeights
-from hexa_gym.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ
+from hexa_gym.task.reward import RewardWeights
 from hexa_gym.validation import integer, real, real_array
 
 MAX_PHYSICS_HZ = 10_000

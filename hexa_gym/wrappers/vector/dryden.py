@@ -1,6 +1,6 @@
 """Dryden turbulence plus mean wind as drag on every vehicle: the batched :class:`~hexa_gym.wrappers.DrydenWind`.
 
-The filters of all vehicles step as one array (:class:`~hexa_gym.turbulence.DrydenGust`'s kernel, the one
+The filters of all vehicles step as one array (:class:`~hexa_gym.disturbances.turbulence.DrydenGust`'s kernel, the one
 the single-env wrapper calls). The white noise stays per vehicle: vehicle ``i`` reads its standard normals from
 its own stream of this wrapper, in blocks (:class:`VehicleNormals`), in the order a single env draws them.
 """
@@ -13,9 +13,9 @@ import numpy as np
 from gymnasium.vector import VectorEnv
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.turbulence import GUST_STATES, KNOT, DrydenGust
-from hexa_gym.vector.wrappers.base import Array, VectorDisturbance
+from hexa_gym.disturbances.turbulence import GUST_STATES, KNOT, DrydenGust
 from hexa_gym.wrappers.dryden import AIR_DENSITY, DEFAULT_DRAG_COEFFICIENTS, drag_force, dryden_setup
+from hexa_gym.wrappers.vector.base import Array, VectorDisturbance
 
 NORMALS_BLOCK = 64
 """Rows of ``width`` standard normals drawn at once from a vehicle's stream by :class:`VehicleNormals`."""
@@ -58,7 +58,7 @@ class VectorDrydenWind(VectorDisturbance):
 
     Arguments are the single-env wrapper's (``area`` and ``drag_coefficients`` included; its defaults belong
     to hexa_gym's 2.1 kg airframe), checked by the same :func:`~hexa_gym.wrappers.dryden.dryden_setup`. One
-    :class:`~hexa_gym.turbulence.DrydenGust` steps the filter states of all vehicles, (N, 5), as one array;
+    :class:`~hexa_gym.disturbances.turbulence.DrydenGust` steps the filter states of all vehicles, (N, 5), as one array;
     vehicle ``i`` draws its noise from its own stream of this wrapper, so vehicle ``i`` of ``reset(seed=s)``
     gets the gusts of a single env reset with ``seed=s + i``. The drag is array code too. ``gust_uvw`` (N, 3)
     and ``wind_world`` (N, 3) are the latest gust (u, v, w axes) and wind (world), m/s.

@@ -2,15 +2,15 @@
 
 The lemniscate of eq. 40 at the paper's ``f_t = 0.5`` Hz and ``a = 1.4`` m asks about 41 m/s^2 sideways,
 while the tilted rotors give at most ``g tan(alpha)`` (3.6 m/s^2 at 20 deg) at zero roll/pitch, and
-1.8 m/s^2 in the weakest body direction (:func:`hexa_gym.dynamics.hover_authority`; see
+1.8 m/s^2 in the weakest body direction (:func:`hexa_gym.model.dynamics.hover_authority`; see
 [paper notes, E8](../../paper-notes.md#e8)). These functions sample one period of the path at full speed
-and compare. :class:`hexa_gym.trajectories.Lemniscate` exposes them as ``max_speed()``,
+and compare. :class:`hexa_gym.task.trajectories.Lemniscate` exposes them as ``max_speed()``,
 ``max_acceleration()``, ``feasibility()`` and ``check_feasible()``.
 
 Example
 -------
->>> from hexa_gym.trajectories import Lemniscate
->>> from hexa_gym.feasibility import lemniscate_feasibility
+>>> from hexa_gym.task.trajectories import Lemniscate
+>>> from hexa_gym.task.feasibility import lemniscate_feasibility
 >>> lemniscate_feasibility(Lemniscate(f_t=0.5)).feasible
 False
 >>> lemniscate_feasibility(Lemniscate(f_t=0.08)).feasible
@@ -24,11 +24,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hexa_gym.dynamics import hover_authority, lateral_acceleration_limit
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.dynamics import hover_authority, lateral_acceleration_limit
+from hexa_gym.model.params import HexarotorParams
 
 if TYPE_CHECKING:
-    from hexa_gym.trajectories import Lemniscate
+    from hexa_gym.task.trajectories import Lemniscate
 
 
 @dataclass(frozen=True)
@@ -62,7 +62,7 @@ def lemniscate_feasibility(lem: Lemniscate, params: HexarotorParams | None = Non
     """Compare :func:`max_acceleration` with what the airframe gives at zero roll/pitch (docs/paper-notes.md#e8).
 
     The bound is ``g tan(alpha)`` (3.6 m/s^2 at 20 deg); the weakest body direction gives the
-    smaller :func:`hexa_gym.dynamics.hover_authority` over the mass (1.8 m/s^2). The trajectory
+    smaller :func:`hexa_gym.model.dynamics.hover_authority` over the mass (1.8 m/s^2). The trajectory
     is called feasible when its peak is below the weakest-direction figure.
     """
     params = HexarotorParams() if params is None else params

@@ -17,10 +17,10 @@ import numpy as np
 from gymnasium.vector import VectorEnv
 
 from hexa_gym.protocol import State
-from hexa_gym.vector.wrappers.base import Array, VectorDisturbance, per_vehicle_time
 from hexa_gym.wrappers import payload_force, wind_blow_force, wind_shear_force
 from hexa_gym.wrappers.base import MAX_FORCE_N, MAX_TORQUE_NM, check_finite
 from hexa_gym.wrappers.schedules import DEFAULT_PERIOD_S, check_period, check_window
+from hexa_gym.wrappers.vector.base import Array, VectorDisturbance, per_vehicle_time
 from hexa_gym.wrappers.wrench_schedule import WrenchFunction, accepts_state, check_table, checked_wrench, table_wrench
 
 

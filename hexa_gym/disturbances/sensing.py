@@ -95,7 +95,7 @@ class SensingModel:
 
     Example
     -------
-    >>> from hexa_gym.sensing import SensingModel
+    >>> from hexa_gym.disturbances.sensing import SensingModel
     >>> m = SensingModel.preset("rotors")
     >>> float(m.std_x1[0])             # position std, m
     0.01

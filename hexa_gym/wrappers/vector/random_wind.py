@@ -7,13 +7,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.vector.wrappers.base import VectorDisturbance
 from hexa_gym.wrappers.random_wind import WindPayloadEpisode, check_wind_payload, wind_payload_force
+from hexa_gym.wrappers.vector.base import VectorDisturbance
 
 
 class VectorRandomWindAndPayload(VectorDisturbance):
     """The batched :class:`~hexa_gym.wrappers.RandomWindAndPayload` (same arguments): each vehicle draws its own
-    episode at its reset, from its own stream of this wrapper (:mod:`hexa_gym.vector.wrappers.base`), and feels
+    episode at its reset, from its own stream of this wrapper (:mod:`hexa_gym.wrappers.vector.base`), and feels
     :func:`~hexa_gym.wrappers.random_wind.wind_payload_force` at its own ``sim_time``, so vehicle ``i`` of
     ``reset(seed=s)`` feels what a single env reset with ``seed=s + i`` feels."""
 

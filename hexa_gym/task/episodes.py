@@ -4,7 +4,7 @@ Either one ``task`` and one ``initial_state`` for every vehicle (sampled once pe
 ``task_sampler`` (:data:`TaskSampler`): called at every reset of vehicle ``i`` (``reset`` or next-step autoreset)
 with that vehicle's generator ``np_randoms[i]``, it returns the task and start spec of its new episode
 (randomized training, the batched twin of :class:`~hexa_gym.rl.domain.RandomHoverTask`). A per-vehicle
-:class:`~hexa_gym.trajectories.Hover` (and any task past its ``end_time``, if it has one) is sampled once; other
+:class:`~hexa_gym.task.trajectories.Hover` (and any task past its ``end_time``, if it has one) is sampled once; other
 tasks are sampled at every control step of their vehicle.
 """
 
@@ -17,14 +17,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.envs import initial_state as start
-from hexa_gym.kinematics import body_rates_from_euler_rates, quaternion_from_euler
-from hexa_gym.trajectories import Hover, Trajectory, reference_vector
+from hexa_gym.model.kinematics import body_rates_from_euler_rates, quaternion_from_euler
+from hexa_gym.task import initial_state as start
+from hexa_gym.task.trajectories import Hover, Trajectory, reference_vector
 
 Array = NDArray[np.float64]
 
 TaskSampler = Callable[[np.random.Generator], tuple[Trajectory, "str | dict[str, Any]"]]
-"""``sampler(rng) -> (task, initial_state)``: any :class:`~hexa_gym.trajectories.Trajectory` and an
+"""``sampler(rng) -> (task, initial_state)``: any :class:`~hexa_gym.task.trajectories.Trajectory` and an
 ``initial_state`` spec of the single env (``"air"``, ``"ground"`` or a dict)."""
 
 

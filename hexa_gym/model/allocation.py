@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.box_qp import BoxQP, box_least_squares, brute_force_box_least_squares  # noqa: F401 (importable from here)
-from hexa_gym.kinematics import rot_x, rot_z
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.box_qp import BoxQP, box_least_squares, brute_force_box_least_squares  # noqa: F401 (importable from here)
+from hexa_gym.model.kinematics import rot_x, rot_z
+from hexa_gym.model.params import HexarotorParams
 
 Array = NDArray[np.float64]
 
@@ -161,7 +161,7 @@ class Allocator:
     .. math:: \\min_{0 \\le f \\le T_{max}} \\; \\| W N^{-1} (F f - u) \\|^2
 
     (``N`` normalises forces by ``m g`` and torques by ``m g L``, ``W = diag(priority)``,
-    :data:`DEFAULT_PRIORITY`), solved exactly by :class:`~hexa_gym.box_qp.BoxQP`. Clipping each rotor
+    :data:`DEFAULT_PRIORITY`), solved exactly by :class:`~hexa_gym.model.box_qp.BoxQP`. Clipping each rotor
     on its own instead (eq. 39) distorts the wrench: a roll request that drives one rotor below
     zero also adds a net upward force. Both one wrench (6,) and a batch (m, 6) are accepted.
 
@@ -170,7 +170,7 @@ class Allocator:
 
     Example
     -------
-    >>> from hexa_gym.params import HexarotorParams
+    >>> from hexa_gym.model.params import HexarotorParams
     >>> alloc = Allocator(HexarotorParams())
     >>> result = alloc.wrench_to_speeds([0, 0, 2.1 * 9.81, 0, 0, 0])
     >>> round(float(result.speeds[0]), 1)

@@ -17,8 +17,8 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from hexa_gym.allocation import Allocator
-from hexa_gym.params import HexarotorParams
+from hexa_gym.model.allocation import Allocator
+from hexa_gym.model.params import HexarotorParams
 
 
 def action_space(params: HexarotorParams, mode: str) -> spaces.Box:
@@ -64,7 +64,7 @@ def rotor_commands(
 
     ``"speeds"``: the commands are the action clipped to ``[0, omega_max]`` rad/s, ``n_clipped`` the entries
     changed. ``"wrench"``: the wrench is clipped to ``wrench_box`` (per axis ``(low, high)``, N and N m) and
-    allocated by ``allocator`` (prioritised, saturation-aware; :mod:`hexa_gym.allocation`); ``n_clipped`` counts
+    allocated by ``allocator`` (prioritised, saturation-aware; :mod:`hexa_gym.model.allocation`); ``n_clipped`` counts
     the rotors at a limit. ``saturated`` is the bool mask of rotors whose command sits at 0 or ``omega_max``,
     or None when none does (the common case: no array is built).
     """

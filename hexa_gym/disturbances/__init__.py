@@ -1,0 +1,1 @@
+"""Each disturbance written once, engine-free: turbulence spectra, sensing models, wind and payload schedules."""

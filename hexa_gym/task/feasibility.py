@@ -3,7 +3,7 @@
 The lemniscate of eq. 40 at the paper's ``f_t = 0.5`` Hz and ``a = 1.4`` m asks about 41 m/s^2 sideways,
 while the tilted rotors give at most ``g tan(alpha)`` (3.6 m/s^2 at 20 deg) at zero roll/pitch, and
 1.8 m/s^2 in the weakest body direction (:func:`hexa_gym.model.dynamics.hover_authority`; see
-[paper notes, E8](../../paper-notes.md#e8)). These functions sample one period of the path at full speed
+[paper notes, E8](../../../paper-notes.md#e8)). These functions sample one period of the path at full speed
 and compare. :class:`hexa_gym.task.trajectories.Lemniscate` exposes them as ``max_speed()``,
 ``max_acceleration()``, ``feasibility()`` and ``check_feasible()``.
 

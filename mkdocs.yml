@@ -5,6 +5,7 @@ strict: true
 
 theme:
   name: material
+  font: false  # no Google Fonts request: the system fonts, and a site that works offline
   features:
     - navigation.sections
     - navigation.top

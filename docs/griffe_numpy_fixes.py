@@ -8,7 +8,10 @@ Applied at docs build time only (the source is not changed):
   unindented line after a blank line that is not ``name``, ``name:`` or ``name : type``) starts a
   ``Notes`` section instead of being read as a parameter called by its first word;
 * Sphinx roles (``:class:`X```, ``:func:`~a.b```) become plain code spans, and ``.. math::``
-  blocks become ``$$ ... $$`` display math (rendered by MathJax through pymdownx.arithmatex).
+  blocks become ``$$ ... $$`` display math (rendered by MathJax through pymdownx.arithmatex);
+* reST simple tables (``====  ====`` borders) become Markdown tables: a line whose first cell is
+  empty, or whose row above left a code span open in its first cell, continues that row, and a
+  cell that runs past its column's border keeps its word whole.
 """
 
 from __future__ import annotations
@@ -21,6 +24,55 @@ import griffe
 ITEM_SECTIONS = {"parameters", "other parameters", "attributes"}
 ITEM_LINE = re.compile(r"^\*{0,2}[_A-Za-z][_A-Za-z0-9]*(,\s*\*{0,2}[_A-Za-z][_A-Za-z0-9]*)*\s*(:.*)?$")
 ROLE = re.compile(r":(?:py:)?(?:class|mod|func|meth|attr|data|obj|exc|const):`~?([^`]+)`")
+
+
+BORDER = re.compile(r"^(\s*)=+(\s+=+)+\s*$")
+
+
+def _columns(border: str) -> list[int]:
+    """The start of each column of a reST simple-table border line."""
+    return [m.start() for m in re.finditer(r"=+", border)]
+
+
+def _cells(line: str, starts: list[int]) -> list[str]:
+    """Cut ``line`` at the column starts; a cut that would split a word moves on to the next space."""
+    cuts, cells = [], []
+    for start in starts[1:]:
+        while 0 < start < len(line) and line[start - 1] != " ":
+            start += 1
+        cuts.append(start)
+    for a, b in zip([starts[0], *cuts], [*cuts, None]):
+        cells.append(line[a:b].strip())
+    return cells
+
+
+def _tables(lines: list[str]) -> list[str]:
+    """Turn each reST simple table (border, header, border, rows, border) into a Markdown table."""
+    out: list[str] = []
+    i = 0
+    while i < len(lines):
+        m = BORDER.match(lines[i])
+        ends = [j for j in range(i + 1, len(lines)) if BORDER.match(lines[j])][:2] if m else []
+        if len(ends) < 2 or any(not lines[k].strip() for k in range(i + 1, ends[1])):
+            out.append(lines[i])
+            i += 1
+            continue
+        indent, starts = m.group(1), _columns(lines[i])
+        rows: list[list[str]] = []
+        for k in [*range(i + 1, ends[0]), *range(ends[0] + 1, ends[1])]:
+            cells = _cells(lines[k], starts)
+            open_span = rows and rows[-1][0].count("``") % 2 == 1  # a code span that runs on
+            if rows and (not cells[0] or open_span) and k > ends[0] + 1:  # a continuation line
+                rows[-1] = [f"{a} {b}".strip() for a, b in zip(rows[-1], cells)]
+            else:
+                rows.append(cells)
+        header, body = rows[: ends[0] - i - 1], rows[ends[0] - i - 1 :]
+        head = [" ".join(c).strip() for c in zip(*header)] if header else [""] * len(starts)
+        out += [""] if out and out[-1].strip() else []
+        out += [indent + "| " + " | ".join(head) + " |", indent + "|" + "---|" * len(starts)]
+        out += [indent + "| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in body]
+        i = ends[1] + 1
+    return out
 
 
 def _is_dash_line(line: str) -> bool:
@@ -54,7 +106,7 @@ def _math_blocks(lines: list[str]) -> list[str]:
 def normalize(text: str) -> str:
     """Return the docstring ``text`` with the fixes above applied."""
     text = ROLE.sub(lambda m: f"`{m.group(1).split('.')[-1] if m.group(0).count('~') else m.group(1)}`", text)
-    lines = _math_blocks(text.split("\n"))
+    lines = _tables(_math_blocks(text.split("\n")))
     out: list[str] = []
     section = None
     i = 0

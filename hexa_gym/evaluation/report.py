@@ -126,7 +126,8 @@ def paper_tables(
                     continue
                 shown, v = _claim_cell(c, sel)
                 shown_r, v_r = _claim_cell(c, sel_real) if twin else ("-", "")
-                lines.append(f"| {c.label} | {c.paper_text} | {shown} | **{v}** | {shown_r} | **{v_r}** | `{pol}` "
+                bold, bold_r = (f"**{x}**" if x else "-" for x in (v, v_r))  # no empty ** ** markers
+                lines.append(f"| {c.label} | {c.paper_text} | {shown} | {bold} | {shown_r} | {bold_r} | `{pol}` "
                              f"| {c.note} |")  # fmt: skip
                 for case, val, ver in ((name, shown, v), (twin, shown_r, v_r)):
                     key = next((k for k in tally if ver.startswith(k)), None) if ver else None

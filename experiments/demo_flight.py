@@ -55,7 +55,7 @@ def push_demo(video: Path | None = None, fps: float = 25.0) -> None:
 
 def policy_flight(video: Path, policy: str, scenario: str, time_scale: float, seed: int, fps: float = 25.0) -> None:
     """Record ``policy`` flying ``scenario`` (as in compare.py, every time x ``time_scale``) into ``video``."""
-    from hexa_gym.evaluation.policies import POLICIES, check_available
+    from hexa_gym.evaluation.registry import POLICIES, check_available
     from hexa_gym.evaluation.runner import fly, make_env
     from hexa_gym.evaluation.scenarios import get_scenario
 
@@ -100,7 +100,7 @@ def comparison_gif(path: Path, policies: tuple[str, ...] = ("adrc", "smc"), spee
     """Side-by-side GIF of ``policies`` in ``scenario`` (full length), ``speedup`` x real time, with strip charts."""
     import imageio.v3 as iio
 
-    from hexa_gym.evaluation.policies import POLICIES
+    from hexa_gym.evaluation.registry import POLICIES
     from hexa_gym.evaluation.runner import make_env
     from hexa_gym.evaluation.scenarios import get_scenario
     from hexa_gym.evaluation.video import TrailOverlay, deviation_strip, label

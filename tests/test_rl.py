@@ -153,7 +153,7 @@ def test_corrupt_checkpoint_names_the_path(tmp_path):
 def test_checkpoint_with_a_mismatched_observation_space_is_rejected_at_load(tmp_path):
     from stable_baselines3 import PPO
 
-    from hexa_gym.rl.residual import N_FEATURES
+    from hexa_gym.rl.features import N_FEATURES
 
     class WrongObs(gym.Env):
         observation_space = gym.spaces.Box(-1.0, 1.0, (N_FEATURES + 3,), np.float32)

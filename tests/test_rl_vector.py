@@ -17,20 +17,19 @@ from hexa_gym.controllers import PDPolicy  # noqa: E402
 from hexa_gym.model.allocation import Allocator  # noqa: E402
 from hexa_gym.model.kinematics import rotation_matrix  # noqa: E402
 from hexa_gym.model.params import HexarotorParams  # noqa: E402
-from hexa_gym.rl.domain import (  # noqa: E402
-    VectorRandomWindAndPayload,
-    WindPayloadEpisode,
-    draw_training_task,
-    wind_payload_force,
-)
+from hexa_gym.rl.config import ResidualConfig  # noqa: E402
+from hexa_gym.rl.domain import draw_training_task  # noqa: E402
 from hexa_gym.rl.features import N_FEATURES, residual_features, residual_speeds, world_to_body  # noqa: E402
-from hexa_gym.rl.residual import ResidualConfig, ResidualFeatures, combine  # noqa: E402
+from hexa_gym.rl.residual import ResidualFeatures  # noqa: E402
 from hexa_gym.rl.sb3_vec import SB3VecEnv  # noqa: E402
 from hexa_gym.rl.training import make_vector_training_env  # noqa: E402
 from hexa_gym.rl.vector_residual import VectorResidualWrapper  # noqa: E402
+from hexa_gym.task.observation import EULER  # noqa: E402
 from hexa_gym.task.trajectories import Hover  # noqa: E402
 from hexa_gym.vector import TiltedHexarotorVectorEnv  # noqa: E402
 from hexa_gym.vector.tasks import PerVehicleTaskVectorEnv  # noqa: E402
+from hexa_gym.wrappers.random_wind import WindPayloadEpisode, wind_payload_force  # noqa: E402
+from hexa_gym.wrappers.vector.random_wind import VectorRandomWindAndPayload  # noqa: E402
 
 
 def _random_observations(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -64,7 +63,7 @@ def test_features_and_action_identical_single_and_batch():
     residual = rng.uniform(-1.0, 1.0, (7, 6)) * np.array(config.scale)
     speeds, wrench = residual_speeds(alloc, base, residual, obs[:, 3:6])
     for i in range(7):
-        s1, w1 = combine(alloc, base[i], residual[i], obs[i, 3:6])
+        s1, w1 = residual_speeds(alloc, base[i], residual[i], obs[i, EULER])
         # the box solve of a saturated row iterates to a tolerance: 1e-4 rad/s is a thrust change of ~1e-14 N
         np.testing.assert_allclose(speeds[i], s1, rtol=1e-9, atol=1e-4)
         np.testing.assert_allclose(w1, wrench[i], rtol=1e-12, atol=1e-12)

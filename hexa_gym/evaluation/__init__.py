@@ -5,7 +5,9 @@
   (:meth:`Scenario.scaled`) are in :mod:`~hexa_gym.evaluation.scenario`; the cases in
   :mod:`~hexa_gym.evaluation.paper_cases` (with :mod:`~hexa_gym.evaluation.flight`, the tracking flight)
   and :mod:`~hexa_gym.evaluation.harder_cases`; the paper's numbers in :mod:`~hexa_gym.evaluation.claims`.
-* :mod:`~hexa_gym.evaluation.policies`: the compared policies by name (``POLICY_NAMES``).
+* :mod:`~hexa_gym.evaluation.registry`: every policy by name (``POLICIES``), :func:`register_policy` for your own
+  controller, the ``hexa_gym.policies`` entry-point group for a package's; :mod:`~hexa_gym.evaluation.policies`
+  registers the built-in ADRC, SMC and PD.
 * :mod:`~hexa_gym.evaluation.runner`: :func:`run_sweep` over scenario x policy x seed in processes.
 * :mod:`~hexa_gym.evaluation.metrics`: :class:`RunLog` and :func:`compute_metrics` (keys carry units).
 * :mod:`~hexa_gym.evaluation.plots`, :mod:`~hexa_gym.evaluation.report`: figures and markdown.
@@ -19,7 +21,17 @@ One run from Python::
 """
 
 from hexa_gym.evaluation.metrics import METRIC_UNITS, RunLog, compute_metrics, event_metrics
-from hexa_gym.evaluation.policies import POLICIES, POLICY_NAMES, PolicySpec
+from hexa_gym.evaluation.policies import describe_policy, sensing_model_of
+from hexa_gym.evaluation.registry import (
+    POLICIES,
+    PerVehiclePolicy,
+    PolicySpec,
+    PolicyUnavailable,
+    UnknownPolicyError,
+    get_policy,
+    policy_names,
+    register_policy,
+)
 from hexa_gym.evaluation.runner import Job, fly, make_env, run_one, run_sweep
 from hexa_gym.evaluation.scenario import QUICK_TIME_SCALE, Scenario, WrapperSpec
 from hexa_gym.evaluation.scenarios import PAPER_SCENARIOS, SCENARIO_NAMES, SCENARIOS, get_scenario
@@ -28,20 +40,27 @@ __all__ = [
     "METRIC_UNITS",
     "PAPER_SCENARIOS",
     "POLICIES",
-    "POLICY_NAMES",
     "QUICK_TIME_SCALE",
     "SCENARIOS",
     "SCENARIO_NAMES",
     "Job",
+    "PerVehiclePolicy",
     "PolicySpec",
+    "PolicyUnavailable",
     "RunLog",
     "Scenario",
+    "UnknownPolicyError",
     "WrapperSpec",
     "compute_metrics",
+    "describe_policy",
     "event_metrics",
     "fly",
+    "get_policy",
     "get_scenario",
     "make_env",
+    "policy_names",
+    "register_policy",
     "run_one",
     "run_sweep",
+    "sensing_model_of",
 ]

@@ -34,7 +34,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from hexa_gym.evaluation.policies import POLICIES, POLICY_NAMES, check_available
+from hexa_gym.evaluation.registry import POLICIES, check_available, policy_names
 from hexa_gym.evaluation.report import (
     README_END,
     README_START,
@@ -130,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Re-run the paper's case studies and the harder cases; compare ADRC, SMC, PD and the RL residual.",
     )
     p.add_argument("--scenarios", nargs="+", metavar="NAME", help=f"subset of: {', '.join(SCENARIO_NAMES)}")
-    p.add_argument("--policies", nargs="+", metavar="NAME", help=f"subset of: {', '.join(POLICY_NAMES)}")
+    p.add_argument("--policies", nargs="+", metavar="NAME", help=f"subset of: {', '.join(policy_names())}")
     p.add_argument(
         "--seeds", nargs="+", type=int, metavar="K", help="seeds for every scenario (default: each scenario's own)"
     )
@@ -186,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
     args.backend = "ray" if args.address else (args.backend or "processes")
     try:
         scenarios = check_names("scenario", args.scenarios, SCENARIO_NAMES)
-        policies = check_names("policy", args.policies, POLICY_NAMES)
+        policies = check_names("policy", args.policies, policy_names())
         args.seeds = check_seeds(args.seeds)
         args.time_scale = QUICK_TIME_SCALE if args.quick else 1.0 if args.time_scale is None else args.time_scale
         args.time_scale = check_time_scale(args.time_scale)

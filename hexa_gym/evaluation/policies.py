@@ -1,4 +1,4 @@
-"""The policies the evaluation compares, by name, with the rates and gains each one uses.
+"""The built-in policies the evaluation compares, registered by name (:mod:`hexa_gym.evaluation.registry`).
 
 ==================  ==========================================================================
 name                policy
@@ -10,6 +10,10 @@ name                policy
 ``rl_residual``     the shipped PPO residual on its base controller (skipped if unavailable)
 ==================  ==========================================================================
 
+The first four register here, when this module is imported; ``rl_residual`` is registered by
+:mod:`hexa_gym.rl.registration` through the ``hexa_gym.policies`` entry point, so the evaluation never imports
+:mod:`hexa_gym.rl`.
+
 Knowledge of the sensor: where the scenario's env has a ``SensorNoise`` wrapper, every policy is
 told its :class:`~hexa_gym.disturbances.sensing.SensingModel` (as a datasheet would), never the disturbance:
 the ADRCs get eps from :meth:`ADRCPolicy.from_env_for_sensing`, SMC its boundary layer from
@@ -20,39 +24,15 @@ ADRC's). With perfect sensing every policy keeps its defaults.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from hexa_gym.evaluation.registry import register_policy
 from hexa_gym.model.params import DEFAULT_PHYSICS_HZ
 
 PHYSICS_HZ = DEFAULT_PHYSICS_HZ
 """Physics rate of every run, Hz: the env's default (:data:`hexa_gym.model.params.DEFAULT_PHYSICS_HZ`)."""
-
-
-@dataclass(frozen=True)
-class PolicySpec:
-    """How to build one policy for an env.
-
-    Attributes
-    ----------
-    name, description:
-        Identifier and one line for reports.
-    control_hz:
-        Control rate of the env it runs in, Hz.
-    build:
-        ``build(env, observer_on_after_s) -> policy`` (SB3 ``predict`` signature).
-    """
-
-    name: str
-    description: str
-    control_hz: int
-    build: Callable[[Any, float], Any]
-
-
-class PolicyUnavailable(RuntimeError):
-    """A policy that cannot be built here (e.g. no RL checkpoint); the sweep skips it."""
 
 
 def sensing_model_of(env: Any) -> Any:
@@ -100,57 +80,25 @@ def _pd(env: Any, observer_on_after_s: float) -> Any:
     return PDPolicy.from_env(env)
 
 
-def _rl(env: Any, observer_on_after_s: float) -> Any:
-    try:
-        from hexa_gym.rl import ResidualPolicy
-
-        policy = ResidualPolicy.load(env=env)
-    except (ImportError, FileNotFoundError) as exc:
-        raise PolicyUnavailable(f"rl_residual skipped: {type(exc).__name__}: {exc}") from exc
-    import torch
-
-    torch.set_num_threads(1)  # one process per core already
-    return policy
-
-
-POLICIES: dict[str, PolicySpec] = {
-    "adrc": PolicySpec("adrc", "ADRC + SMESO, default gains (hexa_gym.controllers.gains)", 250, _adrc("default")),
-    "adrc_paper_gains": PolicySpec(
-        "adrc_paper_gains",
-        "ADRC + SMESO, Table 1 gains as printed, at 1 kHz (docs/paper-notes.md#e9)",
-        1000,
-        _adrc("paper"),
-    ),
-    "smc": PolicySpec(
-        "smc",
-        "SMC eq. 43, Table 1 translational gains, attitude scaled to authority (docs/paper-notes.md#e11)",
-        250,
-        _smc,
-    ),
-    "pd": PolicySpec("pd", "PD + gravity/Coriolis compensation, ADRC's default feedback gains", 250, _pd),
-    "rl_residual": PolicySpec(
-        "rl_residual", "PPO residual wrench on its base controller (shipped checkpoint)", 250, _rl
-    ),
-}
-POLICY_NAMES: tuple[str, ...] = tuple(POLICIES)
-
-
-def check_available(name: str) -> str | None:
-    """``None`` if policy ``name`` can be built here, else the reason (a visible skip message)."""
-    if name != "rl_residual":
-        return None
-    try:
-        from hexa_gym.rl import SHIPPED_CHECKPOINT
-    except ImportError as exc:
-        return f"rl_residual skipped: cannot import hexa_gym.rl ({exc})"
-    for path in (SHIPPED_CHECKPOINT, SHIPPED_CHECKPOINT.with_suffix(".json")):
-        if not path.is_file():
-            return f"rl_residual skipped: checkpoint file not found: {path}"
-    try:
-        import stable_baselines3  # noqa: F401
-    except ImportError as exc:
-        return f"rl_residual skipped: stable-baselines3 is not installed ({exc})"
-    return None
+register_policy(
+    "adrc", _adrc("default"), description="ADRC + SMESO, default gains (hexa_gym.controllers.gains)", batched=True
+)
+register_policy(
+    "adrc_paper_gains",
+    _adrc("paper"),
+    description="ADRC + SMESO, Table 1 gains as printed, at 1 kHz (docs/paper-notes.md#e9)",
+    control_hz=1000,
+    batched=True,
+)
+register_policy(
+    "smc",
+    _smc,
+    description="SMC eq. 43, Table 1 translational gains, attitude scaled to authority (docs/paper-notes.md#e11)",
+    batched=True,
+)
+register_policy(
+    "pd", _pd, description="PD + gravity/Coriolis compensation, ADRC's default feedback gains", batched=True
+)
 
 
 def _tuple(v: Any) -> list[float]:

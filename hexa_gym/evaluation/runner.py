@@ -32,7 +32,8 @@ import gymnasium as gym
 import numpy as np
 
 from hexa_gym.evaluation.metrics import RunLog, clean_for_json, compute_metrics
-from hexa_gym.evaluation.policies import PHYSICS_HZ, POLICIES, describe_policy
+from hexa_gym.evaluation.policies import PHYSICS_HZ, describe_policy
+from hexa_gym.evaluation.registry import POLICIES
 from hexa_gym.evaluation.scenario import Scenario, check_time_scale
 from hexa_gym.evaluation.scenarios import get_scenario
 

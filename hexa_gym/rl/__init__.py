@@ -7,8 +7,9 @@
   (``experiments/train_residual.py`` is the command line).
 """
 
+from hexa_gym.rl.config import ResidualConfig
 from hexa_gym.rl.policy import SHIPPED_CHECKPOINT, ResidualPolicy, make_base
-from hexa_gym.rl.residual import ResidualActionWrapper, ResidualConfig, ResidualFeatures, combine
+from hexa_gym.rl.residual import ResidualActionWrapper, ResidualFeatures
 
 __all__ = [
     "SHIPPED_CHECKPOINT",
@@ -16,6 +17,5 @@ __all__ = [
     "ResidualConfig",
     "ResidualFeatures",
     "ResidualPolicy",
-    "combine",
     "make_base",
 ]

@@ -3,8 +3,7 @@
 The tasks are drawn from the env's ``np_random`` at reset, so a seed fixes them. The batched twin for the vector
 engine is :func:`draw_hover_task` as the sampler of :class:`~hexa_gym.vector.tasks.HoverSetPointsVectorEnv`. The
 random wind and payload episodes of the training distribution are a disturbance wrapper like the others:
-:class:`hexa_gym.wrappers.RandomWindAndPayload` and :class:`hexa_gym.wrappers.vector.VectorRandomWindAndPayload`
-(re-exported here).
+:class:`hexa_gym.wrappers.RandomWindAndPayload` and :class:`hexa_gym.wrappers.vector.VectorRandomWindAndPayload`.
 """
 
 from __future__ import annotations
@@ -19,20 +18,10 @@ from numpy.typing import NDArray
 from hexa_gym.model.params import GROUND_CLEARANCE
 from hexa_gym.task.trajectories import Hover, Lemniscate, SetPoint
 from hexa_gym.validation import check_range, check_vector3
-from hexa_gym.wrappers.random_wind import RandomWindAndPayload, WindPayloadEpisode, wind_payload_force
-from hexa_gym.wrappers.vector.random_wind import VectorRandomWindAndPayload
 
 Array = NDArray[np.float64]
 
-__all__ = [
-    "RandomHoverTask",
-    "RandomWindAndPayload",
-    "VectorRandomWindAndPayload",
-    "WindPayloadEpisode",
-    "draw_hover_task",
-    "draw_training_task",
-    "wind_payload_force",
-]
+__all__ = ["RandomHoverTask", "draw_hover_task", "draw_training_task"]
 
 HOVER_LOW_M, HOVER_HIGH_M = np.array([-1.0, -1.0, 1.0]), np.array([1.0, 1.0, 3.0])
 """The box the set points are drawn in, m (that of :class:`RandomHoverTask`)."""

@@ -20,11 +20,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.model.kinematics import matrix_from_euler, rotate_back, wrap_angle
+from hexa_gym.rl.config import ResidualConfig
 from hexa_gym.task.observation import EULER, EULER_RATES, OBS_SIZE, POSITION, REF_ACC, REF_POSE, REF_VEL, VELOCITY
 
 if TYPE_CHECKING:
     from hexa_gym.model.allocation import Allocator
-    from hexa_gym.rl.residual import ResidualConfig
 
 Array = NDArray[np.float64]
 

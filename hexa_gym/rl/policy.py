@@ -1,7 +1,7 @@
 """``ResidualPolicy``: a trained residual plus its base controller, with the SB3 ``predict`` signature.
 
 A checkpoint is two files with one stem: ``NAME.zip`` (the stable-baselines3 PPO model) and
-``NAME.json`` (the :class:`~hexa_gym.rl.residual.ResidualConfig`, the base policy's name, and the
+``NAME.json`` (the :class:`~hexa_gym.rl.config.ResidualConfig`, the base policy's name, and the
 training record). ``ResidualPolicy.load()`` with no path loads the checkpoint shipped in
 ``hexa_gym/rl/checkpoints/``.
 """
@@ -20,8 +20,8 @@ from numpy.typing import ArrayLike, NDArray
 from hexa_gym.controllers.policy_io import observation_batch
 from hexa_gym.model.allocation import Allocator
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ
-from hexa_gym.rl.features import applied_residual, leaky_integral, residual_features, residual_speeds
-from hexa_gym.rl.residual import N_FEATURES, ResidualConfig
+from hexa_gym.rl.config import ResidualConfig
+from hexa_gym.rl.features import N_FEATURES, applied_residual, leaky_integral, residual_features, residual_speeds
 from hexa_gym.task.observation import EULER
 
 Array = NDArray[np.float64]
@@ -139,7 +139,7 @@ class ResidualPolicy:
         if obs_shape != (N_FEATURES,):  # checked here, not at the first predict
             raise ValueError(
                 f"residual checkpoint {zip_path} has observation shape {obs_shape}, expected ({N_FEATURES},): "
-                "the residual features of hexa_gym.rl.residual"
+                "the residual features of hexa_gym.rl.features"
             )
         if base is None:
             base = make_base(base_name, env)

@@ -32,10 +32,11 @@ from gymnasium.wrappers import RecordEpisodeStatistics, RescaleAction
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
+from hexa_gym.rl.config import ResidualConfig
 from hexa_gym.rl.curves import training_curve
 from hexa_gym.rl.domain import RandomHoverTask, draw_training_task
 from hexa_gym.rl.network import ZeroErrorPolicy
-from hexa_gym.rl.residual import ResidualActionWrapper, ResidualConfig
+from hexa_gym.rl.residual import ResidualActionWrapper
 
 EPISODE_S = 8.0
 """Length of a training episode in s."""

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from hexa_gym.rl.residual import DEFAULT_RESIDUAL_SCALE, ResidualConfig
+from hexa_gym.rl.config import DEFAULT_RESIDUAL_SCALE, ResidualConfig
 
 CRASH_PENALTY_M = 1.0
 """Added to the validation score (m) for each validation episode that crashed."""

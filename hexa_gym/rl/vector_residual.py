@@ -23,8 +23,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym.rl.config import ResidualConfig
 from hexa_gym.rl.features import N_FEATURES, applied_residual, leaky_integral, residual_features, residual_speeds
-from hexa_gym.rl.residual import ResidualConfig, residual_parts
+from hexa_gym.rl.residual import residual_parts
 from hexa_gym.task.observation import EULER, OBS_SIZE
 
 Array = NDArray[np.float64]

@@ -1,0 +1,54 @@
+"""Registers the RL policies with the evaluation's registry (the ``hexa_gym.policies`` entry point ``rl``).
+
+``pyproject.toml`` declares ``rl = "hexa_gym.rl.registration:register"`` in the ``hexa_gym.policies`` group, so the
+evaluation finds ``rl_residual`` at its first lookup without importing :mod:`hexa_gym.rl` itself. Registering costs
+no torch or stable-baselines3 import: the checkpoint is loaded when a run builds the policy.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from hexa_gym.evaluation.registry import PolicyUnavailable, register_policy
+
+
+def rl_residual_unavailable() -> str | None:
+    """``None`` if the shipped residual can be built here, else why not (the sweep prints it and skips the policy)."""
+    from hexa_gym.rl.policy import SHIPPED_CHECKPOINT
+
+    for path in (SHIPPED_CHECKPOINT, SHIPPED_CHECKPOINT.with_suffix(".json")):
+        if not path.is_file():
+            return f"rl_residual skipped: checkpoint file not found: {path}"
+    try:
+        import stable_baselines3  # noqa: F401
+    except ImportError as exc:
+        return f"rl_residual skipped: stable-baselines3 is not installed ({exc})"
+    return None
+
+
+def rl_residual(env: Any) -> Any:
+    """The shipped PPO residual on its base controller, matched to ``env``; :class:`PolicyUnavailable` when the
+    checkpoint or stable-baselines3 is missing."""
+    try:
+        from hexa_gym.rl.policy import ResidualPolicy
+
+        policy = ResidualPolicy.load(env=env)
+    except (ImportError, FileNotFoundError) as exc:
+        raise PolicyUnavailable(f"rl_residual skipped: {type(exc).__name__}: {exc}") from exc
+    import torch
+
+    torch.set_num_threads(1)  # one process per core already
+    return policy
+
+
+def register() -> None:
+    """Add ``rl_residual`` to :data:`hexa_gym.evaluation.registry.POLICIES` (the entry point's hook)."""
+    register_policy(
+        "rl_residual",
+        rl_residual,
+        description="PPO residual wrench on its base controller (shipped checkpoint)",
+        control_hz=250,
+        batched=True,
+        available=rl_residual_unavailable,
+        replace=True,
+    )

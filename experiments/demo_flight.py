@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 import hexa_gym  # noqa: F401
-from hexa_gym.task.observation import split_observation
+from hexa_gym.task.observation import POSITION, REF_POSE, split_observation
 
 PUSH_N = 1.0
 """The demo's push along x (N), from t = 2 s."""
@@ -122,7 +122,7 @@ def comparison_gif(path: Path, policies: tuple[str, ...] = ("adrc", "smc"), spee
             obs, _, term, trunc, info = env.step(action)
             truth = tap.last_obs
             t.append(info["sim_time"])
-            dev.append(100.0 * float(np.linalg.norm(truth[12:14] - truth[0:2])))
+            dev.append(100.0 * float(np.linalg.norm(truth[REF_POSE][:2] - truth[POSITION][:2])))
             n += 1
             done = term or trunc
             if n % every == 0 or done:

@@ -25,6 +25,7 @@ from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, r
 from hexa_gym.controllers.observers import SMESO, LinearESO
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
+from hexa_gym.task.observation import EULER, REF_ACC, X1, X2
 
 Array = NDArray[np.float64]
 
@@ -220,19 +221,20 @@ class ADRCPolicy(ClassicalPolicy):
         """Eq. 29 on observation columns: ``kp x1~ + kd x2~ + x2d_dot - active x3_hat`` (floats or arrays)."""
         e1, e2 = self._errors(o, ops)
         kp, kd = self._kp_l, self._kd_l
-        return [kp[i] * e1[i] + kd[i] * e2[i] + o[24 + i] - active * x3[i] for i in range(6)]
+        ref_acc = o[REF_ACC]
+        return [kp[i] * e1[i] + kd[i] * e2[i] + ref_acc[i] - active * x3[i] for i in range(6)]
 
     def _act(self, obs: Array, memory: _ADRCMemory) -> Array:
         observer = memory.observer
         if memory.steps == 0:
-            observer.reset(x1=obs[0:6], x2=obs[6:12], x3=self._x3_prior)
+            observer.reset(x1=obs[X1], x2=obs[X2], x3=self._x3_prior)
         else:
-            observer.update(obs[0:6], memory.last_bu)
+            observer.update(obs[X1], memory.last_bu)
         o = obs.tolist()
         active = 1.0 if memory.steps >= self._on_after_steps else 0.0  # observer in the feedback yet?
         a = self._law(o, observer.estimates[2].tolist(), active, SCALAR_OPS)
         memory.steps += 1
-        eta = o[3:6]
+        eta = o[EULER]
         attitude = self._attitude(o)
         u = self._wrench(a, attitude)
         action, achieved = self._allocate(u)
@@ -268,14 +270,14 @@ class ADRCPolicy(ClassicalPolicy):
         observer = batch.observer
         fresh = batch.steps == 0
         if fresh.all():
-            observer.reset(x1=obs[:, 0:6].reshape(-1), x2=obs[:, 6:12].reshape(-1), x3=np.tile(self._x3_prior, n))
+            observer.reset(x1=obs[:, X1].reshape(-1), x2=obs[:, X2].reshape(-1), x3=np.tile(self._x3_prior, n))
         else:
-            observer.update(obs[:, 0:6].reshape(-1), batch.last_bu.reshape(-1))
+            observer.update(obs[:, X1].reshape(-1), batch.last_bu.reshape(-1))
             if fresh.any():
                 cols = (6 * np.flatnonzero(fresh)[:, None] + np.arange(6)).reshape(-1)
                 k = int(fresh.sum())
                 observer.reset_channels(
-                    cols, obs[fresh, 0:6].reshape(-1), obs[fresh, 6:12].reshape(-1), np.tile(self._x3_prior, k)
+                    cols, obs[fresh, X1].reshape(-1), obs[fresh, X2].reshape(-1), np.tile(self._x3_prior, k)
                 )
         o = obs.T
         active = (batch.steps >= self._on_after_steps).astype(float)
@@ -285,7 +287,7 @@ class ADRCPolicy(ClassicalPolicy):
         batch.last_wrench = np.stack(self._wrench(a, attitude), axis=1)
         action, batch.last_achieved = self._allocate(batch.last_wrench)
         batch.last_bu = np.stack(self._accel(batch.last_achieved.T, attitude), axis=1)
-        batch.last_eta = obs[:, 3:6].copy()
+        batch.last_eta = obs[:, EULER].copy()
         return action
 
     # ------------------------------------------------------------------ logging

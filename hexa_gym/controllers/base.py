@@ -31,6 +31,7 @@ from hexa_gym.model.allocation import Allocator
 from hexa_gym.model.dynamics import acceleration_from_wrench, wrench_from_acceleration
 from hexa_gym.model.kinematics import euler_sincos, matrix_from_sincos, wrap_angle
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
+from hexa_gym.task.observation import EULER, REF_POSE, REF_VEL, X1, X2
 
 Array = NDArray[np.float64]
 
@@ -278,12 +279,12 @@ class ClassicalPolicy(ABC):
     # --------------------------------------------------------------- shared math
     @staticmethod
     def _attitude(o: Any) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
-        """``(r, sc)`` of the observed attitude ``eta = o[3:6]``: ``R_b``'s 9 entries and the Euler sines/cosines.
+        """``(r, sc)`` of the observed attitude ``eta = o[EULER]``: ``R_b``'s 9 entries and the Euler sines/cosines.
 
         What :meth:`_wrench` and :meth:`_accel` (and :func:`hexa_gym.model.dynamics.delta_1_components`) take, computed
         once per step; floats or arrays (n,) like the observation columns ``o``.
         """
-        sc = euler_sincos(o[3], o[4], o[5])
+        sc = euler_sincos(*o[EULER])
         return matrix_from_sincos(sc), sc
 
     def _wrench(self, a: Any, attitude: tuple[Any, ...]) -> tuple[Any, ...]:
@@ -297,10 +298,10 @@ class ClassicalPolicy(ABC):
     @staticmethod
     def _errors(o: Any, ops: Any = SCALAR_OPS) -> tuple[list[Any], list[Any]]:
         """``x1~ = x1d - x1`` (angles wrapped to (-pi, pi]) and ``x2~ = x2d - x2`` from observation columns ``o``."""
-        e1 = [o[12 + i] - o[i] for i in range(6)]
+        e1 = [ref - x for ref, x in zip(o[REF_POSE], o[X1])]
         for i in (3, 4, 5):
             e1[i] = ops.wrap(e1[i])
-        e2 = [o[18 + i] - o[6 + i] for i in range(6)]
+        e2 = [ref - x for ref, x in zip(o[REF_VEL], o[X2])]
         return e1, e2
 
     def _allocate(self, u: list[float] | Array) -> tuple[Array, Array]:

@@ -21,6 +21,7 @@ from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, resolve_feedback
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.model.dynamics import delta_1_components
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
+from hexa_gym.task.observation import EULER_RATES, REF_ACC
 
 Array = NDArray[np.float64]
 
@@ -102,9 +103,9 @@ class PDPolicy(ClassicalPolicy):
         """``v - delta_1 + x2d_dot`` on observation columns (floats, or arrays (n,) for a batch); ``sc``: the
         Euler sines and cosines of the observed attitude (:meth:`_attitude`)."""
         e1, e2 = self._errors(o, ops)
-        d1 = delta_1_components(sc, o[9], o[10], o[11], self._mass, self._inertia_l, self._g)
-        kp, kd = self._kp_l, self._kd_l
-        return [kp[i] * e1[i] + kd[i] * e2[i] + o[24 + i] - d1[i] for i in range(6)]
+        d1 = delta_1_components(sc, *o[EULER_RATES], self._mass, self._inertia_l, self._g)
+        kp, kd, ref_acc = self._kp_l, self._kd_l, o[REF_ACC]
+        return [kp[i] * e1[i] + kd[i] * e2[i] + ref_acc[i] - d1[i] for i in range(6)]
 
     def _act(self, obs: Array, memory: _PDMemory) -> Array:
         o = obs.tolist()

@@ -23,6 +23,7 @@ from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, re
 from hexa_gym.controllers.gains import CHANNELS, SMCGains
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
+from hexa_gym.task.observation import REF_ACC
 
 Array = NDArray[np.float64]
 
@@ -170,7 +171,7 @@ class SMCPolicy(ClassicalPolicy):
             sw = [ops.clip1(s[i] * inv_phi[i]) for i in range(6)]
         a = [kp[i] * sw[i] + kd[i] * e2[i] for i in range(6)]
         if self.feedforward:
-            a = [a[i] + o[24 + i] for i in range(6)]
+            a = [acc + ref_acc for acc, ref_acc in zip(a, o[REF_ACC])]
         return a, s
 
     def _act(self, obs: Array, memory: _SMCMemory) -> Array:

@@ -38,12 +38,12 @@ import time
 
 import numpy as np
 import pybullet as p
+from blocks import replace_block
 
 from hexa_gym.controllers import ADRCPolicy
 from hexa_gym.envs.tilted_hexarotor import URDF_PATH, TiltedHexarotorEnv
 from hexa_gym.model.allocation import geometry_from_params
 from hexa_gym.model.params import HexarotorParams
-from hexa_gym.readme import replace_block
 from hexa_gym.vector import TiltedHexarotorVectorEnv
 
 VECTOR_SIZES = (1, 64, 1024)

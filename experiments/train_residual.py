@@ -23,12 +23,13 @@ import shutil
 import sys
 from pathlib import Path
 
+from blocks import replace_block
+
 DEFAULT_TIMESTEPS = 3_000_000
 
-README_START = (
-    "<!-- rl-residual:start (written by python experiments/train_residual.py --evaluate --readme README.md) -->"
-)
-README_END = "<!-- rl-residual:end -->"
+BLOCK = "rl-residual"
+"""The README block this script writes (:func:`blocks.replace_block`)."""
+BLOCK_COMMAND = "python experiments/train_residual.py --evaluate --readme README.md"
 
 
 def readme_table(results: dict, record: dict) -> str:
@@ -56,17 +57,6 @@ def readme_table(results: dict, record: dict) -> str:
         + "."
     )
     return "\n".join(lines) + "\n\n" + train
-
-
-def update_readme(readme: Path, block: str) -> None:
-    """Replace the text between :data:`README_START` and :data:`README_END` in ``readme`` by ``block``."""
-    text = readme.read_text()
-    start, end = text.find(README_START), text.find(README_END)
-    if start < 0 or end < start:
-        raise SystemExit(f"{readme} has no residual block: add the lines {README_START!r} and {README_END!r}")
-    readme.write_text(
-        text[:start] + README_START + "\n" + block.rstrip() + "\n" + README_END + text[end + len(README_END) :]
-    )
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -127,7 +117,10 @@ def main(argv: list[str] | None = None) -> None:
         results = compare_residual(policy, seeds=args.heldout)
         print(format_table(results))
         if args.readme:
-            update_readme(Path(args.readme), readme_table(results, policy.metadata))
+            try:
+                replace_block(args.readme, BLOCK, readme_table(results, policy.metadata), BLOCK_COMMAND)
+            except ValueError as exc:
+                raise SystemExit(str(exc)) from None
             print(f"updated the residual block of {args.readme}")
         return
 

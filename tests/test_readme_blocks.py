@@ -1,8 +1,15 @@
-"""Generated Markdown blocks (hexa_gym.readme): one block rewritten, the rest untouched, no markers refused."""
+"""Generated Markdown blocks (experiments/blocks.py): one block rewritten, the rest untouched, no markers refused;
+the docs' reader of README sections; the scripts that write a block go through it."""
+
+import ast
+import sys
+from pathlib import Path
 
 import pytest
 
-from hexa_gym.readme import markers, replace_block
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "experiments"))
+from blocks import markers, readme_section, replace_block  # noqa: E402
 
 
 def test_replace_block_rewrites_only_its_block(tmp_path):
@@ -25,3 +32,57 @@ def test_replace_block_refuses_a_file_without_the_markers(tmp_path):
         replace_block(path, "speed", "x")
     assert path.read_text() == "no block here\n"
     assert markers("speed") == ("<!-- speed:start -->", "<!-- speed:end -->")
+
+
+def test_a_block_name_that_prefixes_another_is_not_confused(tmp_path):
+    path = tmp_path / "README.md"
+    path.write_text(
+        "<!-- rl-residual:start -->\nkeep\n<!-- rl-residual:end -->\n<!-- rl:start -->\nold\n<!-- rl:end -->\n"
+    )
+    replace_block(path, "rl", "new")
+    assert path.read_text() == (
+        "<!-- rl-residual:start -->\nkeep\n<!-- rl-residual:end -->\n<!-- rl:start -->\nnew\n<!-- rl:end -->\n"
+    )
+
+
+def test_readme_section_gives_the_body_with_links_for_the_docs(tmp_path):
+    path = tmp_path / "README.md"
+    path.write_text(
+        "# t\n## Speed\nsee [the report](results/report.md) and ![f](results/figures/a.png), [x](docs/rl.md)\n"
+        "## Next\nno\n"
+    )
+    assert readme_section(path, "Speed") == "see [the report](report.md) and ![f](figures/a.png), [x](rl.md)\n"
+    assert readme_section(path, "Next") == "no\n"
+    with pytest.raises(ValueError, match=r"README.md has no section '## Results'"):
+        readme_section(path, "Results")
+
+
+def test_every_section_the_docs_include_exists_in_the_readme():
+    import re
+
+    titles = [
+        m for page in (ROOT / "docs").glob("*.md") for m in re.findall(r"<!-- readme: (.+?) -->", page.read_text())
+    ]
+    assert titles, "the docs include README sections"
+    for title in titles:
+        assert readme_section(ROOT / "README.md", title).strip()
+
+
+@pytest.mark.parametrize("script", ["benchmark.py", "train_residual.py"])
+def test_the_block_writing_scripts_use_the_one_writer(script):
+    tree = ast.parse((ROOT / "experiments" / script).read_text())
+    imports = [n for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module == "blocks"]
+    assert [a.name for n in imports for a in n.names] == ["replace_block"]
+    assert "README_START" not in (ROOT / "experiments" / script).read_text()  # no marker handling of its own
+
+
+def test_train_residual_writes_its_readme_block(tmp_path):
+    import train_residual
+
+    path = tmp_path / "README.md"
+    path.write_text(f"x\n<!-- {train_residual.BLOCK}:start -->\nold\n<!-- {train_residual.BLOCK}:end -->\ny\n")
+    replace_block(path, train_residual.BLOCK, "| t |", train_residual.BLOCK_COMMAND)
+    head = f"<!-- rl-residual:start (written by {train_residual.BLOCK_COMMAND}) -->"
+    assert path.read_text() == f"x\n{head}\n| t |\n<!-- rl-residual:end -->\ny\n"
+    readme = (ROOT / "README.md").read_text()
+    assert head in readme  # the marker the README carries is the one the script writes

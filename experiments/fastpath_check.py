@@ -1,15 +1,15 @@
 """Does each fast path of model/ and controllers/ earn its place? Times the step it sits in with and without it.
 
-For every fast path, the step it sits in (a policy's ``predict`` on one observation, or one PyBullet env step at the
-default rates) is timed with the code as it is and with the path removed (the general code alone, patched in for the
-measurement), alternating the two in rounds in one process so that the machine's load hits both alike. It prints
-each step's median time per call for both and the share of the step the path saves. The house rule: a path stays
-only where it saves more than 5 % of its step.
+For every fast path, the step it sits in (a policy's ``predict`` on one observation of a real flight, or one PyBullet
+env step at the default rates) is timed with and without the path, alternating the two in rounds in one process so
+that the machine's load hits both alike. A path that was kept is removed for the measurement (the general code alone,
+patched in); a path that was deleted is put back. It prints each step's median time per call for both and the share
+of the step the path saves. The house rule: a path stays only where it saves more than 5 % of its step.
 
     python experiments/fastpath_check.py            # all paths, 7 rounds
     python experiments/fastpath_check.py --rounds 3 --calls 500
 
-The removed versions are written here, next to the measurement, not in the package.
+The patched-in versions are written here, next to the measurement, not in the package.
 """
 
 from __future__ import annotations
@@ -26,8 +26,9 @@ import numpy as np
 
 import hexa_gym  # noqa: F401  (registers the env id)
 from hexa_gym.controllers import ADRCPolicy, PDPolicy, SMCPolicy, base, observers, policy_io
-from hexa_gym.model import allocation, kinematics, motor
+from hexa_gym.model import allocation, dynamics, kinematics, motor
 from hexa_gym.model.allocation import Allocator
+from hexa_gym.task.trajectories import SetPoint
 
 # ----------------------------------------------------------------------------------- the paths removed
 
@@ -45,8 +46,16 @@ def feasible_thrusts_general(self: Allocator, wrench):  # Allocator.feasible_thr
     raise AssertionError("one wrench only in this check")
 
 
-def wrap_angle_no_shortcut(angle):  # wrap_angle without the ``type(angle) is float`` shortcut
-    if isinstance(angle, (float, int)) and not isinstance(angle, bool):
+def wrap_angle_numpy_only(angle):  # wrap_angle with no float path at all (numbers go through numpy too)
+    a = np.asarray(angle, dtype=float)
+    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+
+
+# the shortcuts that were deleted (they bought less than 5 % of their step), put back for the measurement
+
+
+def wrap_angle_with_shortcut(angle):  # wrap_angle with the ``type(angle) is float`` test first
+    if type(angle) is float or (isinstance(angle, (float, int)) and not isinstance(angle, bool)):
         if -math.pi < angle <= math.pi:
             return float(angle)
         return math.pi - (math.pi - float(angle)) % (2.0 * math.pi)
@@ -54,13 +63,23 @@ def wrap_angle_no_shortcut(angle):  # wrap_angle without the ``type(angle) is fl
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
 
-def wrap_angle_numpy_only(angle):  # wrap_angle with no float path at all (numbers go through numpy too)
-    a = np.asarray(angle, dtype=float)
-    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+def ops_with_shortcut(x):  # kinematics.ops with the ``type(x) is float`` test first
+    return kinematics._ScalarOps if type(x) is float or isinstance(x, (float, int)) else kinematics._ArrayOps
 
 
-def ops_no_shortcut(x):  # kinematics.ops without the ``type(x) is float`` shortcut
-    return kinematics._ScalarOps if isinstance(x, (float, int)) else kinematics._ArrayOps
+def euler_sincos_with_shortcut(phi, theta, psi):  # kinematics.euler_sincos with math directly for a float
+    if type(phi) is float:
+        return math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
+    m = kinematics.ops(phi)
+    return m.sin(phi), m.cos(phi), m.sin(theta), m.cos(theta), m.sin(psi), m.cos(psi)
+
+
+def omega_solve_with_shortcut(sc, x, y, z):  # kinematics.omega_solve with a float test before the floor
+    sf, cf, st, ct, _, _ = sc
+    if not (type(ct) is float and abs(ct) > kinematics.COS_THETA_FLOOR):
+        ct = kinematics.ops(ct).floor_abs(ct, kinematics.COS_THETA_FLOOR)
+    k = (y * sf + z * cf) / ct
+    return x + k * st, y * cf - z * sf, k
 
 
 def held_command_thrusts_general(speed, command, decay_up, decay_down, gain, steps):  # without the list loop
@@ -82,6 +101,12 @@ def check_values_max_only(batch, limit=policy_io.OBS_LIMIT):  # without the sum-
     _check_values(batch, limit)  # the error messages
 
 
+def check_values_min_max(batch, limit=policy_io.OBS_LIMIT):  # one path for all sizes: min and max, no allocation
+    if not batch.size or (batch.max() <= limit and batch.min() >= -limit):  # NaN fails both
+        return
+    _check_values(batch, limit)
+
+
 @contextlib.contextmanager
 def patched(targets: list[tuple[object, str, object]]) -> Iterator[None]:
     saved = [(obj, name, obj.__dict__[name]) for obj, name, _ in targets]
@@ -98,38 +123,77 @@ def _wrap_targets(fn: Callable) -> list[tuple[object, str, object]]:
     return [(kinematics, "wrap_angle", fn), (base._Ops, "wrap", staticmethod(fn)), (observers, "wrap_angle", fn)]
 
 
-PATHS: dict[str, tuple[str, list[tuple[object, str, object]]]] = {
+PATHS: dict[str, tuple[str, str, list[tuple[object, str, object]]]] = {
+    # name: (the steps it sits in, "kept" (patched: the path removed) or "deleted" (patched: the path put back),
+    #        the patches)
     "allocation.feasible_thrusts plain-float path": (
         "policies",
+        "kept",
         [(allocation.Allocator, "feasible_thrusts", feasible_thrusts_general)],
     ),
-    "kinematics.wrap_angle: type(angle) is float shortcut": ("policies", _wrap_targets(wrap_angle_no_shortcut)),
-    "kinematics.wrap_angle: float path (numpy only)": ("policies", _wrap_targets(wrap_angle_numpy_only)),
-    "kinematics.ops: type(x) is float shortcut": ("env+policies", [(kinematics, "ops", ops_no_shortcut)]),
-    "policy_io sum-of-squares accept": ("policies", [(policy_io, "check_observation_values", check_values_max_only)]),
-    "motor.held_command_thrusts plain-float loop": ("env", []),  # patched in the env module below
+    "kinematics.wrap_angle float path": ("policies", "kept", _wrap_targets(wrap_angle_numpy_only)),
+    "policy_io sum-of-squares accept": (
+        "policies",
+        "kept",
+        [(policy_io, "check_observation_values", check_values_max_only)],
+    ),
+    "policy_io: a min/max test in place of both accepts": (
+        "policies",
+        "kept",
+        [(policy_io, "check_observation_values", check_values_min_max)],
+    ),
+    "motor.held_command_thrusts plain-float loop": ("env", "kept", []),  # patched in the env module below
+    "kinematics.wrap_angle: type(angle) is float first": (
+        "policies",
+        "deleted",
+        _wrap_targets(wrap_angle_with_shortcut),
+    ),
+    "kinematics.ops: type(x) is float first": ("env+policies", "deleted", [(kinematics, "ops", ops_with_shortcut)]),
+    "kinematics.euler_sincos: math directly for a float": (
+        "env+policies",
+        "deleted",
+        [(m, "euler_sincos", euler_sincos_with_shortcut) for m in (kinematics, base, dynamics)],
+    ),
+    "kinematics.omega_solve: float test before the floor": (
+        "env+policies",
+        "deleted",
+        [(m, "omega_solve", omega_solve_with_shortcut) for m in (kinematics, dynamics)],
+    ),
 }
 
 # ----------------------------------------------------------------------------------- the steps
 
 
-def _observations(n: int) -> list[np.ndarray]:
-    rng = np.random.default_rng(0)
-    obs = rng.normal(scale=0.05, size=(n, 30))
-    obs[:, 2] += 1.0
-    obs[:, 14] += 1.0
-    return list(obs)
+def flight_observations(n: int) -> list[np.ndarray]:
+    """``n`` observations of a real flight (PD, a 2 s move of (0.5, -0.3, 0.3) m and 0.3 rad of yaw, then hover):
+    the states a policy meets (random observations would mostly time the saturated, QP path instead)."""
+    task = SetPoint(pose=(0.5, -0.3, 1.3, 0.0, 0.0, 0.3), start=(0.0, 0.0, 1.0, 0.0, 0.0, 0.0), duration=2.0)
+    env = gym.make("TiltedHexarotor-v0", task=task, disable_env_checker=True)
+    pd = PDPolicy.from_env(env)
+    obs, _ = env.reset(seed=0)
+    out = []
+    for _ in range(n):
+        out.append(np.asarray(obs, dtype=float))
+        obs, _, terminated, truncated, _ = env.step(pd.predict(obs)[0])
+        if terminated or truncated:
+            obs, _ = env.reset(seed=len(out))
+    env.close()
+    return out
 
 
-def policy_step(cls: type) -> Callable[[int], float]:
+def policy_step(cls: type, obs: list[np.ndarray]) -> Callable[[int], float]:
     policy = cls()
-    obs = _observations(64)
+    saturated = 0
+    for o in obs:
+        policy.predict(o)
+        saturated += policy.saturated
+    print(f"  ({cls.__name__}: the rotors saturate at {saturated} of the {len(obs)} replayed observations)")
 
     def run(calls: int) -> float:
         policy.reset()
         t0 = time.perf_counter()
         for k in range(calls):
-            policy.predict(obs[k % 64])
+            policy.predict(obs[k % len(obs)])
         return (time.perf_counter() - t0) / calls
 
     return run
@@ -155,24 +219,26 @@ def steps_for(kind: str) -> dict[str, Callable[[int], float]]:
     if "env" in kind:
         out["env.step"] = env_step()
     if "polic" in kind:
-        out |= {f"{c.__name__}.predict": policy_step(c) for c in (PDPolicy, SMCPolicy, ADRCPolicy)}
+        obs = flight_observations(1000)
+        out |= {f"{c.__name__}.predict": policy_step(c, obs) for c in (PDPolicy, SMCPolicy, ADRCPolicy)}
     return out
 
 
 def measure(name: str, rounds: int, calls: int) -> None:
-    kind, targets = PATHS[name]
+    kind, status, targets = PATHS[name]
     if name.startswith("motor."):
         from hexa_gym.envs import tilted_hexarotor
 
         targets = [(tilted_hexarotor, "held_command_thrusts", held_command_thrusts_general)]
-    print(f"\n{name}")
+    print(f"\n{name} ({status})")
     for step, run in steps_for(kind).items():
         run(calls // 5)  # warm up
-        with_path, without = [], []
+        current, patched_in = [], []
         for _ in range(rounds):
-            with_path.append(run(calls))
+            current.append(run(calls))
             with patched(targets):
-                without.append(run(calls))
+                patched_in.append(run(calls))
+        with_path, without = (current, patched_in) if status == "kept" else (patched_in, current)
         a, b = statistics.median(with_path), statistics.median(without)
         print(f"  {step:<22} with {a * 1e6:8.2f} us   without {b * 1e6:8.2f} us   saves {100 * (b - a) / b:6.1f} %")
 

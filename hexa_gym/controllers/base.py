@@ -75,7 +75,7 @@ def control_period(control_hz: Any, control_dt: Any) -> float:
 class _Ops:
     """The few functions the laws use, for one env (floats, ``math``)."""
 
-    wrap = staticmethod(wrap_angle)  # (-pi, pi], a plain-float fast path inside
+    wrap = staticmethod(wrap_angle)  # (-pi, pi], plain floats through math
 
     @staticmethod
     def clip1(v: float) -> float:

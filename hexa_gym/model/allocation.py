@@ -246,7 +246,8 @@ class Allocator:
         T = self.max_thrust
         if u.ndim == 1:
             # fast path in plain floats: a finite wrench within WRENCH_LIMIT (so F^+ u cannot overflow, no errstate)
-            # whose F^+ u is already within [0, T_max]; about 1.7 us a call less than errstate and the numpy reductions below
+            # whose F^+ u is already within [0, T_max]; it buys more than 5 % of an unsaturated predict of PD or
+            # ADRC (experiments/fastpath_check.py), and costs a saturated one a few list checks
             ul = u.tolist()
             if len(ul) == 6 and math.isfinite(sum(ul)) and -WRENCH_LIMIT <= min(ul) and max(ul) <= WRENCH_LIMIT:
                 raw = self.pinv.dot(u)

@@ -27,7 +27,6 @@ Array = NDArray[np.float64]
 COS_THETA_FLOOR = 1e-9
 """Smallest ``|cos(theta)|`` used when dividing by it (the Euler-rate map is singular at theta = +-pi/2)."""
 
-_sin, _cos = math.sin, math.cos
 _EYE3 = tuple(np.eye(3))  # the identity's rows: a kernel applied to them gives its matrix
 
 
@@ -67,8 +66,7 @@ class _ArrayOps:
 
 def ops(x: object) -> type[_ScalarOps] | type[_ArrayOps]:
     """The function set for ``x``: ``math`` for a plain float, numpy for an array."""
-    # ``type(x) is float`` first: the one-state hot path, and a union isinstance costs about 50 ns more
-    return _ScalarOps if type(x) is float or isinstance(x, (float, int)) else _ArrayOps
+    return _ScalarOps if isinstance(x, (float, int)) else _ArrayOps
 
 
 def rot_x(angle: float) -> Array:
@@ -95,8 +93,6 @@ def euler_sincos(phi, theta, psi) -> tuple:
     The input of the Euler-angle kernels (:func:`matrix_from_sincos`, :func:`omega_times`, :func:`omega_solve`,
     :func:`omega_dot_times`); ``Omega`` reads only the first four.
     """
-    if type(phi) is float:  # one state: math directly (the controllers' per-step path, about 100 ns saved)
-        return _sin(phi), _cos(phi), _sin(theta), _cos(theta), _sin(psi), _cos(psi)
     m = ops(phi)
     return m.sin(phi), m.cos(phi), m.sin(theta), m.cos(theta), m.sin(psi), m.cos(psi)
 
@@ -174,8 +170,7 @@ def omega_solve(sc: tuple, x, y, z) -> tuple:
     ``cos(theta)`` is floored at :data:`COS_THETA_FLOOR` in magnitude, so the result stays finite at gimbal lock.
     """
     sf, cf, st, ct, _, _ = sc
-    if not (type(ct) is float and abs(ct) > COS_THETA_FLOOR):  # the float test first: one state, no call
-        ct = ops(ct).floor_abs(ct, COS_THETA_FLOOR)
+    ct = ops(ct).floor_abs(ct, COS_THETA_FLOOR)
     k = (y * sf + z * cf) / ct
     return x + k * st, y * cf - z * sf, k
 
@@ -261,16 +256,17 @@ _TWO_PI = 2.0 * math.pi
 def wrap_angle(angle: ArrayLike) -> Array:
     """Wrap angles in rad to (-pi, pi]: the project's one convention (``pi`` stays ``pi``, ``-pi`` becomes ``pi``).
 
-    A plain number (a Python or numpy float or int) gives a Python float through ``math`` (a fast path
-    for the per-step laws of :mod:`hexa_gym.controllers`); anything else gives a float64 array of its shape.
+    A plain number (a Python or numpy float or int) gives a Python float through ``math``, and an angle already
+    in range comes back unchanged (the per-step laws of :mod:`hexa_gym.controllers` wrap plain floats: this path
+    buys a fifth of a policy's ``predict``, ``experiments/fastpath_check.py``); anything else gives a float64 array
+    of its shape.
 
     >>> wrap_angle(3.0 * math.pi), wrap_angle(-math.pi), wrap_angle(0.5)
     (3.141592653589793, 3.141592653589793, 0.5)
     >>> wrap_angle([math.pi + 0.5, -math.pi - 0.5]).round(6).tolist()
     [-2.641593, 2.641593]
     """
-    # ``type(angle) is float`` first: the common case, and a union isinstance costs about 0.3 us a call
-    if type(angle) is float or (isinstance(angle, (float, int)) and not isinstance(angle, bool)):
+    if isinstance(angle, (float, int)) and not isinstance(angle, bool):
         if -_PI < angle <= _PI:
             return float(angle)  # type: ignore[return-value]
         return _PI - (_PI - float(angle)) % _TWO_PI  # type: ignore[return-value]

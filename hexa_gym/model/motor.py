@@ -11,9 +11,8 @@ functions, with plain floats per rotor or with arrays of any shape.
 
 :func:`held_command_thrusts` runs the whole held-command response of one control step. For one vehicle's
 rotors as lists of floats it spells the three formulas out in one plain-float loop (the PyBullet env's hot
-path: for 6 rotors about 2.2 us a control step of 4 physics steps and 1.1 us of one, where calling the
-per-rotor functions cost 5.3 and 2.0 us; measured 2026-12-15); for arrays it calls them.
-``tests/test_motor.py`` asserts that both paths give identical numbers.
+path: it buys a fifth of an env step against the array code, ``experiments/fastpath_check.py``); for arrays it
+calls them. ``tests/test_motor.py`` asserts that both paths give identical numbers.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Does each fast path of model/ and controllers/ earn its place? Times the step it sits in with and without it.
 
-For every fast path, the step it sits in (a policy's ``predict`` on one observation of a real flight, or one PyBullet
+For every fast path, the step it sits in (a policy's ``predict`` on one observation of its own flight, or one PyBullet
 env step at the default rates) is timed with and without the path, alternating the two in rounds in one process so
 that the machine's load hits both alike. A path that was kept is removed for the measurement (the general code alone,
 patched in); a path that was deleted is put back. It prints each step's median time per call for both and the share
@@ -164,17 +164,17 @@ PATHS: dict[str, tuple[str, str, list[tuple[object, str, object]]]] = {
 # ----------------------------------------------------------------------------------- the steps
 
 
-def flight_observations(n: int) -> list[np.ndarray]:
-    """``n`` observations of a real flight (PD, a 2 s move of (0.5, -0.3, 0.3) m and 0.3 rad of yaw, then hover):
-    the states a policy meets (random observations would mostly time the saturated, QP path instead)."""
+def flight_observations(cls: type, n: int) -> list[np.ndarray]:
+    """``n`` observations of ``cls`` flying itself (a 2 s move of (0.5, -0.3, 0.3) m and 0.3 rad of yaw, then
+    hover): the states that policy meets (random observations would mostly time the saturated, QP path instead)."""
     task = SetPoint(pose=(0.5, -0.3, 1.3, 0.0, 0.0, 0.3), start=(0.0, 0.0, 1.0, 0.0, 0.0, 0.0), duration=2.0)
     env = gym.make("TiltedHexarotor-v0", task=task, disable_env_checker=True)
-    pd = PDPolicy.from_env(env)
+    policy = cls.from_env(env)
     obs, _ = env.reset(seed=0)
     out = []
     for _ in range(n):
         out.append(np.asarray(obs, dtype=float))
-        obs, _, terminated, truncated, _ = env.step(pd.predict(obs)[0])
+        obs, _, terminated, truncated, _ = env.step(policy.predict(obs)[0])
         if terminated or truncated:
             obs, _ = env.reset(seed=len(out))
     env.close()
@@ -187,7 +187,7 @@ def policy_step(cls: type, obs: list[np.ndarray]) -> Callable[[int], float]:
     for o in obs:
         policy.predict(o)
         saturated += policy.saturated
-    print(f"  ({cls.__name__}: the rotors saturate at {saturated} of the {len(obs)} replayed observations)")
+    print(f"  ({cls.__name__}: the rotors saturate at {saturated} of the {len(obs)} observations of its flight)")
 
     def run(calls: int) -> float:
         policy.reset()
@@ -219,8 +219,10 @@ def steps_for(kind: str) -> dict[str, Callable[[int], float]]:
     if "env" in kind:
         out["env.step"] = env_step()
     if "polic" in kind:
-        obs = flight_observations(1000)
-        out |= {f"{c.__name__}.predict": policy_step(c, obs) for c in (PDPolicy, SMCPolicy, ADRCPolicy)}
+        out |= {
+            f"{c.__name__}.predict": policy_step(c, flight_observations(c, 1000))
+            for c in (PDPolicy, SMCPolicy, ADRCPolicy)
+        }
     return out
 
 

@@ -5,7 +5,9 @@ Written for envs shaped like gym-pybullet-drones' ``BaseAviary`` (``CLIENT``, ``
 called at every physics sub-step); rename those four for another env. It adds the protocol
 members the wrappers need (hexa_gym.protocol): ``sim_time``, ``set_external_wrench`` (plus
 ``clear_external_wrench`` and ``external_wrench``) and ``true_state``; ``np_random`` comes with
-``gymnasium.Env``. Usage::
+``gymnasium.Env``. With several drones every drone feels the wrappers' wrench once per physics
+sub-step (each ``_physics(action, nth_drone)`` call applies it to drone ``nth_drone`` only), and
+``true_state`` is the first drone's. Usage::
 
     from hexa_gym.wrappers import DrydenWind, SensorNoise, WindShear
     env = wrapper_ready(MyAviary)()
@@ -36,9 +38,10 @@ def wrapper_ready(env_cls: type) -> type:
             """Noise-free state of the first drone (world ENU, z up; Z-Y-X Euler angles)."""
             return pybullet_true_state(self.DRONE_IDS[0], self.CLIENT)
 
-        def _physics(self, *args: Any, **kwargs: Any) -> None:
-            super()._physics(*args, **kwargs)  # the env's own forces for this sub-step
-            self.external_wrenches.apply_pybullet(self.DRONE_IDS[0], self.CLIENT)  # at EVERY sub-step
+        def _physics(self, action: Any, nth_drone: int, *args: Any, **kwargs: Any) -> None:
+            super()._physics(action, nth_drone, *args, **kwargs)  # the env's own forces on this drone
+            # at EVERY sub-step, on the drone of this call only: once per drone and sub-step
+            self.external_wrenches.apply_pybullet(self.DRONE_IDS[nth_drone], self.CLIENT)
 
         def reset(self, **kwargs: Any) -> Any:
             self.external_wrenches.clear()  # wrappers set theirs again after reset

@@ -101,12 +101,51 @@ class State:
         return np.concatenate([self.velocity, self.euler_rates])
 
 
+BATCHED_PROTOCOL_MEMBERS: tuple[str, ...] = (
+    "num_envs",
+    "just_reset",
+    "sim_time",
+    "set_external_wrench",
+    "true_state",
+    "true_params",
+    "set_true_params",
+    "rotor_effectiveness",
+    "set_rotor_effectiveness",
+)
+"""The batched protocol (vector wrappers): the members above with a leading axis of N vehicles, plus
+``num_envs`` and ``just_reset`` ((N,) bool: the vehicles the last ``reset`` or ``step`` call reset; the
+engine restores their params, effectiveness and wrenches). ``sim_time`` is (N,) s; ``set_external_wrench(source,
+force_world, torque_body)`` takes (N, 3) or (3,) and zeroes a vehicle's rows when it resets; ``true_state``
+is a :class:`State` whose fields carry a leading axis of N; ``true_params`` is per vehicle (an object with
+``params(i)``, or a sequence of N params objects); ``set_true_params(params, env_ids)`` takes one params
+object per id; ``rotor_effectiveness`` is (N, n_rotors) and ``set_rotor_effectiveness(values)`` takes it
+back. A layer may also offer ``true_velocity`` ((N, 3) m/s, world), read instead of ``true_state`` where only
+the velocity is needed. :class:`hexa_gym.vector.TiltedHexarotorVectorEnv` implements them all."""
+
+
 def protocol_chain(env: Any) -> list[Any]:
-    """The layers of ``env`` from the outermost wrapper down to ``env.unwrapped`` (inclusive)."""
+    """The layers of ``env`` from the outermost wrapper down to ``env.unwrapped`` (inclusive).
+
+    ``gymnasium.Wrapper`` chains and ``gymnasium.vector.VectorWrapper`` chains alike.
+    """
     layers = [env]
-    while isinstance(layers[-1], gym.Wrapper):
+    while isinstance(layers[-1], gym.Wrapper | gym.vector.VectorWrapper):
         layers.append(layers[-1].env)
     return layers
+
+
+def declared(env: Any, name: str) -> Any:
+    """The attribute ``name`` of the first layer of the chain of ``env`` that statically has it, else None."""
+    for layer in protocol_chain(env):
+        if has_member(layer, name):
+            return getattr(layer, name)
+    return None
+
+
+def vehicle_params(true_params: Any, i: int) -> Any:
+    """Vehicle ``i``'s params of a batched ``true_params``: ``true_params.params(i)``, else ``true_params[i]``."""
+    getter = getattr(true_params, "params", None)
+    return getter(i) if callable(getter) else true_params[i]
 
 
 def has_member(obj: Any, name: str) -> bool:
@@ -144,11 +183,6 @@ def find_protocol(env: Any, members: Sequence[str] = PROTOCOL_MEMBERS, who: str 
         f"{who} needs {', '.join(members)} of the hexa_gym wrapper protocol, but no layer of the env "
         f"({names}) has them all: {type(best).__name__} is missing {', '.join(best_missing)} (see hexa_gym.protocol)"
     )
-
-
-def check_protocol(env: Any, members: Sequence[str] = PROTOCOL_MEMBERS, who: str = "this wrapper") -> Any:
-    """Alias of :func:`find_protocol`: the layer that implements ``members`` (default: all of them)."""
-    return find_protocol(env, members, who)
 
 
 def _indices(name: str, value: Any, size: int | None) -> tuple[int, ...]:

@@ -53,7 +53,7 @@ def test_schedules_follow_each_vehicles_own_time():
     wrapped.step(hover(2))
     assert_allclose(envs.external_wrench[0][:, 0], [3 / 250, 0.0])
     VectorWindBlow(envs).reset(seed=0)
-    VectorPayload(envs).reset(seed=0)
+    VectorPayload(envs, start=10.0).reset(seed=0)
 
 
 def test_parameter_randomization_draws_what_a_single_env_with_seed_s_plus_i_draws():

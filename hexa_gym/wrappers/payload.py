@@ -62,6 +62,21 @@ MAX_OFFSET_M = 100.0
 """Largest centre-of-mass offset per axis :class:`PayloadMass` accepts, m (a sanity bound)."""
 
 
+def check_payload(params: Any, mass: Any, com_offset: Any, who: str = "PayloadMass") -> tuple[float, Array]:
+    """The checked ``(mass kg, com_offset (3,) m)`` of :class:`PayloadMass` (and its vector twin) for an airframe
+    ``params`` (any object with ``mass`` and 3 diagonal ``inertia`` values) that must still fly with the load."""
+    m = check_range("mass", mass, 0.0, MAX_LOAD_KG, "kg", low_open=True)
+    offset = check_vector3("com_offset", com_offset, "m", bound=MAX_OFFSET_M)
+    check_params_fields(params, PARAMS_FIELDS, who)
+    if np.shape(params.inertia) != (3,):
+        raise TypeError(f"{who} needs true_params.inertia as 3 diagonal values (kg m^2), got {params.inertia!r}")
+    try:
+        payload_params(params, m, offset)  # the params' own checks, e.g. still able to hover
+    except ValueError as err:
+        raise ValueError(f"mass {mass!r} kg at com_offset {offset.tolist()} m is not flyable: {err}") from None
+    return m, offset
+
+
 class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
     """The payload of section 5.2 as extra mass in the engine for a time window.
 
@@ -118,20 +133,7 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
         )
         WrenchWrapper.__init__(self, env, source)
         self._start, self._duration = check_window(start, duration)
-        self._mass = check_range("mass", mass, 0.0, MAX_LOAD_KG, "kg", low_open=True)
-        self._offset = check_vector3("com_offset", com_offset, "m", bound=MAX_OFFSET_M)
-        params = self.base.true_params
-        check_params_fields(params, PARAMS_FIELDS, "PayloadMass")
-        if np.shape(params.inertia) != (3,):
-            raise TypeError(
-                f"PayloadMass needs true_params.inertia as 3 diagonal values (kg m^2), got {params.inertia!r}"
-            )
-        try:
-            payload_params(params, self._mass, self._offset)  # the params' own checks, e.g. still able to hover
-        except ValueError as err:
-            raise ValueError(
-                f"mass {mass!r} kg at com_offset {self._offset.tolist()} m is not flyable: {err}"
-            ) from None
+        self._mass, self._offset = check_payload(self.base.true_params, mass, com_offset)
         self._before: Any = None
         self._loaded: Any = None
 

@@ -167,6 +167,30 @@ MAX_MISMATCH_FACTOR = 10.0
 """Largest factor :class:`ModelMismatch` accepts (true / nominal)."""
 
 
+def check_mismatch(mass_factor: Any, inertia_factor: Any) -> tuple[float, float]:
+    """The checked ``(mass_factor, inertia_factor)`` of :class:`ModelMismatch` and its twin, each in (0, 10]."""
+    return tuple(  # type: ignore[return-value]
+        check_range(name, v, 0.0, MAX_MISMATCH_FACTOR, "(true / nominal)", low_open=True)
+        for name, v in (("mass_factor", mass_factor), ("inertia_factor", inertia_factor))
+    )
+
+
+def mismatch_params(nominal: Any, mass_factor: float, inertia_factor: float, where: str = "") -> Any:
+    """``nominal`` with its mass and each inertia axis scaled by the factors (same type; its own checks run)."""
+    check_params_fields(nominal, ("mass", "inertia"), "ModelMismatch")
+    try:
+        return replace_fields(
+            nominal,
+            mass=nominal.mass * mass_factor,
+            inertia=tuple(float(i) * inertia_factor for i in nominal.inertia),
+        )
+    except ValueError as err:
+        raise ValueError(
+            f"{where}mass_factor={mass_factor!r}, inertia_factor={inertia_factor!r} give an airframe the params "
+            f"reject: {err}"
+        ) from err
+
+
 class ModelMismatch(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
     """Fixed model mismatch: after every reset the true mass and inertia are scaled by the given factors.
 
@@ -204,24 +228,8 @@ class ModelMismatch(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
             self, mass_factor=mass_factor, inertia_factor=inertia_factor, source=source
         )
         DisturbanceWrapper.__init__(self, env, source)
-        factors = {
-            name: check_range(name, v, 0.0, MAX_MISMATCH_FACTOR, "(true / nominal)", low_open=True)
-            for name, v in (("mass_factor", mass_factor), ("inertia_factor", inertia_factor))
-        }
-        self.mass_factor, self.inertia_factor = factors["mass_factor"], factors["inertia_factor"]
-        nominal = self.base.true_params
-        check_params_fields(nominal, ("mass", "inertia"), "ModelMismatch")
-        try:
-            self.true_params = replace_fields(
-                nominal,
-                mass=nominal.mass * self.mass_factor,
-                inertia=tuple(float(i) * self.inertia_factor for i in nominal.inertia),
-            )
-        except ValueError as err:
-            raise ValueError(
-                f"mass_factor={mass_factor!r}, inertia_factor={inertia_factor!r} give an airframe the params "
-                f"reject: {err}"
-            ) from err
+        self.mass_factor, self.inertia_factor = check_mismatch(mass_factor, inertia_factor)
+        self.true_params = mismatch_params(self.base.true_params, self.mass_factor, self.inertia_factor)
 
     def on_reset(self) -> dict[str, Any]:
         self.base.set_true_params(self.true_params)

@@ -8,11 +8,18 @@ vehicle and wrapper, derived from the seed and the wrapper's ``source`` name, so
 ``reset(seed=s)`` draws what the single-env twin draws on a single env reset with ``seed=s + i``, and adding or
 removing a wrapper leaves the others' draws bit-identical. The env's own generators are never drawn from.
 
-Wrappers act on the vehicles that ``env.unwrapped.just_reset`` names after each ``reset``/``step`` (the
-Gymnasium 1.x next-step autoreset resets vehicles inside ``step``).
+They talk to the env only through the batched protocol (:data:`hexa_gym.protocol.BATCHED_PROTOCOL_MEMBERS`),
+found on any layer of the wrapper chain, so they run on any batched env that provides the members they use.
+Wrappers act on the vehicles that ``just_reset`` names after each ``reset``/``step`` (the Gymnasium 1.x
+next-step autoreset resets vehicles inside ``step``).
 """
 
-from hexa_gym.wrappers.vector.airframe import VectorMotorFault, VectorParameterRandomization
+from hexa_gym.wrappers.vector.airframe import (
+    VectorModelMismatch,
+    VectorMotorFault,
+    VectorParameterRandomization,
+    VectorPayloadMass,
+)
 from hexa_gym.wrappers.vector.base import VectorDisturbance, per_vehicle_time
 from hexa_gym.wrappers.vector.dryden import VectorDrydenWind
 from hexa_gym.wrappers.vector.random_wind import VectorRandomWindAndPayload
@@ -22,9 +29,11 @@ from hexa_gym.wrappers.vector.sensing import VectorSensorNoise
 __all__ = [
     "VectorDisturbance",
     "VectorDrydenWind",
+    "VectorModelMismatch",
     "VectorMotorFault",
     "VectorParameterRandomization",
     "VectorPayload",
+    "VectorPayloadMass",
     "VectorRandomWindAndPayload",
     "VectorSensorNoise",
     "VectorWindBlow",

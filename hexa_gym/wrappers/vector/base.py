@@ -34,6 +34,7 @@ import numpy as np
 from gymnasium.vector import VectorEnv, VectorWrapper
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym.protocol import find_protocol
 from hexa_gym.wrappers.base import stream_seed, unique_source
 from hexa_gym.wrappers.wrench_schedule import checked_wrench
 
@@ -88,18 +89,21 @@ def per_vehicle_time(fn: Callable[[float], Any], times: Array) -> tuple[Array, A
 class VectorDisturbance(VectorWrapper):
     """Base of the vector disturbance wrappers (see the module doc for names and streams).
 
-    Subclasses set ``twin`` (the single-env wrapper's name, the default ``source``) and override
-    :meth:`on_reset` (called with the ids of the vehicles that the last ``reset`` or ``step`` reset, read from
-    ``env.unwrapped.just_reset``; Gymnasium 1.x's next-step autoreset resets vehicles inside ``step``) and
+    Subclasses set ``twin`` (the single-env wrapper's name, the default ``source``) and ``requires`` (the
+    members of the batched protocol they use, :data:`~hexa_gym.protocol.BATCHED_PROTOCOL_MEMBERS`, found on
+    the first layer of the wrapper chain that has them all: ``self.base``), and override :meth:`on_reset`
+    (called with the ids of the vehicles that the last ``reset`` or ``step`` reset, read from
+    ``base.just_reset``; Gymnasium 1.x's next-step autoreset resets vehicles inside ``step``) and
     :meth:`apply` (called before every inner ``step``). :meth:`rng` is vehicle ``i``'s generator;
     :attr:`pending` marks the vehicles whose next step is an autoreset (their episode just ended).
 
-    Reporting: the wrench under this wrapper's ``source`` is read back from the env (``source_wrench``);
-    :meth:`detail` returns the batched detail for ``info`` (none by default); a wrapper that changes
-    observations overrides :meth:`on_observation`.
+    Reporting: a wrapper sets its wrench with :meth:`set_wrench`, which remembers it for ``info`` (the rows
+    of a vehicle that resets read zero, as the engine zeroes them); :meth:`detail` returns the batched detail
+    for ``info`` (none by default); a wrapper that changes observations overrides :meth:`on_observation`.
     """
 
     twin: str = "VectorDisturbance"
+    requires: tuple[str, ...] = ("num_envs", "just_reset")
 
     def __init__(self, env: VectorEnv, source: str | None = None) -> None:
         if not isinstance(env, VectorEnv):
@@ -109,10 +113,14 @@ class VectorDisturbance(VectorWrapper):
         super().__init__(env)
         if source is not None and not (isinstance(source, str) and source):
             raise ValueError(f"source must be a non-empty string, got {source!r}")
+        members = tuple(dict.fromkeys(("num_envs", "just_reset") + tuple(self.requires)))
+        self.base = find_protocol(env, members, type(self).__name__)
         self.source = unique_source(env, source or self.twin)
-        n = self.env.unwrapped.num_envs
+        n = int(self.base.num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * n
         self.pending = np.zeros(n, dtype=bool)
+        self._force = np.zeros((n, 3))
+        self._torque = np.zeros((n, 3))
 
     def rng(self, i: int) -> np.random.Generator:
         """Vehicle ``i``'s own generator for this wrapper."""
@@ -132,6 +140,12 @@ class VectorDisturbance(VectorWrapper):
             self._rngs[i] = np.random.default_rng(stream_seed(int(seeds[i]), self.source))
         return np.array(reseeded, dtype=np.intp)
 
+    def set_wrench(self, force_world: Array, torque_body: Array | None = None) -> None:
+        """Set this wrapper's external wrench, (N, 3) N (world) and N m (body), and remember it for ``info``."""
+        self._force = force_world
+        self._torque = np.zeros_like(force_world) if torque_body is None else torque_body
+        self.base.set_external_wrench(self.source, self._force, self._torque)
+
     def on_reset(self, ids: NDArray[np.intp]) -> None:
         """Hook: the vehicles ``ids`` were just reset (their params, effectiveness and wrenches restored)."""
 
@@ -146,30 +160,36 @@ class VectorDisturbance(VectorWrapper):
         """Hook: the observation this wrapper returns (``ids``: the vehicles just reset; ``stepped``: after a step)."""
         return obs
 
-    def _just_reset(self) -> NDArray[np.intp]:
-        return np.flatnonzero(self.env.unwrapped.just_reset)
-
-    def _report(self, info: dict[str, Any], stepped: bool) -> dict[str, Any]:
-        base = self.env.unwrapped
-        force, torque = base.source_wrench(self.source)  # zero rows for the vehicles just reset, as on a reset
-        mask = np.ones(len(self.pending), dtype=bool) if stepped else base.just_reset.copy()
-        return add_vector_disturbance_info(info, self.source, mask, force, torque, **self.detail())
+    def _report(self, info: dict[str, Any], ids: NDArray[np.intp], stepped: bool) -> dict[str, Any]:
+        if len(ids):  # the engine zeroed the wrench rows of the vehicles it reset
+            self._force = self._force.copy()
+            self._torque = self._torque.copy()
+            self._force[ids] = 0.0
+            self._torque[ids] = 0.0
+        if stepped:
+            mask = np.ones(len(self.pending), dtype=bool)
+        else:
+            mask = np.zeros(len(self.pending), dtype=bool)
+            mask[ids] = True
+        return add_vector_disturbance_info(
+            info, self.source, mask, self._force.copy(), self._torque.copy(), **self.detail()
+        )
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
-        ids = self._just_reset()
+        ids = np.flatnonzero(self.base.just_reset)
         self._seed_streams(seed, ids)
         self.pending[ids] = False  # as the engine: a reset clears the pending autoresets of the vehicles it resets
         self.on_reset(ids)
         obs = self.on_observation(obs, ids, stepped=False)
-        return obs, self._report(info, stepped=False)
+        return obs, self._report(info, ids, stepped=False)
 
     def step(self, actions: ArrayLike):
         self.apply()
         obs, reward, terminated, truncated, info = self.env.step(actions)
-        ids = self._just_reset()
+        ids = np.flatnonzero(self.base.just_reset)
         if len(ids):
             self.on_reset(ids)
         self.pending = np.asarray(terminated | truncated, dtype=bool)
         obs = self.on_observation(obs, ids, stepped=True)
-        return obs, reward, terminated, truncated, self._report(info, stepped=True)
+        return obs, reward, terminated, truncated, self._report(info, ids, stepped=True)

@@ -14,6 +14,8 @@ from gymnasium.vector import VectorEnv
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.disturbances.turbulence import GUST_STATES, KNOT, DrydenGust
+from hexa_gym.protocol import has_member
+from hexa_gym.validation import check_flag
 from hexa_gym.wrappers.dryden import AIR_DENSITY, DEFAULT_DRAG_COEFFICIENTS, drag_force, dryden_setup
 from hexa_gym.wrappers.vector.base import Array, VectorDisturbance
 
@@ -81,19 +83,19 @@ class VectorDrydenWind(VectorDisturbance):
         source: str | None = None,
         areas_m2: ArrayLike | None = None,
     ) -> None:
-        if not isinstance(relative_to_body, bool | np.bool_):
-            raise TypeError(f"relative_to_body must be True or False, got {relative_to_body!r}")
+        self._relative = check_flag("relative_to_body", relative_to_body)
+        self.requires = ("sim_time", "set_external_wrench") + (("true_state",) if self._relative else ())
         super().__init__(env, source)
         setup = dryden_setup(
             w20, altitude, direction_deg, include_mean_wind, airspeed, drag_coefficients, area, air_density, areas_m2
         )
         self.setup = setup
-        N = self.env.unwrapped.num_envs
+        self._fast_velocity = has_member(self.base, "true_velocity")
+        N = len(self.pending)
         spec = setup.spec_values
         self.filter = DrydenGust(spec["sigma"], spec["length"], setup.airspeed)
         self._normals = VehicleNormals(N, GUST_STATES)
         self._x = np.zeros((N, GUST_STATES))  # filter states
-        self._relative = bool(relative_to_body)
         self.gust_uvw = np.zeros((N, 3))
         self.wind_world = np.tile(setup.mean_world, (N, 1))
         self._t_last = np.full(N, np.nan)  # NaN: no step since the vehicle's reset
@@ -111,7 +113,7 @@ class VectorDrydenWind(VectorDisturbance):
         self._t_last[ids] = np.nan
 
     def apply(self) -> None:
-        base = self.env.unwrapped
+        base = self.base
         t = np.asarray(base.sim_time, dtype=float)
         # NaN compares False: the first step after a reset holds the reset draw; a vehicle whose next step is
         # its autoreset draws nothing (as a single env that is reset instead of stepped)
@@ -132,8 +134,14 @@ class VectorDrydenWind(VectorDisturbance):
         self._t_last = t
         s = self.setup
         self.wind_world = self._wind(self.gust_uvw)
-        v_rel: Array = self.wind_world - base.true_velocity if self._relative else self.wind_world
-        base.set_external_wrench(self.source, drag_force(v_rel, s.drag_coefficients, s.area, s.air_density))
+        v_rel: Array = self.wind_world - self._velocity() if self._relative else self.wind_world
+        self.set_wrench(drag_force(v_rel, s.drag_coefficients, s.area, s.air_density))
+
+    def _velocity(self) -> Array:
+        """The true velocities, (N, 3) m/s: the layer's ``true_velocity`` if it has one, else ``true_state``'s."""
+        if self._fast_velocity:
+            return np.asarray(self.base.true_velocity)
+        return np.asarray(self.base.true_state.velocity)
 
     def detail(self) -> dict[str, Array]:
         return {"wind_world": self.wind_world.copy(), "gust_uvw": self.gust_uvw.copy()}

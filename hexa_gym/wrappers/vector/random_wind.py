@@ -18,6 +18,7 @@ class VectorRandomWindAndPayload(VectorDisturbance):
     ``reset(seed=s)`` feels what a single env reset with ``seed=s + i`` feels."""
 
     twin = "RandomWindAndPayload"
+    requires = ("sim_time", "set_external_wrench")
 
     def __init__(
         self,
@@ -32,7 +33,7 @@ class VectorRandomWindAndPayload(VectorDisturbance):
         self.max_wind_n, self.max_payload_n, self.horizon_s, self.p = check_wind_payload(
             max_wind_n, max_payload_n, p, horizon_s
         )
-        n = self.env.unwrapped.num_envs
+        n = len(self.pending)
         self._episodes = [WindPayloadEpisode.draw(np.random.default_rng(0), 0.0, 0.0, 0.0, 1.0)] * n  # no force
         self._batch = WindPayloadEpisode.stack(self._episodes)
 
@@ -45,5 +46,4 @@ class VectorRandomWindAndPayload(VectorDisturbance):
             self._batch = WindPayloadEpisode.stack(self._episodes)
 
     def apply(self) -> None:
-        base = self.env.unwrapped
-        base.set_external_wrench(self.source, wind_payload_force(base.sim_time, self._batch))
+        self.set_wrench(wind_payload_force(np.asarray(self.base.sim_time, dtype=float), self._batch))

@@ -17,9 +17,15 @@ import numpy as np
 from gymnasium.vector import VectorEnv
 
 from hexa_gym.protocol import State
-from hexa_gym.wrappers import payload_force, wind_blow_force, wind_shear_force
-from hexa_gym.wrappers.base import MAX_FORCE_N, MAX_TORQUE_NM, check_finite
-from hexa_gym.wrappers.schedules import DEFAULT_PERIOD_S, check_period, check_window
+from hexa_gym.validation import MAX_FORCE_N, MAX_TORQUE_NM, check_finite
+from hexa_gym.wrappers.schedules import (
+    DEFAULT_PERIOD_S,
+    check_period,
+    check_window,
+    payload_force,
+    wind_blow_force,
+    wind_shear_force,
+)
 from hexa_gym.wrappers.vector.base import Array, VectorDisturbance, per_vehicle_time
 from hexa_gym.wrappers.wrench_schedule import WrenchFunction, accepts_state, check_table, checked_wrench, table_wrench
 
@@ -58,12 +64,13 @@ class VectorWrenchSchedule(VectorDisturbance):
         self._with_state = fn is not None and accepts_state(fn)
         if vectorized and not self._with_state:
             raise ValueError("vectorized=True needs fn(t, state) (a function of time alone is called per time)")
+        self.requires = ("sim_time", "set_external_wrench") + (("true_state",) if self._with_state else ())
         super().__init__(env, source)
         self._fn, self._vectorized = fn, vectorized
 
     def apply(self) -> None:
-        base = self.env.unwrapped
-        t = base.sim_time
+        base = self.base
+        t = np.asarray(base.sim_time, dtype=float)
         if self._table is not None:
             force, torque = table_wrench(*self._table, t)
         elif not self._with_state:
@@ -79,7 +86,7 @@ class VectorWrenchSchedule(VectorDisturbance):
                 for i in range(len(t))
             ]
             force, torque = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
-        base.set_external_wrench(self.source, force, torque)
+        self.set_wrench(np.asarray(force, dtype=float), np.asarray(torque, dtype=float))
 
     def _batch_wrench(self, t: Array, state: State) -> tuple[Array, Array]:
         """``fn(times, batched state)`` as (N, 3) force and torque, checked as the single env checks one."""
@@ -152,14 +159,15 @@ class VectorWindBlow(_VectorPeriodicWind):
 
 
 class VectorPayload(VectorWrenchSchedule):
-    """The section 5.2 payload force on every vehicle (the batched :class:`~hexa_gym.wrappers.Payload`)."""
+    """The section 5.2 payload force on every vehicle (the batched :class:`~hexa_gym.wrappers.Payload`; the same
+    arguments: ``start`` is required, as there)."""
 
     twin = "Payload"
 
     def __init__(
         self,
         env: VectorEnv,
-        start: float = 10.0,
+        start: float,
         duration: float = 12.0,
         force_z: float = -5.0,
         source: str | None = None,

@@ -12,7 +12,8 @@ from gymnasium.vector import VectorEnv
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.disturbances.sensing import SensingModel
-from hexa_gym.protocol import ObservationLayout
+from hexa_gym.protocol import ObservationLayout, declared, has_member, protocol_chain
+from hexa_gym.validation import check_range
 from hexa_gym.wrappers.sensing import make_sensing_model, measurement_due, next_sample_s, sensor_offset
 from hexa_gym.wrappers.vector.base import Array, VectorDisturbance
 
@@ -60,16 +61,16 @@ def vector_layout(env: VectorEnv, x1_indices: Any, x2_indices: Any) -> Observati
         )
     if x1_indices is not None:
         return ObservationLayout.make(x1_indices, x2_indices, space.shape[0])
-    base = env.unwrapped
-    declared = getattr(base, "observation_layout", None)
+    layer = next((layer for layer in protocol_chain(env) if has_member(layer, "observation_layout")), None)
+    declared = None if layer is None else layer.observation_layout
     if not isinstance(declared, ObservationLayout):
         raise ValueError(
             "VectorSensorNoise does not know where x1 and x2 are in this observation: pass x1_indices and "
             "x2_indices (slices or 6 indices each), or give the env an observation_layout attribute"
         )
-    if base.single_observation_space.shape != space.shape:
+    if layer.single_observation_space.shape != space.shape:
         raise ValueError(
-            f"the env declares observation_layout for observations of shape {base.single_observation_space.shape}, "
+            f"the env declares observation_layout for observations of shape {layer.single_observation_space.shape}, "
             f"but a wrapper in between changed them to {space.shape}: pass x1_indices and x2_indices"
         )
     return ObservationLayout.make(declared.x1, declared.x2, space.shape[0])
@@ -113,16 +114,18 @@ class VectorSensorNoise(VectorDisturbance):
         control_dt: float | None = None,
     ) -> None:
         super().__init__(env, source)
-        N = self.env.unwrapped.num_envs
+        N = len(self.pending)
         self.models = vehicle_models(
             N, model, preset, std_x1=std_x1, std_x2=std_x2, bias_x1=bias_x1, bias_x2=bias_x2,
             uniform_x1=uniform_x1, uniform_x2=uniform_x2, delay_s=delay_s, rate_hz=rate_hz,
         )  # fmt: skip
         self.layout = vector_layout(self.env, x1_indices, x2_indices)
-        dt = self.env.unwrapped.control_dt if control_dt is None else control_dt
-        if isinstance(dt, bool) or not isinstance(dt, int | float) or not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"control_dt must be in (0, inf) s, got {control_dt!r}")
-        self.control_dt = float(dt)
+        dt = declared(self.env, "control_dt") if control_dt is None else control_dt
+        if dt is None:
+            raise ValueError(
+                "VectorSensorNoise needs the control step: pass control_dt (s) or use an env with a control_dt attribute"
+            )
+        self.control_dt = check_range("control_dt", dt, 0.0, math.inf, "s", low_open=True, high_open=True)
         m = self.models[0]
         m.check_rate(self.control_dt)
         self._delay = m.delay_steps(self.control_dt)

@@ -34,10 +34,10 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from hexa_gym.disturbances.schedules import wind_shear_force
+from hexa_gym.disturbances.sensor_noise import DEFAULT_STD_X1, DEFAULT_STD_X2
 from hexa_gym.model.params import HexarotorParams
 from hexa_gym.vector import BatchParams, TiltedHexarotorVectorEnv
-from hexa_gym.wrappers import wind_shear_force
-from hexa_gym.wrappers.sensing import DEFAULT_STD_X1, DEFAULT_STD_X2
 from hexa_gym.wrappers.vector import VectorSensorNoise
 
 CONTROLLERS = ("adrc", "smc", "pd", "rl_residual")

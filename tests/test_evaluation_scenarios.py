@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from hexa_gym.disturbances.schedules import DEFAULT_PERIOD_S
 from hexa_gym.evaluation.flight import FEASIBILITY_MARGIN, PaperFlight
 from hexa_gym.evaluation.scenario import QUICK_TIME_SCALE, TIME_ARGUMENTS, Scenario, scale_task
 from hexa_gym.evaluation.scenarios import (
@@ -21,7 +22,6 @@ from hexa_gym.evaluation.scenarios import (
     realistic_twin,
 )
 from hexa_gym.task.trajectories import Hover, Lemniscate, SetPoint
-from hexa_gym.wrappers.schedules import DEFAULT_PERIOD_S
 
 K = QUICK_TIME_SCALE
 

@@ -77,7 +77,6 @@ WRAPPERS: dict[str, tuple[Callable, dict, dict]] = {
             "include_mean_wind": st.one_of(st.booleans(), junk),
             "airspeed": st.one_of(st.none(), scalar(real_range(0.0, 30.0))),
             "drag_coefficients": vector(3, real_range(0, 3)),
-            "areas_m2": vector(3, real_range(0, 1)),
             "air_density": scalar(real_range(0.5, 1.5)),
             "relative_to_body": st.one_of(st.booleans(), junk),
             "source": sources,

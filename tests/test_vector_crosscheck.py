@@ -7,12 +7,12 @@ import pytest
 from numpy.testing import assert_allclose
 
 from hexa_gym.controllers import ADRCPolicy
+from hexa_gym.disturbances.schedules import wind_shear_force
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
 from hexa_gym.model.params import HexarotorParams
 from hexa_gym.task.trajectories import Hover
 from hexa_gym.vector import TiltedHexarotorVectorEnv
 from hexa_gym.wrappers import WindShear
-from hexa_gym.wrappers.schedules import wind_shear_force
 
 SHEAR = {"amplitude": 0.5, "start": 2.0, "duration": 14.0}  # eq. 41 inside a 20 s episode
 

@@ -158,7 +158,7 @@ def test_dryden_wind_matches_the_single_env_wrapper_per_vehicle():
         assert_allclose(obs[i, :, :12], single_run(single, 80)[:, :12], atol=1e-9)
         single.close()
     assert np.linalg.norm(obs[0, 40, :3] - obs[1, 40, :3]) > 1e-3  # each vehicle its own gusts
-    assert_allclose(vector.setup.area, kw["area"])
+    assert_allclose(vector.model.area, kw["area"])
 
 
 def gusts(env, steps):

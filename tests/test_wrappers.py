@@ -11,6 +11,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from toy_env import ToyPointMassEnv
 
+from hexa_gym.disturbances.schedules import payload_force, wind_blow_force, wind_shear_force
 from hexa_gym.model.params import GRAVITY
 from hexa_gym.task.observation import X1, X2
 from hexa_gym.wrappers import (
@@ -23,9 +24,6 @@ from hexa_gym.wrappers import (
     WindBlow,
     WindShear,
     WrenchSchedule,
-    payload_force,
-    wind_blow_force,
-    wind_shear_force,
 )
 
 ALL_WRAPPERS = {

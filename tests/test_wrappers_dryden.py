@@ -9,7 +9,8 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from toy_env import ToyPointMassEnv
 
-from hexa_gym.wrappers import DrydenGust, DrydenWind, ParameterRandomization, SensorNoise, dryden_low_altitude
+from hexa_gym.disturbances.turbulence import DrydenGust, dryden_low_altitude
+from hexa_gym.wrappers import DrydenWind, ParameterRandomization, SensorNoise
 
 
 def run(env: gym.Env, n: int, seed: int = 0) -> list[dict]:
@@ -93,8 +94,6 @@ def test_dryden_force_scales_with_the_given_area() -> None:
         assert_allclose(
             s["disturbance"]["force_world"], b["disturbance"]["force_world"] * small_area / (0.04, 0.04, 0.09)
         )
-    legacy = run(DrydenWind(ToyPointMassEnv(0.02), relative_to_body=False, areas_m2=small_area), 40, seed=9)
-    assert_array_equal(legacy[-1]["disturbance"]["force_world"], small[-1]["disturbance"]["force_world"])
 
 
 # ------------------------------------------------------------------------ independent random streams

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
+from hexa_gym.disturbances.schedules import payload_force, wind_blow_force, wind_shear_force
 from hexa_gym.task.observation import VELOCITY
 from hexa_gym.wrappers import (
     DrydenWind,
@@ -18,9 +19,6 @@ from hexa_gym.wrappers import (
     WindBlow,
     WindShear,
     WrenchSchedule,
-    payload_force,
-    wind_blow_force,
-    wind_shear_force,
 )
 
 

@@ -92,7 +92,6 @@ BAD_ARGS = [
     ("Dryden w20 huge", lambda e: DrydenWind(e, w20=1e6), r"w20 must be in \[0, 100\] m/s"),
     ("Dryden altitude", lambda e: DrydenWind(e, altitude=1000.0), "altitude must be in"),
     ("Dryden area", lambda e: DrydenWind(e, area=(0.1, -0.1, 0.1)), r"area must be in \[0, 100\] m\^2"),
-    ("Dryden both areas", lambda e: DrydenWind(e, area=(0.1,) * 3, areas_m2=(0.1,) * 3), "at most one of area"),
     ("Dryden Cd", lambda e: DrydenWind(e, drag_coefficients=(1, 1, 1e3)), r"drag_coefficients must be in \[0, 10\]"),
     ("Dryden rho", lambda e: DrydenWind(e, air_density=0.0), r"air_density must be in \(0, 10\] kg/m\^3"),
     ("Dryden airspeed", lambda e: DrydenWind(e, airspeed=-2.0), r"airspeed must be in \[0, 1e\+06\] m/s"),

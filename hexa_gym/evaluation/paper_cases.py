@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from hexa_gym.disturbances.schedules import wind_shear_force
 from hexa_gym.evaluation.claims import PaperClaim
 from hexa_gym.evaluation.flight import STRESS_F_T_HZ, PaperFlight, flyable_frequency
 from hexa_gym.evaluation.scenario import Scenario, WrapperSpec
@@ -21,7 +22,6 @@ from hexa_gym.model.params import GROUND_CLEARANCE
 from hexa_gym.task.trajectories import SetPoint
 from hexa_gym.wrappers import Payload, SensorNoise, WindBlow, WindShear
 from hexa_gym.wrappers.base import Array
-from hexa_gym.wrappers.schedules import wind_shear_force
 
 REALISTIC_PRESET = "rotors"
 """The sensing preset of the realistic-sensing cases."""

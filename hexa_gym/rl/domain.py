@@ -16,10 +16,11 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
+from hexa_gym.disturbances.random_wind import WindPayloadEpisode, wind_payload_force
 from hexa_gym.model.params import GROUND_CLEARANCE
 from hexa_gym.task.trajectories import Hover, Lemniscate, SetPoint
 from hexa_gym.validation import check_range, check_vector3
-from hexa_gym.wrappers.random_wind import RandomWindAndPayload, WindPayloadEpisode, wind_payload_force
+from hexa_gym.wrappers.random_wind import RandomWindAndPayload
 from hexa_gym.wrappers.vector.random_wind import VectorRandomWindAndPayload
 
 Array = NDArray[np.float64]

@@ -1,4 +1,5 @@
-"""Composable disturbance wrappers that work on any env providing the few members of
+"""Composable disturbance wrappers: thin shells over :mod:`hexa_gym.disturbances` (each disturbance's
+arguments, checks and physics live there, shared with the vector twins of :mod:`hexa_gym.wrappers.vector`) that work on any env providing the few members of
 :mod:`hexa_gym.protocol` that each one needs (``requires``); :mod:`hexa_gym.wrappers.host` helps
 an env of one's own provide them.
 
@@ -16,31 +17,23 @@ wrapper adds what it applied to ``info["disturbance"]`` (see :mod:`hexa_gym.wrap
     env = SensorNoise(env)                     # outermost: noise on what the policy sees
 """
 
-from hexa_gym.disturbances.turbulence import DrydenGust, dryden_low_altitude
-from hexa_gym.wrappers.base import DisturbanceWrapper, WrenchWrapper, add_disturbance_info
+from hexa_gym.wrappers.base import DisturbanceWrapper, ModelWrapper, WrenchWrapper, add_disturbance_info
 from hexa_gym.wrappers.dryden import DrydenWind
 from hexa_gym.wrappers.faults import MotorFault
 from hexa_gym.wrappers.host import ExternalWrenchMixin, WrenchRegistry, pybullet_true_state
 from hexa_gym.wrappers.payload import PayloadMass
 from hexa_gym.wrappers.random_wind import RandomWindAndPayload
 from hexa_gym.wrappers.randomization import ModelMismatch, ParameterRandomization
-from hexa_gym.wrappers.schedules import (
-    Payload,
-    WindBlow,
-    WindShear,
-    payload_force,
-    wind_blow_force,
-    wind_shear_force,
-)
+from hexa_gym.wrappers.schedules import Payload, WindBlow, WindShear
 from hexa_gym.wrappers.sensing import SensorNoise
 from hexa_gym.wrappers.wrench_schedule import WrenchSchedule
 
 __all__ = [
     "DisturbanceWrapper",
-    "DrydenGust",
     "DrydenWind",
     "ExternalWrenchMixin",
     "ModelMismatch",
+    "ModelWrapper",
     "MotorFault",
     "ParameterRandomization",
     "Payload",
@@ -53,9 +46,5 @@ __all__ = [
     "WrenchRegistry",
     "WrenchWrapper",
     "add_disturbance_info",
-    "dryden_low_altitude",
-    "payload_force",
     "pybullet_true_state",
-    "wind_blow_force",
-    "wind_shear_force",
 ]

@@ -41,20 +41,10 @@ from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from hexa_gym.disturbances.base import ZERO3, Array
 from hexa_gym.protocol import PROTOCOL_MEMBERS, State, find_protocol
-from hexa_gym.validation import (  # noqa: F401  (re-exported: the checks used to live here)
-    MAX_FORCE_N,
-    MAX_TORQUE_NM,
-    check_finite,
-    check_nonnegative,
-    check_vector3,
-)
-
-Array = NDArray[np.float64]
-ZERO3: Array = np.zeros(3)
-ZERO3.setflags(write=False)
 
 
 def add_disturbance_info(
@@ -81,14 +71,19 @@ def add_disturbance_info(
     """
     force = np.array(force_world, dtype=float)
     torque = np.array(torque_body, dtype=float)
-    old = info.get("disturbance", {})
-    sources = dict(old.get("sources", {}))
-    sources[source] = {"force_world": force, "torque_body": torque, **detail}
-    new = dict(old)
-    new["force_world"] = np.asarray(old.get("force_world", ZERO3), dtype=float) + force
-    new["torque_body"] = np.asarray(old.get("torque_body", ZERO3), dtype=float) + torque
-    new["sources"] = sources
+    old = info.get("disturbance")
     out = dict(info)
+    if old is None:
+        out["disturbance"] = {
+            "force_world": ZERO3 + force,  # a fresh sum (and 0.0 + -0.0 = 0.0, as a sum of every layer)
+            "torque_body": ZERO3 + torque,
+            "sources": {source: {"force_world": force, "torque_body": torque, **detail}},
+        }
+        return out
+    new = dict(old)
+    new["force_world"] = old["force_world"] + force
+    new["torque_body"] = old["torque_body"] + torque
+    new["sources"] = {**old["sources"], source: {"force_world": force, "torque_body": torque, **detail}}
     out["disturbance"] = new
     return out
 
@@ -213,7 +208,8 @@ class WrenchWrapper(DisturbanceWrapper):
 
     Subclasses implement :meth:`wrench`; this class sets it under ``self.source`` before every
     inner step (zero-order hold at the control rate) and reports it in ``info``. It needs
-    ``sim_time`` and ``set_external_wrench``, plus ``true_state`` when ``uses_state``.
+    ``sim_time`` and ``set_external_wrench``, plus ``true_state`` when ``uses_state``. The wrench
+    is checked once, where it enters the env (``set_external_wrench``).
     """
 
     requires = ("sim_time", "set_external_wrench", "true_state")
@@ -228,17 +224,43 @@ class WrenchWrapper(DisturbanceWrapper):
 
     def apply(self, t: float, state: State | None) -> tuple[Array, Array, dict[str, Any]]:
         force, torque = self.wrench(t, state)
-        force = np.asarray(force, dtype=float)
-        torque = np.asarray(torque, dtype=float)
-        if force.shape != (3,) or torque.shape != (3,):
-            raise ValueError(
-                f"{type(self).__name__}: wrench must be a force and a torque of shape (3,), "
-                f"got {force.shape} and {torque.shape}"
-            )
-        if not (np.all(np.isfinite(force)) and np.all(np.isfinite(torque))):
-            raise ValueError(
-                f"{type(self).__name__}: non-finite wrench at t = {t} s: force {force.tolist()} N, "
-                f"torque {torque.tolist()} N m"
-            )
         self.base.set_external_wrench(self.source, force, torque)
         return force, torque, self.wrench_detail()
+
+
+class ModelWrapper(WrenchWrapper):
+    """The shell of a wrench disturbance of :mod:`hexa_gym.disturbances` on one env (n = 1).
+
+    ``model`` is the disturbance's frozen dataclass (its arguments, checked); the shell keeps the episode's
+    state, calls ``model.init(self.rng)`` after every reset and ``model.step(state, t, true_state)`` before
+    every inner step, sets the wrench and reports the model's detail. It needs ``sim_time``,
+    ``set_external_wrench`` and, when the model reads it, ``true_state``.
+    """
+
+    def __init__(self, env: gym.Env, model: Any, source: str | None = None) -> None:
+        self.model = model
+        self.uses_state = bool(model.uses_state)
+        needs = ("sim_time", "set_external_wrench") + (("true_state",) if self.uses_state else ())
+        DisturbanceWrapper.__init__(self, env, source, requires=needs)
+        self.state: Any = None
+        self._ready = False  # True after the first reset
+        self._detail: dict[str, Any] = {}
+
+    def on_reset(self) -> dict[str, Any]:
+        self.state = self.model.init(self.rng)
+        self._ready = True
+        self._detail = self.reset_detail()
+        return dict(self._detail)
+
+    def reset_detail(self) -> dict[str, Any]:
+        """What the model reports after a reset (its detail at t = 0 without a step: none by default)."""
+        return {}
+
+    def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
+        if not self._ready:  # before the first reset: nothing (the env itself refuses the step)
+            return ZERO3, ZERO3
+        self.state, force, torque, self._detail = self.model.step(self.state, t, state)
+        return force, torque
+
+    def wrench_detail(self) -> dict[str, Any]:
+        return self._detail

@@ -1,16 +1,15 @@
-"""Actuator faults: loss of effectiveness of one rotor from a given time."""
+"""Actuator faults as a wrapper: a shell over :class:`hexa_gym.disturbances.airframe.MotorFaultModel`."""
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
+from hexa_gym.disturbances.airframe import MotorFaultModel
 from hexa_gym.protocol import State
-from hexa_gym.validation import check_finite, check_nonnegative, check_range, integer
-from hexa_gym.wrappers.base import Array, DisturbanceWrapper
+from hexa_gym.wrappers.base import ZERO3, Array, DisturbanceWrapper
 
 
 class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
@@ -52,22 +51,19 @@ class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
     def __init__(
         self,
         env: gym.Env,
-        rotor: int = 0,
-        fraction: float = 0.5,
-        start: float = 0.0,
-        duration: float = math.inf,
+        rotor: int = MotorFaultModel.rotor,
+        fraction: float = MotorFaultModel.fraction,
+        start: float = MotorFaultModel.start,
+        duration: float = MotorFaultModel.duration,
         source: str | None = None,
     ) -> None:
         gym.utils.RecordConstructorArgs.__init__(
             self, rotor=rotor, fraction=fraction, start=start, duration=duration, source=source
         )
         DisturbanceWrapper.__init__(self, env, source)
-        n = len(np.asarray(self.base.rotor_effectiveness))
-        index = integer("rotor", rotor, 0, n - 1)
-        self.rotor = index
-        self.fraction = check_range("fraction", fraction, 0.0, 1.0)
-        self._start = check_finite("start", start, "s")
-        self._duration = check_nonnegative("duration", duration, "s", allow_inf=True)
+        self.model = MotorFaultModel(rotor, fraction, start, duration)
+        self.model.check_rotors(len(np.asarray(self.base.rotor_effectiveness)))
+        self.rotor, self.fraction = self.model.rotor, self.model.fraction
         self._before: float | None = None
         self._done = False
 
@@ -82,17 +78,18 @@ class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
         return self.detail()
 
     def apply(self, t: float, state: State | None) -> tuple[Array, Array, dict[str, Any]]:
-        if not self._done and self._before is None and t >= self._start:
+        m = self.model
+        if m.begins(t, self.active, self._done):
             eff = np.array(self.base.rotor_effectiveness, dtype=float)
             self._before = float(eff[self.rotor])
             eff[self.rotor] *= 1.0 - self.fraction
             self.base.set_rotor_effectiveness(eff)
-        elif self._before is not None and t > self._start + self._duration:
+        elif m.ends(t, self.active):
             eff = np.array(self.base.rotor_effectiveness, dtype=float)
             eff[self.rotor] = self._before
             self.base.set_rotor_effectiveness(eff)
             self._before, self._done = None, True
-        return np.zeros(3), np.zeros(3), self.detail()
+        return ZERO3, ZERO3, self.detail()
 
     def detail(self) -> dict[str, Any]:
         """Fault state for ``info``."""

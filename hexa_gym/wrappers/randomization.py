@@ -1,4 +1,7 @@
-"""Model mismatch: random (or fixed) true airframe params at every reset; the controller keeps nominal ones."""
+"""Model mismatch as wrappers: random (:class:`ParameterRandomization`) or fixed (:class:`ModelMismatch`) true
+airframe params at every reset, while the controller keeps nominal ones. Shells over
+:class:`hexa_gym.disturbances.airframe.ParameterRandomizationModel` and
+:class:`~hexa_gym.disturbances.airframe.ModelMismatchModel`."""
 
 from __future__ import annotations
 
@@ -8,90 +11,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from hexa_gym.validation import check_range
-from hexa_gym.wrappers.base import Array, DisturbanceWrapper
-from hexa_gym.wrappers.params import check_params_fields, replace_fields
-
-FIELDS_OF_RANGE = {
-    "mass": ("mass",),
-    "inertia": ("inertia",),
-    "k_f": ("k_f",),
-    "sigma": ("sigma",),
-    "motor_tau": ("tau_up", "tau_down"),
-}
-"""Params fields that each relative range scales (a zero range needs no field)."""
-
-
-def _check_relative(name: str, value: Any) -> float:
-    return check_range(name, value, 0.0, 1.0, "(a relative half-width)", high_open=True)
-
-
-def relative_ranges(mass: Any, inertia: Any, k_f: Any, sigma: Any, motor_tau: Any) -> dict[str, float]:
-    """The checked relative half-widths of :class:`ParameterRandomization`, each in [0, 1), by field name."""
-    ranges = {"mass": mass, "inertia": inertia, "k_f": k_f, "sigma": sigma, "motor_tau": motor_tau}
-    return {name: _check_relative(name, value) for name, value in ranges.items()}
-
-
-def check_randomizable(params: Any, ranges: dict[str, float], who: str = "ParameterRandomization") -> None:
-    """Check that ``params`` has the fields the non-zero ``ranges`` scale and that the heaviest airframe with
-    the weakest rotors the ranges allow can still hover (the params' own check); else an error naming them."""
-    needed = [f for name, r in ranges.items() if r > 0.0 for f in FIELDS_OF_RANGE[name]]
-    check_params_fields(params, needed, who, hint="; give a range of 0 to leave it out")
-    worst = {}
-    if ranges["mass"]:
-        worst["mass"] = params.mass * (1 + ranges["mass"])
-    if ranges["k_f"]:
-        worst["k_f"] = params.k_f * (1 - ranges["k_f"])
-    try:
-        replace_fields(params, **worst)
-    except ValueError as err:
-        raise ValueError(f"mass and k_f ranges allow an airframe that cannot hover: {err}") from err
-
-
-def randomize_params(
-    params: Any,
-    rng: np.random.Generator,
-    mass: float,
-    inertia: float,
-    k_f: float,
-    sigma: float,
-    motor_tau: float,
-) -> tuple[Any, dict[str, Any]]:
-    """Scale ``params`` by factors drawn uniformly in ``[1 - r, 1 + r]`` for each relative range.
-
-    One factor each for the mass, k_f, sigma and both motor time constants (tau_up and tau_down
-    scale together, one motor), and one per inertia axis. Draws exactly 7 uniforms from ``rng``,
-    in this order: mass, I_xx, I_yy, I_zz, k_f, sigma, motor tau, whatever the ranges. Only the
-    fields of non-zero ranges (:data:`FIELDS_OF_RANGE`) are read and changed, so ``params`` may be
-    any object with those (see :mod:`hexa_gym.wrappers.params`). Returns the new params and the
-    factors.
-    """
-    u = rng.uniform(-1.0, 1.0, size=7)
-    f_mass = 1.0 + mass * float(u[0])
-    f_inertia = 1.0 + inertia * u[1:4]
-    f_kf = 1.0 + k_f * float(u[4])
-    f_sigma = 1.0 + sigma * float(u[5])
-    f_tau = 1.0 + motor_tau * float(u[6])
-    changes: dict[str, Any] = {}
-    if mass:
-        changes["mass"] = params.mass * f_mass
-    if inertia:
-        changes["inertia"] = tuple(float(i * f) for i, f in zip(params.inertia, f_inertia))
-    if k_f:
-        changes["k_f"] = params.k_f * f_kf
-    if sigma:
-        changes["sigma"] = params.sigma * f_sigma
-    if motor_tau:
-        changes["tau_up"] = params.tau_up * f_tau
-        changes["tau_down"] = params.tau_down * f_tau
-    factors = {
-        "mass": f_mass,
-        "inertia": f_inertia.copy(),
-        "k_f": f_kf,
-        "sigma": f_sigma,
-        "motor_tau": f_tau,
-    }
-    return (replace_fields(params, **changes) if changes else params), factors
+from hexa_gym.disturbances.airframe import ModelMismatchModel, ParameterRandomizationModel
+from hexa_gym.wrappers.base import ZERO3, Array, DisturbanceWrapper
 
 
 class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
@@ -124,7 +45,7 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
     True
 
     Needs ``true_params`` and ``set_true_params``; the params may be any object with the fields
-    of the non-zero ranges (:data:`FIELDS_OF_RANGE`), see :mod:`hexa_gym.wrappers.params`.
+    of the non-zero ranges, see :mod:`hexa_gym.disturbances.airframe`.
     """
 
     uses_state = False
@@ -133,24 +54,24 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
     def __init__(
         self,
         env: gym.Env,
-        mass: float = 0.1,
-        inertia: float = 0.2,
-        k_f: float = 0.05,
-        sigma: float = 0.2,
-        motor_tau: float = 0.2,
+        mass: float = ParameterRandomizationModel.mass,
+        inertia: float = ParameterRandomizationModel.inertia,
+        k_f: float = ParameterRandomizationModel.k_f,
+        sigma: float = ParameterRandomizationModel.sigma,
+        motor_tau: float = ParameterRandomizationModel.motor_tau,
         source: str | None = None,
     ) -> None:
         gym.utils.RecordConstructorArgs.__init__(
             self, mass=mass, inertia=inertia, k_f=k_f, sigma=sigma, motor_tau=motor_tau, source=source
         )
         DisturbanceWrapper.__init__(self, env, source)
-        self._ranges = relative_ranges(mass, inertia, k_f, sigma, motor_tau)
-        check_randomizable(self.base.true_params, self._ranges)
+        self.model = ParameterRandomizationModel(mass, inertia, k_f, sigma, motor_tau)
+        self.model.check_airframe(self.base.true_params)
         self.true_params: Any = None
         self.factors: dict[str, Any] = {}
 
     def on_reset(self) -> dict[str, Any]:
-        self.true_params, self.factors = randomize_params(self.base.true_params, self.rng, **self._ranges)
+        self.true_params, self.factors = self.model.draw(self.base.true_params, self.rng)
         self.base.set_true_params(self.true_params)
         return self.detail()
 
@@ -160,35 +81,7 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
         return {"true_params": copy.copy(self.true_params), "factors": factors}  # fresh objects every call
 
     def apply(self, t: float, state: Any) -> tuple[Array, Array, dict[str, Any]]:
-        return np.zeros(3), np.zeros(3), self.detail()
-
-
-MAX_MISMATCH_FACTOR = 10.0
-"""Largest factor :class:`ModelMismatch` accepts (true / nominal)."""
-
-
-def check_mismatch(mass_factor: Any, inertia_factor: Any) -> tuple[float, float]:
-    """The checked ``(mass_factor, inertia_factor)`` of :class:`ModelMismatch` and its twin, each in (0, 10]."""
-    return tuple(  # type: ignore[return-value]
-        check_range(name, v, 0.0, MAX_MISMATCH_FACTOR, "(true / nominal)", low_open=True)
-        for name, v in (("mass_factor", mass_factor), ("inertia_factor", inertia_factor))
-    )
-
-
-def mismatch_params(nominal: Any, mass_factor: float, inertia_factor: float, where: str = "") -> Any:
-    """``nominal`` with its mass and each inertia axis scaled by the factors (same type; its own checks run)."""
-    check_params_fields(nominal, ("mass", "inertia"), "ModelMismatch")
-    try:
-        return replace_fields(
-            nominal,
-            mass=nominal.mass * mass_factor,
-            inertia=tuple(float(i) * inertia_factor for i in nominal.inertia),
-        )
-    except ValueError as err:
-        raise ValueError(
-            f"{where}mass_factor={mass_factor!r}, inertia_factor={inertia_factor!r} give an airframe the params "
-            f"reject: {err}"
-        ) from err
+        return ZERO3, ZERO3, self.detail()
 
 
 class ModelMismatch(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
@@ -222,18 +115,23 @@ class ModelMismatch(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
     requires = ("true_params", "set_true_params")
 
     def __init__(
-        self, env: gym.Env, mass_factor: float = 1.2, inertia_factor: float = 1.3, source: str | None = None
+        self,
+        env: gym.Env,
+        mass_factor: float = ModelMismatchModel.mass_factor,
+        inertia_factor: float = ModelMismatchModel.inertia_factor,
+        source: str | None = None,
     ) -> None:
         gym.utils.RecordConstructorArgs.__init__(
             self, mass_factor=mass_factor, inertia_factor=inertia_factor, source=source
         )
         DisturbanceWrapper.__init__(self, env, source)
-        self.mass_factor, self.inertia_factor = check_mismatch(mass_factor, inertia_factor)
-        self.true_params = mismatch_params(self.base.true_params, self.mass_factor, self.inertia_factor)
+        self.model = ModelMismatchModel(mass_factor, inertia_factor)
+        self.mass_factor, self.inertia_factor = self.model.mass_factor, self.model.inertia_factor
+        self.true_params = self.model.true_params(self.base.true_params)
 
     def on_reset(self) -> dict[str, Any]:
         self.base.set_true_params(self.true_params)
         return {"true_mass_kg": self.true_params.mass}
 
     def apply(self, t: float, state: Any) -> tuple[Array, Array, dict[str, Any]]:
-        return np.zeros(3), np.zeros(3), {"true_mass_kg": self.true_params.mass}
+        return ZERO3, ZERO3, {"true_mass_kg": self.true_params.mass}

@@ -20,7 +20,7 @@ from hexa_gym.wrappers.vector.airframe import (
     VectorParameterRandomization,
     VectorPayloadMass,
 )
-from hexa_gym.wrappers.vector.base import VectorDisturbance, per_vehicle_time
+from hexa_gym.wrappers.vector.base import VectorDisturbance, VectorModelWrapper
 from hexa_gym.wrappers.vector.dryden import VectorDrydenWind
 from hexa_gym.wrappers.vector.random_wind import VectorRandomWindAndPayload
 from hexa_gym.wrappers.vector.schedules import VectorPayload, VectorWindBlow, VectorWindShear, VectorWrenchSchedule
@@ -30,6 +30,7 @@ __all__ = [
     "VectorDisturbance",
     "VectorDrydenWind",
     "VectorModelMismatch",
+    "VectorModelWrapper",
     "VectorMotorFault",
     "VectorParameterRandomization",
     "VectorPayload",
@@ -39,5 +40,4 @@ __all__ = [
     "VectorWindBlow",
     "VectorWindShear",
     "VectorWrenchSchedule",
-    "per_vehicle_time",
 ]

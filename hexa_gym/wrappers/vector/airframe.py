@@ -4,25 +4,21 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from gymnasium.vector import VectorEnv
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.model.params import GRAVITY
-from hexa_gym.protocol import vehicle_params
-from hexa_gym.validation import check_finite, check_nonnegative, check_range, integer
-from hexa_gym.wrappers.payload import check_payload, gravity_of, payload_params
-from hexa_gym.wrappers.randomization import (
-    check_mismatch,
-    check_randomizable,
-    mismatch_params,
-    randomize_params,
-    relative_ranges,
+from hexa_gym.disturbances.airframe import (
+    ModelMismatchModel,
+    MotorFaultModel,
+    ParameterRandomizationModel,
+    PayloadMassModel,
+    gravity_of,
+    payload_torque_batch,
 )
-from hexa_gym.wrappers.schedules import active_window, check_window
+from hexa_gym.protocol import vehicle_params
 from hexa_gym.wrappers.vector.base import Array, VectorDisturbance
 
 
@@ -41,19 +37,19 @@ class VectorParameterRandomization(VectorDisturbance):
     def __init__(
         self,
         env: VectorEnv,
-        mass: float = 0.1,
-        inertia: float = 0.2,
-        k_f: float = 0.05,
-        sigma: float = 0.2,
-        motor_tau: float = 0.2,
+        mass: float = ParameterRandomizationModel.mass,
+        inertia: float = ParameterRandomizationModel.inertia,
+        k_f: float = ParameterRandomizationModel.k_f,
+        sigma: float = ParameterRandomizationModel.sigma,
+        motor_tau: float = ParameterRandomizationModel.motor_tau,
         source: str | None = None,
     ) -> None:
+        self.model = ParameterRandomizationModel(mass, inertia, k_f, sigma, motor_tau)
         super().__init__(env, source)
-        self._ranges = relative_ranges(mass, inertia, k_f, sigma, motor_tau)
         n = len(self.pending)
         true = self.base.true_params
         for i in range(n):
-            check_randomizable(vehicle_params(true, i), self._ranges, f"VectorParameterRandomization (vehicle {i})")
+            self.model.check_airframe(vehicle_params(true, i), f"VectorParameterRandomization (vehicle {i})")
         self.factors: list[dict | None] = [None] * n
         self._drawn = np.full(n, None, dtype=object)  # each vehicle's latest params
         self._factor_rows: dict[str, Array] = {}  # each factor, one row per vehicle
@@ -62,7 +58,7 @@ class VectorParameterRandomization(VectorDisturbance):
         true = self.base.true_params
         drawn = []
         for i in ids.tolist():
-            params, self.factors[i] = randomize_params(vehicle_params(true, i), self.rng(i), **self._ranges)
+            params, self.factors[i] = self.model.draw(vehicle_params(true, i), self.rng(i))
             drawn.append(params)
             self._drawn[i] = params
             for name, value in self.factors[i].items():
@@ -86,14 +82,18 @@ class VectorModelMismatch(VectorDisturbance):
     requires = ("true_params", "set_true_params")
 
     def __init__(
-        self, env: VectorEnv, mass_factor: float = 1.2, inertia_factor: float = 1.3, source: str | None = None
+        self,
+        env: VectorEnv,
+        mass_factor: float = ModelMismatchModel.mass_factor,
+        inertia_factor: float = ModelMismatchModel.inertia_factor,
+        source: str | None = None,
     ) -> None:
+        self.model = ModelMismatchModel(mass_factor, inertia_factor)
         super().__init__(env, source)
-        self.mass_factor, self.inertia_factor = check_mismatch(mass_factor, inertia_factor)
+        self.mass_factor, self.inertia_factor = self.model.mass_factor, self.model.inertia_factor
         true = self.base.true_params
         self.true_params = [
-            mismatch_params(vehicle_params(true, i), self.mass_factor, self.inertia_factor, f"vehicle {i}: ")
-            for i in range(len(self.pending))
+            self.model.true_params(vehicle_params(true, i), f"vehicle {i}: ") for i in range(len(self.pending))
         ]
         self._mass = np.array([float(p.mass) for p in self.true_params])
 
@@ -119,17 +119,17 @@ class VectorPayloadMass(VectorDisturbance):
         self,
         env: VectorEnv,
         start: float,
-        duration: float = 12.0,
-        mass: float = 5.0 / GRAVITY,
-        com_offset: ArrayLike = (0.0, 0.0, 0.0),
+        duration: float = PayloadMassModel.duration,
+        mass: float = PayloadMassModel.mass,
+        com_offset: ArrayLike = PayloadMassModel.com_offset,
         source: str | None = None,
     ) -> None:
+        self.model = PayloadMassModel(start, duration, mass, com_offset)
         super().__init__(env, source)
-        self._start, self._duration = check_window(start, duration)
         true = self.base.true_params
         n = len(self.pending)
         for i in range(n):
-            self._mass, self._offset = check_payload(vehicle_params(true, i), mass, com_offset)
+            self.model.check_airframe(vehicle_params(true, i), f"VectorPayloadMass (vehicle {i})")
         self._before: list[Any] = [None] * n
         self._loaded: list[Any] = [None] * n
         self._g = np.zeros(n)  # gravity of each loaded vehicle, m/s^2 (0: not carrying)
@@ -145,7 +145,8 @@ class VectorPayloadMass(VectorDisturbance):
         self._g[ids] = 0.0
 
     def apply(self) -> None:
-        on = np.asarray(active_window(self.base.sim_time, self._start, self._duration), dtype=bool)
+        m = self.model
+        on = np.asarray(m.carried(np.asarray(self.base.sim_time, dtype=float)), dtype=bool)
         change = np.flatnonzero(on != self.carrying)
         if len(change):
             true = self.base.true_params
@@ -153,34 +154,29 @@ class VectorPayloadMass(VectorDisturbance):
             for i in change.tolist():
                 current = vehicle_params(true, i)
                 if on[i]:
-                    self._before[i], self._loaded[i] = current, payload_params(current, self._mass, self._offset)
-                    new.append(self._loaded[i])
+                    self._before[i], self._loaded[i] = current, m.loaded(current)
                     self._g[i] = gravity_of(self._loaded[i])
-                else:  # as the single wrapper: restore, or take off only the load if someone changed the params
-                    new.append(
-                        self._before[i]
-                        if current == self._loaded[i]
-                        else payload_params(current, -self._mass, self._offset)
-                    )
+                    new.append(self._loaded[i])
+                else:
+                    new.append(m.unloaded(current, self._before[i], self._loaded[i]))
                     self._before[i] = self._loaded[i] = None
                     self._g[i] = 0.0
             self.base.set_true_params(new, env_ids=change)
         n = len(self.pending)
         torque = np.zeros((n, 3))
-        if np.any(self._offset) and self._g.any():
-            rotation = self.base.true_state.rotation  # (N, 3, 3), body to world
-            weight_body = np.einsum("nji,nj->ni", rotation, self._weight())
-            torque = np.cross(self._offset, weight_body)
+        if np.any(m.com_offset) and self._g.any():
+            torque = payload_torque_batch(self.base.true_state.rotation, self._weight(), m.com_offset)
         self.set_wrench(np.zeros((n, 3)), torque)
 
     def _weight(self) -> Array:
+        """Each vehicle's load weight, N (world), (N, 3): zero where not carried."""
         w = np.zeros((len(self.pending), 3))
-        w[:, 2] = -self._mass * self._g
+        w[:, 2] = -self.model.mass * self._g
         return w
 
     def detail(self) -> dict[str, Any]:
         carrying = self.carrying
-        return {"added_mass_kg": np.where(carrying, self._mass, 0.0), "gravity_force_world": self._weight()}
+        return {"added_mass_kg": np.where(carrying, self.model.mass, 0.0), "gravity_force_world": self._weight()}
 
 
 class VectorMotorFault(VectorDisturbance):
@@ -197,18 +193,16 @@ class VectorMotorFault(VectorDisturbance):
     def __init__(
         self,
         env: VectorEnv,
-        rotor: int = 0,
-        fraction: float = 0.5,
-        start: float = 0.0,
-        duration: float = math.inf,
+        rotor: int = MotorFaultModel.rotor,
+        fraction: float = MotorFaultModel.fraction,
+        start: float = MotorFaultModel.start,
+        duration: float = MotorFaultModel.duration,
         source: str | None = None,
     ) -> None:
+        self.model = MotorFaultModel(rotor, fraction, start, duration)
         super().__init__(env, source)
-        n_rotors = np.shape(self.base.rotor_effectiveness)[-1]
-        self.rotor = integer("rotor", rotor, 0, n_rotors - 1)
-        self.fraction = check_range("fraction", fraction, 0.0, 1.0)
-        self._start = check_finite("start", start, "s")
-        self._duration = check_nonnegative("duration", duration, "s", allow_inf=True)
+        self.model.check_rotors(np.shape(self.base.rotor_effectiveness)[-1])
+        self.rotor, self.fraction = self.model.rotor, self.model.fraction
         n = len(self.pending)
         self._before = np.full(n, np.nan)  # NaN: fault not active
         self._done = np.zeros(n, dtype=bool)
@@ -223,10 +217,9 @@ class VectorMotorFault(VectorDisturbance):
         self._done[ids] = False
 
     def apply(self) -> None:
-        t = np.asarray(self.base.sim_time)
+        t = np.asarray(self.base.sim_time, dtype=float)
         active = self.active
-        begin = ~self._done & ~active & (t >= self._start)
-        end = active & (t > self._start + self._duration)
+        begin, end = self.model.begins(t, active, self._done), self.model.ends(t, active)
         if begin.any() or end.any():
             eff = np.array(self.base.rotor_effectiveness, dtype=float)
             self._before[begin] = eff[begin, self.rotor]

@@ -27,7 +27,6 @@ A vehicle that a step autoresets reports what its twin reports on ``reset`` (zer
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -36,7 +35,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.protocol import find_protocol
 from hexa_gym.wrappers.base import stream_seed, unique_source
-from hexa_gym.wrappers.wrench_schedule import checked_wrench
 
 Array = NDArray[np.float64]
 
@@ -70,20 +68,6 @@ def add_vector_disturbance_info(
     out = dict(info)
     out["disturbance"], out["_disturbance"] = new, reporting
     return out
-
-
-def per_vehicle_time(fn: Callable[[float], Any], times: Array) -> tuple[Array, Array]:
-    """``fn(t)`` (a force (3,), a wrench (6,) or ``(force, torque)``) at every vehicle's time, as (N, 3) arrays.
-
-    ``fn`` is called once per distinct time (all vehicles share it unless autoreset desynchronised them); its
-    results are checked as the single-env ``WrenchSchedule`` checks them.
-    """
-    uniq, inverse = np.unique(times, return_inverse=True)
-    forces = np.empty((len(uniq), 3))
-    torques = np.empty((len(uniq), 3))
-    for j, t in enumerate(uniq.tolist()):
-        forces[j], torques[j] = checked_wrench(fn(t), t)
-    return forces[inverse], torques[inverse]
 
 
 class VectorDisturbance(VectorWrapper):
@@ -193,3 +177,33 @@ class VectorDisturbance(VectorWrapper):
         self.pending = np.asarray(terminated | truncated, dtype=bool)
         obs = self.on_observation(obs, ids, stepped=True)
         return obs, reward, terminated, truncated, self._report(info, ids, stepped=True)
+
+
+class VectorModelWrapper(VectorDisturbance):
+    """The shell of a wrench disturbance of :mod:`hexa_gym.disturbances` on n vehicles: the twin of
+    :class:`~hexa_gym.wrappers.base.ModelWrapper`. It holds the batched state (``model.init(self.rng, n)``),
+    re-initialises the vehicles each reset resets (``model.reset(state, ids)``), and before every step calls
+    ``model.step(state, sim_time, true_state)`` and sets the wrench."""
+
+    def __init__(self, env: VectorEnv, model: Any, source: str | None = None) -> None:
+        self.model = model
+        self.twin = model.name
+        self.requires = ("sim_time", "set_external_wrench") + (("true_state",) if model.uses_state else ())
+        super().__init__(env, source)
+        self.state = model.init(self.rng, len(self.pending))
+        self._detail: dict[str, Any] = {}
+
+    def on_reset(self, ids: NDArray[np.intp]) -> None:
+        self.state = self.model.reset(self.state, ids)
+
+    def times(self) -> Array:
+        """The vehicles' times for ``model.step``, s (N,)."""
+        return np.asarray(self.base.sim_time, dtype=float)
+
+    def apply(self) -> None:
+        true_state = self.base.true_state if self.model.uses_state else None
+        self.state, force, torque, self._detail = self.model.step(self.state, self.times(), true_state)
+        self.set_wrench(force, torque)
+
+    def detail(self) -> dict[str, Any]:
+        return self._detail

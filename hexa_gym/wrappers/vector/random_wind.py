@@ -7,14 +7,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.wrappers.random_wind import WindPayloadEpisode, check_wind_payload, wind_payload_force
+from hexa_gym.disturbances.random_wind import RandomWindAndPayloadModel, WindPayloadEpisode, wind_payload_force
 from hexa_gym.wrappers.vector.base import VectorDisturbance
+
+_DEFAULT = RandomWindAndPayloadModel()
 
 
 class VectorRandomWindAndPayload(VectorDisturbance):
-    """The batched :class:`~hexa_gym.wrappers.RandomWindAndPayload` (same arguments): each vehicle draws its own
-    episode at its reset, from its own stream of this wrapper (:mod:`hexa_gym.wrappers.vector.base`), and feels
-    :func:`~hexa_gym.wrappers.random_wind.wind_payload_force` at its own ``sim_time``, so vehicle ``i`` of
+    """The batched :class:`~hexa_gym.wrappers.RandomWindAndPayload` (same arguments, defaults and checks: its
+    :class:`~hexa_gym.disturbances.random_wind.RandomWindAndPayloadModel`): each vehicle draws its own episode
+    at its reset, from its own stream of this wrapper (:mod:`hexa_gym.wrappers.vector.base`), and feels
+    :func:`~hexa_gym.disturbances.random_wind.wind_payload_force` at its own ``sim_time``, so vehicle ``i`` of
     ``reset(seed=s)`` feels what a single env reset with ``seed=s + i`` feels."""
 
     twin = "RandomWindAndPayload"
@@ -23,25 +26,21 @@ class VectorRandomWindAndPayload(VectorDisturbance):
     def __init__(
         self,
         env: Any,
-        max_wind_n: float = 1.0,
-        max_payload_n: float = 6.0,
-        p: float = 0.7,
-        horizon_s: float = 8.0,
+        max_wind_n: float = _DEFAULT.max_wind_n,
+        max_payload_n: float = _DEFAULT.max_payload_n,
+        p: float = _DEFAULT.p,
+        horizon_s: float = _DEFAULT.horizon_s,
         source: str | None = None,
     ) -> None:
+        self.model = RandomWindAndPayloadModel(max_wind_n, max_payload_n, p, horizon_s)
         super().__init__(env, source)
-        self.max_wind_n, self.max_payload_n, self.horizon_s, self.p = check_wind_payload(
-            max_wind_n, max_payload_n, p, horizon_s
-        )
-        n = len(self.pending)
-        self._episodes = [WindPayloadEpisode.draw(np.random.default_rng(0), 0.0, 0.0, 0.0, 1.0)] * n  # no force
+        quiet = RandomWindAndPayloadModel(0.0, 0.0, 0.0, 1.0)  # no force until a vehicle's first reset
+        self._episodes = [quiet.draw(np.random.default_rng(0))] * len(self.pending)
         self._batch = WindPayloadEpisode.stack(self._episodes)
 
     def on_reset(self, ids: NDArray[np.intp]) -> None:
         for i in ids.tolist():
-            self._episodes[i] = WindPayloadEpisode.draw(
-                self.rng(i), self.max_wind_n, self.max_payload_n, self.p, self.horizon_s
-            )
+            self._episodes[i] = self.model.draw(self.rng(i))
         if len(ids):
             self._batch = WindPayloadEpisode.stack(self._episodes)
 

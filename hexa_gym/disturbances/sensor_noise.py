@@ -1,0 +1,232 @@
+"""Sensor noise, bias, delay and update rate on the measured x1, x2: the ``SensorNoise`` observation transform.
+
+The sensing model (noise levels, delay, rate) is :class:`~hexa_gym.disturbances.sensing.SensingModel`;
+:func:`make_sensing_model` builds it from the wrappers' arguments, and :class:`SensorNoiseModel` adds the
+control step and turns it into an observation transform for one vehicle or n: ``init(rng, n)`` and
+``observe(state, x, ids)``, which measures the new true x1, x2 of the vehicles ``ids``. The single-env
+``SensorNoise`` runs it with n = 1 and its vector twin with n; vehicle ``i`` draws from ``rng(i)`` (12
+standard normals, then 12 uniforms on [-1, 1] when the model has uniform noise, per measurement; a model
+without random noise draws nothing).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hexa_gym.disturbances.base import Array, set_fields
+from hexa_gym.disturbances.sensing import SensingModel
+from hexa_gym.validation import check_range
+
+DEFAULT_STD_X1 = (0.01, 0.01, 0.01, 0.005, 0.005, 0.005)
+"""Default noise std of x1 = (position m, Euler angles rad)."""
+DEFAULT_STD_X2 = (0.05, 0.05, 0.05, 0.02, 0.02, 0.02)
+"""Default noise std of x2 = (velocity m/s, Euler rates rad/s)."""
+
+
+def make_sensing_model(
+    std_x1: Any = None, std_x2: Any = None, bias_x1: Any = None, bias_x2: Any = None,
+    uniform_x1: Any = None, uniform_x2: Any = None, delay_s: Any = None, rate_hz: Any = None,
+    model: Any = None, preset: Any = None,
+) -> SensingModel:  # fmt: skip
+    """The :class:`SensingModel` that :class:`SensorNoise`'s arguments describe.
+
+    ``model`` or ``preset`` (at most one) sets every field and excludes the individual ones; otherwise the
+    fields given (not None) replace those of ``SensingModel(std_x1=DEFAULT_STD_X1, std_x2=DEFAULT_STD_X2)``.
+    """
+    individual = {
+        "std_x1": std_x1, "std_x2": std_x2, "bias_x1": bias_x1, "bias_x2": bias_x2,
+        "uniform_x1": uniform_x1, "uniform_x2": uniform_x2, "delay_s": delay_s, "rate_hz": rate_hz,
+    }  # fmt: skip
+    given = sorted(k for k, v in individual.items() if v is not None)
+    if model is not None and preset is not None:
+        raise ValueError("give at most one of model and preset")
+    if model is not None or preset is not None:
+        which = "model" if model is not None else "preset"
+        if given:
+            raise ValueError(f"{which} sets every noise field; do not also pass {', '.join(given)}")
+        if model is not None and not isinstance(model, SensingModel):
+            raise TypeError(f"model must be a hexa_gym.disturbances.sensing.SensingModel, got {type(model).__name__}")
+        return model if model is not None else SensingModel.preset(preset)
+    values = {
+        "std_x1": DEFAULT_STD_X1,
+        "std_x2": DEFAULT_STD_X2,
+        **{k: v for k, v in individual.items() if v is not None},
+    }
+    return SensingModel(**values)
+
+
+def sensor_offset(std: Array, half_width: Array, bias: Array, normal: Array, uniform: Array | None = None) -> Array:
+    """Offset of a measurement from the truth: ``bias + std * normal (+ half_width * uniform)``, per channel.
+
+    ``normal``: standard normal draws, ``uniform``: draws on [-1, 1] (None: no uniform noise); any shapes that
+    broadcast, e.g. (12,) for one measurement of x1, x2 or (N, 12) for N vehicles. Units those of x1, x2.
+    """
+    offset = bias + std * normal
+    if uniform is not None:
+        offset += half_width * uniform
+    return offset
+
+
+def measurement_due(step: Any, delay_steps: int, control_dt: float, rate_hz: float | None, next_sample_s: Any) -> Any:
+    """Whether a new measurement is taken at control step ``step`` (counted from reset).
+
+    Always at step 0 (the reset measurement); later, once the delayed sample index ``j = step - delay_steps``
+    is > 0 and its time ``j * control_dt`` has reached ``next_sample_s`` (every step when ``rate_hz`` is None).
+    Scalars give a bool, arrays (one entry per vehicle) a bool array.
+    """
+    j = step - delay_steps
+    due = rate_hz is None or j * control_dt >= next_sample_s - 1e-9 * control_dt
+    return (step == 0) | ((j > 0) & due)
+
+
+def next_sample_s(step: Any, control_dt: float, rate_hz: float) -> Any:
+    """After a measurement at control step ``step``, the time in s of the next one: the next multiple of
+    ``1 / rate_hz`` after ``step * control_dt``. Scalar or array (per vehicle)."""
+    period = 1.0 / rate_hz
+    t = step * control_dt
+    if np.ndim(t) == 0:
+        return (math.floor(t / period + 1e-9) + 1) * period
+    return (np.floor(t / period + 1e-9) + 1.0) * period
+
+
+_NOISE_FIELDS = ("std_x1", "std_x2", "bias_x1", "bias_x2", "uniform_x1", "uniform_x2")
+
+
+def vehicle_models(num_envs: int, model: Any, preset: Any, **fields: Any) -> list[SensingModel]:
+    """One :class:`SensingModel` per vehicle from :class:`VectorSensorNoise`'s arguments.
+
+    ``model``: a model for all vehicles or a sequence of ``num_envs``; the noise fields: as for ``SensorNoise``,
+    or an (N, 6) array (one row per vehicle); all vehicles must share ``delay_s`` and ``rate_hz``.
+    """
+    if model is not None and not isinstance(model, SensingModel) and isinstance(model, Sequence):
+        if len(model) != num_envs:
+            raise ValueError(
+                f"model as a sequence must hold one SensingModel per vehicle ({num_envs}), got {len(model)}"
+            )
+        models = [make_sensing_model(model=m, preset=preset, **fields) for m in model]
+    else:
+        per = {k: np.asarray(v) for k, v in fields.items() if k in _NOISE_FIELDS and v is not None and np.ndim(v) == 2}
+        for k, v in per.items():
+            if v.shape != (num_envs, 6):
+                raise ValueError(f"{k} per vehicle must have shape ({num_envs}, 6), got {v.shape}")
+        if not per:
+            models = [make_sensing_model(model=model, preset=preset, **fields)] * num_envs
+        else:
+            models = [
+                make_sensing_model(model=model, preset=preset, **{**fields, **{k: v[i] for k, v in per.items()}})
+                for i in range(num_envs)
+            ]
+    first = models[0]
+    if any(m.delay_s != first.delay_s or m.rate_hz != first.rate_hz for m in models):
+        raise ValueError("every vehicle's SensingModel must have the same delay_s and rate_hz")
+    return models
+
+
+@dataclass
+class SensorState:
+    """The sensor of n vehicles: a ring buffer of the last ``delay + 1`` true x1, x2 (slot ``k % (delay + 1)``
+    holds step k), the steps since reset, the next sample time (s), the held measurement, its step, offset and
+    age (s), and the vehicles' generators (``rng(i)``)."""
+
+    history: Array
+    step: NDArray[np.int64]
+    next_s: Array
+    held: Array
+    held_step: NDArray[np.int64]
+    noise: Array
+    age_s: Array
+    rng: Callable[[int], np.random.Generator]
+
+
+@dataclass(frozen=True)
+class SensorNoiseModel:
+    """The sensing model(s) of n vehicles with the control step ``control_dt`` (s; needed for a delay or a
+    rate). ``models``: one :class:`SensingModel` per vehicle (all with the same ``delay_s`` and ``rate_hz``)."""
+
+    models: tuple[SensingModel, ...]
+    control_dt: float | None = None
+    delay: int = field(init=False)
+    std: Array = field(init=False, repr=False, compare=False)
+    half: Array = field(init=False, repr=False, compare=False)
+    bias: Array = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        models = tuple(self.models)
+        first = models[0]
+        if any(m.delay_s != first.delay_s or m.rate_hz != first.rate_hz for m in models):
+            raise ValueError("every vehicle's SensingModel must have the same delay_s and rate_hz")
+        dt = self.control_dt
+        if dt is not None:
+            dt = check_range("control_dt", dt, 0.0, math.inf, "s", low_open=True, high_open=True)
+        elif first.delay_s > 0.0 or first.rate_hz is not None:
+            raise ValueError(
+                "SensorNoise with delay_s or rate_hz needs the control step: pass control_dt (s) or use an env "
+                "with a control_dt attribute"
+            )
+        delay = 0
+        if dt is not None:
+            first.check_rate(dt)
+            delay = first.delay_steps(dt)
+        set_fields(
+            self, models=models, control_dt=dt, delay=delay,
+            std=np.array([np.concatenate([m.std_x1, m.std_x2]) for m in models]),
+            half=np.array([np.concatenate([m.uniform_x1, m.uniform_x2]) for m in models]),
+            bias=np.array([np.concatenate([m.bias_x1, m.bias_x2]) for m in models]),
+        )  # fmt: skip
+
+    @property
+    def rate_hz(self) -> float | None:
+        """Measurement rate, Hz (None: every step)."""
+        return self.models[0].rate_hz
+
+    def init(self, rng: Callable[[int], np.random.Generator], n: int) -> SensorState:
+        """The state of n fresh sensors (nothing measured yet: the first ``observe`` after a reset measures)."""
+        return SensorState(
+            np.zeros((n, self.delay + 1, 12)), np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros((n, 12)),
+            np.zeros(n, dtype=np.int64), np.zeros((n, 12)), np.zeros(n), rng,
+        )  # fmt: skip
+
+    def reset(self, state: SensorState, ids: NDArray[np.intp]) -> None:
+        """The vehicles ``ids`` were reset: their next ``observe`` is step 0 (the reset measurement)."""
+        state.step[ids] = 0
+        state.next_s[ids] = 0.0
+
+    def offsets(self, state: SensorState, ids: NDArray[np.intp]) -> Array:
+        """New measurement offsets of the vehicles ``ids`` (noise + bias), each from its own stream."""
+        k = 0 if len(self.models) == 1 else ids
+        std, half = np.broadcast_to(self.std[k], (len(ids), 12)), np.broadcast_to(self.half[k], (len(ids), 12))
+        normal = np.zeros((len(ids), 12))
+        uniform = np.zeros((len(ids), 12))
+        for r, i in enumerate(ids.tolist()):
+            any_uniform = bool(np.any(half[r]))
+            if any_uniform or np.any(std[r]):
+                g = state.rng(i)
+                normal[r] = g.standard_normal(12)
+                if any_uniform:
+                    uniform[r] = g.uniform(-1.0, 1.0, 12)
+        return sensor_offset(std, half, self.bias[k], normal, uniform)
+
+    def observe(self, state: SensorState, x: Array, ids: NDArray[np.intp]) -> None:
+        """Measure the new true x1, x2 ``x`` (len(ids), 12) of the vehicles ``ids``; ``state.held[ids]`` is then
+        what they show, ``state.noise[ids]`` its offset and ``state.age_s[ids]`` its age in s."""
+        d, dt = self.delay, self.control_dt or 0.0
+        k = state.step[ids]
+        state.history[ids, k % (d + 1)] = x
+        take = np.asarray(measurement_due(k, d, dt, self.rate_hz, state.next_s[ids]), dtype=bool)
+        sel = ids[take]
+        if len(sel):
+            j = np.maximum(state.step[sel] - d, 0)  # the sensor delivers the state of step j (reset state if <= 0)
+            offset = self.offsets(state, sel)
+            state.held[sel] = state.history[sel, j % (d + 1)] + offset
+            state.noise[sel] = offset
+            state.held_step[sel] = j
+            if self.rate_hz is not None:
+                state.next_s[sel] = next_sample_s(j, dt, self.rate_hz)
+        state.age_s[ids] = (k - state.held_step[ids]) * dt
+        state.step[ids] += 1

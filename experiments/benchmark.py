@@ -4,6 +4,7 @@ Usage::
 
     python experiments/benchmark.py            # full run (about a minute)
     python experiments/benchmark.py --steps 20000 --rss-steps 20000
+    python experiments/benchmark.py --wrappers-only    # the wrapper layer alone (about a minute)
 
 It measures, in one process:
 
@@ -12,6 +13,10 @@ It measures, in one process:
 * ``env.step`` at 240 Hz physics with 240 Hz control, and at the default 1000 / 250 Hz;
 * ``env.reset``;
 * the RSS growth over ``--rss-steps`` env steps (default 1e5);
+* the wrapper layer: the five-wrapper stack of issue 18 (``WindShear``, ``DrydenWind``, ``MotorFault``,
+  ``ParameterRandomization``, ``SensorNoise``) over the bare env at the default rates (``wrapper_stack_ratio``,
+  target <= 1.5), and each wrapper's own microseconds per control step (alone on the env, minus the bare env;
+  target <= 5 us), measured in alternating chunks so that the machine's load falls on all alike;
 * the vector engine (:class:`hexa_gym.vector.TiltedHexarotorVectorEnv`) at N = 1, 64 and 1024 vehicles
   (1000 Hz physics, 250 Hz control), env only and with ADRC (``ADRCPolicy.predict`` on the whole batch) in
   the loop, beside the single PyBullet env at the same rates.
@@ -45,6 +50,7 @@ from hexa_gym.model.allocation import geometry_from_params
 from hexa_gym.model.params import HexarotorParams
 from hexa_gym.readme import replace_block
 from hexa_gym.vector import TiltedHexarotorVectorEnv
+from hexa_gym.wrappers import DrydenWind, MotorFault, ParameterRandomization, SensorNoise, WindShear
 
 VECTOR_SIZES = (1, 64, 1024)
 
@@ -192,6 +198,66 @@ def interleaved(single_steps: int, rounds: int = 5) -> tuple[float, float, float
     return tuple(float(np.median(r)) for r in rates)  # type: ignore[return-value]
 
 
+WRAPPERS = {
+    "WindShear": lambda env: WindShear(env, start=0.0, duration=math.inf),  # on from the start
+    "DrydenWind": DrydenWind,
+    "MotorFault": lambda env: MotorFault(env, rotor=0, fraction=0.05),  # a mild fault: the hover holds
+    "ParameterRandomization": ParameterRandomization,
+    "SensorNoise": SensorNoise,
+}
+"""The five wrappers of ``wrapper_stack_ratio``, innermost first, as issue 18 times them."""
+
+
+def wrapper_stack(steps: int, chunk: int = 250, rounds: int = 5) -> dict:
+    """``wrapper_stack_ratio`` (the five-wrapper stack over the bare env) and each wrapper's own us per control step.
+
+    Every variant (bare, each wrapper alone, the stack) steps ``chunk`` control steps (1 s at 250 Hz) of open-loop
+    hover after an untimed ``reset``, in turn, ``steps // chunk`` times per round; the medians over rounds of the
+    per-round mean step times are compared, so a load on the machine falls on every variant alike.
+    """
+
+    def stack(env):  # noqa: ANN001, ANN202
+        for make in WRAPPERS.values():
+            env = make(env)
+        return env
+
+    variants = {"bare": lambda env: env, **WRAPPERS, "stack": stack}
+    envs = {name: make(TiltedHexarotorEnv(duration=1e6)) for name, make in variants.items()}
+    hover = np.full(6, HexarotorParams().hover_speed, dtype=np.float32)
+    per_round: dict[str, list[float]] = {name: [] for name in envs}
+    reps = max(1, steps // chunk)
+    for _ in range(rounds):
+        total = dict.fromkeys(envs, 0.0)
+        for r in range(reps):
+            for name, env in envs.items():
+                env.reset(seed=r)
+                t0 = time.perf_counter()
+                for _ in range(chunk):
+                    env.step(hover)
+                total[name] += time.perf_counter() - t0
+        for name in envs:
+            per_round[name].append(total[name] / (reps * chunk) * 1e6)
+    for env in envs.values():
+        env.close()
+    us = {name: float(np.median(v)) for name, v in per_round.items()}
+    return {
+        "bare_us": us["bare"],
+        "stack_us": us["stack"],
+        "wrapper_stack_ratio": us["stack"] / us["bare"],
+        "wrapper_us": {name: us[name] - us["bare"] for name in WRAPPERS},
+    }
+
+
+def print_wrapper_stack(w: dict) -> None:
+    print("wrapper layer, 1000 Hz physics / 250 Hz control, us per control step (median of per-round means)")
+    print(f"  bare env              {w['bare_us']:8.2f}")
+    print(
+        f"  five-wrapper stack    {w['stack_us']:8.2f}   wrapper_stack_ratio {w['wrapper_stack_ratio']:5.2f} (target <= 1.5)"
+    )
+    for name, extra in w["wrapper_us"].items():
+        print(f"  + {name:<22s}{extra:8.2f} us of its own (target <= 5)")
+
+
 def speed_tables(r: dict) -> str:
     """The README's speed tables from one run's results (the JSON line's fields)."""
     by_n = r["vector_by_n"]
@@ -229,7 +295,14 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=50_000, help="steps per timing (default 5e4)")
     parser.add_argument("--rss-steps", type=int, default=100_000, help="steps for the RSS check (default 1e5)")
     parser.add_argument("--readme", metavar="FILE", help="also rewrite FILE's marked speed block (e.g. README.md)")
+    parser.add_argument("--wrappers-only", action="store_true", help="time the wrapper layer only")
     args = parser.parse_args()
+    if args.wrappers_only:
+        w = wrapper_stack(args.steps // 10)
+        print_wrapper_stack(w)
+        print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in w.items()}))
+        return
+    w = wrapper_stack(args.steps // 10)
 
     floor_240 = bare_floor(240, args.steps)
     env_240, rtf_240 = env_step(240, 240, args.steps)
@@ -269,6 +342,7 @@ def main() -> None:
     print(f"  N = 1024 with the numpy kernel {v_numpy:10.0f}   speedup {v_numpy / single:6.1f}")
     print(f"  vector_speedup (N = 1024 over single) {v_env / single:.1f} (target >= 50)")
     print(f"  with ADRC in the loop {v_adrc:10.0f} env-steps/s (target >= 250000)")
+    print_wrapper_stack(w)
     results = {
         "env_step_us": round(env_240, 3),
         "floor_step_us": round(floor_240, 3),
@@ -290,6 +364,11 @@ def main() -> None:
         "vector_numpy_speedup": round(v_numpy / single, 2),
         "vector_by_n": {str(n): {"env": round(a, 1), "adrc": round(b, 1)} for n, (a, b) in vector.items()},
         "vector_targets_met": bool(v_env / single >= 50 and v_adrc >= 250_000),
+        "wrapper_stack_ratio": round(w["wrapper_stack_ratio"], 3),
+        "wrapper_bare_us": round(w["bare_us"], 3),
+        "wrapper_stack_us": round(w["stack_us"], 3),
+        "wrapper_us": {k: round(v, 3) for k, v in w["wrapper_us"].items()},
+        "wrapper_targets_met": bool(w["wrapper_stack_ratio"] <= 1.5 and max(w["wrapper_us"].values()) <= 5.0),
     }
     print(json.dumps(results))
     if args.readme:

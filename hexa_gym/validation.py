@@ -151,7 +151,15 @@ def as_float_array(name: str, value: Any, unit: str = "") -> Array:
 
 
 def check_vector(name: str, value: Any, unit: str, size: int = 3, bound: float = math.inf) -> Array:
-    """``value`` as a finite float array of shape (size,) with entries in ``[-bound, bound]``, else an error naming it."""
+    """``value`` as a finite float array of shape (size,) with entries in ``[-bound, bound]``, else an error naming it.
+
+    The result is a new array (the caller may keep it). A float64 array of the right shape, the common case
+    of a wrench set at every step, is checked on its entries as plain floats (no array temporaries).
+    """
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (size,):
+        entries = value.tolist()
+        if all(-bound <= x <= bound and x - x == 0.0 for x in entries):  # NaN fails both, inf the second
+            return np.array(entries)
     v = as_float_array(name, value, unit)
     if v.shape != (size,):
         raise ValueError(f"{name} must have shape ({size},) in {unit}, got shape {v.shape}")

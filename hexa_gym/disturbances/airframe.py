@@ -48,7 +48,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.disturbances.base import ZERO3, Array, set_fields
+from hexa_gym.disturbances.base import ZERO3, Array, is_scalar, set_fields
 from hexa_gym.disturbances.schedules import active_window, check_window
 from hexa_gym.model.params import GRAVITY
 from hexa_gym.validation import check_finite, check_nonnegative, check_range, check_vector3, integer
@@ -218,7 +218,7 @@ class MotorFaultModel:
         """Whether the fault starts at ``t`` s (not active, not done yet, ``t >= start``)."""
         return (
             ~done & ~active & (np.asarray(t) >= self.start)
-            if np.ndim(t)
+            if not is_scalar(t)
             else (not done and not active and t >= self.start)
         )
 
@@ -226,7 +226,7 @@ class MotorFaultModel:
         """Whether an active fault ends at ``t`` s (``t > start + duration``)."""
         return (
             active & (np.asarray(t) > self.start + self.duration)
-            if np.ndim(t)
+            if not is_scalar(t)
             else (active and t > self.start + self.duration)
         )
 

@@ -36,9 +36,14 @@ ZERO3: Array = np.zeros(3)
 ZERO3.setflags(write=False)
 
 
+def is_scalar(t: Any) -> bool:
+    """True for one time (a float or a 0-d value), False for an array of times."""
+    return type(t) is float or np.ndim(t) == 0
+
+
 def zero_wrench(t: ArrayLike) -> Array:
     """Zeros of shape ``t.shape + (3,)``: (3,) (read-only) for one time, (n, 3) for n times."""
-    return ZERO3 if np.ndim(t) == 0 else np.zeros(np.shape(t) + (3,))
+    return ZERO3 if is_scalar(t) else np.zeros(np.shape(t) + (3,))
 
 
 def set_fields(obj: Any, **values: Any) -> None:

@@ -28,7 +28,7 @@ MIN_PERIOD_S = 1e-9
 def active_window(t: ArrayLike, start: ArrayLike, duration: ArrayLike) -> Any:
     """True on the closed window ``start <= t <= start + duration`` (times in s); a bool for scalars, else a
     bool array of the broadcast shape (e.g. one window per vehicle: ``t``, ``start`` and ``duration`` of shape (N,))."""
-    if np.ndim(t) == 0 and np.ndim(start) == 0 and np.ndim(duration) == 0:
+    if _scalars(t, start, duration):
         return bool(start <= t <= start + duration)
     tt = np.asarray(t, dtype=float)
     return (start <= tt) & (tt <= np.add(start, duration))
@@ -39,7 +39,7 @@ def _sign(x: float) -> float:
 
 
 def _scalars(*values: Any) -> bool:
-    return all(np.ndim(v) == 0 for v in values)
+    return all(type(v) is float or np.ndim(v) == 0 for v in values)
 
 
 def _axes(amplitude: ArrayLike, t: ArrayLike) -> tuple[Any, Any]:

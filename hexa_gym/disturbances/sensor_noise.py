@@ -155,6 +155,8 @@ class SensorNoiseModel:
     std: Array = field(init=False, repr=False, compare=False)
     half: Array = field(init=False, repr=False, compare=False)
     bias: Array = field(init=False, repr=False, compare=False)
+    draws: tuple[list[bool], list[bool]] = field(init=False, repr=False, compare=False)
+    """Per model: whether it has random noise, and uniform noise (what a measurement draws)."""
 
     def __post_init__(self) -> None:
         models = tuple(self.models)
@@ -179,6 +181,9 @@ class SensorNoiseModel:
             half=np.array([np.concatenate([m.uniform_x1, m.uniform_x2]) for m in models]),
             bias=np.array([np.concatenate([m.bias_x1, m.bias_x2]) for m in models]),
         )  # fmt: skip
+        with_uniform = [bool(np.any(h)) for h in self.half]
+        random = [u or bool(np.any(sd)) for u, sd in zip(with_uniform, self.std)]
+        set_fields(self, draws=(random, with_uniform))
 
     @property
     def rate_hz(self) -> float | None:
@@ -200,15 +205,18 @@ class SensorNoiseModel:
     def offsets(self, state: SensorState, ids: NDArray[np.intp]) -> Array:
         """New measurement offsets of the vehicles ``ids`` (noise + bias), each from its own stream."""
         k = 0 if len(self.models) == 1 else ids
-        std, half = np.broadcast_to(self.std[k], (len(ids), 12)), np.broadcast_to(self.half[k], (len(ids), 12))
+        std, half = self.std[k], self.half[k]
         normal = np.zeros((len(ids), 12))
-        uniform = np.zeros((len(ids), 12))
+        uniform = None
+        random, with_uniform = self.draws
         for r, i in enumerate(ids.tolist()):
-            any_uniform = bool(np.any(half[r]))
-            if any_uniform or np.any(std[r]):
+            m = 0 if len(random) == 1 else i
+            if random[m]:
                 g = state.rng(i)
                 normal[r] = g.standard_normal(12)
-                if any_uniform:
+                if with_uniform[m]:
+                    if uniform is None:
+                        uniform = np.zeros((len(ids), 12))
                     uniform[r] = g.uniform(-1.0, 1.0, 12)
         return sensor_offset(std, half, self.bias[k], normal, uniform)
 
@@ -216,14 +224,24 @@ class SensorNoiseModel:
         """Measure the new true x1, x2 ``x`` (len(ids), 12) of the vehicles ``ids``; ``state.held[ids]`` is then
         what they show, ``state.noise[ids]`` its offset and ``state.age_s[ids]`` its age in s."""
         d, dt = self.delay, self.control_dt or 0.0
+        if d == 0 and self.rate_hz is None:  # a new measurement of the current state at every step
+            offset = self.offsets(state, ids)
+            state.held[ids] = x + offset
+            state.noise[ids] = offset
+            state.age_s[ids] = 0.0
+            state.step[ids] += 1
+            return
         k = state.step[ids]
-        state.history[ids, k % (d + 1)] = x
+        if d:
+            state.history[ids, k % (d + 1)] = x
+        else:
+            state.history[ids, 0] = x
         take = np.asarray(measurement_due(k, d, dt, self.rate_hz, state.next_s[ids]), dtype=bool)
-        sel = ids[take]
+        sel = ids if take.all() else ids[take]
         if len(sel):
             j = np.maximum(state.step[sel] - d, 0)  # the sensor delivers the state of step j (reset state if <= 0)
             offset = self.offsets(state, sel)
-            state.held[sel] = state.history[sel, j % (d + 1)] + offset
+            state.held[sel] = (state.history[sel, j % (d + 1)] if d else state.history[sel, 0]) + offset
             state.noise[sel] = offset
             state.held_step[sel] = j
             if self.rate_hz is not None:

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.disturbances.base import Array, Step, set_fields, zero_wrench
+from hexa_gym.disturbances.base import Array, Step, is_scalar, set_fields, zero_wrench
 from hexa_gym.disturbances.turbulence import GUST_STATES, KNOT, DrydenGust, dryden_low_altitude
 from hexa_gym.validation import as_real, check_flag, check_range, check_vector3
 
@@ -176,7 +176,7 @@ class DrydenWindModel:
     def step(self, state: DrydenState, t: ArrayLike, true_state: State | None) -> Step:
         """Advance the gusts to ``t`` (the first step after a reset holds the reset draw; a vehicle whose time is
         NaN holds its gust and draws nothing) and return the drag."""
-        if np.ndim(t) == 0:
+        if is_scalar(t):
             if t > state.t_last:  # NaN compares False
                 state.x = self.gust.advance(state.x, t - state.t_last, state.rng.standard_normal(GUST_STATES))
                 state.gust_uvw = self.gust.gust(state.x)

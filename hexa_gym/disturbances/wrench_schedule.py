@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.disturbances.base import ZERO3, Array, Step, set_fields
+from hexa_gym.disturbances.base import ZERO3, Array, Step, is_scalar, set_fields
 from hexa_gym.validation import MAX_FORCE_N, MAX_TORQUE_NM, as_float_array, check_finite, check_flag, check_vector3
 
 if TYPE_CHECKING:
@@ -75,7 +75,7 @@ def table_wrench(times: Array, forces: Array, torques: Array, t: ArrayLike) -> t
     Returns ``(force, torque)``, (3,) each, or ``t.shape + (3,)`` each for an array of times.
     """
     i = np.searchsorted(times, t, side="right") - 1
-    if np.ndim(t) == 0:
+    if is_scalar(t):
         return (ZERO3, ZERO3) if i < 0 else (forces[i], torques[i])
     on = (i >= 0)[..., None]
     j = np.maximum(i, 0)
@@ -182,7 +182,7 @@ class WrenchScheduleModel:
         """The wrench at ``t`` (one time, or (n,) times with a batched ``true_state``)."""
         if self.rows is not None:
             force, torque = table_wrench(*self.rows, t)
-        elif np.ndim(t) == 0:
+        elif is_scalar(t):
             value = self.fn(t, true_state) if self.uses_state else self.fn(t)  # type: ignore[misc]
             force, torque = checked_wrench(value, t)
         elif not self.uses_state:

@@ -194,7 +194,7 @@ def test_delay_without_a_control_step_is_rejected() -> None:
     del env.control_dt
     with pytest.raises(ValueError, match="needs the control step: pass control_dt"):
         SensorNoise(env, delay_s=0.01)
-    assert SensorNoise(env, delay_s=0.01, control_dt=0.005)._delay == 2
+    assert SensorNoise(env, delay_s=0.01, control_dt=0.005).sensor.delay == 2
 
 
 # ------------------------------------------------------------------ statistics of the presets

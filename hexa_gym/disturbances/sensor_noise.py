@@ -225,11 +225,12 @@ class SensorNoiseModel:
         what they show, ``state.noise[ids]`` its offset and ``state.age_s[ids]`` its age in s."""
         d, dt = self.delay, self.control_dt or 0.0
         if d == 0 and self.rate_hz is None:  # a new measurement of the current state at every step
+            rows = slice(None) if len(ids) == len(state.step) else ids  # all vehicles: plain slices (faster)
             offset = self.offsets(state, ids)
-            state.held[ids] = x + offset
-            state.noise[ids] = offset
-            state.age_s[ids] = 0.0
-            state.step[ids] += 1
+            state.held[rows] = x + offset
+            state.noise[rows] = offset
+            state.age_s[rows] = 0.0
+            state.step[rows] += 1
             return
         k = state.step[ids]
         if d:

@@ -53,7 +53,7 @@ def test_schedules_follow_each_vehicles_own_time():
     wrapped.step(hover(2))
     assert_allclose(envs.external_wrench[0][:, 0], [3 / 250, 0.0])
     VectorWindBlow(envs).reset(seed=0)
-    VectorPayload(envs).reset(seed=0)
+    VectorPayload(envs, start=10.0).reset(seed=0)
 
 
 def test_parameter_randomization_draws_what_a_single_env_with_seed_s_plus_i_draws():
@@ -158,7 +158,7 @@ def test_dryden_wind_matches_the_single_env_wrapper_per_vehicle():
         assert_allclose(obs[i, :, :12], single_run(single, 80)[:, :12], atol=1e-9)
         single.close()
     assert np.linalg.norm(obs[0, 40, :3] - obs[1, 40, :3]) > 1e-3  # each vehicle its own gusts
-    assert_allclose(vector.setup.area, kw["area"])
+    assert_allclose(vector.model.area, kw["area"])
 
 
 def gusts(env, steps):

@@ -1,17 +1,24 @@
-"""Changes of the simulated airframe per vehicle: the batched ``ParameterRandomization`` and ``MotorFault``."""
+"""Changes of the simulated airframe per vehicle: the batched ``ParameterRandomization``, ``ModelMismatch``,
+``PayloadMass`` and ``MotorFault``. They read and set the airframe only through the batched protocol
+(``true_params``, ``set_true_params``, ``rotor_effectiveness``, ``set_rotor_effectiveness``)."""
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from gymnasium.vector import VectorEnv
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.validation import integer
-from hexa_gym.wrappers.base import check_finite, check_nonnegative
-from hexa_gym.wrappers.randomization import check_randomizable, randomize_params, relative_ranges
+from hexa_gym.disturbances.airframe import (
+    ModelMismatchModel,
+    MotorFaultModel,
+    ParameterRandomizationModel,
+    PayloadMassModel,
+    gravity_of,
+    payload_torque_batch,
+)
+from hexa_gym.protocol import vehicle_params
 from hexa_gym.wrappers.vector.base import Array, VectorDisturbance
 
 
@@ -25,32 +32,33 @@ class VectorParameterRandomization(VectorDisturbance):
     """
 
     twin = "ParameterRandomization"
+    requires = ("true_params", "set_true_params")
 
     def __init__(
         self,
         env: VectorEnv,
-        mass: float = 0.1,
-        inertia: float = 0.2,
-        k_f: float = 0.05,
-        sigma: float = 0.2,
-        motor_tau: float = 0.2,
+        mass: float = ParameterRandomizationModel.mass,
+        inertia: float = ParameterRandomizationModel.inertia,
+        k_f: float = ParameterRandomizationModel.k_f,
+        sigma: float = ParameterRandomizationModel.sigma,
+        motor_tau: float = ParameterRandomizationModel.motor_tau,
         source: str | None = None,
     ) -> None:
+        self.model = ParameterRandomizationModel(mass, inertia, k_f, sigma, motor_tau)
         super().__init__(env, source)
-        self._ranges = relative_ranges(mass, inertia, k_f, sigma, motor_tau)
-        true = self.env.unwrapped.true_params
-        for i in range(true.num_envs):
-            check_randomizable(true.params(i), self._ranges, f"VectorParameterRandomization (vehicle {i})")
-        self.factors: list[dict | None] = [None] * true.num_envs
-        self._drawn = np.full(true.num_envs, None, dtype=object)  # each vehicle's latest HexarotorParams
+        n = len(self.pending)
+        true = self.base.true_params
+        for i in range(n):
+            self.model.check_airframe(vehicle_params(true, i), f"VectorParameterRandomization (vehicle {i})")
+        self.factors: list[dict | None] = [None] * n
+        self._drawn = np.full(n, None, dtype=object)  # each vehicle's latest params
         self._factor_rows: dict[str, Array] = {}  # each factor, one row per vehicle
 
     def on_reset(self, ids: NDArray[np.intp]) -> None:
-        base = self.env.unwrapped
-        true = base.true_params
+        true = self.base.true_params
         drawn = []
         for i in ids.tolist():
-            params, self.factors[i] = randomize_params(true.params(i), self.rng(i), **self._ranges)
+            params, self.factors[i] = self.model.draw(vehicle_params(true, i), self.rng(i))
             drawn.append(params)
             self._drawn[i] = params
             for name, value in self.factors[i].items():
@@ -59,44 +67,145 @@ class VectorParameterRandomization(VectorDisturbance):
                     rows = self._factor_rows[name] = np.zeros((len(self.factors),) + np.shape(value))
                 rows[i] = value
         if drawn:
-            base.set_true_params(drawn, env_ids=ids)
+            self.base.set_true_params(drawn, env_ids=ids)
 
     def detail(self) -> dict[str, Any]:
-        """``true_params`` (an object array of each vehicle's :class:`HexarotorParams`) and ``factors``."""
+        """``true_params`` (an object array of each vehicle's params) and ``factors``."""
         return {"true_params": self._drawn.copy(), "factors": {k: v.copy() for k, v in self._factor_rows.items()}}
+
+
+class VectorModelMismatch(VectorDisturbance):
+    """After every vehicle's reset, its true mass and inertia scaled by fixed factors (the batched
+    :class:`~hexa_gym.wrappers.ModelMismatch`, same arguments and checks). ``true_mass_kg`` (N,) is reported."""
+
+    twin = "ModelMismatch"
+    requires = ("true_params", "set_true_params")
+
+    def __init__(
+        self,
+        env: VectorEnv,
+        mass_factor: float = ModelMismatchModel.mass_factor,
+        inertia_factor: float = ModelMismatchModel.inertia_factor,
+        source: str | None = None,
+    ) -> None:
+        self.model = ModelMismatchModel(mass_factor, inertia_factor)
+        super().__init__(env, source)
+        self.mass_factor, self.inertia_factor = self.model.mass_factor, self.model.inertia_factor
+        true = self.base.true_params
+        self.true_params = [
+            self.model.true_params(vehicle_params(true, i), f"vehicle {i}: ") for i in range(len(self.pending))
+        ]
+        self._mass = np.array([float(p.mass) for p in self.true_params])
+
+    def on_reset(self, ids: NDArray[np.intp]) -> None:
+        if len(ids):
+            self.base.set_true_params([self.true_params[i] for i in ids.tolist()], env_ids=ids)
+
+    def detail(self) -> dict[str, Any]:
+        return {"true_mass_kg": self._mass.copy()}
+
+
+class VectorPayloadMass(VectorDisturbance):
+    """A point mass carried by every vehicle on ``[start, start + duration]`` s of its own time: the batched
+    :class:`~hexa_gym.wrappers.PayloadMass` (same arguments, defaults and checks, the same
+    :func:`~hexa_gym.wrappers.payload.payload_params`). An offset load adds the gravity torque of the load,
+    ``r x (R^T m_p (0, 0, -g))`` (N m, body), per vehicle. ``added_mass_kg`` (N,) and ``gravity_force_world``
+    (N, 3) are reported as by the single wrapper."""
+
+    twin = "PayloadMass"
+    requires = ("sim_time", "set_external_wrench", "true_state", "true_params", "set_true_params")
+
+    def __init__(
+        self,
+        env: VectorEnv,
+        start: float,
+        duration: float = PayloadMassModel.duration,
+        mass: float = PayloadMassModel.mass,
+        com_offset: ArrayLike = PayloadMassModel.com_offset,
+        source: str | None = None,
+    ) -> None:
+        self.model = PayloadMassModel(start, duration, mass, com_offset)
+        super().__init__(env, source)
+        true = self.base.true_params
+        n = len(self.pending)
+        for i in range(n):
+            self.model.check_airframe(vehicle_params(true, i), f"VectorPayloadMass (vehicle {i})")
+        self._before: list[Any] = [None] * n
+        self._loaded: list[Any] = [None] * n
+        self._g = np.zeros(n)  # gravity of each loaded vehicle, m/s^2 (0: not carrying)
+
+    @property
+    def carrying(self) -> NDArray[np.bool_]:
+        """(N,) True where the load is on."""
+        return np.array([p is not None for p in self._loaded])
+
+    def on_reset(self, ids: NDArray[np.intp]) -> None:
+        for i in ids.tolist():  # the engine restored the reset params: the load is off
+            self._before[i] = self._loaded[i] = None
+        self._g[ids] = 0.0
+
+    def apply(self) -> None:
+        m = self.model
+        on = np.asarray(m.carried(np.asarray(self.base.sim_time, dtype=float)), dtype=bool)
+        change = np.flatnonzero(on != self.carrying)
+        if len(change):
+            true = self.base.true_params
+            new = []
+            for i in change.tolist():
+                current = vehicle_params(true, i)
+                if on[i]:
+                    self._before[i], self._loaded[i] = current, m.loaded(current)
+                    self._g[i] = gravity_of(self._loaded[i])
+                    new.append(self._loaded[i])
+                else:
+                    new.append(m.unloaded(current, self._before[i], self._loaded[i]))
+                    self._before[i] = self._loaded[i] = None
+                    self._g[i] = 0.0
+            self.base.set_true_params(new, env_ids=change)
+        n = len(self.pending)
+        torque = np.zeros((n, 3))
+        if np.any(m.com_offset) and self._g.any():
+            torque = payload_torque_batch(self.base.true_state.rotation, self._weight(), m.com_offset)
+        self.set_wrench(np.zeros((n, 3)), torque)
+
+    def _weight(self) -> Array:
+        """Each vehicle's load weight, N (world), (N, 3): zero where not carried."""
+        w = np.zeros((len(self.pending), 3))
+        w[:, 2] = -self.model.mass * self._g
+        return w
+
+    def detail(self) -> dict[str, Any]:
+        carrying = self.carrying
+        return {"added_mass_kg": np.where(carrying, self.model.mass, 0.0), "gravity_force_world": self._weight()}
 
 
 class VectorMotorFault(VectorDisturbance):
     """Rotor ``rotor`` of every vehicle loses ``fraction`` of its thrust on ``[start, start + duration]`` s.
 
-    The batched :class:`~hexa_gym.wrappers.MotorFault` (same arguments): at the first control step whose start
-    time is >= ``start`` the rotor's effectiveness is multiplied by ``1 - fraction``; after ``duration`` the
-    value found is put back.
+    The batched :class:`~hexa_gym.wrappers.MotorFault` (same arguments and checks): at the first control step
+    whose start time is >= ``start`` the rotor's effectiveness is multiplied by ``1 - fraction``; after
+    ``duration`` the value found is put back. The rotor count is the width of ``rotor_effectiveness``.
     """
 
     twin = "MotorFault"
+    requires = ("sim_time", "rotor_effectiveness", "set_rotor_effectiveness")
 
     def __init__(
         self,
         env: VectorEnv,
-        rotor: int = 0,
-        fraction: float = 0.5,
-        start: float = 0.0,
-        duration: float = math.inf,
+        rotor: int = MotorFaultModel.rotor,
+        fraction: float = MotorFaultModel.fraction,
+        start: float = MotorFaultModel.start,
+        duration: float = MotorFaultModel.duration,
         source: str | None = None,
     ) -> None:
+        self.model = MotorFaultModel(rotor, fraction, start, duration)
         super().__init__(env, source)
-        n = self.env.unwrapped.params.n_rotors
-        index = integer("rotor", rotor, 0, n - 1)
-        f = check_finite("fraction", fraction)
-        if not 0.0 <= f <= 1.0:
-            raise ValueError(f"fraction must be in [0, 1], got {fraction!r}")
-        self.rotor, self.fraction = index, f
-        self._start = check_finite("start", start, "s")
-        self._duration = check_nonnegative("duration", duration, "s", allow_inf=True)
-        N = self.env.unwrapped.num_envs
-        self._before = np.full(N, np.nan)  # NaN: fault not active
-        self._done = np.zeros(N, dtype=bool)
+        self.model.check_rotors(np.shape(self.base.rotor_effectiveness)[-1])
+        self.rotor, self.fraction = self.model.rotor, self.model.fraction
+        n = len(self.pending)
+        self._before = np.full(n, np.nan)  # NaN: fault not active
+        self._done = np.zeros(n, dtype=bool)
 
     @property
     def active(self) -> NDArray[np.bool_]:
@@ -108,19 +217,17 @@ class VectorMotorFault(VectorDisturbance):
         self._done[ids] = False
 
     def apply(self) -> None:
-        base = self.env.unwrapped
-        t = base.sim_time
+        t = np.asarray(self.base.sim_time, dtype=float)
         active = self.active
-        begin = ~self._done & ~active & (t >= self._start)
-        end = active & (t > self._start + self._duration)
+        begin, end = self.model.begins(t, active, self._done), self.model.ends(t, active)
         if begin.any() or end.any():
-            eff = base.rotor_effectiveness
+            eff = np.array(self.base.rotor_effectiveness, dtype=float)
             self._before[begin] = eff[begin, self.rotor]
             eff[begin, self.rotor] *= 1.0 - self.fraction
             eff[end, self.rotor] = self._before[end]
             self._before[end] = np.nan
             self._done |= end
-            base.set_rotor_effectiveness(eff)
+            self.base.set_rotor_effectiveness(eff)
 
     def detail(self) -> dict[str, Any]:
         n = len(self._done)
@@ -128,5 +235,5 @@ class VectorMotorFault(VectorDisturbance):
             "active": self.active,
             "rotor": np.full(n, self.rotor),
             "fraction": np.full(n, self.fraction),
-            "rotor_effectiveness": self.env.unwrapped.rotor_effectiveness,
+            "rotor_effectiveness": np.array(self.base.rotor_effectiveness, dtype=float),
         }

@@ -131,9 +131,9 @@ def test_wrench_mode_hovers_with_the_weight():
     assert_allclose(obs[:, :3], [[0, 0, 1]] * 2, atol=1e-6)
 
 
-@pytest.mark.parametrize("num_envs", [0, -1, 2.5, True])
-def test_num_envs_must_be_a_positive_integer(num_envs):
-    with pytest.raises(ValueError, match="num_envs"):
+@pytest.mark.parametrize(("num_envs", "error"), [(0, ValueError), (-1, ValueError), (2.5, TypeError), (True, TypeError)])
+def test_num_envs_must_be_a_positive_integer(num_envs, error):
+    with pytest.raises(error, match="num_envs"):
         TiltedHexarotorVectorEnv(num_envs)
 
 
@@ -152,7 +152,7 @@ def test_bad_actions_and_arrays_raise_value_errors_naming_them():
         BatchParams.from_arrays(P, 2, inertia=[0.03, 0.04, 0.1])
     with pytest.raises(ValueError, match="vehicle 1.*mass"):
         BatchParams.from_arrays(P, 2, mass=[2.0, -1.0])
-    with pytest.raises(ValueError, match="force_world must have shape"):
+    with pytest.raises(ValueError, match="force_world of 'x' must have shape"):
         envs.set_external_wrench("x", np.zeros((3, 3)))
     with pytest.raises(ValueError, match="true_params must hold 2"):
         TiltedHexarotorVectorEnv(2, true_params=BatchParams.from_params(P, 3))

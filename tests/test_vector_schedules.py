@@ -34,7 +34,7 @@ def test_table_rows_hold_from_their_start_at_each_vehicles_own_time():
     wrapped = VectorWrenchSchedule(envs, table=TABLE)
     wrapped.reset(seed=0)
     f, t = forces(wrapped, 3)
-    envs._steps[1] = 0
+    envs._state.steps[1] = 0
     f2, t2 = forces(wrapped, 17)
     f, t = np.concatenate([f, f2]), np.concatenate([t, t2])
     k0 = np.arange(20)  # vehicle 0's step index

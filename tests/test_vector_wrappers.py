@@ -49,7 +49,7 @@ def test_schedules_follow_each_vehicles_own_time():
     wrapped.reset(seed=0)
     for _ in range(3):
         wrapped.step(hover(2))
-    envs._steps[1] = 0  # as if vehicle 1 had just been reset
+    envs._state.steps[1] = 0  # as if vehicle 1 had just been reset
     wrapped.step(hover(2))
     assert_allclose(envs.external_wrench[0][:, 0], [3 / 250, 0.0])
     VectorWindBlow(envs).reset(seed=0)

@@ -20,7 +20,8 @@ import pybullet as p
 from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.model.allocation import Allocator, allocation_matrix, geometry_from_params
+from hexa_gym.envs.host import ExternalWrenchMixin, pybullet_true_state
+from hexa_gym.model.allocation import allocation_matrix, geometry_from_params
 from hexa_gym.model.kinematics import (
     body_rates_from_world,
     euler_from_matrix,
@@ -34,13 +35,21 @@ from hexa_gym.model.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, GROUND
 from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
 from hexa_gym.task import initial_state as start
 from hexa_gym.task.actions import action_space, check_action, rotor_commands
-from hexa_gym.task.observation import OBS_SIZE
+from hexa_gym.task.info import step_info
+from hexa_gym.task.observation import OBS_SIZE, X1
 from hexa_gym.task.reward import RewardWeights, tracking_reward
-from hexa_gym.task.settings import MAX_PHYSICS_HZ, EnvSettings, available_render_modes, display_available
+from hexa_gym.task.settings import (
+    CLOSED,
+    MAX_PHYSICS_HZ,
+    EnvSettings,
+    available_render_modes,
+    display_available,
+    episode_steps,
+    nominal_params,
+)
 from hexa_gym.task.termination import TAKE_OFF_HEIGHT, crash_flags, crash_reason
 from hexa_gym.task.trajectories import Reference, Trajectory
 from hexa_gym.validation import real_array, reference_vector
-from hexa_gym.wrappers.host import ExternalWrenchMixin, pybullet_true_state
 
 __all__ = ["GROUND_CLEARANCE", "MAX_PHYSICS_HZ", "URDF_PATH", "TiltedHexarotorEnv", "display_available"]
 
@@ -100,10 +109,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         )
         # Render modes this machine can open (Gymnasium's check_env opens each listed one).
         self.metadata = {**type(self).metadata, "render_modes": available_render_modes()}
-        if params is None:
-            params = HexarotorParams()
-        if not isinstance(params, HexarotorParams):
-            raise TypeError(f"params must be a HexarotorParams, got {type(params).__name__}")
+        params, self.allocator = nominal_params(params)
         self.settings = cfg
         self.physics_hz, self.control_hz, self.substeps = cfg.physics_hz, cfg.control_hz, cfg.substeps
         self.physics_dt, self.control_dt = cfg.physics_dt, cfg.control_dt
@@ -113,10 +119,6 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._bounds_l = cfg.bounds_list  # plain floats for the per-step check
 
         self.params = params  # nominal: what controllers and the wrench mixer are told
-        try:
-            self.allocator = Allocator(params)
-        except ValueError as exc:
-            raise ValueError(f"params give no usable wrench allocation (arm_length, alpha_deg): {exc}") from None
         self._set_task(task, duration, initial_state)
 
         self._n = n = params.n_rotors
@@ -152,8 +154,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         """Check and store the task, duration and start (checked now rather than at ``reset()``)."""
         self.task, self.duration = start.check_episode(task, duration, initial_state, self.params, self._bounds_l)
         self.initial_state = initial_state
-        steps = self.duration * self.control_hz
-        self._max_steps = max(1, round(steps)) if steps < 2.0**62 else math.inf  # 1e306 s: never truncates
+        self._max_steps = episode_steps(self.duration, self.control_hz)
 
     def _apply_true_params(self, params: HexarotorParams) -> None:
         """Push ``params`` into the engine and the rotor model (the protocol's ``set_true_params``)."""
@@ -317,7 +318,10 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
             reason, obs = "numerical", self._obs.copy()
             values = obs.tolist()
         else:
-            tilt, out, impact, self._took_off = crash_flags(*values[:5], self._bounds_l, self.max_tilt, self._took_off)
+            x, y, z, phi, theta, _ = values[X1]
+            tilt, out, impact, self._took_off = crash_flags(
+                x, y, z, phi, theta, self._bounds_l, self.max_tilt, self._took_off
+            )
             reason = crash_reason(tilt, out, impact)
         crashed = reason is not None
         self._obs = obs
@@ -349,18 +353,10 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
 
     def _info(self, crashed: bool, reason: str | None) -> dict[str, Any]:
         ext = self._ext
-        return {
-            "sim_time": self._time,
-            "external_force_world": np.array(ext[:3]),
-            "external_torque_body": np.array(ext[3:]),
-            "rotor_speeds": np.array(self._w),
-            "rotor_commands": np.array(self._last_cmd),
-            "thrusts": np.array(self._thrust),
-            "saturated": self._saturated.copy(),
-            "n_clipped": self._n_clipped,
-            "crashed": crashed,
-            "crash_reason": reason,
-        }
+        return step_info(
+            self._time, np.array(ext[:3]), np.array(ext[3:]), np.array(self._w), np.array(self._last_cmd),
+            np.array(self._thrust), self._saturated.copy(), self._n_clipped, crashed, reason,
+        )  # fmt: skip
 
     def render(self) -> NDArray[np.uint8] | None:
         self._require_open()
@@ -382,7 +378,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
 
     def _require_open(self) -> None:
         if self._client is None:
-            raise RuntimeError("env is closed: make a new one (close() released its PyBullet client)")
+            raise RuntimeError(CLOSED)
 
     def close(self) -> None:
         self._needs_reset = True  # step() after close() raises "env is closed"

@@ -78,3 +78,42 @@ def rotor_commands(
     if min(commands) > 0.0 and max(commands) < omega_max:
         return commands, n_clipped, None
     return commands, n_clipped, np.array([v <= 0.0 or v >= omega_max for v in commands])
+
+
+def check_actions(actions: Any, num_envs: int, size: int) -> NDArray[np.float64]:
+    """A batch of actions as a float64 array of shape ``(num_envs, size)``; the rules of :func:`check_action`.
+
+    ``TypeError`` for entries that are not real numbers (complex, bool, str, None), ``ValueError`` for the wrong
+    shape or a NaN/inf entry (naming the first ten as ``(env, entry)``).
+    """
+    try:
+        raw = np.asarray(actions)
+    except ValueError as exc:  # ragged nesting
+        raise ValueError(f"actions must have shape ({num_envs}, {size}), got {actions!r:.200} ({exc})") from None
+    if raw.dtype.kind not in "fiu":
+        raise TypeError(f"actions must hold real numbers, got dtype {raw.dtype}")
+    if raw.shape != (num_envs, size):
+        raise ValueError(f"actions must have shape ({num_envs}, {size}), got {raw.shape}")
+    a = raw.astype(np.float64, copy=False)
+    if not np.isfinite(a.sum()) and not np.isfinite(a).all():  # a finite sum: every entry is finite
+        bad = np.argwhere(~np.isfinite(a)).tolist()
+        raise ValueError(f"actions must be finite; entries (env, entry) {bad[:10]} are NaN or inf")
+    return a
+
+
+def batch_rotor_commands(
+    actions: NDArray[np.float64], mode: str, omega_max: float, box: spaces.Box, allocator: Allocator
+) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.bool_]]:
+    """:func:`rotor_commands` for a batch checked by :func:`check_actions`: ``(commands (n, N), n_clipped (N,),
+    saturated (N, n))``, vehicle by vehicle the same numbers (the speeds clipped, or the wrench clipped to ``box``
+    and then allocated)."""
+    if mode == "speeds":
+        commands = np.clip(actions.T, 0.0, omega_max)  # (n, N)
+        n_clipped = np.count_nonzero(commands != actions.T, axis=0)
+    else:
+        wrench = np.clip(actions, box.low.astype(np.float64), box.high.astype(np.float64))
+        commands = allocator.wrench_to_speeds(wrench).speeds.T.copy()
+    saturated = (commands <= 0.0) | (commands >= omega_max)  # (n, N)
+    if mode != "speeds":
+        n_clipped = np.count_nonzero(saturated, axis=0)
+    return commands, n_clipped, saturated.T

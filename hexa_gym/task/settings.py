@@ -1,8 +1,10 @@
-"""The engine-free settings of ``TiltedHexarotor-v0``: its constructor arguments, validated.
+"""The engine-free settings of ``TiltedHexarotor-v0``: its constructor arguments, validated, for both engines.
 
-:class:`EnvSettings` checks the rates, modes, limits and noise the env is built with and derives
-the time steps; every bad value raises ``ValueError`` / ``TypeError`` naming the argument.
-:func:`display_available` tells whether PyBullet's GUI can open here (``render_mode="human"``).
+:class:`EnvSettings` checks the rates, modes, limits, noise and reward weights the env is built with and derives
+the time steps; :func:`nominal_params` checks the airframe and builds its wrench allocator; :func:`episode_steps`
+is the truncation length. The PyBullet env and the vector engine call the same functions, so a bad value raises
+the same ``ValueError`` / ``TypeError``, naming the argument, in both. :func:`display_available` tells whether
+PyBullet's GUI can open here (``render_mode="human"``).
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.model.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ
+from hexa_gym.model.allocation import Allocator
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, HexarotorParams
 from hexa_gym.task.reward import RewardWeights
 from hexa_gym.validation import integer, real, real_array
 
@@ -28,6 +31,27 @@ MAX_PHYSICS_HZ = 10_000
 ACTION_MODES = ("speeds", "wrench")
 RENDER_MODES = ("human", "rgb_array")
 DEFAULT_BOUNDS = ((-10.0, 10.0), (-10.0, 10.0), (-1.0, 20.0))
+
+CLOSED = "env is closed: make a new one (close() released its engine)"
+"""The message of the ``RuntimeError`` that both engines raise when used after ``close()``."""
+
+
+def nominal_params(params: Any) -> tuple[HexarotorParams, Allocator]:
+    """``(params, its Allocator)``; None gives the default airframe. ``TypeError`` / ``ValueError`` name ``params``."""
+    if params is None:
+        params = HexarotorParams()
+    if not isinstance(params, HexarotorParams):
+        raise TypeError(f"params must be a HexarotorParams, got {type(params).__name__}")
+    try:
+        return params, Allocator(params)
+    except ValueError as exc:
+        raise ValueError(f"params give no usable wrench allocation (arm_length, alpha_deg): {exc}") from None
+
+
+def episode_steps(duration_s: float, control_hz: int) -> float:
+    """Control steps of an episode of ``duration_s`` (checked, > 0): at least 1; inf beyond 2**62 (never truncates)."""
+    steps = duration_s * control_hz
+    return max(1, round(steps)) if steps < 2.0**62 else math.inf
 
 
 def display_available() -> bool:
@@ -76,6 +100,8 @@ class EnvSettings:
     bounds: Any = DEFAULT_BOUNDS
     init_noise: Any = (0.0, 0.0)
     reward_weights: Any = None
+    render_modes: tuple[str, ...] = RENDER_MODES
+    """The render modes the engine offers (the vector engine: none)."""
     substeps: int = field(init=False)
 
     def __post_init__(self) -> None:
@@ -90,8 +116,9 @@ class EnvSettings:
         if not (isinstance(self.action_mode, str) and self.action_mode in ACTION_MODES):
             raise ValueError(f"action_mode must be 'speeds' or 'wrench', got {self.action_mode!r}")
         mode = self.render_mode
-        if mode is not None and not (isinstance(mode, str) and mode in RENDER_MODES):
-            raise ValueError(f"render_mode must be None, 'human' or 'rgb_array', got {mode!r}")
+        if mode is not None and not (isinstance(mode, str) and mode in self.render_modes):
+            allowed = ", ".join(["None", *map(repr, self.render_modes)]) if self.render_modes else "None (no rendering)"
+            raise ValueError(f"render_mode must be {allowed}, got {mode!r}")
         if mode == "human" and not display_available():
             raise RuntimeError(
                 "render_mode='human' needs a display for the PyBullet GUI, and none is reachable (DISPLAY is "

@@ -1,10 +1,10 @@
 """Optional numba kernel of :func:`hexa_gym.vector.engine.control_step`: the same kernels, compiled, one loop.
 
 It compiles the very functions the numpy path calls (:mod:`hexa_gym.model.motor`, :mod:`hexa_gym.model.kinematics`,
-:mod:`hexa_gym.model.dynamics`) with ``numba.njit`` and runs them per vehicle in one compiled loop, so no formula is
-written a second time; only the loop order differs (vehicle by vehicle instead of array by array). Compiled on
-first use and cached on disk (``cache=True``); importing this module fails without numba, and the engine then
-uses numpy.
+:mod:`hexa_gym.model.dynamics`, :mod:`hexa_gym.vector.kernels`) with ``numba.njit`` and runs them per vehicle in one
+compiled loop, so no formula is written a second time; only the loop order differs (vehicle by vehicle instead of
+array by array). Compiled on first use and cached on disk (``cache=True``); importing this module fails without
+numba, and the engine then uses numpy.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import numba
 import numpy as np
 
 from hexa_gym.model import dynamics, kinematics, motor
+from hexa_gym.vector import kernels
 
 _lag = numba.njit(motor.first_order_lag, cache=True)
 _thrust = numba.njit(motor.rotor_thrust, cache=True)
@@ -21,6 +22,8 @@ _rotate = numba.njit(kinematics.rotate, cache=True)
 _accelerations = numba.njit(dynamics.rigid_body_accelerations, cache=True)
 _euler_step = numba.njit(dynamics.semi_implicit_euler, cache=True)
 _integrate = numba.njit(kinematics.integrate_quaternion, cache=True)
+_total_wrench = numba.njit(kernels.total_wrench, cache=True)
+_ground = numba.njit(kernels.rest_on_ground, cache=True)
 
 
 @numba.njit(cache=True)
@@ -46,23 +49,18 @@ def control_step_loop(
                 for k in range(6):
                     u[k] += F[k, j, f] * tj
             r = _matrix((quat[0, i], quat[1, i], quat[2, i], quat[3, i]))
-            gx, gy, gz = _rotate(r, u[0], u[1], u[2])
+            force, torque = _total_wrench(
+                _rotate(r, u[0], u[1], u[2]), (u[3], u[4], u[5]), (ef[0, i], ef[1, i], ef[2, i]),
+                (et[0, i], et[1, i], et[2, i]),
+            )  # fmt: skip
             lin, ang = _accelerations(
-                (gx + ef[0, i], gy + ef[1, i], gz + ef[2, i]),
-                (u[3] + et[0, i], u[4] + et[1, i], u[5] + et[2, i]),
-                (omega[0, i], omega[1, i], omega[2, i]),
-                mass[i],
-                (inertia[0, i], inertia[1, i], inertia[2, i]),
-                g,
-            )
+                force, torque, (omega[0, i], omega[1, i], omega[2, i]), mass[i],
+                (inertia[0, i], inertia[1, i], inertia[2, i]), g,
+            )  # fmt: skip
             for k in range(3):
                 pos[k, i], vel[k, i] = _euler_step(pos[k, i], vel[k, i], lin[k], dt)
                 omega[k, i] = omega[k, i] + ang[k] * dt
             q = _integrate((quat[0, i], quat[1, i], quat[2, i], quat[3, i]), omega[0, i], omega[1, i], omega[2, i], dt)
             for k in range(4):
                 quat[k, i] = q[k]
-            if pos[2, i] < clearance:  # the ground rule of hexa_gym.vector.engine
-                pos[2, i] = clearance
-                for k in range(3):
-                    vel[k, i] = 0.0
-                    omega[k, i] = 0.0
+            _ground(pos, vel, omega, i, clearance)

@@ -7,7 +7,6 @@ torque, allocation from the geometry, gravity, observation, reward, termination,
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -18,18 +17,19 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.model.allocation import Allocator
-from hexa_gym.model.kinematics import (
-    euler_rates_from_body_components,
-)
+from hexa_gym.model.kinematics import euler_from_matrix, euler_rates_from_body_components
 from hexa_gym.model.motor import motor_decays
-from hexa_gym.model.params import HexarotorParams
+from hexa_gym.model.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT
-from hexa_gym.task.episodes import TaskSampler, VehicleTasks
-from hexa_gym.task.observation import OBS_SIZE
+from hexa_gym.task import observation as layout
+from hexa_gym.task.actions import action_space, batch_rotor_commands, check_actions
+from hexa_gym.task.episodes import TaskSampler, VehicleTasks, check_reset_mask, reset_seeds
+from hexa_gym.task.info import vector_info
 from hexa_gym.task.reward import RewardWeights, tracking_reward
+from hexa_gym.task.settings import CLOSED, DEFAULT_BOUNDS, EnvSettings, nominal_params
 from hexa_gym.task.termination import NUMERICAL, REASONS, crash_codes, crash_flags
 from hexa_gym.task.trajectories import Trajectory
+from hexa_gym.validation import integer
 from hexa_gym.vector.engine import HAVE_NUMBA, BatchModel, BatchState, control_step
 from hexa_gym.vector.params import BatchParams, allocation_matrices
 from hexa_gym.vector.protocol import BatchedProtocol
@@ -78,92 +78,54 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         task: Trajectory | None = None,
         duration: float = 10.0,
         initial_state: str | dict[str, Any] = "air",
-        physics_hz: int = 1000,
-        control_hz: int = 250,
+        physics_hz: int = DEFAULT_PHYSICS_HZ,
+        control_hz: int = DEFAULT_CONTROL_HZ,
         params: HexarotorParams | None = None,
         true_params: HexarotorParams | Sequence[HexarotorParams] | BatchParams | None = None,
         action_mode: str = "speeds",
         render_mode: str | None = None,
         reward_weights: RewardWeights | None = None,
         max_tilt_deg: float = 60.0,
-        bounds: tuple[tuple[float, float], ...] = ((-10.0, 10.0), (-10.0, 10.0), (-1.0, 20.0)),
+        bounds: tuple[tuple[float, float], ...] = DEFAULT_BOUNDS,
         init_noise: tuple[float, float] = (0.0, 0.0),
         engine: str = "auto",
         task_sampler: TaskSampler | None = None,
     ) -> None:
-        if engine not in ("auto", "numpy", "numba"):
+        self.closed = True  # until built: close() of a half-built env does nothing
+        if not (isinstance(engine, str) and engine in ("auto", "numpy", "numba")):
             raise ValueError(f"engine must be 'auto', 'numpy' or 'numba', got {engine!r}")
         if engine == "numba" and not HAVE_NUMBA:
             raise ValueError("engine='numba' needs numba (pip install numba); use 'numpy' or 'auto'")
         self.engine = "numba" if engine == "numba" or (engine == "auto" and HAVE_NUMBA) else "numpy"
-        if not (isinstance(num_envs, (int, np.integer)) and not isinstance(num_envs, bool) and num_envs >= 1):
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        for name, rate in (("physics_hz", physics_hz), ("control_hz", control_hz)):
-            if not (isinstance(rate, (int, np.integer)) and rate > 0):
-                raise ValueError(f"{name} must be a positive integer in Hz, got {rate!r}")
-        if physics_hz % control_hz != 0:
-            raise ValueError(f"physics_hz ({physics_hz}) must be a multiple of control_hz ({control_hz})")
-        if action_mode not in ("speeds", "wrench"):
-            raise ValueError(f"action_mode must be 'speeds' or 'wrench', got {action_mode!r}")
-        if render_mode is not None:
-            raise ValueError(f"render_mode must be None (the vector engine does not render), got {render_mode!r}")
-        params = HexarotorParams() if params is None else params
-        if not isinstance(params, HexarotorParams):
-            raise TypeError(f"params must be a HexarotorParams, got {type(params).__name__}")
-        if not (math.isfinite(max_tilt_deg) and 0.0 < max_tilt_deg <= 90.0):
-            raise ValueError(f"max_tilt_deg must be in (0, 90] deg, got {max_tilt_deg!r}")
-        self.bounds = np.asarray(bounds, dtype=float)
-        if self.bounds.shape != (3, 2) or not np.all(self.bounds[:, 0] < self.bounds[:, 1]):
-            raise ValueError(
-                f"bounds must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) with min < max, got {bounds!r}"
-            )
-        self._bounds_l = self.bounds.tolist()
-        noise = np.asarray(init_noise, dtype=float)
-        if noise.shape != (2,) or not np.all(np.isfinite(noise)) or np.any(noise < 0):
-            raise ValueError(f"init_noise must be two numbers >= 0 (m, rad), got {init_noise!r}")
-
-        n = params.n_rotors
-        self.num_envs = int(num_envs)
-        self.params = params
-        self.allocator = Allocator(params)
-        self.physics_hz, self.control_hz = int(physics_hz), int(control_hz)
-        self.physics_dt, self.control_dt = 1.0 / self.physics_hz, 1.0 / self.control_hz
-        self.substeps = self.physics_hz // self.control_hz
-        self.action_mode = action_mode
-        self.render_mode = None
-        self.reward_weights = reward_weights or RewardWeights()
-        self.max_tilt = math.radians(max_tilt_deg)
-        self.init_noise = noise
-        self._omega_max = float(params.omega_max)
+        self.num_envs = N = integer("num_envs", num_envs, 1, 2**31 - 1)
+        # the checks and derived values of the single env (hexa_gym.task.settings); this engine does not render
+        cfg = EnvSettings(
+            physics_hz, control_hz, action_mode, render_mode, max_tilt_deg, bounds, init_noise, reward_weights, ()
+        )
+        self.params, self.allocator = nominal_params(params)  # nominal: the action space and the wrench mixer
+        self.settings = cfg
+        self.physics_hz, self.control_hz, self.substeps = cfg.physics_hz, cfg.control_hz, cfg.substeps
+        self.physics_dt, self.control_dt = cfg.physics_dt, cfg.control_dt
+        self.action_mode, self.render_mode = cfg.action_mode, cfg.render_mode
+        self.reward_weights, self.max_tilt = cfg.reward_weights, cfg.max_tilt
+        self.bounds, self.init_noise = cfg.bounds, cfg.init_noise
+        self._bounds_l = cfg.bounds_list
+        self._omega_max = float(self.params.omega_max)
         self._init_tasks(task, duration, initial_state, task_sampler)
 
-        if action_mode == "speeds":
-            self.single_action_space = spaces.Box(0.0, params.omega_max, (n,), np.float32)
-        else:
-            f_max = n * params.max_thrust
-            t_max = f_max * (params.arm_length + params.sigma)
-            high = np.array([f_max] * 3 + [t_max] * 3, dtype=np.float32)
-            self.single_action_space = spaces.Box(-high, high, dtype=np.float32)
-        self.single_observation_space = spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float64)
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.single_action_space = action_space(self.params, self.action_mode)
+        self.single_observation_space = spaces.Box(-np.inf, np.inf, (layout.OBS_SIZE,), np.float64)
+        self.action_space = batch_space(self.single_action_space, N)
+        self.observation_space = batch_space(self.single_observation_space, N)
 
-        N = self.num_envs
-        self._reset_params = self._as_batch(params if true_params is None else true_params)
-        self._state = BatchState.zeros(N, n)
-        self._effectiveness = np.ones((n, N))
+        self._reset_params = self._as_batch(self.params if true_params is None else true_params)
+        self._state = BatchState.zeros(N, self.params.n_rotors)
         self._wrench_sources: dict[str, tuple[Array, Array]] = {}
-        self._ext_f, self._ext_t = np.zeros((3, N)), np.zeros((3, N))
-        self._steps = np.zeros(N, dtype=np.int64)
-        self._took_off = np.zeros(N, dtype=bool)
-        self._autoreset = np.zeros(N, dtype=bool)
         self.just_reset = np.zeros(N, dtype=bool)
-        self._command = np.zeros((n, N))
-        self._n_clipped = np.zeros(N, dtype=np.int64)
-        self._obs = np.zeros((N, OBS_SIZE))
+        self._obs = np.zeros((N, layout.OBS_SIZE))
         self.np_randoms = [seeding.np_random()[0] for _ in range(N)]
         self._apply_params(self._reset_params, np.arange(N), first=True)
-        self._needs_reset = True
+        self.closed = False
 
     # ------------------------------------------------------------------ configuration
     def _as_batch(self, params: HexarotorParams | Sequence[HexarotorParams] | BatchParams) -> BatchParams:
@@ -181,40 +143,29 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         """Simulate ``batch`` (a batch of len(ids) or of N) for the vehicles ``ids``."""
         if first:
             self._true = batch
-            self._mass = batch.mass.copy()
-            self._inertia = batch.inertia.T.copy()
             self._F = allocation_matrices(batch).transpose(1, 2, 0).copy()  # (6, n, N)
-            self._k_f = batch.k_f.copy()
-            self._up, self._down = (
-                np.asarray(d, float) for d in motor_decays(self.physics_dt, batch.tau_up, batch.tau_down)
+            up, down = (np.asarray(d, float) for d in motor_decays(self.physics_dt, batch.tau_up, batch.tau_down))
+            self._model = BatchModel(
+                batch.mass.copy(), batch.inertia.T.copy(), batch.k_f.copy(), up, down, self._F, batch.g
             )
             self._hover_speed = batch.hover_speed
         else:
             sub = batch if batch.num_envs == len(ids) else batch.select(ids)
-            merged = {name: getattr(self._true, name).copy() for name in BatchParams.field_names()}
-            for name in merged:
-                merged[name][ids] = getattr(sub, name)
-            self._true = BatchParams(**merged, n_rotors=batch.n_rotors, omega_max=batch.omega_max, g=batch.g)
-            self._mass[ids] = sub.mass
-            self._inertia[:, ids] = sub.inertia.T
+            self._true = self._true.assigned(ids, sub)
+            m = self._model
+            m.mass[ids], m.inertia[:, ids], m.k_f[ids] = sub.mass, sub.inertia.T, sub.k_f
+            m.decay_up[ids], m.decay_down[ids] = motor_decays(self.physics_dt, sub.tau_up, sub.tau_down)
             self._F[:, :, ids] = allocation_matrices(sub).transpose(1, 2, 0)
-            self._k_f[ids] = sub.k_f
-            up, down = motor_decays(self.physics_dt, sub.tau_up, sub.tau_down)
-            self._up[ids], self._down[ids] = up, down
             self._hover_speed[ids] = sub.hover_speed
         shared = bool(np.all(self._F == self._F[:, :, :1]))
-        self._model = BatchModel(
-            mass=self._mass,
-            inertia=self._inertia,
-            gain=self._k_f * self._effectiveness,
-            decay_up=self._up,
-            decay_down=self._down,
-            allocation=self._F[:, :, 0].copy() if shared else self._F,
-            g=self._true.g,
-        )
+        self._model.allocation = self._F[:, :, 0].copy() if shared else self._F
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+        """Reset every vehicle, or those of ``options["reset_mask"]`` (an (N,) bool array). The first reset, and
+        any reset while a vehicle has never been reset, must include those vehicles (``ValueError`` otherwise):
+        a vehicle is only stepped from a start."""
+        self._require_open()
         options = dict(options or {})
         unknown = set(options) - {"task", "duration", "initial_state", "reset_mask"}
         if unknown:
@@ -224,24 +175,32 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         mask = options.pop("reset_mask", None)
         if self.task_sampler is not None and {"task", "initial_state"} & set(options):
             raise ValueError("reset options task and initial_state do not apply with a task_sampler")
+        s = self._state
+        if mask is None:
+            ids = np.arange(self.num_envs)
+        else:
+            m = check_reset_mask(mask, self.num_envs)
+            never = np.flatnonzero(~m & ~s.ever_reset)
+            if len(never):
+                raise ValueError(
+                    f"reset_mask leaves out vehicles {never[:10].tolist()}, which were never reset: the first reset "
+                    "must include every vehicle (a vehicle is only stepped from a start)"
+                )
+            ids = np.flatnonzero(m)
+        seeds = reset_seeds(seed, self.num_envs)
         if options:
             self._set_task(
                 options.get("task", self.task),
                 options.get("duration", self.duration),
                 options.get("initial_state", self.initial_state),
             )
-        ids = np.arange(self.num_envs) if mask is None else self._ids(np.asarray(mask, dtype=bool))
-        if seed is not None:
-            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, (int, np.integer)) else list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed must be an int or a list of {self.num_envs} seeds, got {seed!r}")
+        if seeds is not None:
             self._np_random, self._np_random_seed = seeding.np_random(seeds[0])
-            for i in ids:
+            for i in ids.tolist():
                 if seeds[i] is not None:
-                    self.np_randoms[i] = seeding.np_random(int(seeds[i]))[0]
+                    self.np_randoms[i] = seeding.np_random(seeds[i])[0]
         self._reset_envs(ids)
-        self._needs_reset = False
-        self._autoreset[ids] = False  # as SyncVectorEnv: a masked reset keeps the others' pending autoresets
+        s.autoreset[ids] = False  # as SyncVectorEnv: a masked reset keeps the others' pending autoresets
         self.just_reset = np.zeros(self.num_envs, dtype=bool)
         self.just_reset[ids] = True
         obs = self._observe().T
@@ -252,63 +211,49 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         """Put the vehicles ``ids`` at their start (t = 0), restoring params, effectiveness and wrenches."""
         if len(ids) == 0:
             return
-        self._effectiveness[:, ids] = 1.0
+        s = self._state
+        s.effectiveness[:, ids] = 1.0
         self._apply_params(self._reset_params, ids)
         for f, t in self._wrench_sources.values():
             f[:, ids] = 0.0
             t[:, ids] = 0.0
-        self._ext_f[:, ids] = 0.0
-        self._ext_t[:, ids] = 0.0
+        s.force_world[:, ids] = 0.0
+        s.torque_body[:, ids] = 0.0
         self._place_at_start(ids)
-        self._n_clipped[ids] = 0
-        self._steps[ids] = 0
-
-    def _check_actions(self, actions: ArrayLike) -> Array:
-        a = np.asarray(actions, dtype=np.float64)
-        n = self.params.n_rotors
-        if a.shape != (self.num_envs, n):
-            raise ValueError(f"actions must have shape ({self.num_envs}, {n}), got {a.shape}")
-        if not np.isfinite(a).all():
-            bad = np.argwhere(~np.isfinite(a)).tolist()
-            raise ValueError(f"actions must be finite; entries (env, rotor) {bad[:10]} are NaN or inf")
-        return a
+        s.n_clipped[ids] = 0
+        s.saturated[ids] = False
+        s.steps[ids] = 0
+        s.ever_reset[ids] = True
 
     def step(self, actions: ArrayLike):
-        if self._needs_reset:
+        s = self._state
+        if not s.ever_reset.all():
+            self._require_open()
             raise RuntimeError("call reset() before step()")
-        a = self._check_actions(actions)
-        if self.action_mode == "speeds":
-            cmd = np.clip(a.T, 0.0, self._omega_max, out=np.empty(a.shape[::-1]))  # (n, N), rows contiguous
-            clipped = a.min() < 0.0 or a.max() > self._omega_max
-            self._n_clipped = np.count_nonzero(cmd != a.T, axis=0) if clipped else np.zeros(len(a), np.int64)
-        else:
-            result = self.allocator.wrench_to_speeds(a)  # (N, 6) wrenches -> (N, 6) speeds
-            cmd, self._n_clipped = result.speeds.T.copy(), np.count_nonzero(result.saturated, axis=1)
-        done = self._autoreset
+        a = check_actions(actions, self.num_envs, self.single_action_space.shape[0])
+        cmd, n_clipped, saturated = batch_rotor_commands(
+            a, self.action_mode, self._omega_max, self.single_action_space, self.allocator
+        )
+        done = s.autoreset  # NEXT_STEP autoreset: these vehicles keep their command and start over after the step
         any_done = bool(done.any())
         if any_done:
-            cmd[:, done] = self._command[:, done]
-        self._command = cmd
-        s = self._state
-        control_step(
-            s, cmd, self._model, self._ext_f, self._ext_t, self.physics_dt, self.substeps, self.engine == "numba"
-        )
-        self._steps += 1
+            cmd[:, done] = s.command[:, done]
+        s.command, s.n_clipped, s.saturated = cmd, n_clipped, saturated
+        control_step(s, self._model, self.physics_dt, self.substeps, self.engine == "numba")
+        s.steps += 1
         o = self._observe()  # (30, N): one row per observation entry
         finite = None if np.isfinite(o.sum()) else np.isfinite(o).all(axis=0)  # a finite sum: every entry is finite
-        tilt, out, impact, took_off = crash_flags(
-            o[0], o[1], o[2], o[3], o[4], self._bounds_l, self.max_tilt, self._took_off
-        )
-        self._took_off = took_off
+        x, y, z, phi, theta, _ = o[layout.X1]
+        tilt, out, impact, s.took_off = crash_flags(x, y, z, phi, theta, self._bounds_l, self.max_tilt, s.took_off)
         codes = crash_codes(tilt, out, impact)
         if finite is not None and not finite.all():
             codes[~finite] = NUMERICAL
             o[:, ~finite] = self._obs[~finite].T
         terminated = codes > 0
         reward = tracking_reward(o, s.rotor_speeds, self._hover_speed, self._omega_max, self.reward_weights, terminated)
-        truncated = ~terminated & (self._steps >= self._max_steps)
+        truncated = ~terminated & (s.steps >= self._max_steps)
         obs = o.T.copy()  # (N, 30)
-        if any_done:  # NEXT_STEP autoreset: these vehicles start over instead
+        if any_done:
             ids = np.flatnonzero(done)
             self._reset_envs(ids)
             obs[ids] = self._observe().T[ids]
@@ -316,7 +261,7 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
             terminated[ids] = truncated[ids] = False
             codes[ids] = 0
         self.just_reset = done.copy()
-        self._autoreset = terminated | truncated
+        s.autoreset = terminated | truncated
         self._obs = obs  # stands in for a later non-finite observation: the caller gets a copy
         return obs.copy(), reward, terminated, truncated, self._info(codes)
 
@@ -324,31 +269,38 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
     def _observe(self) -> Array:
         """The observations, component-first (30, N) (rows contiguous for the reward and termination kernels)."""
         s = self._state
-        phi, theta, psi = self._euler()
-        p, q, rr = s.omega_body
-        obs = np.empty((OBS_SIZE, self.num_envs))
-        obs[0:3] = s.position
-        obs[3], obs[4], obs[5] = phi, theta, psi
-        obs[6:9] = s.velocity
-        obs[9], obs[10], obs[11] = euler_rates_from_body_components(phi, theta, p, q, rr)
+        phi, theta, psi = euler_from_matrix(s.rotation())
+        obs = np.empty((layout.OBS_SIZE, self.num_envs))
+        obs[layout.POSITION] = s.position
+        obs[layout.EULER] = phi, theta, psi
+        obs[layout.VELOCITY] = s.velocity
+        obs[layout.EULER_RATES] = euler_rates_from_body_components(phi, theta, *s.omega_body)
         ref = self._reference()
-        obs[12:] = ref[:, None] if ref.ndim == 1 else ref.T
+        obs[layout.REF_POSE.start :] = ref[:, None] if ref.ndim == 1 else ref.T
         return obs
 
     def _info(self, codes: NDArray[np.int64]) -> dict[str, Any]:
-        crashed = codes > 0
-        info: dict[str, Any] = {
-            "sim_time": self._steps * self.control_dt,
-            "rotor_speeds": self._state.rotor_speeds.copy().T,  # (N, n) views of fresh copies (fast)
-            "rotor_commands": self._command.copy().T,
-            "thrusts": self._state.thrusts.copy().T,
-            "n_clipped": self._n_clipped.copy(),
-            "crashed": crashed,
-            "crash_reason": _REASONS[codes],
-        }
-        everyone = np.ones(self.num_envs, dtype=bool)
-        info.update({f"_{k}": everyone for k in list(info)})
-        return info
+        s = self._state
+        return vector_info(
+            self.num_envs,
+            sim_time=s.steps * self.control_dt,
+            external_force_world=s.force_world.T.copy(),
+            external_torque_body=s.torque_body.T.copy(),
+            rotor_speeds=s.rotor_speeds.T.copy(),
+            rotor_commands=s.command.T.copy(),
+            thrusts=s.thrusts.T.copy(),
+            saturated=s.saturated.copy(),
+            n_clipped=s.n_clipped.copy(),
+            crashed=codes > 0,
+            crash_reason=_REASONS[codes],
+        )
+
+    def _require_open(self) -> None:
+        if self.closed:
+            raise RuntimeError(CLOSED)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Nothing to release (arrays only); ``step`` and ``reset`` raise from now on, as in the single env."""
 
     @property
     def np_random(self) -> np.random.Generator:

@@ -2,7 +2,9 @@
 
 :class:`BatchParams` is the batched form of :class:`~hexa_gym.model.params.HexarotorParams`: one entry per
 vehicle for every field the engine simulates (mass, inertia, arm length, tilt, ``k_f``, ``sigma``, motor
-lags). Every vehicle is validated by building its :class:`HexarotorParams` (one validation rule).
+lags). Its constructor checks the kind and shape of every array (real numbers, one entry per vehicle);
+:meth:`BatchParams.validate`, which :meth:`~BatchParams.from_arrays` runs, checks every vehicle's values by
+building its :class:`HexarotorParams` (one validation rule).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from numpy.typing import NDArray
 
 from hexa_gym.model.allocation import allocation_matrix, tilted_rotor_geometry
 from hexa_gym.model.params import GRAVITY, HexarotorParams
+from hexa_gym.validation import integer, real, real_array
 
 Array = NDArray[np.float64]
 
@@ -41,6 +44,26 @@ class BatchParams:
     omega_max: float = 1500.0
     g: float = GRAVITY
 
+    def __post_init__(self) -> None:
+        n_rotors = integer("BatchParams.n_rotors", self.n_rotors, 1, 10**6)
+        object.__setattr__(self, "n_rotors", n_rotors)
+        object.__setattr__(self, "omega_max", real("BatchParams.omega_max", self.omega_max))
+        object.__setattr__(self, "g", real("BatchParams.g", self.g))
+        mass = np.asarray(self.mass)
+        if mass.ndim != 1 or len(mass) < 1:
+            raise ValueError(f"BatchParams.mass must have shape (N,) with N >= 1, got shape {mass.shape}")
+        num = len(mass)
+        for name in self.field_names():
+            value = getattr(self, name)
+            arr = np.asarray(value)
+            if arr.dtype.kind not in "fiu":
+                raise TypeError(f"BatchParams.{name} must hold real numbers, got dtype {arr.dtype}")
+            shape = (num, _SHAPES[name]) if name in _SHAPES else (num,)
+            if arr.shape != shape:
+                raise ValueError(f"BatchParams.{name} must have shape {shape} (one entry per vehicle), got {arr.shape}")
+            if arr.dtype != np.float64 or arr is not value:
+                object.__setattr__(self, name, arr.astype(np.float64))
+
     @property
     def num_envs(self) -> int:
         return int(self.mass.shape[0])
@@ -48,6 +71,7 @@ class BatchParams:
     @classmethod
     def from_params(cls, params: HexarotorParams | Sequence[HexarotorParams], num_envs: int) -> BatchParams:
         """One :class:`HexarotorParams` for every vehicle, or a sequence of ``num_envs`` of them."""
+        num_envs = integer("num_envs", num_envs, 1, 2**31 - 1)
         items = [params] * num_envs if isinstance(params, HexarotorParams) else list(params)
         if len(items) != num_envs or not all(isinstance(p, HexarotorParams) for p in items):
             raise ValueError(
@@ -82,7 +106,7 @@ class BatchParams:
             if name not in {f.name for f in fields(self)} or name in ("n_rotors", "omega_max", "g"):
                 raise ValueError(f"unknown per-vehicle parameter {name!r}; allowed: {self.field_names()}")
             shape = (n, _SHAPES[name]) if name in _SHAPES else (n,)
-            arr = np.asarray(value, dtype=float)
+            arr = real_array(name, value, allow_inf=True)  # complex, bool and str refused; NaN/inf: validate()
             if arr.shape != shape:
                 raise ValueError(f"{name} must have shape {shape} (one entry per vehicle), got {arr.shape}")
             out[name] = arr.copy()
@@ -117,6 +141,13 @@ class BatchParams:
                 self.params(i)
             except ValueError as exc:
                 raise ValueError(f"params of vehicle {i}: {exc}") from None
+
+    def assigned(self, ids: NDArray[np.intp], other: BatchParams) -> BatchParams:
+        """A copy with the vehicles ``ids`` taken from ``other`` (a batch of len(ids), already validated)."""
+        merged = {name: getattr(self, name).copy() for name in self.field_names()}
+        for name, arr in merged.items():
+            arr[ids] = getattr(other, name)
+        return replace(self, **merged)
 
     def select(self, ids: NDArray[np.intp]) -> BatchParams:
         """The vehicles ``ids`` as a smaller batch."""

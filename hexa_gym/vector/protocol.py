@@ -14,44 +14,31 @@ from numpy.typing import ArrayLike, NDArray
 from hexa_gym.model.kinematics import euler_from_matrix, euler_rates_from_body_components
 from hexa_gym.model.params import HexarotorParams
 from hexa_gym.protocol import State
+from hexa_gym.task.episodes import vehicle_ids
+from hexa_gym.validation import real_array
 from hexa_gym.vector.params import BatchParams
 
 Array = NDArray[np.float64]
 
 
 class BatchedProtocol:
-    """Mixin: the batched protocol members over the vector env's arrays (``_state``, ``_ext_f``, ...)."""
-
-    def _ids(self, env_ids: ArrayLike | None) -> NDArray[np.intp]:
-        if env_ids is None:
-            return np.arange(self.num_envs)
-        ids = np.asarray(env_ids)
-        if ids.dtype == bool:
-            if ids.shape != (self.num_envs,):
-                raise ValueError(f"env_ids as a mask must have shape ({self.num_envs},), got {ids.shape}")
-            return np.flatnonzero(ids)
-        ids = ids.astype(np.intp).reshape(-1)
-        if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
-            raise ValueError(f"env_ids must be in [0, {self.num_envs}), got {env_ids!r}")
-        return ids
+    """Mixin: the batched protocol members over the vector env's :class:`~hexa_gym.vector.engine.BatchState`."""
 
     def _per_env(self, name: str, value: ArrayLike, width: int) -> Array:
-        """``value`` as a finite (width, N) array; (width,) broadcasts to every vehicle."""
-        v = np.asarray(value, dtype=float)
+        """``value`` as a finite (width, N) array of real numbers; (width,) broadcasts to every vehicle."""
+        v = real_array(name, value)
         if v.shape == (width,):
             v = np.broadcast_to(v[:, None], (width, self.num_envs))
         elif v.shape == (self.num_envs, width):
             v = v.T
         else:
             raise ValueError(f"{name} must have shape ({width},) or ({self.num_envs}, {width}), got {v.shape}")
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} must be finite")
         return np.ascontiguousarray(v)
 
     @property
     def sim_time(self) -> Array:
         """Simulated time in s of each vehicle since its last reset, shape (N,)."""
-        return self._steps * self.control_dt
+        return self._state.steps * self.control_dt
 
     def set_external_wrench(
         self, source: str, force_world: ArrayLike = (0, 0, 0), torque_body: ArrayLike = (0, 0, 0)
@@ -59,11 +46,13 @@ class BatchedProtocol:
         """Set the external force (N, world) and torque (N m, body) from ``source``: (N, 3) per vehicle or (3,) for all.
 
         It persists until this source sets it again or :meth:`clear_external_wrench` (or the vehicle resets);
-        the wrenches of different sources add up.
+        the wrenches of different sources add up. Real, finite numbers only (``TypeError`` / ``ValueError``).
         """
-        f = self._per_env("force_world", force_world, 3).copy()
-        t = self._per_env("torque_body", torque_body, 3).copy()
-        self._wrench_sources[str(source)] = (f, t)
+        if not isinstance(source, str):
+            raise TypeError(f"source must be a string, got {source!r}")
+        f = self._per_env(f"force_world of {source!r}", force_world, 3).copy()
+        t = self._per_env(f"torque_body of {source!r}", torque_body, 3).copy()
+        self._wrench_sources[source] = (f, t)
         self._sum_wrench()
 
     def clear_external_wrench(self, source: str | None = None) -> None:
@@ -75,11 +64,13 @@ class BatchedProtocol:
         self._sum_wrench()
 
     def _sum_wrench(self) -> None:
-        self._ext_f = np.zeros((3, self.num_envs))
-        self._ext_t = np.zeros((3, self.num_envs))
+        """Write the sum of the sources' wrenches into the state (the one writer of the state's external wrench)."""
+        s = self._state
+        s.force_world = np.zeros((3, self.num_envs))
+        s.torque_body = np.zeros((3, self.num_envs))
         for f, t in self._wrench_sources.values():
-            self._ext_f += f
-            self._ext_t += t
+            s.force_world += f
+            s.torque_body += t
 
     def source_wrench(self, source: str) -> tuple[Array, Array]:
         """The ``(force_world N, torque_body N m)`` that ``source`` set, (N, 3) each (zero rows where none)."""
@@ -91,16 +82,14 @@ class BatchedProtocol:
     @property
     def external_wrench(self) -> tuple[Array, Array]:
         """Summed ``(force_world N, torque_body N m)``, shape (N, 3) each."""
-        return self._ext_f.T.copy(), self._ext_t.T.copy()
-
-    def _euler(self) -> tuple:
-        return euler_from_matrix(self._state.rotation_matrix())
+        return self._state.force_world.T.copy(), self._state.torque_body.T.copy()
 
     @property
     def true_state(self) -> State:
         """The true body states (no sensor noise), every field with a leading axis of N."""
+        self._require_open()
         s = self._state
-        r = s.rotation_matrix()
+        r = s.rotation()
         phi, theta, psi = euler_from_matrix(r)
         rates = euler_rates_from_body_components(phi, theta, *s.omega_body)
         return State(
@@ -129,36 +118,45 @@ class BatchedProtocol:
 
         ``params``: one :class:`HexarotorParams` for all of them, a sequence of one per id, or a
         :class:`BatchParams` of len(ids) or N vehicles (``BatchParams.from_arrays`` builds one from arrays).
+        ``env_ids``: integer indices or an (N,) bool mask (:func:`~hexa_gym.task.episodes.vehicle_ids`); ``[]``
+        changes nothing.
         """
-        ids = self._ids(env_ids)
+        self._require_open()
+        ids = vehicle_ids(env_ids, self.num_envs)
         if isinstance(params, BatchParams):
             if params.num_envs not in (len(ids), self.num_envs):
                 raise ValueError(f"params must hold {len(ids)} or {self.num_envs} vehicles, got {params.num_envs}")
             batch = params
-        else:
+        elif isinstance(params, HexarotorParams) or (isinstance(params, Sequence) and not isinstance(params, str)):
+            if len(ids) == 0:
+                return
             batch = BatchParams.from_params(params, len(ids))
+        else:
+            raise TypeError(
+                f"params must be a HexarotorParams, a sequence of them or a BatchParams, got {type(params).__name__}"
+            )
         if (batch.n_rotors, batch.omega_max) != (self.params.n_rotors, self.params.omega_max):
             raise ValueError("true params must keep the nominal n_rotors and omega_max")
-        self._apply_params(batch, ids)
+        if len(ids):
+            self._apply_params(batch, ids)
 
     @property
     def rotor_effectiveness(self) -> Array:
         """Per-rotor thrust factor in [0, 1], shape (N, n)."""
-        return self._effectiveness.T.copy()
+        return self._state.effectiveness.T.copy()
 
     def set_rotor_effectiveness(self, values: ArrayLike, env_ids: ArrayLike | None = None) -> None:
         """Scale each rotor's thrust (and drag torque) of the vehicles ``env_ids`` until their next reset.
 
         ``values``: (n,) for every selected vehicle, or (len(ids), n); entries in [0, 1].
         """
-        ids = self._ids(env_ids)
+        ids = vehicle_ids(env_ids, self.num_envs)
         n = self.params.n_rotors
-        v = np.asarray(values, dtype=float)
+        v = real_array("rotor effectiveness", values)
         if v.shape == (n,):
             v = np.broadcast_to(v, (len(ids), n))
-        if v.shape != (len(ids), n) or not np.all(np.isfinite(v)) or np.any(v < 0) or np.any(v > 1):
+        if v.shape != (len(ids), n) or np.any(v < 0) or np.any(v > 1):
             raise ValueError(
                 f"rotor effectiveness must be ({n},) or ({len(ids)}, {n}) values in [0, 1], got shape {v.shape}"
             )
-        self._effectiveness[:, ids] = v.T
-        self._model.gain = self._k_f * self._effectiveness
+        self._state.effectiveness[:, ids] = v.T

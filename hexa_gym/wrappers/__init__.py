@@ -1,5 +1,5 @@
 """Composable disturbance wrappers that work on any env providing the few members of
-:mod:`hexa_gym.protocol` that each one needs (``requires``); :mod:`hexa_gym.wrappers.host` helps
+:mod:`hexa_gym.protocol` that each one needs (``requires``); :mod:`hexa_gym.envs.host` helps
 an env of one's own provide them.
 
 Stack them like any Gymnasium wrapper; external forces of stacked wrappers add up, and each
@@ -17,10 +17,10 @@ wrapper adds what it applied to ``info["disturbance"]`` (see :mod:`hexa_gym.wrap
 """
 
 from hexa_gym.disturbances.turbulence import DrydenGust, dryden_low_altitude
+from hexa_gym.envs.host import ExternalWrenchMixin, WrenchRegistry, pybullet_true_state
 from hexa_gym.wrappers.base import DisturbanceWrapper, WrenchWrapper, add_disturbance_info
 from hexa_gym.wrappers.dryden import DrydenWind
 from hexa_gym.wrappers.faults import MotorFault
-from hexa_gym.wrappers.host import ExternalWrenchMixin, WrenchRegistry, pybullet_true_state
 from hexa_gym.wrappers.payload import PayloadMass
 from hexa_gym.wrappers.random_wind import RandomWindAndPayload
 from hexa_gym.wrappers.randomization import ModelMismatch, ParameterRandomization

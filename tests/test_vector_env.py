@@ -131,7 +131,9 @@ def test_wrench_mode_hovers_with_the_weight():
     assert_allclose(obs[:, :3], [[0, 0, 1]] * 2, atol=1e-6)
 
 
-@pytest.mark.parametrize(("num_envs", "error"), [(0, ValueError), (-1, ValueError), (2.5, TypeError), (True, TypeError)])
+@pytest.mark.parametrize(
+    ("num_envs", "error"), [(0, ValueError), (-1, ValueError), (2.5, TypeError), (True, TypeError)]
+)
 def test_num_envs_must_be_a_positive_integer(num_envs, error):
     with pytest.raises(error, match="num_envs"):
         TiltedHexarotorVectorEnv(num_envs)

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from hexa_gym.model.kinematics import wrap_angle
+from hexa_gym.task.observation import REF_POSE, REF_VEL, VELOCITY, X1
 from hexa_gym.validation import real
 
 MAX_WEIGHT = 1e6
@@ -79,16 +80,24 @@ def tracking_reward(
     :mod:`hexa_gym.vector`); ``hover_speed`` may be an (N,) array. The norms do not overflow the squares
     (``hypot``).
     """
-    o = obs
-    norm = math.hypot if isinstance(o[0], float) else _hypot3
+    x, y, z, phi, theta, psi = obs[X1]
+    vx, vy, vz = obs[VELOCITY]
+    rx, ry, rz, rphi, rtheta, rpsi = obs[REF_POSE]
+    rvx, rvy, rvz = obs[REF_VEL][:3]
+    if isinstance(x, float):  # one vehicle: plain floats
+        norm = math.hypot
+        effort = sum([((w - hover_speed) / omega_max) ** 2 for w in speeds]) / len(speeds)
+    else:  # a batch: (N,) rows
+        norm = _hypot3
+        u = (speeds - hover_speed) / omega_max
+        effort = (u * u).sum(axis=0) / len(u)
     wrap = wrap_angle  # the one wrap, (-pi, pi]: a plain-float fast path for one env, np.mod for a batch
-    attitude = norm(wrap(o[15] - o[3]), wrap(o[16] - o[4]), wrap(o[17] - o[5]))
-    effort = sum([((w - hover_speed) / omega_max) ** 2 for w in speeds]) / len(speeds)
+    attitude = norm(wrap(rphi - phi), wrap(rtheta - theta), wrap(rpsi - psi))
     r = (
         weights.alive
-        - weights.position * norm(o[12] - o[0], o[13] - o[1], o[14] - o[2])
+        - weights.position * norm(rx - x, ry - y, rz - z)
         - weights.attitude * attitude
-        - weights.velocity * norm(o[18] - o[6], o[19] - o[7], o[20] - o[8])
+        - weights.velocity * norm(rvx - vx, rvy - vy, rvz - vz)
         - weights.effort * effort
     )
     return r - weights.crash * crashed

@@ -227,7 +227,7 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
 
     def step(self, actions: ArrayLike):
         s = self._state
-        if not s.ever_reset.all():
+        if self.closed or not s.ever_reset.all():
             self._require_open()
             raise RuntimeError("call reset() before step()")
         a = check_actions(actions, self.num_envs, self.single_action_space.shape[0])

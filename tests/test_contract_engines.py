@@ -193,10 +193,12 @@ def test_both_engines_refuse_use_after_close_with_the_same_message():
     close_both(single, vector)
     messages = []
     for env, a in ((single, np.zeros(6)), (vector, np.zeros((1, 6)))):
-        for call in (lambda: env.reset(seed=0), lambda: env.step(a)):
-            with pytest.raises(RuntimeError, match="env is closed") as info:
-                call()
-            messages.append(str(info.value))
+        with pytest.raises(RuntimeError, match="env is closed") as info:
+            env.reset(seed=0)
+        messages.append(str(info.value))
+        with pytest.raises(RuntimeError, match="env is closed") as info:
+            env.step(a)
+        messages.append(str(info.value))
     assert len(set(messages)) == 1
 
 

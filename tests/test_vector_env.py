@@ -234,3 +234,87 @@ def test_task_sampler_bad_input_names_the_argument():
         envs.reset(options={"task": Hover((0.0, 0.0, 2.0))})
     with pytest.raises(TypeError, match="task_sampler's task"):
         TiltedHexarotorVectorEnv(2, task_sampler=lambda rng: (None, "air")).reset(seed=0)
+
+
+# ----------------------------------------------------------------------------- bad input (issue 23 items 5-8)
+def test_batch_params_are_checked_in_the_constructor_and_from_arrays():
+    base = BatchParams.from_params(P, 2)
+    fields = {name: getattr(base, name) for name in BatchParams.field_names()}
+    with pytest.raises(ValueError, match=r"BatchParams.inertia must have shape \(2, 3\)"):
+        BatchParams(**{**fields, "inertia": np.ones(3)})
+    with pytest.raises(TypeError, match="BatchParams.mass must hold real numbers"):
+        BatchParams(**{**fields, "mass": np.array([2.0, 2.0j])})
+    with pytest.raises(TypeError, match="mass must hold real numbers"):
+        BatchParams.from_arrays(P, 2, mass=np.array([2.0, 2.0 + 1j]))
+    with pytest.raises(ValueError, match=r"num_envs must be an integer in \[1"):
+        BatchParams.from_arrays(P, 0)
+    assert BatchParams(**{**fields, "mass": [2, 3]}).mass.dtype == np.float64
+
+
+def test_env_ids_are_integer_indices_or_a_mask_and_empty_changes_nothing():
+    envs = TiltedHexarotorVectorEnv(2)
+    envs.reset(seed=0)
+    heavy = HexarotorParams(mass=2.5)
+    with pytest.raises(TypeError, match="env_ids must be integer indices"):
+        envs.set_true_params(heavy, env_ids=[0.5])
+    with pytest.raises(ValueError, match="env_ids must be integer indices"):
+        envs.set_true_params(heavy, env_ids=[2])
+    envs.set_true_params(heavy, env_ids=[])
+    assert_allclose(envs.true_params.mass, [P.mass, P.mass])
+    envs.set_true_params(heavy, env_ids=np.array([False, True]))
+    assert_allclose(envs.true_params.mass, [P.mass, 2.5])
+    with pytest.raises(TypeError, match="force_world of 'x' must hold real numbers"):
+        envs.set_external_wrench("x", np.array([1j, 0, 0]))
+
+
+@pytest.mark.parametrize(
+    ("seed", "error", "match"),
+    [([0, 1.7], TypeError, r"seed\[1\]"), ([0, -1], ValueError, r"seed\[1\]"), (-1, ValueError, "seed"),
+     ([0], ValueError, "list of 2"), (1.5, TypeError, "seed"), (True, TypeError, "seed")],
+)  # fmt: skip
+def test_bad_reset_seeds_are_refused(seed, error, match):
+    with pytest.raises(error, match=match):
+        TiltedHexarotorVectorEnv(2).reset(seed=seed)
+
+
+def test_reset_seeds_accept_numpy_integers_and_none_entries():
+    a, _ = TiltedHexarotorVectorEnv(2, init_noise=(0.1, 0.0)).reset(seed=[np.int64(4), 5])
+    b, _ = TiltedHexarotorVectorEnv(2, init_noise=(0.1, 0.0)).reset(seed=4)
+    assert_allclose(a, b)
+
+
+@pytest.mark.parametrize("mask", [[np.nan, 1.0], [1, 0], "ab"])
+def test_a_reset_mask_must_be_bool(mask):
+    envs = TiltedHexarotorVectorEnv(2)
+    envs.reset(seed=0)
+    with pytest.raises(TypeError, match="reset_mask must be a"):
+        envs.reset(options={"reset_mask": mask})
+
+
+@pytest.mark.parametrize("mask", [[True, False], [False, False]])
+def test_vehicles_never_reset_cannot_be_left_out_or_stepped(mask):
+    """A masked first reset is refused (naming the vehicles), and stepping still asks for a reset: no vehicle
+    flies from the all-zero state below the ground."""
+    envs = TiltedHexarotorVectorEnv(2)
+    with pytest.raises(ValueError, match=r"leaves out vehicles \[1\]|leaves out vehicles \[0, 1\]"):
+        envs.reset(options={"reset_mask": np.array(mask)})
+    with pytest.raises(RuntimeError, match="call reset"):
+        envs.step(hover(2))
+    envs.reset(seed=0)
+    obs, _ = envs.reset(options={"reset_mask": np.array([False, False])})  # later: a no-op
+    assert_allclose(obs[:, 2], [1.0, 1.0])
+
+
+def test_info_has_every_key_of_the_single_env_with_vector_masks():
+    envs = TiltedHexarotorVectorEnv(2)
+    _, info = envs.reset(seed=0)
+    envs.set_external_wrench("w", (1.0, 0.0, 0.0), (0.0, 0.0, 0.1))
+    *_, info = envs.step(hover(2))
+    single = TiltedHexarotorEnv()
+    _, single_info = single.reset(seed=0)
+    single.close()
+    assert {k for k in info if not k.startswith("_")} == set(single_info)
+    assert all(info[f"_{k}"].all() for k in single_info)
+    assert_allclose(info["external_force_world"], [[1.0, 0.0, 0.0]] * 2)
+    assert_allclose(info["external_torque_body"], [[0.0, 0.0, 0.1]] * 2)
+    assert info["saturated"].shape == (2, 6) and not info["saturated"].any()

@@ -31,6 +31,14 @@ def _verdict(build):
         return None, exc
 
 
+@pytest.fixture(scope="module", autouse=True)
+def compiled_kernel():
+    """Compile the numba kernel (where numba is installed) before the examples: compiling is not an example's cost."""
+    env = TiltedHexarotorVectorEnv(1)
+    env.reset(seed=0)
+    env.step(np.full((1, 6), HOVER))
+
+
 @budget(60)
 @given(make_kwargs)
 def test_the_constructor_gives_the_single_envs_verdict(kwargs):

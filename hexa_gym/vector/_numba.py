@@ -22,8 +22,8 @@ _rotate = numba.njit(kinematics.rotate, cache=True)
 _accelerations = numba.njit(dynamics.rigid_body_accelerations, cache=True)
 _euler_step = numba.njit(dynamics.semi_implicit_euler, cache=True)
 _integrate = numba.njit(kinematics.integrate_quaternion, cache=True)
-_total_wrench = numba.njit(kernels.total_wrench, cache=True)
-_ground = numba.njit(kernels.rest_on_ground, cache=True)
+_total_wrench = numba.njit(kernels.total_wrench, cache=True, inline="always")
+_ground = numba.njit(kernels.rest_on_ground, cache=True, inline="always")
 
 
 @numba.njit(cache=True)

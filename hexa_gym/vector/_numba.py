@@ -63,4 +63,5 @@ def control_step_loop(
             q = _integrate((quat[0, i], quat[1, i], quat[2, i], quat[3, i]), omega[0, i], omega[1, i], omega[2, i], dt)
             for k in range(4):
                 quat[k, i] = q[k]
-            _ground(pos, vel, omega, i, clearance)
+            if pos[2, i] < clearance:
+                _ground(pos, vel, omega, i, clearance)

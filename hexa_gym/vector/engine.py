@@ -149,5 +149,6 @@ def control_step(state: BatchState, model: BatchModel, dt: float, substeps: int,
         s.position, s.velocity = semi_implicit_euler(s.position, s.velocity, np.array(lin), dt)
         s.omega_body += np.multiply(ang, dt)
         s.quaternion[:] = integrate_quaternion(s.quaternion, *s.omega_body, dt)
-        for i in np.flatnonzero(s.position[2] < GROUND_CLEARANCE).tolist():
-            rest_on_ground(s.position, s.velocity, s.omega_body, i, GROUND_CLEARANCE)
+        below = s.position[2] < GROUND_CLEARANCE
+        if below.any():
+            rest_on_ground(s.position, s.velocity, s.omega_body, below, GROUND_CLEARANCE)

@@ -1,8 +1,8 @@
 """The two rules of the vector engine that are its own, written once for its numpy and numba paths.
 
 :func:`total_wrench` sums the rotors' wrench and the wrappers' external wrench; :func:`rest_on_ground` is the
-ground rule. Both run on floats (the numba loop of :mod:`hexa_gym.vector._numba`, one vehicle at a time) and on
-(N,) rows (the numpy path of :mod:`hexa_gym.vector.engine`).
+ground rule. Both run vehicle by vehicle (the numba loop of :mod:`hexa_gym.vector._numba`) and on whole (N,) rows
+(the numpy path of :mod:`hexa_gym.vector.engine`).
 """
 
 from __future__ import annotations
@@ -30,12 +30,11 @@ def total_wrench(rotor_force_world, rotor_torque_body, force_world, torque_body)
 
 
 def rest_on_ground(
-    position: NDArray[np.float64], velocity: NDArray[np.float64], omega_body: NDArray[np.float64], i: int, clearance
+    position: NDArray[np.float64], velocity: NDArray[np.float64], omega_body: NDArray[np.float64], index, clearance
 ) -> None:
-    """The ground rule for vehicle ``i`` of (3, N) arrays, in place: a centre of mass below ``clearance`` m is put
-    back at that height at rest (velocity and body rates zero), as if the vehicle stood on its landing gear."""
-    if position[2, i] < clearance:
-        position[2, i] = clearance
-        for k in range(3):
-            velocity[k, i] = 0.0
-            omega_body[k, i] = 0.0
+    """The ground rule, in place on (3, N) arrays, for the vehicles ``index`` whose centre of mass is below
+    ``clearance`` m: each is put back at that height at rest (velocity and body rates zero), as if it stood on its
+    landing gear. ``index`` is one vehicle (the numba loop) or a bool mask of them (numpy)."""
+    position[2, index] = clearance
+    velocity[:, index] = 0.0
+    omega_body[:, index] = 0.0

@@ -33,10 +33,10 @@ def _verdict(build):
 
 @pytest.fixture(scope="module", autouse=True)
 def compiled_kernel():
-    """Compile the numba kernel (where numba is installed) before the examples: compiling is not an example's cost."""
-    env = TiltedHexarotorVectorEnv(1)
-    env.reset(seed=0)
-    env.step(np.full((1, 6), HOVER))
+    """Run one example's work once before the examples (compiling the numba kernel, where numba is installed, and
+    PyBullet's first connection are not an example's cost)."""
+    test_the_constructor_gives_the_single_envs_verdict.hypothesis.inner_test({})
+    test_the_constructor_gives_the_single_envs_verdict.hypothesis.inner_test({"action_mode": "wrench"})
 
 
 @budget(60)

@@ -36,7 +36,7 @@ from hexa_gym.protocol import HEXA_GYM_LAYOUT, State
 from hexa_gym.task import initial_state as start
 from hexa_gym.task.actions import action_space, check_action, rotor_commands
 from hexa_gym.task.info import step_info
-from hexa_gym.task.observation import OBS_SIZE, X1
+from hexa_gym.task.observation import OBS_SIZE, X1, X2
 from hexa_gym.task.reward import RewardWeights, tracking_reward
 from hexa_gym.task.settings import (
     CLOSED,
@@ -268,7 +268,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
             self._needs_reset = True
             raise ValueError(
                 f"initial_state {self.initial_state!r} gives a non-finite start in the engine "
-                f"(velocity or euler_rates too large): {self._obs[:12].tolist()}"
+                f"(velocity or euler_rates too large): {self._obs[X1.start : X2.stop].tolist()}"
             )
         if self.render_mode == "human":
             self.render()

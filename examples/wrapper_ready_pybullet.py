@@ -20,8 +20,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from hexa_gym.envs.host import ExternalWrenchMixin, pybullet_true_state
 from hexa_gym.protocol import State
-from hexa_gym.wrappers import ExternalWrenchMixin, pybullet_true_state
 
 
 def wrapper_ready(env_cls: type) -> type:

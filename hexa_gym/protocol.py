@@ -32,7 +32,7 @@ Conventions: SI units; world frame ENU, z up, gravity along -z; body frame forwa
 Euler angles Z-Y-X, ``R = Rz(psi) Ry(theta) Rx(phi)`` body-to-world, ``euler_rates`` their
 time derivatives. ``reset`` clears every external wrench source and restores the params and
 effectiveness given to the constructor; wrappers re-apply what they need after ``reset``.
-:class:`hexa_gym.wrappers.WrenchRegistry` implements the wrench members for any engine.
+:class:`hexa_gym.envs.host.WrenchRegistry` implements the wrench members for any engine.
 """
 
 from __future__ import annotations

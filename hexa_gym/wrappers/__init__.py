@@ -1,6 +1,6 @@
 """Composable disturbance wrappers: thin shells over :mod:`hexa_gym.disturbances` (each disturbance's
 arguments, checks and physics live there, shared with the vector twins of :mod:`hexa_gym.wrappers.vector`) that work on any env providing the few members of
-:mod:`hexa_gym.protocol` that each one needs (``requires``); :mod:`hexa_gym.wrappers.host` helps
+:mod:`hexa_gym.protocol` that each one needs (``requires``); :mod:`hexa_gym.envs.host` helps
 an env of one's own provide them.
 
 Stack them like any Gymnasium wrapper; external forces of stacked wrappers add up, and each
@@ -20,7 +20,6 @@ wrapper adds what it applied to ``info["disturbance"]`` (see :mod:`hexa_gym.wrap
 from hexa_gym.wrappers.base import DisturbanceWrapper, ModelWrapper, WrenchWrapper, add_disturbance_info
 from hexa_gym.wrappers.dryden import DrydenWind
 from hexa_gym.wrappers.faults import MotorFault
-from hexa_gym.wrappers.host import ExternalWrenchMixin, WrenchRegistry, pybullet_true_state
 from hexa_gym.wrappers.payload import PayloadMass
 from hexa_gym.wrappers.random_wind import RandomWindAndPayload
 from hexa_gym.wrappers.randomization import ModelMismatch, ParameterRandomization
@@ -31,7 +30,6 @@ from hexa_gym.wrappers.wrench_schedule import WrenchSchedule
 __all__ = [
     "DisturbanceWrapper",
     "DrydenWind",
-    "ExternalWrenchMixin",
     "ModelMismatch",
     "ModelWrapper",
     "MotorFault",
@@ -43,8 +41,6 @@ __all__ = [
     "WindBlow",
     "WindShear",
     "WrenchSchedule",
-    "WrenchRegistry",
     "WrenchWrapper",
     "add_disturbance_info",
-    "pybullet_true_state",
 ]

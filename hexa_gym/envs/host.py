@@ -35,7 +35,7 @@ class WrenchRegistry:
 
     Example
     -------
-    >>> from hexa_gym.wrappers import WrenchRegistry
+    >>> from hexa_gym.envs.host import WrenchRegistry
     >>> reg = WrenchRegistry()
     >>> reg.set("wind", force_world=(1.0, 0.0, 0.0))
     >>> reg.set("load", force_world=(0.0, 0.0, -5.0), torque_body=(0.0, 0.1, 0.0))

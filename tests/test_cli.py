@@ -167,13 +167,13 @@ def test_a_lost_worker_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
     from hexa_gym.evaluation.runner import Job, run_sweep
     from hexa_gym.evaluation.scenario import QUICK_TIME_SCALE
 
-    real = runner._process_map
+    real = runner.process_map
 
     def one_lost(fn, jobs, workers):
         for k, outcome in real(fn, jobs, workers):
             yield k, (RuntimeError("worker died") if jobs[k].seed == 1 else outcome)
 
-    monkeypatch.setattr(runner, "_process_map", one_lost)
+    monkeypatch.setattr(runner, "process_map", one_lost)
     jobs = [Job("paper_smc_comparison", "pd", s, QUICK_TIME_SCALE, str(tmp_path / "logs")) for s in (0, 1)]
     runs, walls = run_sweep(jobs, workers=1, progress=False)
     assert [r["seed"] for r in runs] == [0, 1]

@@ -165,10 +165,9 @@ class ADRCPolicy(ClassicalPolicy):
         NaN or negative noise, rate, delay, step or period.
         """
         params = kwargs.get("params") or HexarotorParams()
-        dt = kwargs.get("control_dt")
-        if dt is None:
-            hz = kwargs.get("control_hz", DEFAULT_CONTROL_HZ)
-            dt = 1.0 / hz if isinstance(hz, (int, float)) and hz > 0 else float("nan")
+        from hexa_gym.controllers.tuning import control_period
+
+        dt = control_period(kwargs.get("control_hz"), kwargs.get("control_dt"))
         return cls._tuned(model, observer_gains, design_step_n, params, dt, None, kwargs)
 
     @classmethod

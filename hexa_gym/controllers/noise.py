@@ -41,6 +41,15 @@ input-effectiveness error (0.23x-4x, :mod:`~hexa_gym.controllers.gains`) was che
 is never proposed, so perfect sensing gets the default back."""
 
 
+LONG_DELAY_STEPS = 16
+"""Delays (control steps) above this are scored by :func:`_predicted_error_long` (a frequency-domain
+stability test and a time-domain run of the small loop with the delay as a ring buffer) instead of
+the lifted matrices of :func:`predicted_error`, whose size grows with the delay (cost ~ delay^3)."""
+LONG_DELAY_MAX_STEPS = 100_000
+"""Longest time-domain run (control steps) of a stable long-delay loop before its impulse response
+must have died out (to 1e-9 of its peak); a loop that decays slower is reported as unstable."""
+
+
 def discrete_lyapunov(A: Array, Q: Array, tol: float = 1e-13, max_iter: int = 60) -> Array:
     """``P = A P A^T + Q`` for a Schur-stable ``A`` (doubling: ``P = sum_k A^k Q A^kT``).
 
@@ -98,12 +107,18 @@ class Prediction:
     """Predicted position error of one channel: ``noise_rms`` (steady RMS from the noise) and
     ``step_peak`` (peak deviation after the design step), both in the channel's units; ``command_rms``
     is the RMS of the noise in the commanded acceleration (m/s^2 or rad/s^2); ``radius`` the spectral
-    radius of the one-period loop."""
+    radius of the one-period loop (NaN for a stable loop whose delay exceeds :data:`LONG_DELAY_STEPS`:
+    not computed, see :func:`_predicted_error_long`)."""
 
     noise_rms: float
     step_peak: float
     command_rms: float
     radius: float
+
+    @property
+    def stable(self) -> bool:
+        """True when the sampled loop is stable (spectral radius below 1, or not computed for that reason)."""
+        return not self.radius >= 1.0
 
     @property
     def total(self) -> float:
@@ -207,9 +222,15 @@ def predicted_error(
         Acceleration step (m/s^2) whose peak deviation is reported, e.g. ``DESIGN_STEP_N / m``.
     switching:
         ``(kp lam / phi, kp / phi + kd)``: the SMC law inside its boundary layer.
+
+    A delay of more than :data:`LONG_DELAY_STEPS` steps is not lifted into one big matrix (its
+    eigenvalues and Lyapunov equation would cost the cube of the delay): see
+    :func:`_predicted_error_long`, which answers the same question at a cost linear in the delay.
     """
     pattern = tuple(bool(v) for v in noise.refresh) or (True,)
     hold = len(pattern)
+    if int(noise.delay) > LONG_DELAY_STEPS:
+        return _predicted_error_long(kp, kd, dt, tau, noise, beta, step, horizon_s, switching)
     mats = [_loop_matrices(kp, kd, dt, tau, beta, int(noise.delay), r, switching) for r in pattern]
     Sigma = np.diag([noise.var_y, noise.var_v, noise.var_a])
     ns = mats[0][0].shape[0]
@@ -234,3 +255,149 @@ def predicted_error(
             s = T @ s + Bw[:, 0] * step
             peak = max(peak, abs(float(s[0])))
     return Prediction(math.sqrt(var_pos / hold), peak, math.sqrt(var_u / hold), radius)
+
+
+def _core_matrices(
+    kp: float,
+    kd: float,
+    dt: float,
+    tau: float,
+    beta: tuple[float, float, float] | None,
+    refresh: bool,
+    switching: tuple[float, float] | None,
+) -> tuple[Array, Array, Array, Array, Array, Array, Array]:
+    """One control step of the loop with the delayed measurement as an input (any delay).
+
+    ``c+ = A c + D y_old + E n + Bw d`` and ``u = Cu c + Du_old y_old + Du n``, where ``c`` is the
+    loop's state without the delay line (9 entries: plant 3, observer 3, last command, held (y, v))
+    and ``y_old`` the clean (pos, vel) the sensor delivers now, i.e. ``c[0:2]`` some steps ago.
+    Read off :func:`_loop_matrices` with a one-step delay line, whose two history entries are
+    exactly that input.
+    """
+    T, E, Bw, Cu = _loop_matrices(kp, kd, dt, tau, beta, 1, refresh, switching)
+    ns = T.shape[0]
+    core = [0, 1, 2, *range(5, ns)]
+    hist = [3, 4]
+    return (T[np.ix_(core, core)], T[np.ix_(core, hist)], E[core], Bw[core], Cu[:, core][0], Cu[:, hist][0],
+            Cu[0, ns:])  # fmt: skip
+
+
+def _lifted_couplings(cores: list[tuple[Array, ...]], delay: int) -> list[tuple[int, int, Array, int]]:
+    """The blocks of ``N(w)`` (:func:`_unstable_count`): ``(row phase, column phase, matrix, power of w)``."""
+    h = len(cores)
+    nc = cores[0][0].shape[0]
+    out = []
+    for i, (A, D, *_rest) in enumerate(cores):
+        nxt = (i + 1) % h  # the phase this step writes; the next period's phase 0 reads w c0 = ...
+        shift = -1 if nxt == 0 else 0
+        out.append((nxt, i, A, shift))
+        q, src = divmod(i - delay, h)  # y_old of this step: c[0:2] at phase src, q periods back
+        DC = np.zeros((nc, nc))
+        DC[:, 0:2] = D
+        out.append((nxt, src, DC, shift + q))
+    return out
+
+
+def _lifted_N(couplings: list[tuple[int, int, Array, int]], nc: int, size: int, w: NDArray[np.complex128]):
+    N = np.zeros((len(w), size, size), dtype=complex)
+    N[:, range(size), range(size)] = 1.0
+    for row, col, M, power in couplings:
+        N[:, row * nc : (row + 1) * nc, col * nc : (col + 1) * nc] -= w[:, None, None] ** power * M
+    return N
+
+
+def _unstable_count(cores: list[tuple[Array, ...]], delay: int, rho: float = 1.0) -> tuple[int, int]:
+    """Closed-loop roots with ``|w| >= rho`` of the periodic loop with a ``delay``-step delay, and the grid size.
+
+    Lifted over the period ``h`` (``w = z^h``), the phases' states ``X`` satisfy ``N(w) X = 0`` with
+    ``N(w) = I - (couplings in w^-1 and w^-m)``; ``N`` is analytic outside the circle ``|w| = rho``
+    and ``det N(inf) = 1``, so by the argument principle the number of roots with ``|w| >= rho`` is
+    minus the winding number of ``det N`` along that circle. ``det N`` is sampled on a uniform grid
+    that is refined until no step turns its phase by more than pi/4.
+    """
+    h = len(cores)
+    nc = cores[0][0].shape[0]
+    size = h * nc
+    couplings = _lifted_couplings(cores, delay)
+    chunk = max(64, 2**20 // (size * size))
+    samples = 64 * ((delay + h - 1) // h + 2)
+    while True:
+        det = np.empty(samples + 1, dtype=complex)
+        for a in range(0, samples + 1, chunk):
+            w = rho * np.exp(2j * np.pi * np.arange(a, min(a + chunk, samples + 1)) / samples)
+            det[a : a + len(w)] = np.linalg.det(_lifted_N(couplings, nc, size, w))
+        if not np.all(np.isfinite(det)) or np.any(det == 0.0):
+            return 1, samples  # a root on the circle
+        turns = np.angle(det[1:] / det[:-1])
+        if np.max(np.abs(turns)) <= np.pi / 4 or samples > 2**21:
+            return int(round(-np.sum(turns) / (2.0 * np.pi))), samples
+        samples *= 4
+
+
+def _predicted_error_long(
+    kp: float,
+    kd: float,
+    dt: float,
+    tau: float,
+    noise: ChannelNoise,
+    beta: tuple[float, float, float] | None,
+    step: float,
+    horizon_s: float,
+    switching: tuple[float, float] | None,
+) -> Prediction:
+    """:func:`predicted_error` for a long delay, in the frequency domain on small matrices.
+
+    The loop is lifted over its period with the delay as a power of ``w`` (:func:`_unstable_count`),
+    so every matrix is ``h x 9`` square whatever the delay; only the number of frequency samples
+    grows (linearly) with it.
+
+    1. Stability: :func:`_unstable_count` on the unit circle; an unstable loop is answered at once.
+    2. Noise: by Parseval, the summed squared impulse responses that the Lyapunov equation of
+       :func:`predicted_error` adds up equal the mean of ``|H(w)|^2`` over the unit circle, with
+       ``H = N^-1 B`` the lifted transfer from the noise of every phase to the position and the
+       command of every phase; the uniform grid of step 1 (a trapezoid rule on a periodic function,
+       whose error is the impulse response's tail beyond the grid length) evaluates it.
+    3. Step peak: a time-domain run of the small loop over the horizon, the delay as a ring buffer.
+    4. ``radius``: 1.0 for an unstable loop; NaN (not computed: below 1) for a stable one.
+    """
+    pattern = tuple(bool(v) for v in noise.refresh) or (True,)
+    h = len(pattern)
+    delay = int(noise.delay)
+    cores = [_core_matrices(kp, kd, dt, tau, beta, r, switching) for r in pattern]
+    n_out, samples = _unstable_count(cores, delay)
+    if n_out > 0:
+        return Prediction(math.inf, math.inf, math.inf, 1.0)
+    nc = cores[0][0].shape[0]
+    size = h * nc
+    sd = np.sqrt(np.array([noise.var_y, noise.var_v, noise.var_a]))
+    couplings = _lifted_couplings(cores, delay)
+    chunk = max(64, 2**20 // (size * size))
+    var_pos = var_u = 0.0
+    for a in range(0, samples, chunk):
+        w = np.exp(2j * np.pi * np.arange(a, min(a + chunk, samples)) / samples)
+        B = np.zeros((len(w), size, 3 * h), dtype=complex)
+        CU = np.zeros((len(w), h, size), dtype=complex)
+        DU = np.zeros((h, 3 * h))
+        for i, (_A, _D, E, _Bw, Cu, Cd, Du) in enumerate(cores):
+            nxt = (i + 1) % h
+            scale = 1.0 / w if nxt == 0 else np.ones_like(w)
+            B[:, nxt * nc : (nxt + 1) * nc, 3 * i : 3 * i + 3] = scale[:, None, None] * (E * sd)
+            CU[:, i, i * nc : (i + 1) * nc] += Cu
+            q, src = divmod(i - delay, h)
+            CU[:, i, src * nc : src * nc + 2] += w[:, None] ** q * Cd
+            DU[i, 3 * i : 3 * i + 3] = Du * sd
+        H = np.linalg.solve(_lifted_N(couplings, nc, size, w), B)
+        var_pos += float(np.sum(np.abs(H[:, 0::nc, :]) ** 2))
+        var_u += float(np.sum(np.abs(CU @ H + DU) ** 2))
+    var_pos, var_u = var_pos / (samples * h), var_u / (samples * h)
+    peak = 0.0
+    if step:
+        c = np.zeros(nc)
+        ring = np.zeros((delay, 2))
+        for k in range(int(round(horizon_s / dt))):
+            A, D, _E, Bw, *_rest = cores[k % h]
+            y_old = ring[k % delay].copy()
+            ring[k % delay] = c[0:2]
+            c = A @ c + D @ y_old + Bw[:, 0] * step
+            peak = max(peak, abs(float(c[0])))
+    return Prediction(math.sqrt(var_pos), peak, math.sqrt(var_u), math.nan)

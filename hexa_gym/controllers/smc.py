@@ -119,7 +119,9 @@ class SMCPolicy(ClassicalPolicy):
         from hexa_gym.controllers.tuning import choose_boundary_layer
 
         params = kwargs.get("params") or HexarotorParams()
-        dt = kwargs.get("control_dt") or 1.0 / float(kwargs.get("control_hz", DEFAULT_CONTROL_HZ))
+        from hexa_gym.controllers.tuning import control_period
+
+        dt = control_period(kwargs.get("control_hz"), kwargs.get("control_dt"))
         gains = kwargs.pop("gains", "default")
         gains = SMCGains.scaled_to_authority(params) if gains == "default" else gains
         if not isinstance(gains, SMCGains):

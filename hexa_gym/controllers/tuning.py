@@ -31,6 +31,7 @@ from hexa_gym.controllers.gains import FeedbackGains, ObserverGains, SMCGains
 from hexa_gym.controllers.noise import (
     DESIGN_STEP_N,
     EPS_GRID_S,
+    LONG_DELAY_STEPS,
     ChannelNoise,
     Prediction,
     predicted_error,
@@ -45,6 +46,10 @@ LATERAL_BANDWIDTHS_RAD_S: tuple[float, ...] = (3.0, 3.5, 4.0, 4.5, 5.0)
 """Candidate lateral (x, y) feedback bandwidths w (kp = w^2, kd = 2 w) tried with the default gains."""
 LATERAL_ERROR_FOR_AUTHORITY_M = 0.1
 """A lateral position error this large (m) may ask at most the weakest lateral authority: ``kp <= a_min / 0.1``."""
+LONG_DELAY_GRID_STRIDE = 6
+"""With a delay above :data:`~hexa_gym.controllers.noise.LONG_DELAY_STEPS` steps, the rules score every 6th
+candidate of their grid (and the last), and :func:`choose_gains_and_eps` only the first lateral bandwidth
+(the slowest, the most tolerant of delay): this bounds the time a long delay costs."""
 PHI_GRID: tuple[float, ...] = tuple(float(v) for v in np.round(np.geomspace(0.05, 20.0, 40), 4))
 """Candidate SMC boundary-layer widths phi (m/s, rad/s)."""
 
@@ -57,6 +62,18 @@ def _check_positive(name: str, value: Any, allow_zero: bool = False) -> float:
     if not math.isfinite(v) or v < 0.0 or (v == 0.0 and not allow_zero):
         raise ValueError(f"{name} must be a finite number {'>=' if allow_zero else '>'} 0, got {value!r}")
     return v
+
+
+def control_period(control_hz: Any = None, control_dt: Any = None) -> float:
+    """The control period (s) a tuning rule designs for: ``control_dt`` if given, else ``1 / control_hz``
+    (default :data:`~hexa_gym.model.params.DEFAULT_CONTROL_HZ`); ``ValueError`` naming the argument for a
+    rate or period that is not a finite number > 0."""
+    if control_dt is not None:
+        return _check_positive("control_dt", control_dt)
+    hz = DEFAULT_CONTROL_HZ if control_hz is None else control_hz
+    if isinstance(hz, bool) or not isinstance(hz, int | float | np.integer | np.floating):
+        raise ValueError(f"control_hz must be a finite number > 0 (Hz), got {control_hz!r}")
+    return 1.0 / _check_positive("control_hz", hz)
 
 
 def resolve_model(model: Any) -> Any:
@@ -131,7 +148,7 @@ def _thrust_std(cmd_rms: list[float], params: HexarotorParams, allocator: Alloca
 
 
 def _score(preds: list[Prediction], value: float, params: HexarotorParams, alloc: Allocator, offset: float = 0.0):
-    stable = all(p.radius < 1.0 for p in preds)
+    stable = len(preds) == 6 and all(p.stable for p in preds)
     if not stable:
         return Candidate(value, math.inf, math.inf, math.inf, math.inf, False, False)
     noise = math.sqrt(sum(p.noise_rms**2 for p in preds[:3]))
@@ -177,30 +194,70 @@ def choose_eps(
     dt = _check_positive("control_dt", control_dt)
     step = _check_positive("step_n", step_n, allow_zero=True)
     noises = channel_noises(model, dt, params.g)
+    grid = coarse_grid(grid, noises)
     alloc = Allocator(params)
-    cands, per_eps = [], {}
+    cache: dict[tuple[float, int], Prediction] = {}
+
+    def pred(eps: float, i: int) -> Prediction:
+        if (eps, i) not in cache:
+            cache[(eps, i)] = _eso_channel(gains, params, dt, noises, i, eps, coefficients, step)
+        return cache[(eps, i)]
+
+    cands = []
     for eps in grid:
         _check_positive("grid (eps, s)", eps)
-        preds = [_eso_channel(gains, params, dt, noises, i, eps, coefficients, step) for i in range(6)]
-        per_eps[float(eps)] = preds
-        cands.append(_score(preds, float(eps), params, alloc))
+        cands.append(_score(_until_unstable(lambda i, e=float(eps): pred(e, i)), float(eps), params, alloc))
     tuning = _pick("eps_s", cands)
+    if not tuning.chosen.stable:  # nothing on the grid is stable: no faster z either
+        return Tuning("eps_s", tuning.value, tuning.chosen, tuning.candidates, tuning.value)
     # z: its force costs the rotors little (all six push along it), so it may get a faster observer;
     # the same criterion, restricted to z, with the other channels at the common eps
-    common = per_eps[tuning.value]
+    common = [pred(tuning.value, i) for i in range(6)]
     z_cands = []
     for eps in grid:
         if eps > tuning.value:
             break
         preds = list(common)
-        preds[2] = per_eps[float(eps)][2]
+        preds[2] = pred(float(eps), 2)
         c = _score(preds, float(eps), params, alloc)
         z_total = math.hypot(preds[2].noise_rms, preds[2].step_peak)
         z_cands.append((c.admissible, z_total, c))
     ok = [t for t in z_cands if t[0]]
     eps_z = min(ok, key=lambda t: t[1])[2].value if ok else tuning.value
-    chosen = _score([*common[:2], per_eps[eps_z][2], *common[3:]], tuning.value, params, alloc)
+    chosen = _score([*common[:2], pred(eps_z, 2), *common[3:]], tuning.value, params, alloc)
     return Tuning("eps_s", tuning.value, chosen, tuning.candidates, eps_z)
+
+
+def coarse_grid(grid: tuple[float, ...], noises: tuple[ChannelNoise, ...]) -> tuple[float, ...]:
+    """``grid``, or every :data:`LONG_DELAY_GRID_STRIDE`-th value of it (and its last) when the delay exceeds
+    :data:`~hexa_gym.controllers.noise.LONG_DELAY_STEPS`: each score then costs a frequency sweep whose length
+    grows with the delay, and such a loop is stable for the slowest candidates at most."""
+    if noises[0].delay <= LONG_DELAY_STEPS:
+        return grid
+    picked = tuple(grid[::LONG_DELAY_GRID_STRIDE])
+    return picked if picked[-1] == grid[-1] else (*picked, grid[-1])
+
+
+def _until_unstable(channel: Any) -> list[Prediction]:
+    """``[channel(0), ..., channel(5)]``, cut after the first unstable one (the candidate is out then:
+    the rest would cost time, and with a long delay much of it, without changing the verdict)."""
+    preds = []
+    for i in range(6):
+        preds.append(channel(i))
+        if not preds[-1].stable:
+            break
+    return preds
+
+
+def _worst_over_taus(predict: Any, params: HexarotorParams) -> Prediction:
+    """The worse prediction over the two motor time constants (the first unstable one, if any)."""
+    worst = None
+    for tau in _taus(params):
+        p = predict(tau)
+        worst = p if worst is None or p.total > worst.total or not p.stable else worst
+        if not p.stable:
+            break
+    return worst  # type: ignore[return-value]
 
 
 def _eso_channel(
@@ -216,11 +273,8 @@ def _eso_channel(
     """The worse (over the two motor time constants) prediction of channel ``i`` with an ESO of time scale eps."""
     beta = (coefficients[0] / eps, coefficients[1] / eps**2, coefficients[2] / eps**3)
     acc = step / params.mass if i < 3 else 0.0
-    worst = None
-    for tau in _taus(params):
-        p = predicted_error(gains.kp[i], gains.kd[i], dt, tau, noises[i], beta, step=acc)
-        worst = p if worst is None or p.total > worst.total or p.radius >= 1.0 else worst
-    return worst  # type: ignore[return-value]
+    return _worst_over_taus(lambda tau: predicted_error(gains.kp[i], gains.kd[i], dt, tau, noises[i], beta, step=acc),
+                            params)  # fmt: skip
 
 
 def choose_boundary_layer(
@@ -242,22 +296,41 @@ def choose_boundary_layer(
     dt = _check_positive("control_dt", control_dt)
     step = _check_positive("step_n", step_n, allow_zero=True)
     noises = channel_noises(model, dt, params.g)
+    grid = coarse_grid(grid, noises)
     alloc = Allocator(params)
     cands = []
     for phi in grid:
         _check_positive("grid (phi)", phi)
-        preds = []
-        for i in range(6):
+
+        def channel(i: int, phi: float = float(phi)) -> Prediction:
             acc = step / params.mass if i < 3 else 0.0
             eq = (gains.kp[i] * gains.lam[i] / phi, gains.kp[i] / phi + gains.kd[i])
-            worst = None
-            for tau in _taus(params):
-                p = predicted_error(0.0, 0.0, dt, tau, noises[i], None, step=acc, switching=eq)
-                worst = p if worst is None or p.total > worst.total or p.radius >= 1.0 else worst
-            preds.append(worst)
+            return _worst_over_taus(
+                lambda tau: predicted_error(0.0, 0.0, dt, tau, noises[i], None, step=acc, switching=eq), params
+            )
+
         offset = params.g * phi / (gains.kp[2] * gains.lam[2])
-        cands.append(_score(preds, float(phi), params, alloc, offset))
-    return _pick("phi", cands)
+        cands.append(_score(_until_unstable(channel), float(phi), params, alloc, offset))
+    tuning = _pick("phi", cands)
+    warn_if_inadmissible("choose_boundary_layer", tuning, params)
+    return tuning
+
+
+def warn_if_inadmissible(rule: str, tuning: Tuning, params: HexarotorParams) -> None:
+    """``RuntimeWarning`` naming the predicted thrust noise and its bound when no candidate was admissible."""
+    c = tuning.chosen
+    if c.admissible or not c.stable:  # an unstable choice gets its own warning
+        return
+    import warnings
+
+    warnings.warn(
+        f"{rule}: no {tuning.parameter} on the grid is admissible for this sensing model: the least noisy choice "
+        f"({tuning.parameter} = {tuning.value:g}) predicts a rotor-thrust noise of {c.thrust_std_n:.3g} N std, above "
+        f"the bound hover thrust / {THRUST_SIGMAS:g} = {params.hover_thrust / THRUST_SIGMAS:.3g} N "
+        f"(hover thrust {params.hover_thrust:.3g} N per rotor): expect rotors to hit zero and the vehicle to crash",
+        RuntimeWarning,
+        stacklevel=3,
+    )
 
 
 def choose_gains_and_eps(
@@ -278,7 +351,9 @@ def choose_gains_and_eps(
     base = FeedbackGains()
     a_min = float(np.min(hover_authority(params)[:2])) / params.mass
     best: tuple[FeedbackGains, Tuning] | None = None
-    for w in LATERAL_BANDWIDTHS_RAD_S:
+    long_delay = channel_noises(model, float(kwargs.get("control_dt", 1.0 / DEFAULT_CONTROL_HZ)))[0].delay
+    bandwidths = LATERAL_BANDWIDTHS_RAD_S[:1] if long_delay > LONG_DELAY_STEPS else LATERAL_BANDWIDTHS_RAD_S
+    for w in bandwidths:
         if w > 3.0 and w * w * LATERAL_ERROR_FOR_AUTHORITY_M > a_min:
             continue
         kp, kd = list(base.kp), list(base.kd)
@@ -321,6 +396,7 @@ def observer_gains_for(
             RuntimeWarning,
             stacklevel=3,
         )
+    warn_if_inadmissible("observer_gains_for", tuning, kwargs.get("params") or HexarotorParams())
     eps = tuning.value
     eps_z = tuning.value_z if tuning.value_z is not None else eps
     k = base.k

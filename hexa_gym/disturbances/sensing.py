@@ -70,6 +70,14 @@ def _real(name: str, value: Any) -> float:
         raise ValueError(f"{name} is too large, got {value!r}") from None
 
 
+def _control_dt(value: Any) -> float:
+    """``value`` as a control period in (0, inf) s, else ``ValueError`` naming ``control_dt``."""
+    dt = _real("control_dt", value)
+    if not (math.isfinite(dt) and dt > 0.0):
+        raise ValueError(f"control_dt must be a finite number of seconds > 0, got {value!r}")
+    return dt
+
+
 @dataclass(frozen=True, eq=False)
 class SensingModel:
     """A state sensor: Gaussian + uniform noise, bias, delay and update rate.
@@ -155,21 +163,26 @@ class SensingModel:
         return zero and self.delay_s == 0.0 and self.rate_hz is None
 
     def delay_steps(self, control_dt: float) -> int:
-        """``delay_s`` as a whole number of control steps of ``control_dt`` s, else ``ValueError``."""
-        n = self.delay_s / control_dt
+        """``delay_s`` as a whole number (>= 0) of control steps of ``control_dt`` s, else ``ValueError``.
+
+        ``control_dt`` must be a finite number > 0 (s); a NumPy scalar is accepted.
+        """
+        dt = _control_dt(control_dt)
+        n = self.delay_s / dt
         k = round(n)
         if abs(n - k) > 1e-6 * max(1.0, n):
             raise ValueError(
-                f"delay_s must be a whole number of control steps of {control_dt:g} s, got {self.delay_s:g} s "
-                f"({n:.4g} steps); e.g. {k * control_dt:g} s"
+                f"delay_s must be a whole number of control steps of {dt:g} s, got {self.delay_s:g} s "
+                f"({n:.4g} steps); e.g. {k * dt:g} s"
             )
         return int(k)
 
     def check_rate(self, control_dt: float) -> None:
-        """Raise ``ValueError`` if ``rate_hz`` is above the control rate ``1 / control_dt``."""
-        if self.rate_hz is not None and self.rate_hz > (1.0 + 1e-9) / control_dt:
+        """Raise ``ValueError`` if ``rate_hz`` is above the control rate ``1 / control_dt`` (``control_dt`` > 0 s)."""
+        dt = _control_dt(control_dt)
+        if self.rate_hz is not None and self.rate_hz > (1.0 + 1e-9) / dt:
             raise ValueError(
-                f"rate_hz must be at most the control rate {1.0 / control_dt:g} Hz (one measurement per control "
+                f"rate_hz must be at most the control rate {1.0 / dt:g} Hz (one measurement per control "
                 f"step; None means every step), got {self.rate_hz:g} Hz"
             )
 

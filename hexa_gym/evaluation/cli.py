@@ -14,9 +14,12 @@ Outputs under ``--out`` (default ``results/``; ``runs/quick/`` with a time scale
 ``metrics.csv``, ``report.md``, ``README_table.md``, ``timing.json``, ``figures/*.png``, ``logs/*.npz``
 and, written last, ``COMPLETE``.
 
-Outputs are written into a hidden folder beside ``--out`` and renamed into place only once all are
-written, so ``--out`` always holds one whole sweep: an interrupted run leaves the previous output as
-it was. A rerun replaces a previous output whole (no stale logs or figures; folders that other scripts
+Outputs are written into a hidden folder beside ``--out`` (``.OUT.partial-PID``) and renamed into place
+only once all are written, so ``--out`` always holds one whole sweep: an interrupted run leaves the
+previous output as it was. Ctrl-C (SIGINT, to the process or its group) and SIGTERM stop a sweep within
+seconds: the pending runs are cancelled, the workers terminated, the staging folder removed; the exit
+status is 130 for SIGINT and 143 for SIGTERM. Workers also end when the sweep's process dies (SIGKILL
+included), and the next sweep removes the staging folders that dead processes left (one line says so). A rerun replaces a previous output whole (no stale logs or figures; folders that other scripts
 wrote there, such as ``sensing/`` and ``robustness/``, are kept); an existing ``--out`` that is neither
 empty nor a compare.py output (no ``summary.json``) is refused.
 """
@@ -28,6 +31,7 @@ import json
 import os
 import shlex
 import shutil
+import signal
 import sys
 import time
 from datetime import datetime, timezone
@@ -45,8 +49,9 @@ from hexa_gym.evaluation.report import (
     write_summary,
 )
 from hexa_gym.evaluation.runner import BACKENDS, Job, run_sweep, versions
-from hexa_gym.evaluation.scenario import QUICK_TIME_SCALE, check_time_scale
+from hexa_gym.evaluation.scenario import MIN_TIME_SCALE, QUICK_TIME_SCALE, check_time_scale
 from hexa_gym.evaluation.scenarios import SCENARIO_NAMES, get_scenario
+from hexa_gym.evaluation.workers import SIGINT_EXIT, SIGTERM_EXIT, Terminated, pid_alive, terminate_on_sigterm
 
 QUICK_OUT = Path("runs/quick")
 """Where a shortened sweep (``--quick``, ``--time-scale`` below 1) writes without ``--out`` (``results/``
@@ -98,12 +103,33 @@ def check_out_dir(out: Path) -> Path:
         )
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale_staging(out)
         staging = out.parent / f".{out.name}.partial-{os.getpid()}"
         shutil.rmtree(staging, ignore_errors=True)
         (staging / "logs").mkdir(parents=True)
     except OSError as exc:
         raise ValueError(f"--out {str(out)!r} is not writable: {exc}") from exc
     return staging
+
+
+def remove_stale_staging(out: Path) -> list[Path]:
+    """Delete the staging folders (``.OUT.partial-PID``, ``.OUT.old-PID``) of sweeps whose process is gone.
+
+    A sweep killed with SIGKILL cannot clean up; the next one does, checking that no process has
+    that PID (:func:`~hexa_gym.evaluation.workers.pid_alive`), and says so in one line.
+    """
+    out = Path(out).absolute()
+    stale = []
+    for kind in ("partial", "old"):
+        for path in out.parent.glob(f".{out.name}.{kind}-*"):
+            pid = path.name.rsplit("-", 1)[-1]
+            if pid.isdigit() and int(pid) != os.getpid() and not pid_alive(int(pid)) and path.is_dir():
+                shutil.rmtree(path, ignore_errors=True)
+                stale.append(path)
+    if stale:
+        print(f"[compare] removed {len(stale)} stale staging folder(s) of dead processes: "
+              f"{', '.join(p.name for p in stale)}", file=sys.stderr)  # fmt: skip
+    return stale
 
 
 def publish(staging: Path, out: Path) -> None:
@@ -160,7 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--time-scale",
         type=float,
         metavar="K",
-        help="multiply every time of every scenario by K in (0, 1] (default 1: the paper's timings)",
+        help=f"multiply every time of every scenario by K in [{MIN_TIME_SCALE:g}, 1] (default 1: the paper's timings)",
     )
     short.add_argument(
         "--quick",
@@ -178,7 +204,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the comparison; returns the exit status (argument errors exit with status 2, a lost cluster 1)."""
+    """Run the comparison; returns the exit status (argument errors exit with status 2, a lost cluster 1,
+    Ctrl-C 130, SIGTERM 143)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.address and args.backend == "processes":
@@ -189,7 +216,13 @@ def main(argv: list[str] | None = None) -> int:
         policies = check_names("policy", args.policies, POLICY_NAMES)
         args.seeds = check_seeds(args.seeds)
         args.time_scale = QUICK_TIME_SCALE if args.quick else 1.0 if args.time_scale is None else args.time_scale
-        args.time_scale = check_time_scale(args.time_scale)
+        try:
+            args.time_scale = check_time_scale(args.time_scale)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"--time-scale must be a number in [{MIN_TIME_SCALE:g}, 1] (1: the paper's timings; below "
+                f"{MIN_TIME_SCALE:g} the runs are too short to measure), got {args.time_scale!r}"
+            ) from None
         if args.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
         if args.backend == "ray":
@@ -224,9 +257,18 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         parser.error(str(exc))
     try:
-        return _sweep_and_write(args, scenarios, policies, skipped, staging)
+        with terminate_on_sigterm():
+            return _sweep_and_write(args, scenarios, policies, skipped, staging)
+    except (KeyboardInterrupt, Terminated) as exc:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut the clean-up short
+        code = SIGTERM_EXIT if isinstance(exc, Terminated) else SIGINT_EXIT
+        what = "SIGTERM" if isinstance(exc, Terminated) else "Ctrl-C"
+        print(f"[compare] {what}: pending runs cancelled, workers stopped, {args.out} left as it was",
+              file=sys.stderr)  # fmt: skip
+        return code
     finally:
-        shutil.rmtree(staging, ignore_errors=True)  # gone after publish; left only by an error or Ctrl-C
+        shutil.rmtree(staging, ignore_errors=True)  # gone after publish; left only by an error or a signal
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _sweep_and_write(

@@ -21,7 +21,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from hexa_gym.evaluation.runner import WORKER_ENV
+from hexa_gym.evaluation.workers import WORKER_ENV
 
 RAY_EXTRA_HINT = (
     "Ray is not installed; install the ray extra: pip install -e \".[ray]\" (or pip install 'hexa_gym[ray]')"
@@ -37,6 +37,9 @@ JOIN_TRIES = 10
 CONNECT_TIMEOUT_S = 5.0
 """How long the TCP probe of ``--address`` waits before the address is called unreachable (s)."""
 
+
+LOCAL_RAY_IP = "127.0.0.1"
+"""The address a local Ray started here binds to (with the dashboard off): nothing listens beyond this machine."""
 
 TOKEN_PATH = Path.home() / ".ray" / "auth_token"
 """Where ``ray start --head`` saves the cluster's authentication token (copy it to the other nodes)."""
@@ -152,7 +155,7 @@ def ray_session(address: str | None, workers: int) -> Iterator[Any]:
                 "or RAY_AUTH_TOKEN on this machine"
             ) from exc
     else:
-        ray.init(num_cpus=workers, **opts)
+        ray.init(num_cpus=workers, _node_ip_address=LOCAL_RAY_IP, **opts)
     try:
         yield ray
     finally:
@@ -170,10 +173,16 @@ def ray_map(
         task = ray.remote(fn).options(num_cpus=1)
         refs = {task.remote(item): k for k, item in enumerate(items)}
         pending = list(refs)
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            for ref in done:
-                try:
-                    yield refs[ref], ray.get(ref)
-                except ray.exceptions.RayError as exc:  # worker or node died (after Ray's own retries)
-                    yield refs[ref], exc
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for ref in done:
+                    try:
+                        yield refs[ref], ray.get(ref)
+                    except ray.exceptions.RayError as exc:  # worker or node died (after Ray's own retries)
+                        yield refs[ref], exc
+        except BaseException:  # Ctrl-C, SIGTERM, or the caller stopped: cancel what is left, on a cluster too
+            for ref in pending:
+                with contextlib.suppress(Exception):
+                    ray.cancel(ref, force=True)
+            raise

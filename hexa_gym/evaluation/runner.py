@@ -17,12 +17,8 @@ the policy sees but not what is scored.
 
 from __future__ import annotations
 
-import os
 import time
 import traceback
-from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -35,9 +31,8 @@ from hexa_gym.evaluation.metrics import RunLog, clean_for_json, compute_metrics
 from hexa_gym.evaluation.policies import PHYSICS_HZ, POLICIES, describe_policy
 from hexa_gym.evaluation.scenario import Scenario, check_time_scale
 from hexa_gym.evaluation.scenarios import get_scenario
-
-WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
-"""Environment of every worker process (processes and Ray backends alike): one BLAS thread each."""
+from hexa_gym.evaluation.workers import process_map
+from hexa_gym.task.observation import POSITION, REF_POSE, REF_VEL, X1, X2
 
 DIVERGENCE_M = 5.0
 """A run whose position error exceeds this (m) is stopped and recorded as diverged."""
@@ -144,10 +139,10 @@ def fly(env: gym.Env, tap: _TruthTap, policy: Any, seed: int, divergence_m: floa
             a = np.asarray(action, dtype=float)
             dist = info.get("disturbance")
             cols["t"].append(t)
-            cols["x1"].append(truth[0:6])
-            cols["x2"].append(truth[6:12])
-            cols["ref_pose"].append(truth[12:18])
-            cols["ref_vel"].append(truth[18:24])
+            cols["x1"].append(truth[X1])
+            cols["x2"].append(truth[X2])
+            cols["ref_pose"].append(truth[REF_POSE])
+            cols["ref_vel"].append(truth[REF_VEL])
             cols["action"].append(a)
             cols["rotor_speeds"].append(np.asarray(info["rotor_speeds"], dtype=float))
             at_limit = bool(np.any(a <= 0.0) or np.any(a >= omega_max * (1.0 - 1e-6)))
@@ -160,7 +155,7 @@ def fly(env: gym.Env, tap: _TruthTap, policy: Any, seed: int, divergence_m: floa
             if terminated:
                 crashed, reason, crash_t = True, str(info.get("crash_reason") or "terminated"), t
                 break
-            if float(np.linalg.norm(truth[12:15] - truth[0:3])) > divergence_m:
+            if float(np.linalg.norm(truth[REF_POSE][:3] - truth[POSITION])) > divergence_m:
                 crashed, reason, crash_t = True, "divergence", t
                 break
             if truncated:
@@ -191,10 +186,6 @@ def _stack(cols: dict[str, list[Any]]) -> dict[str, np.ndarray]:
         else:
             out[k] = np.zeros((0,) if w is None else (0, w), dtype=bool if k == "saturated" else float)
     return out
-
-
-def _worker_init() -> None:
-    os.environ.update(WORKER_ENV)
 
 
 def execute(job: Job) -> tuple[dict[str, Any], RunLog]:
@@ -289,7 +280,7 @@ def run_sweep(
 
         completed = ray_map(_timed, [jobs[i] for i in order], workers=workers, address=address)
     else:
-        completed = _process_map(_timed, [jobs[i] for i in order], workers=workers)
+        completed = process_map(_timed, [jobs[i] for i in order], workers=workers)
     results: dict[int, dict[str, Any]] = {}
     walls: dict[str, float] = {}
     with tqdm(total=len(jobs), desc="runs", unit="run", disable=not progress) as bar:
@@ -309,23 +300,6 @@ def run_sweep(
 
 BACKENDS = ("processes", "ray")
 """Where :func:`run_sweep` runs the jobs."""
-
-
-def _process_map(fn: Any, jobs: list[Job], workers: int) -> Iterator[tuple[int, Any]]:
-    """``(k, fn(jobs[k]))`` as they complete, on ``workers`` spawned processes (1: here, in order)."""
-    if workers <= 1:
-        for k, job in enumerate(jobs):
-            yield k, fn(job)
-        return
-    import multiprocessing as mp
-
-    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_worker_init) as ex:
-        futures = {ex.submit(fn, job): k for k, job in enumerate(jobs)}
-        for fut in as_completed(futures):
-            try:
-                yield futures[fut], fut.result()
-            except BrokenProcessPool as exc:
-                yield futures[fut], exc
 
 
 def versions() -> dict[str, str]:

@@ -46,16 +46,25 @@ def _times(t_s: float, k: float) -> float:
     return round(float(t_s) * k, 9)
 
 
+MIN_TIME_SCALE = 0.05
+"""Smallest accepted time scale: the shortest scenario (20 s) still lasts 1 s and the closest events of the
+wind-shear case (0.416 s apart) stay 5 control steps apart at 250 Hz. Below it the runs measure nothing."""
+
+
 def check_time_scale(time_scale: Any) -> float:
-    """``time_scale`` as a float in (0, 1]; ``TypeError`` for a non-number or a bool, ``ValueError`` otherwise."""
+    """``time_scale`` as a float in [:data:`MIN_TIME_SCALE`, 1]; ``TypeError`` for a non-number or a bool,
+    ``ValueError`` otherwise."""
     if isinstance(time_scale, bool) or not isinstance(time_scale, numbers.Real):
         raise TypeError(
-            f"time_scale must be a number in (0, 1], got {time_scale!r} ({type(time_scale).__name__}); "
+            f"time_scale must be a number in [{MIN_TIME_SCALE:g}, 1], got {time_scale!r} ({type(time_scale).__name__}); "
             f"for the short test version pass quick=True (time scale {QUICK_TIME_SCALE})"
         )
     k = float(time_scale)
-    if not (math.isfinite(k) and 0.0 < k <= 1.0):
-        raise ValueError(f"time_scale must be a number in (0, 1] (1: full length), got {time_scale!r}")
+    if not (math.isfinite(k) and MIN_TIME_SCALE <= k <= 1.0):
+        raise ValueError(
+            f"time_scale must be a number in [{MIN_TIME_SCALE:g}, 1] (1: full length; below {MIN_TIME_SCALE:g} the "
+            f"runs are too short to measure), got {time_scale!r}"
+        )
     return k
 
 

@@ -1,0 +1,94 @@
+"""The sensing tuner answers or says why (issue 23, items 12-14): thrust-noise warning, control_hz checks, and the
+long-delay evaluation of predicted_error against the lifted one it replaces."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from hexa_gym.controllers import ADRCPolicy, SMCPolicy
+from hexa_gym.controllers import noise as noise_mod
+from hexa_gym.controllers.gains import FeedbackGains
+from hexa_gym.controllers.noise import LONG_DELAY_STEPS, ChannelNoise, predicted_error
+from hexa_gym.controllers.tuning import THRUST_SIGMAS, channel_noises, coarse_grid, control_period
+from hexa_gym.disturbances.sensing import SensingModel
+from hexa_gym.model.params import HexarotorParams
+
+
+def test_no_admissible_eps_warns_with_the_thrust_noise_and_the_bound() -> None:
+    bound = HexarotorParams().hover_thrust / THRUST_SIGMAS
+    with pytest.warns(RuntimeWarning, match=r"rotor-thrust noise of [0-9.e+]+ N std, above the bound") as rec:
+        policy = ADRCPolicy.for_sensing(SensingModel(std_x1=10, std_x2=10), gains=FeedbackGains())
+    assert not policy.tuning.chosen.admissible
+    assert policy.tuning.chosen.thrust_std_n * THRUST_SIGMAS > HexarotorParams().hover_thrust
+    assert f"{bound:.3g} N" in " ".join(str(w.message) for w in rec)
+
+
+def test_smc_without_admissible_layer_warns_too() -> None:
+    with pytest.warns(RuntimeWarning, match="no phi on the grid is admissible"):
+        SMCPolicy.for_sensing(SensingModel(std_x1=10, std_x2=10))
+
+
+@pytest.mark.parametrize("hz", [0, -250, float("nan"), float("inf"), "250", True])
+@pytest.mark.parametrize("cls", [ADRCPolicy, SMCPolicy])
+def test_for_sensing_refuses_a_control_hz_that_is_not_positive(cls, hz) -> None:
+    with pytest.raises(ValueError, match="control_hz"):
+        cls.for_sensing("rotors", control_hz=hz)
+
+
+def test_control_period_takes_numpy_scalars_and_prefers_control_dt() -> None:
+    assert control_period(np.int64(250)) == 1.0 / 250
+    assert control_period(np.float32(500.0)) == 1.0 / 500
+    assert control_period(None, 0.002) == 0.002
+    assert control_period() == 1.0 / 250
+
+
+def _eso(eps: float) -> tuple[float, float, float]:
+    return (3.0 / eps, 3.0 / eps**2, 1.0 / eps**3)
+
+
+@pytest.mark.parametrize("rate_hz", [None, 100.0])
+@pytest.mark.parametrize("delay", [20, 30])
+@pytest.mark.parametrize("channel", [0, 2, 5])
+def test_long_delay_path_matches_the_lifted_lyapunov_answer(monkeypatch, rate_hz, delay, channel) -> None:
+    """Above LONG_DELAY_STEPS the frequency-domain path answers; at moderate delays the lifted path still can, and
+    both must agree (stability, noise RMS, command RMS, step peak)."""
+    assert delay > LONG_DELAY_STEPS
+    g = FeedbackGains()
+    noise = channel_noises(SensingModel(std_x1=0.01, std_x2=0.02, delay_s=delay * 0.004, rate_hz=rate_hz), 0.004)
+    args = (g.kp[channel], g.kd[channel], 0.004, 0.03, noise[channel], _eso(0.3), 0.2)
+    fast = predicted_error(*args)
+    monkeypatch.setattr(noise_mod, "LONG_DELAY_STEPS", 10**6)
+    exact = predicted_error(*args)
+    assert fast.stable == exact.stable
+    if exact.stable:
+        assert math.isnan(fast.radius)
+        assert_allclose([fast.noise_rms, fast.command_rms, fast.step_peak],
+                        [exact.noise_rms, exact.command_rms, exact.step_peak], rtol=1e-7)  # fmt: skip
+    else:
+        assert fast.radius == 1.0 and math.isinf(fast.noise_rms)
+
+
+def test_a_ten_second_delay_is_found_unstable_without_the_big_matrix() -> None:
+    g = FeedbackGains()
+    p = predicted_error(g.kp[0], g.kd[0], 0.004, 0.03, ChannelNoise(var_y=1e-4, delay=2500), _eso(0.3), 0.2)
+    assert not p.stable and math.isinf(p.total)
+
+
+def test_long_delays_score_a_coarse_grid_that_keeps_both_ends() -> None:
+    grid = tuple(float(v) for v in np.geomspace(0.03, 0.3, 31))
+    short = channel_noises(SensingModel(delay_s=0.008), 0.004)
+    long = channel_noises(SensingModel(delay_s=1.0), 0.004)
+    assert coarse_grid(grid, short) == grid
+    picked = coarse_grid(grid, long)
+    assert picked[0] == grid[0] and picked[-1] == grid[-1] and len(picked) < len(grid) // 4
+
+
+@pytest.mark.parametrize("delay_s", [1.0, 10.0])
+def test_for_sensing_answers_for_a_long_delay_and_warns_it_is_unstable(delay_s) -> None:
+    with pytest.warns(RuntimeWarning, match="no eps on the grid gives a stable sampled loop"):
+        policy = ADRCPolicy.for_sensing(SensingModel(std_x1=0.01, delay_s=delay_s), gains=FeedbackGains())
+    assert not policy.tuning.chosen.stable

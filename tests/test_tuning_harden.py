@@ -12,7 +12,7 @@ from numpy.testing import assert_allclose
 from hexa_gym.controllers import ADRCPolicy, SMCPolicy
 from hexa_gym.controllers import noise as noise_mod
 from hexa_gym.controllers.gains import FeedbackGains
-from hexa_gym.controllers.noise import LONG_DELAY_STEPS, ChannelNoise, predicted_error
+from hexa_gym.controllers.noise import ChannelNoise, predicted_error
 from hexa_gym.controllers.tuning import THRUST_SIGMAS, channel_noises, coarse_grid, control_period
 from hexa_gym.disturbances.sensing import SensingModel
 from hexa_gym.model.params import HexarotorParams
@@ -54,12 +54,12 @@ def _eso(eps: float) -> tuple[float, float, float]:
 @pytest.mark.parametrize("delay", [20, 30])
 @pytest.mark.parametrize("channel", [0, 2, 5])
 def test_long_delay_path_matches_the_lifted_lyapunov_answer(monkeypatch, rate_hz, delay, channel) -> None:
-    """Above LONG_DELAY_STEPS the frequency-domain path answers; at moderate delays the lifted path still can, and
-    both must agree (stability, noise RMS, command RMS, step peak)."""
-    assert delay > LONG_DELAY_STEPS
+    """Above LONG_DELAY_STEPS (lowered here to 16) the frequency-domain path answers; at moderate delays the lifted
+    path still can, and both must agree (stability, noise RMS, command RMS, step peak)."""
     g = FeedbackGains()
     noise = channel_noises(SensingModel(std_x1=0.01, std_x2=0.02, delay_s=delay * 0.004, rate_hz=rate_hz), 0.004)
     args = (g.kp[channel], g.kd[channel], 0.004, 0.03, noise[channel], _eso(0.3), 0.2)
+    monkeypatch.setattr(noise_mod, "LONG_DELAY_STEPS", 16)
     fast = predicted_error(*args)
     monkeypatch.setattr(noise_mod, "LONG_DELAY_STEPS", 10**6)
     exact = predicted_error(*args)

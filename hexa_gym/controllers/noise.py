@@ -41,13 +41,10 @@ input-effectiveness error (0.23x-4x, :mod:`~hexa_gym.controllers.gains`) was che
 is never proposed, so perfect sensing gets the default back."""
 
 
-LONG_DELAY_STEPS = 16
-"""Delays (control steps) above this are scored by :func:`_predicted_error_long` (a frequency-domain
-stability test and a time-domain run of the small loop with the delay as a ring buffer) instead of
-the lifted matrices of :func:`predicted_error`, whose size grows with the delay (cost ~ delay^3)."""
-LONG_DELAY_MAX_STEPS = 100_000
-"""Longest time-domain run (control steps) of a stable long-delay loop before its impulse response
-must have died out (to 1e-9 of its peak); a loop that decays slower is reported as unstable."""
+LONG_DELAY_STEPS = 64
+"""Delays (control steps) above this are scored by :func:`_predicted_error_long` (frequency domain, matrices
+of the loop's own size) instead of the lifted matrices of :func:`predicted_error`, whose size grows with
+the delay (cost ~ delay^3); below it the lifted matrices are the cheaper of the two."""
 
 
 def discrete_lyapunov(A: Array, Q: Array, tol: float = 1e-13, max_iter: int = 60) -> Array:

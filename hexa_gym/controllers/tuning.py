@@ -31,7 +31,6 @@ from hexa_gym.controllers.gains import FeedbackGains, ObserverGains, SMCGains
 from hexa_gym.controllers.noise import (
     DESIGN_STEP_N,
     EPS_GRID_S,
-    LONG_DELAY_STEPS,
     ChannelNoise,
     Prediction,
     predicted_error,
@@ -46,8 +45,10 @@ LATERAL_BANDWIDTHS_RAD_S: tuple[float, ...] = (3.0, 3.5, 4.0, 4.5, 5.0)
 """Candidate lateral (x, y) feedback bandwidths w (kp = w^2, kd = 2 w) tried with the default gains."""
 LATERAL_ERROR_FOR_AUTHORITY_M = 0.1
 """A lateral position error this large (m) may ask at most the weakest lateral authority: ``kp <= a_min / 0.1``."""
+COARSE_DELAY_STEPS = 16
+"""Delays (control steps) above this get a coarse candidate grid (:data:`LONG_DELAY_GRID_STRIDE`)."""
 LONG_DELAY_GRID_STRIDE = 6
-"""With a delay above :data:`~hexa_gym.controllers.noise.LONG_DELAY_STEPS` steps, the rules score every 6th
+"""With a delay above :data:`COARSE_DELAY_STEPS` steps, the rules score every 6th
 candidate of their grid (and the last), and :func:`choose_gains_and_eps` only the first lateral bandwidth
 (the slowest, the most tolerant of delay): this bounds the time a long delay costs."""
 PHI_GRID: tuple[float, ...] = tuple(float(v) for v in np.round(np.geomspace(0.05, 20.0, 40), 4))
@@ -230,9 +231,9 @@ def choose_eps(
 
 def coarse_grid(grid: tuple[float, ...], noises: tuple[ChannelNoise, ...]) -> tuple[float, ...]:
     """``grid``, or every :data:`LONG_DELAY_GRID_STRIDE`-th value of it (and its last) when the delay exceeds
-    :data:`~hexa_gym.controllers.noise.LONG_DELAY_STEPS`: each score then costs a frequency sweep whose length
-    grows with the delay, and such a loop is stable for the slowest candidates at most."""
-    if noises[0].delay <= LONG_DELAY_STEPS:
+    :data:`COARSE_DELAY_STEPS`: each score then costs a computation that grows with the delay, and such a loop
+    is stable for the slowest candidates at most."""
+    if noises[0].delay <= COARSE_DELAY_STEPS:
         return grid
     picked = tuple(grid[::LONG_DELAY_GRID_STRIDE])
     return picked if picked[-1] == grid[-1] else (*picked, grid[-1])
@@ -352,7 +353,7 @@ def choose_gains_and_eps(
     a_min = float(np.min(hover_authority(params)[:2])) / params.mass
     best: tuple[FeedbackGains, Tuning] | None = None
     long_delay = channel_noises(model, float(kwargs.get("control_dt", 1.0 / DEFAULT_CONTROL_HZ)))[0].delay
-    bandwidths = LATERAL_BANDWIDTHS_RAD_S[:1] if long_delay > LONG_DELAY_STEPS else LATERAL_BANDWIDTHS_RAD_S
+    bandwidths = LATERAL_BANDWIDTHS_RAD_S[:1] if long_delay > COARSE_DELAY_STEPS else LATERAL_BANDWIDTHS_RAD_S
     for w in bandwidths:
         if w > 3.0 and w * w * LATERAL_ERROR_FOR_AUTHORITY_M > a_min:
             continue

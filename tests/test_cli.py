@@ -32,8 +32,8 @@ def no_sweep(monkeypatch):
         (["--scenarios", ",", " "], "--scenarios got no names"),
         (["--policies", ""], "--policies got no names"),
         (["--workers", "0"], "--workers must be >= 1"),
-        (["--time-scale", "0"], "time_scale must be a number in (0, 1]"),
-        (["--time-scale", "nan"], "time_scale must be a number in (0, 1]"),
+        (["--time-scale", "0"], "--time-scale must be a number in [0.05, 1]"),
+        (["--time-scale", "nan"], "--time-scale must be a number in [0.05, 1]"),
         (["--quick", "--time-scale", "0.5"], "not allowed with argument"),
         (["--address", "127.0.0.1:notaport"], "must look like HOST:PORT"),
         (["--backend", "processes", "--address", "127.0.0.1:6379"], "--address joins a Ray cluster"),
@@ -133,8 +133,7 @@ def test_interrupted_write_leaves_the_previous_output_untouched(tmp_path, monkey
         raise KeyboardInterrupt  # Ctrl-C after summary.json and metrics.csv, before report.md
 
     monkeypatch.setattr("hexa_gym.evaluation.cli.write_report", interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        main([*TINY, "--seeds", "1", "--out", str(out)])
+    assert main([*TINY, "--seeds", "1", "--out", str(out)]) == 130  # Ctrl-C: exit status 130, nothing published
     after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert after == before  # still the first sweep, seed 0, whole
     assert json.loads((out / "summary.json").read_text())["runs"][0]["seed"] == 0

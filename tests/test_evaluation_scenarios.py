@@ -113,8 +113,8 @@ def test_the_tracking_rule_keeps_the_lemniscates_peak_acceleration():
     ("call", "error", "match"),
     [
         (lambda: get_scenario("paper_payload", True), TypeError, "quick=True"),
-        (lambda: get_scenario("paper_payload", 0.0), ValueError, r"time_scale must be a number in \(0, 1\]"),
-        (lambda: get_scenario("paper_payload", 1.5), ValueError, r"time_scale must be a number in \(0, 1\]"),
+        (lambda: get_scenario("paper_payload", 0.0), ValueError, r"time_scale must be a number in \[0.05, 1\]"),
+        (lambda: get_scenario("paper_payload", 1.5), ValueError, r"time_scale must be a number in \[0.05, 1\]"),
         (lambda: get_scenario("paper_payload", math.nan), ValueError, "time_scale must be"),
         (lambda: get_scenario("paper_payload", "0.2"), TypeError, "time_scale must be a number"),
         (lambda: get_scenario("paper_payload", 0.5, quick=True), ValueError, "not both"),

@@ -128,6 +128,52 @@ def _init_within(ray: Any, timeout_s: float, **kwargs: Any) -> None:
         raise outcome["error"]
 
 
+def listening_sockets() -> list[tuple[str, int, str, int]]:
+    """``(process name, pid, address, port)`` of every listening TCP socket of this process and its descendants
+    (a local Ray's GCS, raylet, agents and workers are); empty without ``psutil``."""
+    try:
+        import psutil
+    except ImportError:
+        return []
+    me = psutil.Process()
+    rows = []
+    for proc in [me, *me.children(recursive=True)]:
+        try:
+            name = proc.name()
+            conns = proc.net_connections(kind="inet")
+        except psutil.Error:
+            continue
+        rows += [(name, proc.pid, c.laddr.ip, c.laddr.port) for c in conns if c.status == psutil.CONN_LISTEN]
+    return sorted(set(rows))
+
+
+def is_loopback(address: str) -> bool:
+    """Whether a listening address is reachable from this machine only (127.0.0.0/8 or ::1)."""
+    import ipaddress
+
+    try:
+        return ipaddress.ip_address(address.split("%", 1)[0]).is_loopback
+    except ValueError:
+        return False
+
+
+def warn_if_not_loopback(sockets: list[tuple[str, int, str, int]]) -> list[tuple[str, int, str, int]]:
+    """``RuntimeWarning`` listing the sockets of a local Ray that listen beyond loopback; returns them."""
+    wide = [row for row in sockets if not is_loopback(row[2])]
+    if wide:
+        import warnings
+
+        where = ", ".join(f"{name} (pid {pid}) on {ip}:{port}" for name, pid, ip, port in wide)
+        warnings.warn(
+            f"the local Ray was asked to bind to {LOCAL_RAY_IP} with the dashboard off, but it listens beyond "
+            f"loopback: {where} (docs/evaluation.md#ray-on-loopback); run it behind a firewall or on a trusted "
+            "network",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    return wide
+
+
 @contextlib.contextmanager
 def ray_session(address: str | None, workers: int) -> Iterator[Any]:
     """An open Ray session: the one already open, the cluster at ``address``, or a local one.
@@ -156,6 +202,7 @@ def ray_session(address: str | None, workers: int) -> Iterator[Any]:
             ) from exc
     else:
         ray.init(num_cpus=workers, _node_ip_address=LOCAL_RAY_IP, **opts)
+        warn_if_not_loopback(listening_sockets())
     try:
         yield ray
     finally:

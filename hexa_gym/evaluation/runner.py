@@ -42,7 +42,7 @@ DIVERGENCE_M = 5.0
 class Job:
     """One run: ``scenario`` x ``policy`` x ``seed``, with the scenario's times multiplied by ``time_scale``.
 
-    ``time_scale`` is a number in (0, 1] (1: the full-length case; :meth:`Scenario.scaled`).
+    ``time_scale`` is a number in [MIN_TIME_SCALE, 1] (1: the full-length case; :meth:`Scenario.scaled`).
     """
 
     scenario: str

@@ -187,7 +187,7 @@ class Scenario:
         return env
 
     def scaled(self, time_scale: float) -> Scenario:
-        """The same case with every time multiplied by ``time_scale`` in (0, 1] (the module docstring's rule)."""
+        """The same case with every time multiplied by ``time_scale`` in [MIN_TIME_SCALE, 1] (the module docstring's rule)."""
         k = check_time_scale(time_scale)
         if k == 1.0:
             return self

@@ -97,7 +97,7 @@ HARDER_SCENARIOS: tuple[str, ...] = tuple(s.name for s in SCENARIOS if s.group =
 
 
 def get_scenario(name: str, time_scale: float = 1.0, *, quick: bool = False) -> Scenario:
-    """Scenario ``name`` with every time multiplied by ``time_scale`` in (0, 1] (:meth:`Scenario.scaled`).
+    """Scenario ``name`` with every time multiplied by ``time_scale`` in [MIN_TIME_SCALE, 1] (:meth:`Scenario.scaled`).
 
     ``quick=True`` is ``time_scale=QUICK_TIME_SCALE``, the short test version. An unknown name
     raises ``ValueError`` listing the valid ones.

@@ -21,7 +21,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from hexa_gym.evaluation.runner import WORKER_ENV
+from hexa_gym.evaluation.workers import WORKER_ENV
 
 RAY_EXTRA_HINT = (
     "Ray is not installed; install the ray extra: pip install -e \".[ray]\" (or pip install 'hexa_gym[ray]')"
@@ -37,6 +37,9 @@ JOIN_TRIES = 10
 CONNECT_TIMEOUT_S = 5.0
 """How long the TCP probe of ``--address`` waits before the address is called unreachable (s)."""
 
+
+LOCAL_RAY_IP = "127.0.0.1"
+"""The address a local Ray started here binds to (with the dashboard off): nothing listens beyond this machine."""
 
 TOKEN_PATH = Path.home() / ".ray" / "auth_token"
 """Where ``ray start --head`` saves the cluster's authentication token (copy it to the other nodes)."""
@@ -125,6 +128,52 @@ def _init_within(ray: Any, timeout_s: float, **kwargs: Any) -> None:
         raise outcome["error"]
 
 
+def listening_sockets() -> list[tuple[str, int, str, int]]:
+    """``(process name, pid, address, port)`` of every listening TCP socket of this process and its descendants
+    (a local Ray's GCS, raylet, agents and workers are); empty without ``psutil``."""
+    try:
+        import psutil
+    except ImportError:
+        return []
+    me = psutil.Process()
+    rows = []
+    for proc in [me, *me.children(recursive=True)]:
+        try:
+            name = proc.name()
+            conns = proc.net_connections(kind="inet")
+        except psutil.Error:
+            continue
+        rows += [(name, proc.pid, c.laddr.ip, c.laddr.port) for c in conns if c.status == psutil.CONN_LISTEN]
+    return sorted(set(rows))
+
+
+def is_loopback(address: str) -> bool:
+    """Whether a listening address is reachable from this machine only (127.0.0.0/8 or ::1)."""
+    import ipaddress
+
+    try:
+        return ipaddress.ip_address(address.split("%", 1)[0]).is_loopback
+    except ValueError:
+        return False
+
+
+def warn_if_not_loopback(sockets: list[tuple[str, int, str, int]]) -> list[tuple[str, int, str, int]]:
+    """``RuntimeWarning`` listing the sockets of a local Ray that listen beyond loopback; returns them."""
+    wide = [row for row in sockets if not is_loopback(row[2])]
+    if wide:
+        import warnings
+
+        where = ", ".join(f"{name} (pid {pid}) on {ip}:{port}" for name, pid, ip, port in wide)
+        warnings.warn(
+            f"the local Ray was asked to bind to {LOCAL_RAY_IP} with the dashboard off, but it listens beyond "
+            f"loopback: {where} (docs/evaluation.md#ray-on-loopback); run it behind a firewall or on a trusted "
+            "network",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    return wide
+
+
 @contextlib.contextmanager
 def ray_session(address: str | None, workers: int) -> Iterator[Any]:
     """An open Ray session: the one already open, the cluster at ``address``, or a local one.
@@ -152,7 +201,8 @@ def ray_session(address: str | None, workers: int) -> Iterator[Any]:
                 "or RAY_AUTH_TOKEN on this machine"
             ) from exc
     else:
-        ray.init(num_cpus=workers, **opts)
+        ray.init(num_cpus=workers, _node_ip_address=LOCAL_RAY_IP, **opts)
+        warn_if_not_loopback(listening_sockets())
     try:
         yield ray
     finally:
@@ -170,10 +220,16 @@ def ray_map(
         task = ray.remote(fn).options(num_cpus=1)
         refs = {task.remote(item): k for k, item in enumerate(items)}
         pending = list(refs)
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            for ref in done:
-                try:
-                    yield refs[ref], ray.get(ref)
-                except ray.exceptions.RayError as exc:  # worker or node died (after Ray's own retries)
-                    yield refs[ref], exc
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for ref in done:
+                    try:
+                        yield refs[ref], ray.get(ref)
+                    except ray.exceptions.RayError as exc:  # worker or node died (after Ray's own retries)
+                        yield refs[ref], exc
+        except BaseException:  # Ctrl-C, SIGTERM, or the caller stopped: cancel what is left, on a cluster too
+            for ref in pending:
+                with contextlib.suppress(Exception):
+                    ray.cancel(ref, force=True)
+            raise

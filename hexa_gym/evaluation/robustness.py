@@ -93,13 +93,10 @@ def build_policy(name: str) -> Any:
 
     if name not in CONTROLLERS:
         raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}, got {name!r}")
-    if name == "rl_residual":
-        import torch
+    if name == "rl_residual":  # from the registry (the rl package registers it): built without an env
+        from hexa_gym.evaluation.registry import get_policy
 
-        from hexa_gym.rl import ResidualPolicy
-
-        torch.set_num_threads(1)
-        return ResidualPolicy.load()
+        return get_policy(name).build(None)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         return {"adrc": ADRCPolicy, "smc": SMCPolicy, "pd": PDPolicy}[name]()
@@ -107,7 +104,7 @@ def build_policy(name: str) -> Any:
 
 def _wind(t: np.ndarray, state: Any, amplitude: np.ndarray, duration: float) -> np.ndarray:
     """Eq. 41 per vehicle: ``amplitude`` (N,) times the 1 N wind shear from :data:`WIND_START_S`, forces (N, 3)."""
-    from hexa_gym.wrappers import wind_shear_force
+    from hexa_gym.disturbances.schedules import wind_shear_force
 
     unit = wind_shear_force(t, amplitude=1.0, start=WIND_START_S, duration=duration)
     return amplitude[:, None] * unit

@@ -20,15 +20,24 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 
 from hexa_gym.model.dynamics import hover_authority, lateral_acceleration_limit
 from hexa_gym.model.params import HexarotorParams
 
-if TYPE_CHECKING:
-    from hexa_gym.task.trajectories import Lemniscate
+
+class Lemniscate(Protocol):
+    """What these checks read of a :class:`hexa_gym.task.trajectories.Lemniscate` (a protocol, not an import:
+    that module imports this one)."""
+
+    f_t: float  # path frequency, Hz
+    omega: float  # 2 pi f_t, rad/s
+    b: float  # climb rate, m/s
+
+    def planar_shape(self, theta: Any) -> tuple[Any, Any, Any]:
+        """The planar shape and its first two derivatives with respect to the path angle ``theta`` (rad)."""
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from hexa_gym.model.kinematics import wrap_angle
 from hexa_gym.model.params import HexarotorParams
 from hexa_gym.task import feasibility
-from hexa_gym.task.feasibility import Feasibility  # re-exported: it used to live here
+from hexa_gym.task.feasibility import Feasibility
 from hexa_gym.validation import (
     positive,
     real,

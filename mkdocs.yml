@@ -24,6 +24,7 @@ nav:
       - The report: report.md
   - Paper notes: paper-notes.md
   - Speed: speed.md
+  - Architecture: architecture.md
   - API reference: reference/
 
 exclude_docs: |

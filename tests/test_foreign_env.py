@@ -17,10 +17,10 @@ from numpy.testing import assert_allclose, assert_array_equal
 from quad_box_env import QuadBoxEnv
 from toy_env import ToyPointMassEnv
 
+from hexa_gym.envs.host import ExternalWrenchMixin
 from hexa_gym.protocol import State, find_protocol
 from hexa_gym.wrappers import (
     DrydenWind,
-    ExternalWrenchMixin,
     MotorFault,
     ParameterRandomization,
     Payload,

@@ -14,6 +14,7 @@ pytest.importorskip("stable_baselines3")
 from gymnasium.vector import AutoresetMode  # noqa: E402
 
 from hexa_gym.controllers import PDPolicy  # noqa: E402
+from hexa_gym.disturbances.random_wind import WindPayloadEpisode, wind_payload_force  # noqa: E402
 from hexa_gym.model.allocation import Allocator  # noqa: E402
 from hexa_gym.model.kinematics import rotation_matrix  # noqa: E402
 from hexa_gym.model.params import HexarotorParams  # noqa: E402
@@ -28,7 +29,6 @@ from hexa_gym.task.observation import EULER  # noqa: E402
 from hexa_gym.task.trajectories import Hover  # noqa: E402
 from hexa_gym.vector import TiltedHexarotorVectorEnv  # noqa: E402
 from hexa_gym.vector.tasks import PerVehicleTaskVectorEnv  # noqa: E402
-from hexa_gym.wrappers.random_wind import WindPayloadEpisode, wind_payload_force  # noqa: E402
 from hexa_gym.wrappers.vector.random_wind import VectorRandomWindAndPayload  # noqa: E402
 
 

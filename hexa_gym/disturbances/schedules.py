@@ -157,8 +157,27 @@ class _TimeSchedule:
         return None, force, zero_wrench(t), {}
 
 
+class _PeriodicWind(_TimeSchedule):
+    """The checks of eqs. 41/42's arguments: amplitude in N within +-1e6, the window in s, the period in s."""
+
+    amplitude: float
+    start: float
+    duration: float
+    period: float
+
+    def __post_init__(self) -> None:
+        start, duration = check_window(self.start, self.duration)
+        set_fields(
+            self,
+            amplitude=check_finite("amplitude", self.amplitude, "N", bound=MAX_FORCE_N),
+            start=start,
+            duration=duration,
+            period=check_period(self.period),
+        )
+
+
 @dataclass(frozen=True)
-class WindShearModel(_TimeSchedule):
+class WindShearModel(_PeriodicWind):
     """Eq. 41 (:func:`wind_shear_force`): amplitude in N within +-1e6 (default the paper's 0.5 N, sized for its
     2.1 kg hexarotor), the window ``start``/``duration`` in s (31 s, 14 s), ``period`` in s (4 pi)."""
 
@@ -168,23 +187,13 @@ class WindShearModel(_TimeSchedule):
     period: float = DEFAULT_PERIOD_S
     name: ClassVar[str] = "WindShear"
 
-    def __post_init__(self) -> None:
-        start, duration = check_window(self.start, self.duration)
-        set_fields(
-            self,
-            amplitude=check_finite("amplitude", self.amplitude, "N", bound=MAX_FORCE_N),
-            start=start,
-            duration=duration,
-            period=check_period(self.period),
-        )
-
     def force(self, t: ArrayLike) -> Array:
         """Eq. 41 at ``t`` s, N (world)."""
         return wind_shear_force(t, self.amplitude, self.start, self.duration, self.period)
 
 
 @dataclass(frozen=True)
-class WindBlowModel(_TimeSchedule):
+class WindBlowModel(_PeriodicWind):
     """Eq. 42 (:func:`wind_blow_force`): as :class:`WindShearModel`, defaults 0.5 N on 22-32 s, period 4 pi s."""
 
     amplitude: float = 0.5
@@ -192,16 +201,6 @@ class WindBlowModel(_TimeSchedule):
     duration: float = 10.0
     period: float = DEFAULT_PERIOD_S
     name: ClassVar[str] = "WindBlow"
-
-    def __post_init__(self) -> None:
-        start, duration = check_window(self.start, self.duration)
-        set_fields(
-            self,
-            amplitude=check_finite("amplitude", self.amplitude, "N", bound=MAX_FORCE_N),
-            start=start,
-            duration=duration,
-            period=check_period(self.period),
-        )
 
     def force(self, t: ArrayLike) -> Array:
         """Eq. 42 at ``t`` s, N (world)."""

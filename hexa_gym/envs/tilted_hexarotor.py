@@ -110,13 +110,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         # Render modes this machine can open (Gymnasium's check_env opens each listed one).
         self.metadata = {**type(self).metadata, "render_modes": available_render_modes()}
         params, self.allocator = nominal_params(params)
-        self.settings = cfg
-        self.physics_hz, self.control_hz, self.substeps = cfg.physics_hz, cfg.control_hz, cfg.substeps
-        self.physics_dt, self.control_dt = cfg.physics_dt, cfg.control_dt
-        self.action_mode, self.render_mode = cfg.action_mode, cfg.render_mode
-        self.reward_weights, self.max_tilt = cfg.reward_weights, cfg.max_tilt
-        self.bounds, self.init_noise = cfg.bounds, cfg.init_noise
-        self._bounds_l = cfg.bounds_list  # plain floats for the per-step check
+        cfg.publish(self)
 
         self.params = params  # nominal: what controllers and the wrench mixer are told
         self._set_task(task, duration, initial_state)

@@ -130,8 +130,8 @@ def check_map_args(airframes: int, cells: int, duration: float, seed: int) -> No
 
 def run_map(grid: str, controller: str, airframes: int, cells: int, duration: float, seed: int) -> dict[str, Any]:
     """One (grid, controller) map: the factors, cell, crash flag and RMS error (m) of every airframe."""
-    from hexa_gym.vector import TiltedHexarotorVectorEnv
     from hexa_gym.disturbances.sensor_noise import DEFAULT_STD_X1, DEFAULT_STD_X2
+    from hexa_gym.vector import TiltedHexarotorVectorEnv
     from hexa_gym.wrappers.vector import VectorSensorNoise, VectorWrenchSchedule
 
     if grid not in GRIDS:

@@ -169,3 +169,14 @@ class EnvSettings:
         """``bounds`` as plain floats ``[[xmin, xmax], [ymin, ymax], [zmin, zmax]]`` (m), for per-step checks."""
         b: NDArray[np.float64] = self.bounds
         return b.tolist()
+
+    def publish(self, env: Any) -> None:
+        """Give an engine the settings as its public attributes, the same names in both engines (``physics_hz``,
+        ``control_dt``, ``substeps``, ``action_mode``, ``bounds``, ...) and ``settings`` itself."""
+        env.settings = self
+        env.physics_hz, env.control_hz, env.substeps = self.physics_hz, self.control_hz, self.substeps
+        env.physics_dt, env.control_dt = self.physics_dt, self.control_dt
+        env.action_mode, env.render_mode = self.action_mode, self.render_mode
+        env.reward_weights, env.max_tilt = self.reward_weights, self.max_tilt
+        env.bounds, env.init_noise = self.bounds, self.init_noise
+        env._bounds_l = self.bounds_list  # plain floats for the per-step check

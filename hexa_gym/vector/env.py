@@ -103,13 +103,7 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
             physics_hz, control_hz, action_mode, render_mode, max_tilt_deg, bounds, init_noise, reward_weights, ()
         )
         self.params, self.allocator = nominal_params(params)  # nominal: the action space and the wrench mixer
-        self.settings = cfg
-        self.physics_hz, self.control_hz, self.substeps = cfg.physics_hz, cfg.control_hz, cfg.substeps
-        self.physics_dt, self.control_dt = cfg.physics_dt, cfg.control_dt
-        self.action_mode, self.render_mode = cfg.action_mode, cfg.render_mode
-        self.reward_weights, self.max_tilt = cfg.reward_weights, cfg.max_tilt
-        self.bounds, self.init_noise = cfg.bounds, cfg.init_noise
-        self._bounds_l = cfg.bounds_list
+        cfg.publish(self)
         self._omega_max = float(self.params.omega_max)
         self._init_tasks(task, duration, initial_state, task_sampler)
 

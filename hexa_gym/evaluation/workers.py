@@ -103,6 +103,13 @@ def stop_pool(ex: ProcessPoolExecutor) -> None:
             p.join(timeout=2.0)
             if p.is_alive():
                 p.kill()
+    # A worker terminated while it wrote its result leaves the pool's manager thread reading a partial message
+    # forever, and the interpreter joins that thread at exit. With every worker gone, closing this process's own
+    # end of the result pipe gives that read an end of file, so the thread sees a broken pool and ends.
+    writer = getattr(getattr(ex, "_result_queue", None), "_writer", None)
+    if writer is not None:
+        with contextlib.suppress(Exception):
+            writer.close()
 
 
 @contextlib.contextmanager

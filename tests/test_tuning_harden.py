@@ -92,3 +92,41 @@ def test_for_sensing_answers_for_a_long_delay_and_warns_it_is_unstable(delay_s) 
     with pytest.warns(RuntimeWarning, match="no eps on the grid gives a stable sampled loop"):
         policy = ADRCPolicy.for_sensing(SensingModel(std_x1=0.01, delay_s=delay_s), gains=FeedbackGains())
     assert not policy.tuning.chosen.stable
+
+
+@pytest.mark.parametrize("rate_hz", [None, 100.0])
+@pytest.mark.parametrize("delay", [70, 130])
+@pytest.mark.parametrize("eps", [0.03, 0.3])
+def test_the_cheap_instability_certificate_never_contradicts_the_unit_circle_count(rate_hz, delay, eps) -> None:
+    """certainly_unstable (a circle beyond the unit one, the determinant lemma) says True only where the exact
+    count on the unit circle finds roots outside; and its determinant is that of the lifted N."""
+    from hexa_gym.controllers.delay import certainly_unstable, fast_det, lifted_couplings, lifted_N, unstable_count
+
+    g = FeedbackGains()
+    noise = channel_noises(SensingModel(delay_s=delay * 0.004, rate_hz=rate_hz), 0.004)[0]
+    cores = [noise_mod._core_matrices(g.kp[0], g.kd[0], 0.004, 0.03, _eso(eps), r, None) for r in noise.refresh]
+    w = 1.01 * np.exp(1j * np.linspace(0.1, 6.0, 5))
+    nc = cores[0][0].shape[0]
+    lifted = np.linalg.det(lifted_N(lifted_couplings(cores, delay), nc, len(cores) * nc, w))
+    assert_allclose(fast_det(cores, delay, w), lifted, rtol=1e-9)
+    if certainly_unstable(cores, delay):
+        assert unstable_count(cores, delay)[0] > 0
+
+
+@pytest.mark.parametrize("cls", [ADRCPolicy, SMCPolicy])
+@pytest.mark.parametrize(
+    "model", [SensingModel(std_x1=0.01, delay_s=10.0), SensingModel(std_x1=0.01, delay_s=1.0, rate_hz=20.0)]
+)
+def test_for_sensing_answers_for_the_longest_delays_with_every_candidate_unstable(cls, model) -> None:
+    """The largest delay SensingModel accepts, and a long delay with a slow sensor: the tuner answers (the time
+    is printed; experiments/tuner_speed.py measures it), and says no candidate gives a stable loop."""
+    import time
+    import warnings
+
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        policy = cls.for_sensing(model)
+    print(f"{cls.__name__}.for_sensing({model.delay_s} s, {model.rate_hz} Hz): {time.perf_counter() - t0:.2f} s")
+    assert not policy.tuning.chosen.stable
+    assert not any(c.stable for c in policy.tuning.candidates)

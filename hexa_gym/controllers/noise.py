@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from hexa_gym.controllers.delay import certainly_unstable, lifted_couplings, lifted_N, unstable_count
 from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
 from hexa_gym.model.linalg import expm
 
@@ -279,58 +280,6 @@ def _core_matrices(
             Cu[0, ns:])  # fmt: skip
 
 
-def _lifted_couplings(cores: list[tuple[Array, ...]], delay: int) -> list[tuple[int, int, Array, int]]:
-    """The blocks of ``N(w)`` (:func:`_unstable_count`): ``(row phase, column phase, matrix, power of w)``."""
-    h = len(cores)
-    nc = cores[0][0].shape[0]
-    out = []
-    for i, (A, D, *_rest) in enumerate(cores):
-        nxt = (i + 1) % h  # the phase this step writes; the next period's phase 0 reads w c0 = ...
-        shift = -1 if nxt == 0 else 0
-        out.append((nxt, i, A, shift))
-        q, src = divmod(i - delay, h)  # y_old of this step: c[0:2] at phase src, q periods back
-        DC = np.zeros((nc, nc))
-        DC[:, 0:2] = D
-        out.append((nxt, src, DC, shift + q))
-    return out
-
-
-def _lifted_N(couplings: list[tuple[int, int, Array, int]], nc: int, size: int, w: NDArray[np.complex128]):
-    N = np.zeros((len(w), size, size), dtype=complex)
-    N[:, range(size), range(size)] = 1.0
-    for row, col, M, power in couplings:
-        N[:, row * nc : (row + 1) * nc, col * nc : (col + 1) * nc] -= w[:, None, None] ** power * M
-    return N
-
-
-def _unstable_count(cores: list[tuple[Array, ...]], delay: int, rho: float = 1.0) -> tuple[int, int]:
-    """Closed-loop roots with ``|w| >= rho`` of the periodic loop with a ``delay``-step delay, and the grid size.
-
-    Lifted over the period ``h`` (``w = z^h``), the phases' states ``X`` satisfy ``N(w) X = 0`` with
-    ``N(w) = I - (couplings in w^-1 and w^-m)``; ``N`` is analytic outside the circle ``|w| = rho``
-    and ``det N(inf) = 1``, so by the argument principle the number of roots with ``|w| >= rho`` is
-    minus the winding number of ``det N`` along that circle. ``det N`` is sampled on a uniform grid
-    that is refined until no step turns its phase by more than pi/4.
-    """
-    h = len(cores)
-    nc = cores[0][0].shape[0]
-    size = h * nc
-    couplings = _lifted_couplings(cores, delay)
-    chunk = max(64, 2**20 // (size * size))
-    samples = 64 * ((delay + h - 1) // h + 2)
-    while True:
-        det = np.empty(samples + 1, dtype=complex)
-        for a in range(0, samples + 1, chunk):
-            w = rho * np.exp(2j * np.pi * np.arange(a, min(a + chunk, samples + 1)) / samples)
-            det[a : a + len(w)] = np.linalg.det(_lifted_N(couplings, nc, size, w))
-        if not np.all(np.isfinite(det)) or np.any(det == 0.0):
-            return 1, samples  # a root on the circle
-        turns = np.angle(det[1:] / det[:-1])
-        if np.max(np.abs(turns)) <= np.pi / 4 or samples > 2**21:
-            return int(round(-np.sum(turns) / (2.0 * np.pi))), samples
-        samples *= 4
-
-
 def _predicted_error_long(
     kp: float,
     kd: float,
@@ -344,11 +293,11 @@ def _predicted_error_long(
 ) -> Prediction:
     """:func:`predicted_error` for a long delay, in the frequency domain on small matrices.
 
-    The loop is lifted over its period with the delay as a power of ``w`` (:func:`_unstable_count`),
+    The loop is lifted over its period with the delay as a power of ``w`` (:func:`unstable_count`),
     so every matrix is ``h x 9`` square whatever the delay; only the number of frequency samples
     grows (linearly) with it.
 
-    1. Stability: :func:`_unstable_count` on the unit circle; an unstable loop is answered at once.
+    1. Stability: :func:`unstable_count` on the unit circle; an unstable loop is answered at once.
     2. Noise: by Parseval, the summed squared impulse responses that the Lyapunov equation of
        :func:`predicted_error` adds up equal the mean of ``|H(w)|^2`` over the unit circle, with
        ``H = N^-1 B`` the lifted transfer from the noise of every phase to the position and the
@@ -361,13 +310,15 @@ def _predicted_error_long(
     h = len(pattern)
     delay = int(noise.delay)
     cores = [_core_matrices(kp, kd, dt, tau, beta, r, switching) for r in pattern]
-    n_out, samples = _unstable_count(cores, delay)
+    if certainly_unstable(cores, delay):  # a root found outside a circle beyond the unit one: the same verdict, cheaply
+        return Prediction(math.inf, math.inf, math.inf, 1.0)
+    n_out, samples = unstable_count(cores, delay)
     if n_out > 0:
         return Prediction(math.inf, math.inf, math.inf, 1.0)
     nc = cores[0][0].shape[0]
     size = h * nc
     sd = np.sqrt(np.array([noise.var_y, noise.var_v, noise.var_a]))
-    couplings = _lifted_couplings(cores, delay)
+    couplings = lifted_couplings(cores, delay)
     chunk = max(64, 2**20 // (size * size))
     var_pos = var_u = 0.0
     for a in range(0, samples, chunk):
@@ -383,7 +334,7 @@ def _predicted_error_long(
             q, src = divmod(i - delay, h)
             CU[:, i, src * nc : src * nc + 2] += w[:, None] ** q * Cd
             DU[i, 3 * i : 3 * i + 3] = Du * sd
-        H = np.linalg.solve(_lifted_N(couplings, nc, size, w), B)
+        H = np.linalg.solve(lifted_N(couplings, nc, size, w), B)
         var_pos += float(np.sum(np.abs(H[:, 0::nc, :]) ** 2))
         var_u += float(np.sum(np.abs(CU @ H + DU) ** 2))
     var_pos, var_u = var_pos / (samples * h), var_u / (samples * h)

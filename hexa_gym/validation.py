@@ -169,6 +169,22 @@ def check_vector(name: str, value: Any, unit: str, size: int = 3, bound: float =
     return v
 
 
+_FLOAT64 = np.dtype(np.float64)
+
+
+def vector_floats(name: str, value: Any, unit: str, size: int = 3, bound: float = math.inf) -> list[float]:
+    """:func:`check_vector` as a list of plain floats (for hot paths that go on in plain floats)."""
+    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (size,):
+        entries = value.tolist()
+        if size == 3:  # a wrench at every step: no generator
+            x, y, z = entries
+            if -bound <= x <= bound and -bound <= y <= bound and -bound <= z <= bound and x - x + y - y + z - z == 0.0:
+                return entries
+        elif all(-bound <= x <= bound and x - x == 0.0 for x in entries):  # NaN fails both, inf the second
+            return entries
+    return check_vector(name, value, unit, size, bound).tolist()
+
+
 def check_vector3(name: str, value: Any, unit: str, bound: float = math.inf) -> Array:
     """:func:`check_vector` with size 3."""
     return check_vector(name, value, unit, 3, bound)

@@ -111,7 +111,7 @@ def payload_params(params: Any, mass: float, com_offset: ArrayLike = ZERO3) -> A
 def payload_torque_body(rotation: Array, mass: float, com_offset: Array, g: float = GRAVITY) -> Array:
     """Gravity torque in N m (body frame) of a point mass ``mass`` (kg) at ``com_offset`` (m,
     body frame): ``r x (R^T m (0, 0, -g))`` with ``rotation`` the body-to-world matrix."""
-    weight_body = rotation.T @ np.array([0.0, 0.0, -mass * g])
+    weight_body = rotation.T.dot(np.array([0.0, 0.0, -mass * g]))
     return np.cross(com_offset, weight_body)
 
 

@@ -192,16 +192,16 @@ class DrydenGust:
 
     def initial_state(self, normals: Array) -> Array:
         """Stationary filter states, (..., 5), from standard normals (..., 5)."""
-        return normals @ self._initial
+        return normals.dot(self._initial)
 
     def advance(self, x: Array, dt: float, normals: Array) -> Array:
         """The filter states (..., 5) after ``dt`` s (> 0), driven by standard normals (..., 5)."""
         ad_t, lq_t = self.discrete(dt)
-        return x @ ad_t + normals @ lq_t
+        return x.dot(ad_t) + normals.dot(lq_t)  # ndarray.dot: the numbers of @, faster on small arrays
 
     def gust(self, x: Array) -> Array:
         """Gust (u, v, w) in m/s, (..., 3), of the filter states (..., 5)."""
-        return self.sigma * (x @ self._output)
+        return self.sigma * x.dot(self._output)
 
     def reset(self, rng: np.random.Generator) -> Array:
         """Draw the filter states from their stationary distribution; return the gust (3,) m/s."""

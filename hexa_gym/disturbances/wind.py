@@ -159,7 +159,7 @@ class DrydenWindModel:
         if n is None:
             x = self.gust.initial_state(rng.standard_normal(GUST_STATES))
             uvw = self.gust.gust(x)
-            return DrydenState(x, math.nan, uvw, self.mean_world + self.axes @ uvw, rng)
+            return DrydenState(x, math.nan, uvw, self.mean_world + self.axes.dot(uvw), rng)
         state = DrydenState(np.zeros((n, GUST_STATES)), np.full(n, np.nan), np.zeros((n, 3)), np.zeros((n, 3)), rng)
         state.normals = VehicleNormals(n, GUST_STATES)
         return self.reset(state, np.arange(n))
@@ -169,7 +169,7 @@ class DrydenWindModel:
         if len(ids):
             state.x[ids] = self.gust.initial_state(state.normals.take(ids, state.rng))  # type: ignore[union-attr]
             state.gust_uvw[ids] = self.gust.gust(state.x[ids])
-            state.wind_world[ids] = self.mean_world + state.gust_uvw[ids] @ self.axes.T
+            state.wind_world[ids] = self.mean_world + state.gust_uvw[ids].dot(self.axes.T)
         state.t_last[ids] = np.nan
         return state
 
@@ -181,7 +181,7 @@ class DrydenWindModel:
                 state.x = self.gust.advance(state.x, t - state.t_last, state.rng.standard_normal(GUST_STATES))
                 state.gust_uvw = self.gust.gust(state.x)
             state.t_last = t
-            state.wind_world = self.mean_world + self.axes @ state.gust_uvw
+            state.wind_world = self.mean_world + self.axes.dot(state.gust_uvw)
         else:
             t = np.asarray(t, dtype=float)
             go = t > state.t_last
@@ -199,7 +199,7 @@ class DrydenWindModel:
                 state.x[ids] = x
                 state.gust_uvw[ids] = self.gust.gust(x)
             state.t_last = t
-            state.wind_world = self.mean_world + state.gust_uvw @ self.axes.T
+            state.wind_world = self.mean_world + state.gust_uvw.dot(self.axes.T)
         v_rel = state.wind_world - true_state.velocity if self.relative_to_body else state.wind_world  # type: ignore[union-attr]
         force = drag_force(v_rel, self.drag_coefficients, self.area, self.air_density)
         return state, force, zero_wrench(t), {"wind_world": state.wind_world.copy(), "gust_uvw": state.gust_uvw.copy()}

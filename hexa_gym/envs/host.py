@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.model.kinematics import euler_from_rotation, euler_rates_from_body_rates
 from hexa_gym.protocol import State
-from hexa_gym.validation import Array, check_vector3
+from hexa_gym.validation import Array, vector_floats
 
 
 class WrenchRegistry:
@@ -48,8 +48,7 @@ class WrenchRegistry:
     """
 
     def __init__(self) -> None:
-        self._sources: dict[str, tuple[Array, Array]] = {}
-        self._sum = np.zeros(6)
+        self._sources: dict[str, tuple[float, ...]] = {}  # per source: fx, fy, fz (world), tx, ty, tz (body)
         self._sum_floats = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def set(
@@ -58,9 +57,9 @@ class WrenchRegistry:
         """Set the force (N, world frame) and torque (N m, body frame) of ``source``; ``ValueError`` if not finite (3,)."""
         if not isinstance(source, str):
             raise TypeError(f"source must be a string, got {source!r}")
-        f = check_vector3(f"force_world of {source!r}", force_world, "N")
-        t = check_vector3(f"torque_body of {source!r}", torque_body, "N m")
-        self._sources[source] = (f, t)
+        f = vector_floats(f"force_world of {source!r}", force_world, "N")
+        t = vector_floats(f"torque_body of {source!r}", torque_body, "N m")
+        self._sources[source] = (*f, *t)
         self._update()
 
     def clear(self, source: str | None = None) -> None:
@@ -72,22 +71,22 @@ class WrenchRegistry:
         self._update()
 
     def _update(self) -> None:
-        total = np.zeros(6)
-        for f, t in self._sources.values():
-            total[:3] += f
-            total[3:] += t
-        self._sum = total
-        self._sum_floats = tuple(total.tolist())
+        total = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        for w in self._sources.values():  # in the order the sources were first set
+            a, b, c, d, e, f = total
+            total = (a + w[0], b + w[1], c + w[2], d + w[3], e + w[4], f + w[5])
+        self._sum_floats = total
 
     @property
     def sources(self) -> dict[str, tuple[Array, Array]]:
         """A copy of the per-source ``(force_world, torque_body)``."""
-        return {k: (f.copy(), t.copy()) for k, (f, t) in self._sources.items()}
+        return {k: (np.array(v[:3]), np.array(v[3:])) for k, v in self._sources.items()}
 
     @property
     def total(self) -> tuple[Array, Array]:
-        """Summed ``(force_world N, torque_body N m)``, copies of shape (3,) each."""
-        return self._sum[:3].copy(), self._sum[3:].copy()
+        """Summed ``(force_world N, torque_body N m)``, new arrays of shape (3,) each."""
+        s = self._sum_floats
+        return np.array(s[:3]), np.array(s[3:])
 
     @property
     def total_floats(self) -> tuple[float, ...]:
@@ -102,14 +101,14 @@ class WrenchRegistry:
         to the world frame with the base's current orientation. Nothing is applied when the
         sum is zero.
         """
-        if not np.any(self._sum):
+        if not any(self._sum_floats):
             return
         import pybullet as p  # the only engine code of the wrappers; imported on use
 
         pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=client)
         rotation = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
-        torque_world = rotation @ self._sum[3:]
-        p.applyExternalForce(body, -1, self._sum[:3].tolist(), pos, p.WORLD_FRAME, physicsClientId=client)
+        torque_world = rotation.dot(np.array(self._sum_floats[3:]))
+        p.applyExternalForce(body, -1, list(self._sum_floats[:3]), pos, p.WORLD_FRAME, physicsClientId=client)
         p.applyExternalTorque(body, -1, torque_world.tolist(), p.WORLD_FRAME, physicsClientId=client)
 
 
@@ -168,7 +167,7 @@ def pybullet_true_state(body: int, client: int = 0) -> State:
     vel, ang = p.getBaseVelocity(body, physicsClientId=client)
     rotation = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
     euler = euler_from_rotation(rotation)
-    omega_b = rotation.T @ np.asarray(ang, dtype=float)
+    omega_b = rotation.T.dot(np.asarray(ang, dtype=float))
     return State(
         position=np.asarray(pos, dtype=float),
         euler=euler,

@@ -20,7 +20,7 @@ import pybullet as p
 from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.envs.host import ExternalWrenchMixin, pybullet_true_state
+from hexa_gym.envs.host import ExternalWrenchMixin
 from hexa_gym.model.allocation import allocation_matrix, geometry_from_params
 from hexa_gym.model.kinematics import (
     body_rates_from_world,
@@ -142,6 +142,8 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._ref_cache: tuple[Reference | None, list[float]] = (None, [0.0] * 18)
         self._obs = np.zeros(OBS_SIZE)
         self._pose: tuple | None = None  # (position, R_b's 9 entries) of the last engine read
+        self._truth_raw: tuple = ()  # that read as plain floats, and the State built from it (true_state)
+        self._truth: State | None = None
 
     # ------------------------------------------------------------------ configuration
     def _set_task(self, task: Trajectory | None, duration: float, initial_state: str | dict[str, Any]) -> None:
@@ -211,9 +213,21 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
 
     @property
     def true_state(self) -> State:
-        """The true body state (no sensor noise)."""
+        """The true body state (no sensor noise) since the last step or reset, read-only.
+
+        It holds the numbers of the observation's x1 and x2 (the engine read at the end of that step), with the
+        body angular velocity and the rotation matrix; the body does not move between steps, so it is built once
+        per step from that read, when first asked for.
+        """
         self._require_open()
-        return pybullet_true_state(self._body, self._client)
+        if self._truth is None:
+            pos, euler, vel, rates, omega_b, r = self._truth_raw
+            arrays = [np.array(pos), np.array(euler), np.array(vel), np.array(rates), np.array(omega_b)]
+            arrays.append(np.array(r).reshape(3, 3))
+            for a in arrays:
+                a.flags.writeable = False
+            self._truth = State(*arrays)
+        return self._truth
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Array, dict[str, Any]]:
@@ -337,7 +351,9 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         r = matrix_from_quaternion(quat)
         self._pose = pos, r  # the next step's first sub-step starts from this pose
         phi, theta, psi = euler_from_matrix(r)
-        rates = euler_rates_from_body_components(phi, theta, *body_rates_from_world(r, *ang))
+        omega_b = body_rates_from_world(r, *ang)
+        rates = euler_rates_from_body_components(phi, theta, *omega_b)
+        self._truth_raw, self._truth = (pos, (phi, theta, psi), vel, rates, omega_b, r), None  # see true_state
         cached, ref18 = self._ref_cache
         if ref is not cached:
             ref18 = reference_vector(ref, self._time).tolist()

@@ -54,12 +54,16 @@ def add_disturbance_info(
     torque_body: ArrayLike = ZERO3,
     **detail: Any,
 ) -> dict[str, Any]:
-    """Return a copy of ``info`` with one wrapper's contribution added to ``info["disturbance"]``.
+    """Return ``info`` with one wrapper's contribution added to ``info["disturbance"]``.
+
+    The result is a new top-level dict (the inner env's own dict is never changed, even when it returns the same
+    dict at every step); the ``"disturbance"`` entry that an inner wrapper made for this step is added to in
+    place.
 
     Parameters
     ----------
     info:
-        The info dict returned by the inner env; it is not modified.
+        The info dict returned by the inner env.
     source:
         The wrapper's source name (key in ``info["disturbance"]["sources"]``).
     force_world:
@@ -71,20 +75,16 @@ def add_disturbance_info(
     """
     force = np.array(force_world, dtype=float)
     torque = np.array(torque_body, dtype=float)
-    old = info.get("disturbance")
+    entry = {"force_world": force, "torque_body": torque, **detail}
     out = dict(info)
-    if old is None:
-        out["disturbance"] = {
-            "force_world": ZERO3 + force,  # a fresh sum (and 0.0 + -0.0 = 0.0, as a sum of every layer)
-            "torque_body": ZERO3 + torque,
-            "sources": {source: {"force_world": force, "torque_body": torque, **detail}},
-        }
-        return out
-    new = dict(old)
-    new["force_world"] = old["force_world"] + force
-    new["torque_body"] = old["torque_body"] + torque
-    new["sources"] = {**old["sources"], source: {"force_world": force, "torque_body": torque, **detail}}
-    out["disturbance"] = new
+    made = out.get("disturbance")
+    if made is None:
+        # a fresh sum (and 0.0 + -0.0 = 0.0, as a sum of every layer)
+        out["disturbance"] = {"force_world": ZERO3 + force, "torque_body": ZERO3 + torque, "sources": {source: entry}}
+    else:
+        made["force_world"] = made["force_world"] + force
+        made["torque_body"] = made["torque_body"] + torque
+        made["sources"][source] = entry
     return out
 
 
@@ -197,8 +197,8 @@ class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
         return obs, add_disturbance_info(info, self.source, **detail)
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
-        state = self.base.true_state if self.uses_state else None
-        force, torque, detail = self.apply(float(self.base.sim_time), state)
+        base = self.base
+        force, torque, detail = self.apply(float(base.sim_time), base.true_state if self.uses_state else None)
         obs, reward, terminated, truncated, info = self.env.step(action)
         return obs, reward, terminated, truncated, add_disturbance_info(info, self.source, force, torque, **detail)
 

@@ -6,6 +6,7 @@ airframe params at every reset, while the controller keeps nominal ones. Shells 
 from __future__ import annotations
 
 import copy
+import dataclasses
 from typing import Any
 
 import gymnasium as gym
@@ -69,16 +70,22 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
         self.model.check_airframe(self.base.true_params)
         self.true_params: Any = None
         self.factors: dict[str, Any] = {}
+        self._shared_params = False
 
     def on_reset(self) -> dict[str, Any]:
         self.true_params, self.factors = self.model.draw(self.base.true_params, self.rng)
+        # a frozen dataclass (HexarotorParams) is shared by every info: nobody can change it; other types are copied
+        self._shared_params = (
+            dataclasses.is_dataclass(self.true_params) and type(self.true_params).__dataclass_params__.frozen
+        )  # type: ignore[attr-defined]
         self.base.set_true_params(self.true_params)
         return self.detail()
 
     def detail(self) -> dict[str, Any]:
-        """The episode's true params and factors, for ``info``."""
+        """The episode's true params and factors, for ``info`` (fresh arrays at every call)."""
+        params = self.true_params if self._shared_params else copy.copy(self.true_params)
         factors = {k: np.array(v) if isinstance(v, np.ndarray) else v for k, v in self.factors.items()}
-        return {"true_params": copy.copy(self.true_params), "factors": factors}  # fresh objects every call
+        return {"true_params": params, "factors": factors}
 
     def apply(self, t: float, state: Any) -> tuple[Array, Array, dict[str, Any]]:
         return ZERO3, ZERO3, self.detail()

@@ -46,7 +46,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.disturbances.base import ZERO3, Array, is_scalar, set_fields
 from hexa_gym.disturbances.schedules import active_window, check_window
@@ -214,21 +214,60 @@ class MotorFaultModel:
         """``ValueError`` unless ``rotor`` is one of ``n_rotors`` rotors."""
         integer("rotor", self.rotor, 0, n_rotors - 1)
 
-    def begins(self, t: ArrayLike, active: Any, done: Any) -> Any:
-        """Whether the fault starts at ``t`` s (not active, not done yet, ``t >= start``)."""
-        return (
-            ~done & ~active & (np.asarray(t) >= self.start)
-            if not is_scalar(t)
-            else (not done and not active and t >= self.start)
-        )
+    def init(self, n: int | None = None) -> FaultState:
+        """The state of a fresh episode: no fault yet, for one vehicle (``n`` None) or ``n`` vehicles."""
+        if n is None:
+            return FaultState(math.nan, False)
+        return FaultState(np.full(n, np.nan), np.zeros(n, dtype=bool))
 
-    def ends(self, t: ArrayLike, active: Any) -> Any:
-        """Whether an active fault ends at ``t`` s (``t > start + duration``)."""
-        return (
-            active & (np.asarray(t) > self.start + self.duration)
-            if not is_scalar(t)
-            else (active and t > self.start + self.duration)
-        )
+    def reset(self, state: FaultState, ids: NDArray[np.intp]) -> None:
+        """Fresh episodes for the vehicles ``ids`` of a batched state."""
+        state.before[ids] = np.nan
+        state.done[ids] = False
+
+    def transition(self, state: FaultState, t: ArrayLike) -> tuple[Any, Any]:
+        """``(begin, end)`` at the control step starting at ``t`` s: the fault begins (not active, not done yet,
+        ``t >= start``) or ends (active and ``t > start + duration``); bools, or one per vehicle."""
+        if is_scalar(t):
+            active = state.before == state.before  # not NaN
+            return (not state.done and not active and t >= self.start), (active and t > self.start + self.duration)
+        t = np.asarray(t)
+        active = ~np.isnan(state.before)
+        return ~state.done & ~active & (t >= self.start), active & (t > self.start + self.duration)
+
+    def change(self, state: FaultState, effectiveness: ArrayLike, begin: Any, end: Any) -> Array:
+        """The new rotor effectiveness, (n_rotors,) or (n, n_rotors), where the fault ``begin``s or ``end``s: the
+        rotor's value is multiplied by ``1 - fraction`` (so faults stack), and the value found is put back at the
+        end. ``state`` records it."""
+        eff = np.array(effectiveness, dtype=float)
+        if is_scalar(state.before):
+            if begin:
+                state.before = float(eff[self.rotor])
+                eff[self.rotor] *= 1.0 - self.fraction
+            elif end:
+                eff[self.rotor] = state.before
+                state.before, state.done = math.nan, True
+            return eff
+        state.before[begin] = eff[begin, self.rotor]
+        eff[begin, self.rotor] *= 1.0 - self.fraction
+        eff[end, self.rotor] = state.before[end]
+        state.before[end] = np.nan
+        state.done |= end
+        return eff
+
+
+@dataclass
+class FaultState:
+    """A :class:`MotorFaultModel` episode: the rotor's effectiveness found when the fault began (NaN while it is
+    not on) and whether it has ended; a float and a bool for one vehicle, (n,) arrays for n."""
+
+    before: Any
+    done: Any
+
+    @property
+    def active(self) -> Any:
+        """True while the fault is on (a bool, or one per vehicle)."""
+        return self.before == self.before if is_scalar(self.before) else ~np.isnan(self.before)
 
 
 # --- parameter randomization and model mismatch -------------------------------------------------------------

@@ -64,31 +64,22 @@ class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
         self.model = MotorFaultModel(rotor, fraction, start, duration)
         self.model.check_rotors(len(np.asarray(self.base.rotor_effectiveness)))
         self.rotor, self.fraction = self.model.rotor, self.model.fraction
-        self._before: float | None = None
-        self._done = False
+        self.state = self.model.init()
 
     @property
     def active(self) -> bool:
         """True while the fault is on."""
-        return self._before is not None
+        return bool(self.state.active)
 
     def on_reset(self) -> dict[str, Any]:
         # env.reset restored the effectiveness given to the constructor.
-        self._before, self._done = None, False
+        self.state = self.model.init()
         return self.detail()
 
     def apply(self, t: float, state: State | None) -> tuple[Array, Array, dict[str, Any]]:
-        m = self.model
-        if m.begins(t, self.active, self._done):
-            eff = np.array(self.base.rotor_effectiveness, dtype=float)
-            self._before = float(eff[self.rotor])
-            eff[self.rotor] *= 1.0 - self.fraction
-            self.base.set_rotor_effectiveness(eff)
-        elif m.ends(t, self.active):
-            eff = np.array(self.base.rotor_effectiveness, dtype=float)
-            eff[self.rotor] = self._before
-            self.base.set_rotor_effectiveness(eff)
-            self._before, self._done = None, True
+        begin, end = self.model.transition(self.state, t)
+        if begin or end:
+            self.base.set_rotor_effectiveness(self.model.change(self.state, self.base.rotor_effectiveness, begin, end))
         return ZERO3, ZERO3, self.detail()
 
     def detail(self) -> dict[str, Any]:

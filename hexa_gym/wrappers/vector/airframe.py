@@ -203,34 +203,23 @@ class VectorMotorFault(VectorDisturbance):
         super().__init__(env, source)
         self.model.check_rotors(np.shape(self.base.rotor_effectiveness)[-1])
         self.rotor, self.fraction = self.model.rotor, self.model.fraction
-        n = len(self.pending)
-        self._before = np.full(n, np.nan)  # NaN: fault not active
-        self._done = np.zeros(n, dtype=bool)
+        self.state = self.model.init(len(self.pending))
 
     @property
     def active(self) -> NDArray[np.bool_]:
         """(N,) True where the fault is on."""
-        return ~np.isnan(self._before)
+        return self.state.active
 
     def on_reset(self, ids: NDArray[np.intp]) -> None:
-        self._before[ids] = np.nan
-        self._done[ids] = False
+        self.model.reset(self.state, ids)
 
     def apply(self) -> None:
-        t = np.asarray(self.base.sim_time, dtype=float)
-        active = self.active
-        begin, end = self.model.begins(t, active, self._done), self.model.ends(t, active)
+        begin, end = self.model.transition(self.state, np.asarray(self.base.sim_time, dtype=float))
         if begin.any() or end.any():
-            eff = np.array(self.base.rotor_effectiveness, dtype=float)
-            self._before[begin] = eff[begin, self.rotor]
-            eff[begin, self.rotor] *= 1.0 - self.fraction
-            eff[end, self.rotor] = self._before[end]
-            self._before[end] = np.nan
-            self._done |= end
-            self.base.set_rotor_effectiveness(eff)
+            self.base.set_rotor_effectiveness(self.model.change(self.state, self.base.rotor_effectiveness, begin, end))
 
     def detail(self) -> dict[str, Any]:
-        n = len(self._done)
+        n = len(self.pending)
         return {
             "active": self.active,
             "rotor": np.full(n, self.rotor),

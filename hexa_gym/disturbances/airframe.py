@@ -235,10 +235,13 @@ class MotorFaultModel:
         active = ~np.isnan(state.before)
         return ~state.done & ~active & (t >= self.start), active & (t > self.start + self.duration)
 
-    def change(self, state: FaultState, effectiveness: ArrayLike, begin: Any, end: Any) -> Array:
+    def change(
+        self, state: FaultState, effectiveness: ArrayLike, begin: Any, end: Any, rotor: Any = None, fraction: Any = None
+    ) -> Array:
         """The new rotor effectiveness, (n_rotors,) or (n, n_rotors), where the fault ``begin``s or ``end``s: the
         rotor's value is multiplied by ``1 - fraction`` (so faults stack), and the value found is put back at the
-        end. ``state`` records it."""
+        end. ``state`` records it. A batch may give each vehicle its own ``rotor`` and ``fraction`` ((n,) arrays,
+        checked by the caller); by default every vehicle has the model's."""
         eff = np.array(effectiveness, dtype=float)
         if is_scalar(state.before):
             if begin:
@@ -248,9 +251,12 @@ class MotorFaultModel:
                 eff[self.rotor] = state.before
                 state.before, state.done = math.nan, True
             return eff
-        state.before[begin] = eff[begin, self.rotor]
-        eff[begin, self.rotor] *= 1.0 - self.fraction
-        eff[end, self.rotor] = state.before[end]
+        rows = np.arange(len(eff))
+        rotor = np.broadcast_to(self.rotor if rotor is None else rotor, rows.shape)
+        fraction = np.broadcast_to(self.fraction if fraction is None else fraction, rows.shape)
+        state.before[begin] = eff[rows[begin], rotor[begin]]
+        eff[rows[begin], rotor[begin]] *= 1.0 - fraction[begin]
+        eff[rows[end], rotor[end]] = state.before[end]
         state.before[end] = np.nan
         state.done |= end
         return eff

@@ -13,6 +13,10 @@ version of the same case for tests by one rule, applied to every time in it:
   :meth:`PaperFlight.scaled <hexa_gym.evaluation.flight.PaperFlight.scaled>`, whose lemniscate also
   shrinks by ``time_scale ** 2`` so that its peak acceleration stays what the airframe can fly.
 
+A scenario runs on either engine: :meth:`Scenario.wrap` stacks its wrappers on a single env,
+:meth:`Scenario.wrap_vector` their batched twins (:func:`vector_twin`, :mod:`hexa_gym.wrappers.vector`) on a
+vector env, with the same arguments.
+
 What does not scale: the airframe, the motors and the controllers keep their time constants, and
 sensors their rates and delays. A short version is therefore a faster flight, not a similar one; it
 exercises the same code, wrappers and metrics in a fraction of the time. :data:`QUICK_TIME_SCALE` is
@@ -83,6 +87,11 @@ class WrapperSpec:
         args = ", ".join(f"{k}={_fmt(v)}" for k, v in self.kwargs.items())
         return f"{self.name}({args})"
 
+    @property
+    def vector_factory(self) -> Callable[..., Any]:
+        """The batched twin of :attr:`factory` (:func:`vector_twin`; ``ValueError`` if it has none)."""
+        return vector_twin(self.factory)
+
     def scaled(self, time_scale: float) -> WrapperSpec:
         """The same wrapper with every :data:`TIME_ARGUMENTS` argument (given, or its default) times ``time_scale``."""
         k = check_time_scale(time_scale)
@@ -99,6 +108,44 @@ class WrapperSpec:
             elif name in params and isinstance(params[name].default, (int, float)):
                 kwargs[name] = _times(params[name].default, k)
         return WrapperSpec(self.factory, kwargs)
+
+
+def vector_twin(factory: Callable[..., Any]) -> Callable[..., Any]:
+    """The batched twin in :mod:`hexa_gym.wrappers.vector` of the single-env wrapper ``factory`` (same arguments).
+
+    A factory with a ``vector_twin`` attribute (a user's wrapper) names its own twin. ``ValueError`` naming the
+    wrapper and the ones that have twins otherwise.
+    """
+    own = getattr(factory, "vector_twin", None)
+    if own is not None:
+        return own
+    twins = _vector_twins()
+    if factory in twins:
+        return twins[factory]
+    name = getattr(factory, "__name__", repr(factory))
+    raise ValueError(
+        f"wrapper {name} has no vector twin, so it cannot run on the vector engine; wrappers with one: "
+        f"{', '.join(sorted(f.__name__ for f in twins))} (or give the factory a vector_twin attribute)"
+    )
+
+
+def _vector_twins() -> dict[Any, Callable[..., Any]]:
+    from hexa_gym import wrappers as single
+    from hexa_gym.wrappers import vector
+
+    return {
+        single.DrydenWind: vector.VectorDrydenWind,
+        single.ModelMismatch: vector.VectorModelMismatch,
+        single.MotorFault: vector.VectorMotorFault,
+        single.ParameterRandomization: vector.VectorParameterRandomization,
+        single.Payload: vector.VectorPayload,
+        single.PayloadMass: vector.VectorPayloadMass,
+        single.RandomWindAndPayload: vector.VectorRandomWindAndPayload,
+        single.SensorNoise: vector.VectorSensorNoise,
+        single.WindBlow: vector.VectorWindBlow,
+        single.WindShear: vector.VectorWindShear,
+        single.WrenchSchedule: vector.VectorWrenchSchedule,
+    }
 
 
 def scale_task(task: Trajectory, time_scale: float) -> Trajectory:
@@ -185,6 +232,26 @@ class Scenario:
         for spec in self.wrappers:
             env = spec.factory(env, **spec.kwargs)
         return env
+
+    def wrap_vector(self, env: Any) -> Any:
+        """Apply the batched twins of :attr:`wrappers` to the vector env ``env`` (innermost first), on every vehicle.
+
+        ``ValueError`` naming the scenario and the wrapper if one has no twin (:func:`vector_twin`).
+        """
+        factories = self.vector_factories()
+        for factory, spec in zip(factories, self.wrappers):
+            env = factory(env, **spec.kwargs)
+        return env
+
+    def vector_factories(self) -> list[Callable[..., Any]]:
+        """The batched twin of each wrapper; ``ValueError`` naming the scenario and the wrapper if one has none."""
+        out = []
+        for spec in self.wrappers:
+            try:
+                out.append(spec.vector_factory)
+            except ValueError as exc:
+                raise ValueError(f"scenario {self.name!r} cannot run on the vector engine: {exc}") from None
+        return out
 
     def scaled(self, time_scale: float) -> Scenario:
         """The same case with every time multiplied by ``time_scale`` in [MIN_TIME_SCALE, 1] (the module docstring's rule)."""

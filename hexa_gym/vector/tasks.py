@@ -1,18 +1,27 @@
-"""Per-vehicle tasks for the vector engine: every vehicle flies its own reference, drawn at its reset.
+"""Per-vehicle tasks for the vector engine: every vehicle flies its own reference, drawn at its reset or fixed.
 
 :class:`PerVehicleTaskVectorEnv` is :class:`~hexa_gym.vector.TiltedHexarotorVectorEnv` with its public
 ``task_sampler`` hook made the required second argument (``PerVehicleTaskVectorEnv(N, sampler)`` is
 ``TiltedHexarotorVectorEnv(N, task_sampler=sampler)``); see :mod:`hexa_gym.task.episodes` for the rules.
+
+:class:`FixedTaskVectorEnv` gives vehicle ``i`` the ``i``-th of a list of tasks and starts at each of its resets
+(a sweep of different cases in one batch: :mod:`hexa_gym.evaluation.vector_sweep`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
-from hexa_gym.task.episodes import TaskSampler
-from hexa_gym.vector.env import TiltedHexarotorVectorEnv
+import numpy as np
 
-__all__ = ["PerVehicleTaskVectorEnv", "TaskSampler"]
+from hexa_gym.task import initial_state as start
+from hexa_gym.task.episodes import TaskSampler
+from hexa_gym.task.trajectories import Trajectory
+from hexa_gym.validation import reference_vector
+from hexa_gym.vector.env import Array, TiltedHexarotorVectorEnv
+
+__all__ = ["FixedTaskVectorEnv", "PerVehicleTaskVectorEnv", "TaskSampler"]
 
 
 class PerVehicleTaskVectorEnv(TiltedHexarotorVectorEnv):
@@ -44,3 +53,72 @@ class PerVehicleTaskVectorEnv(TiltedHexarotorVectorEnv):
         """The task sampler (the env's ``task_sampler``)."""
         assert self.task_sampler is not None
         return self.task_sampler
+
+
+class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
+    """N vehicles, vehicle ``i`` flying ``tasks[i]`` from ``initial_states[i]`` at every one of its resets.
+
+    Parameters
+    ----------
+    tasks:
+        One :class:`~hexa_gym.task.trajectories.Trajectory` per vehicle (the same object may serve several).
+    initial_states:
+        One ``initial_state`` spec of the single env per vehicle (``"air"``, ``"ground"`` or a dict), or one
+        spec for all (default ``"ground"``).
+    duration:
+        Episode length in s, the same for every vehicle (a vehicle whose case is shorter is simply not
+        read past its own end).
+    **kwargs:
+        Those of :class:`TiltedHexarotorVectorEnv` except ``num_envs``, ``task``, ``initial_state`` and
+        ``task_sampler``.
+
+    Each task and start gets the single env's checks (:func:`hexa_gym.task.initial_state.check_episode`: a
+    finite reference at t = 0, a start above the ground and inside ``bounds``), so a case that the single
+    env rejects is rejected here, naming the vehicle. Vehicles that share a task object (and their time)
+    share one ``sample`` per step.
+    """
+
+    def __init__(
+        self,
+        tasks: Sequence[Trajectory],
+        initial_states: str | dict[str, Any] | Sequence[str | dict[str, Any]] = "ground",
+        duration: float = 10.0,
+        **kwargs: Any,
+    ) -> None:
+        for key in ("num_envs", "task", "initial_state", "task_sampler"):
+            if key in kwargs:
+                raise ValueError(f"FixedTaskVectorEnv takes each vehicle's task from tasks; do not pass {key}")
+        if isinstance(tasks, str) or not isinstance(tasks, Sequence) or len(tasks) == 0:
+            raise TypeError(f"tasks must be a non-empty sequence of trajectories, got {type(tasks).__name__}")
+        n = len(tasks)
+        if isinstance(initial_states, str | dict):
+            initial_states = [initial_states] * n
+        if isinstance(initial_states, str) or not isinstance(initial_states, Sequence) or len(initial_states) != n:
+            raise ValueError(
+                f"initial_states must be one spec or a sequence of {n} (one per task), got {initial_states!r:.200}"
+            )
+        self._fixed = list(zip(tasks, initial_states))
+        super().__init__(n, duration=duration, task_sampler=self._vehicle_task, **kwargs)
+        for i, (task, spec) in enumerate(self._fixed):
+            try:
+                start.check_episode(task, duration, spec, self.params, self._bounds_l)
+            except (TypeError, ValueError) as exc:
+                raise type(exc)(f"vehicle {i}: {exc}") from None
+
+    def _vehicle_task(self, rng: np.random.Generator) -> tuple[Trajectory, str | dict[str, Any]]:
+        """The task sampler: the env calls it with vehicle ``i``'s own generator ``np_randoms[i]``."""
+        i = next(i for i, g in enumerate(self.np_randoms) if g is rng)
+        return self._fixed[i]
+
+    def _reference(self) -> Array:
+        """Each vehicle's reference (N, 18) at its own time: one ``sample`` per distinct (task, step)."""
+        steps = self._state.steps
+        t = steps * self.control_dt
+        shared: dict[tuple[int, int], Array] = {}
+        for i in np.flatnonzero(t <= self._const_after_s + self.control_dt).tolist():
+            key = (id(self.tasks[i]), int(steps[i]))
+            row = shared.get(key)
+            if row is None:
+                row = shared[key] = reference_vector(self.tasks[i].sample(float(t[i])), float(t[i]))
+            self._refs[i] = row
+        return self._refs

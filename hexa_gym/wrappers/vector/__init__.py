@@ -25,6 +25,7 @@ from hexa_gym.wrappers.vector.dryden import VectorDrydenWind
 from hexa_gym.wrappers.vector.random_wind import VectorRandomWindAndPayload
 from hexa_gym.wrappers.vector.schedules import VectorPayload, VectorWindBlow, VectorWindShear, VectorWrenchSchedule
 from hexa_gym.wrappers.vector.sensing import VectorSensorNoise
+from hexa_gym.wrappers.vector.subset import VectorSubset
 
 __all__ = [
     "VectorDisturbance",
@@ -37,6 +38,7 @@ __all__ = [
     "VectorPayloadMass",
     "VectorRandomWindAndPayload",
     "VectorSensorNoise",
+    "VectorSubset",
     "VectorWindBlow",
     "VectorWindShear",
     "VectorWrenchSchedule",

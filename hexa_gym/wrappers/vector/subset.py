@@ -70,6 +70,7 @@ class _SubsetView(VectorEnv):
         self._env, self._ids, self._source = env, ids, source
         self._base = find_protocol(env, ("num_envs", "just_reset"), "VectorSubset")
         self._n_all = int(self._base.num_envs)
+        self._layers: dict[str, Any] = {}
         self.num_envs = len(ids)
         self.single_observation_space = env.single_observation_space
         self.single_action_space = env.single_action_space
@@ -86,7 +87,11 @@ class _SubsetView(VectorEnv):
         )
 
     def _layer(self, member: str) -> Any:
-        return find_protocol(self._env, (member,), "VectorSubset")
+        """The first layer of the env below with ``member`` (looked up once)."""
+        layer = self._layers.get(member)
+        if layer is None:
+            layer = self._layers[member] = find_protocol(self._env, (member,), "VectorSubset")
+        return layer
 
     def step(self, actions: Any) -> Any:
         raise RuntimeError("a VectorSubset view is not stepped itself: step the VectorSubset wrapper")

@@ -235,7 +235,9 @@ def write_report(
     figures: list[Path],
     meta: dict[str, Any],
 ) -> Path:
-    """``report.md`` (see the module docstring). ``meta``: command, time_scale, wall_s, skipped, descriptions."""
+    """``report.md`` (see the module docstring). ``meta``: command, time_scale, wall_s, skipped, descriptions, and
+    ``engine_table`` (rows of :func:`hexa_gym.evaluation.vector_sweep.engine_table`: a run on the vector engine
+    adds the "Engines" section, :func:`engines_section`)."""
     time_scale = float(meta.get("time_scale", 1.0))
     shortened = f" (time scale {time_scale:g}: every time x {time_scale:g}, not the paper figures)"
     lines = ["# hexa_gym: the paper's case studies and the comparison", "",
@@ -270,6 +272,8 @@ def write_report(
               "RMS of |m x3_hat - (f_ext - m g e3)| (N), which also contains model error in the mismatch cases.",
               "", "## Gains and rates each result used", ""]  # fmt: skip
     lines += gains_section(runs, policies, meta.get("descriptions", {}))
+    if meta.get("engine_table"):
+        lines += ["", *engines_section(meta["engine_table"])]
     lines += ["", "## Scenarios", ""]
     for s in scenarios:
         d = get_scenario(s, time_scale).describe()
@@ -293,6 +297,34 @@ def write_report(
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def engines_section(rows: list[dict[str, Any]]) -> list[str]:
+    """The "Engines" section of ``report.md``: per scenario, the vector engine's runs against the same runs of a
+    PyBullet sweep (``rows`` of :func:`hexa_gym.evaluation.vector_sweep.engine_table`), naming that sweep."""
+    lines = ["## Engines: vector against PyBullet", ""]
+    if not rows:
+        return lines + ["No run of this sweep is in the PyBullet reference, so nothing was compared.", ""]
+    ref = rows[0].get("reference", {})
+    commit = ref.get("commit")
+    where = f"`{ref.get('path', '?')}`" + (
+        f" (commit {commit}{', dirty tree' if ref.get('dirty') else ''})" if commit else " (its commit not recorded)"
+    )
+    lines += [f"The same runs (scenario, policy, seed) on both engines; the PyBullet runs are those of {where}. "
+              "Every case takes off from the ground, where the engines differ by design: PyBullet resolves the "
+              "contact with its solver, the vector engine puts a body that reaches the ground at rest on it "
+              "(docs/environment.md). Once airborne the two integrate the same model, so the differences below are "
+              "that take-off's trace (and, for a stale reference, the code changes since it).", "",
+              "| scenario | runs | max abs diff, RMS position error (cm) | max abs diff, other key metric | "
+              "largest RMS diff (policy/seed) | crash agreement |",
+              "|---|---|---|---|---|---|"]  # fmt: skip
+    for r in rows:
+        metric = r.get("other_metric")
+        unit = METRIC_UNITS.get(metric, "") if metric else ""
+        other = f"{r['max_other_diff']:.3g} {unit} ({metric})" if metric else "0"
+        lines.append(f"| {r['scenario']} | {r['runs']} | {100.0 * r['max_rms_diff_m']:.3g} | {other} | "
+                     f"{r.get('worst') or '-'} | {r['crash_agree']}/{r['runs']} |")  # fmt: skip
+    return lines + [""]
 
 
 def write_readme_table(

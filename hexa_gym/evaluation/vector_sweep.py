@@ -26,7 +26,7 @@ work unchanged. How:
   per vehicle from the batched policy.
 
 The two engines differ only where the documentation says (ground contact: PyBullet's solver against the
-vector engine's rest rule, docs/vector.md); every case here takes off from the ground, so the metrics agree
+vector engine's rest rule, docs/environment.md); every case here takes off from the ground, so the metrics agree
 to the size of that difference, which :func:`engine_table` measures against a PyBullet sweep.
 
 ``seconds`` of a run is its batch's wall time shared by control steps (a batch flies its runs together).

@@ -192,3 +192,19 @@ def test_engine_table_compares_the_same_runs_per_scenario(tmp_path):
     assert "commit abc1234" in text and "| a | 2 | 0.1 |" in text and "| b | 1 | 0 |" in text and "0/1" in text
     with pytest.raises(FileNotFoundError, match="no PyBullet reference sweep"):
         vector_sweep.engine_table(vector, tmp_path / "missing")
+
+
+def test_ctrl_c_stops_the_batch_and_propagates(tmp_path):
+    """A KeyboardInterrupt inside the batch (here from the progress callback, at the first block of steps)
+    stops the sweep at once: it propagates, nothing is returned or written."""
+    calls: list[float] = []
+
+    def interrupt(cost_done: float) -> None:
+        calls.append(cost_done)
+        raise KeyboardInterrupt
+
+    job = Job("paper_smc_comparison", "pd", 0, 0.15, str(tmp_path / "logs"))
+    with pytest.raises(KeyboardInterrupt):
+        vector_sweep.run_jobs([job], progress=interrupt)
+    assert calls == [float(vector_sweep.CHUNK_STEPS)]
+    assert not (tmp_path / "logs").exists()

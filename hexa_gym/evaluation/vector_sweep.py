@@ -182,6 +182,31 @@ def _build(group: _Group, control_hz: int) -> None:
             env.close()
 
 
+def merge_groups(groups: list[_Group]) -> list[_Group]:
+    """``groups`` with those of one policy whose built policies describe themselves alike merged into one.
+
+    Alike: the same class and the same :func:`~hexa_gym.evaluation.policies.describe_policy` (rate, gains,
+    observer settings and the time it switches on, sensing tuning), where that description says more than the
+    class; policies called per vehicle are never merged. PD is the same whatever the sensing, so its vehicles
+    share one batched policy; the ADRCs tuned for two sensors do not.
+    """
+    merged: list[_Group] = []
+    for g in groups:
+        said = g.config.get("policy", {})
+        twin = None
+        if len(said) > 1 and not isinstance(g.policy, PerVehiclePolicy):
+            twin = next(
+                (m for m in merged if m.policy_name == g.policy_name and type(m.policy) is type(g.policy)
+                 and m.config.get("policy") == said),
+                None,
+            )  # fmt: skip
+        if twin is None:
+            merged.append(g)
+        else:
+            twin.vehicles = twin.vehicles + g.vehicles
+    return merged
+
+
 # ---------------------------------------------------------------------------------------------- per-vehicle reads
 def _estimates(policy: Any, n: int) -> np.ndarray | None:
     """Each vehicle's total-disturbance estimate (n, 6) (m/s^2, rad/s^2) after the last ``predict``, or None."""
@@ -423,7 +448,7 @@ def run_jobs(
         groups = plan_groups(batch)
         for g in groups:
             _build(g, control_hz)
-        flying = [g for g in groups if g.error is None]
+        flying = merge_groups([g for g in groups if g.error is None])
         for g in groups:
             if g.error is not None:
                 for i in g.vehicles:

@@ -424,51 +424,155 @@ def check_jobs(jobs: list[Job]) -> None:
             job.scenario_spec.vector_factories()
 
 
+def run_batch(
+    batch: list[Job], control_hz: int, progress: Callable[[float], None] | None = None, done_before: float = 0.0
+) -> list[tuple[dict[str, Any], RunLog, float]]:
+    """Fly ``batch`` (jobs whose policies run at ``control_hz``) as one batch of vehicles; ``(entry, log, seconds)``
+    per job, in its order. ``progress(done_before + cost flown)`` is called after every block of steps."""
+    t0 = time.perf_counter()
+    results: dict[int, tuple[dict[str, Any], RunLog, float]] = {}
+    groups = plan_groups(batch)
+    for g in groups:
+        _build(g, control_hz)
+    flying = merge_groups([g for g in groups if g.error is None])
+    for g in groups:
+        if g.error is not None:
+            for i in g.vehicles:
+                log = _error_log(g.error)
+                results[i] = (_entry(batch[i], log, g.config), log, 0.0)
+    ids = [i for g in flying for i in g.vehicles]
+    if ids:
+        local = {i: j for j, i in enumerate(ids)}
+        regrouped = [_regroup(g, local) for g in flying]
+        logs = _fly_batch([batch[i] for i in ids], regrouped, control_hz, progress, done_before)
+        wall = time.perf_counter() - t0
+        costs = np.array([batch[i].cost() for i in ids], dtype=float)
+        share = wall * costs / costs.sum()
+        config = {i: g.config for g in flying for i in g.vehicles}
+        for j, i in enumerate(ids):
+            log, _ = logs[j]
+            results[i] = (_entry(batch[i], log, config[i]), log, float(share[j]))
+    return [results[i] for i in range(len(batch))]
+
+
+def _portable(jobs: list[Job]) -> bool:
+    """Whether a fresh process knows every job's scenario and policy by name (built in, or an entry point):
+    only then may the batches run in worker processes."""
+    from hexa_gym.evaluation.scenarios import SCENARIO_NAMES
+
+    return all(
+        job.scenario in SCENARIO_NAMES
+        and getattr(POLICIES[job.policy].factory, "__module__", "").startswith("hexa_gym.")
+        for job in jobs
+    )
+
+
+_PROGRESS_QUEUE: Any = None
+"""A worker process's queue back to the parent: ``(batch index, cost flown)``."""
+
+
+def _worker_init(parent_pid: int, queue: Any) -> None:
+    from hexa_gym.evaluation.workers import worker_init
+
+    global _PROGRESS_QUEUE
+    worker_init(parent_pid)
+    _PROGRESS_QUEUE = queue
+
+
+def _worker_batch(k: int, batch: list[Job], control_hz: int) -> list[tuple[dict[str, Any], RunLog, float]]:
+    def report(cost: float) -> None:
+        _PROGRESS_QUEUE.put((k, cost))
+
+    return run_batch(batch, control_hz, report)
+
+
+def _run_parallel(
+    batches: list[tuple[list[int], int]], jobs: list[Job], lanes: int, progress: Callable[[float], None] | None
+) -> dict[int, tuple[dict[str, Any], RunLog, float]]:
+    """The batches on ``lanes`` spawned processes (Ctrl-C or an error here terminates them at once)."""
+    import multiprocessing as mp
+    import os
+    import queue as queue_module
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    from hexa_gym.evaluation.workers import stop_pool
+
+    ctx = mp.get_context("spawn")
+    channel = ctx.Queue()
+    ex = ProcessPoolExecutor(lanes, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(), channel))
+    results: dict[int, tuple[dict[str, Any], RunLog, float]] = {}
+    flown = [0.0] * len(batches)
+    reported = 0.0
+    try:
+        futures = {
+            ex.submit(_worker_batch, k, [jobs[i] for i in members], hz): k for k, (members, hz) in enumerate(batches)
+        }
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+            while True:
+                try:
+                    k, cost = channel.get_nowait()
+                except queue_module.Empty:
+                    break
+                flown[k] = max(flown[k], cost)
+            for fut in done:
+                k = futures[fut]
+                members = batches[k][0]
+                try:
+                    outcomes = fut.result()
+                except BrokenProcessPool as exc:  # the worker died: its runs are error runs, the sweep goes on
+                    logs = [_error_log(f"{type(exc).__name__}: {exc}") for _ in members]
+                    outcomes = [(_entry(jobs[i], log, {}), log, float("nan")) for i, log in zip(members, logs)]
+                for i, outcome in zip(members, outcomes):
+                    results[i] = outcome
+                flown[k] = sum(jobs[i].cost() for i in members)
+            if progress is not None and sum(flown) > reported:
+                reported = sum(flown)
+                progress(reported)
+    except BaseException:
+        stop_pool(ex)
+        raise
+    ex.shutdown(wait=True)
+    return results
+
+
 def run_jobs(
-    jobs: list[Job], progress: Callable[[float], None] | None = None
+    jobs: list[Job], progress: Callable[[float], None] | None = None, *, workers: int | None = None
 ) -> list[tuple[dict[str, Any], RunLog, float]]:
     """Run the jobs on the vector engine; return, in the order of ``jobs``, ``(entry, log, seconds)`` as
     :func:`hexa_gym.evaluation.runner._timed` returns them for the PyBullet engine.
 
-    The jobs of all policies at one control rate fly as one batch (the module doc). ``progress(cost_done)`` is
-    called as the batches go, with the cost (:meth:`Job.cost` units: control steps, cumulative) flown so far.
-    ``ValueError`` naming the scenario and the wrapper if a scenario's wrapper has no vector twin. Ctrl-C
-    (``KeyboardInterrupt``) stops it at once and propagates; nothing is written.
+    The jobs of all policies at one control rate fly as one batch (the module doc). With several batches, they
+    run on ``workers`` spawned processes (default: 2, or the CPU count if lower; 1: all here, one after the
+    other), provided a fresh process knows every scenario and policy by name (built in, or an entry point);
+    otherwise here. ``progress(cost_done)`` is called as the batches go, with the cost (:meth:`Job.cost` units:
+    control steps, cumulative) flown so far. ``ValueError`` naming the scenario and the wrapper if a scenario's
+    wrapper has no vector twin, before anything runs. Ctrl-C (``KeyboardInterrupt``) stops it at once (the
+    workers are terminated) and propagates; nothing is written.
     """
+    import os
+
     jobs = list(jobs)
     check_jobs(jobs)
     by_rate: dict[int, list[int]] = {}
     for k, job in enumerate(jobs):
         by_rate.setdefault(POLICIES[job.policy].control_hz, []).append(k)
-    results: dict[int, tuple[dict[str, Any], RunLog, float]] = {}
-    done = 0.0
-    for control_hz, members in sorted(by_rate.items(), key=lambda kv: -sum(jobs[k].cost() for k in kv[1])):
-        t0 = time.perf_counter()
-        batch = [jobs[k] for k in members]
-        groups = plan_groups(batch)
-        for g in groups:
-            _build(g, control_hz)
-        flying = merge_groups([g for g in groups if g.error is None])
-        for g in groups:
-            if g.error is not None:
-                for i in g.vehicles:
-                    log = _error_log(g.error)
-                    results[members[i]] = (_entry(batch[i], log, g.config), log, 0.0)
-        ids = [i for g in flying for i in g.vehicles]
-        if ids:
-            local = {i: j for j, i in enumerate(ids)}
-            regrouped = [_regroup(g, local) for g in flying]
-            logs = _fly_batch([batch[i] for i in ids], regrouped, control_hz, progress, done)
-            wall = time.perf_counter() - t0
-            costs = np.array([batch[i].cost() for i in ids], dtype=float)
-            share = wall * costs / costs.sum()
-            config = {i: g.config for g in flying for i in g.vehicles}
-            for j, i in enumerate(ids):
-                log, _ = logs[j]
-                results[members[i]] = (_entry(batch[i], log, config[i]), log, float(share[j]))
-        done += sum(job.cost() for job in batch)
-        if progress is not None:
-            progress(done)
+    batches = sorted(((m, hz) for hz, m in by_rate.items()), key=lambda b: -sum(jobs[k].cost() for k in b[0]))
+    lanes = min(2, os.cpu_count() or 1) if workers is None else int(workers)
+    lanes = min(lanes, len(batches))
+    if lanes > 1 and _portable(jobs):
+        results = _run_parallel(batches, jobs, lanes, progress)
+    else:
+        results = {}
+        done = 0.0
+        for members, control_hz in batches:
+            outcomes = run_batch([jobs[k] for k in members], control_hz, progress, done)
+            results.update(zip(members, outcomes))
+            done += sum(jobs[k].cost() for k in members)
+            if progress is not None:
+                progress(done)
     return [results[k] for k in range(len(jobs))]
 
 

@@ -192,6 +192,13 @@ def test_engine_table_compares_the_same_runs_per_scenario(tmp_path):
     assert "commit abc1234" in text and "| a | 2 | 0.1 |" in text and "| b | 1 | 0 |" in text and "0/1" in text
     with pytest.raises(FileNotFoundError, match="no PyBullet reference sweep"):
         vector_sweep.engine_table(vector, tmp_path / "missing")
+    (tmp_path / "summary.json").write_text(json.dumps({"runs": reference, "time_scale": 1.0}))
+    with pytest.raises(ValueError, match="time scale 1, these runs at 0.2"):
+        vector_sweep.engine_table(vector, tmp_path, time_scale=0.2)
+    assert vector_sweep.default_reference(tmp_path) is None
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / "summary.json").write_text("{}")
+    assert vector_sweep.default_reference(tmp_path) == tmp_path / "results"
 
 
 def test_ctrl_c_stops_the_batch_and_propagates(tmp_path):

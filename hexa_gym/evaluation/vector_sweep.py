@@ -596,6 +596,16 @@ KEY_METRICS = (
 """The other metrics the engine table compares (beside the RMS position error), each as max |difference|."""
 
 
+DEFAULT_REFERENCE = Path("results")
+"""The PyBullet sweep the engine table compares with by default: the tracked ``results/`` of a checkout."""
+
+
+def default_reference(cwd: str | Path = ".") -> Path | None:
+    """:data:`DEFAULT_REFERENCE` under ``cwd`` if it holds a ``summary.json``, else None (no engine table)."""
+    path = Path(cwd) / DEFAULT_REFERENCE
+    return path if (path / "summary.json").is_file() else None
+
+
 def load_reference(reference_dir: str | Path) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """The runs of a PyBullet sweep's ``summary.json`` in ``reference_dir`` and what it says of itself
     (``commit``, ``dirty``, ``engine``, where recorded). ``FileNotFoundError`` naming the file if it is missing."""
@@ -625,8 +635,13 @@ def run_differences(vector_run: dict[str, Any], reference_run: dict[str, Any]) -
     return {k: _diff(mv[k], mr[k]) for k in mv if k in mr and k not in ("crashed", "crash_reason")}
 
 
-def engine_table(vector_entries: list[dict[str, Any]], reference_dir: str | Path) -> list[dict[str, Any]]:
+def engine_table(
+    vector_entries: list[dict[str, Any]], reference_dir: str | Path, time_scale: float | None = None
+) -> list[dict[str, Any]]:
     """One row per scenario comparing the vector engine's runs with the same runs of a PyBullet sweep.
+
+    ``time_scale``: that of the vector runs; a reference flown at another time scale (its ``summary.json``
+    says) is a ``ValueError`` naming both, since its runs are other flights.
 
     Runs are matched by (scenario, policy, seed); a run in only one of the two is not compared. Each row:
     ``scenario``, ``runs`` (compared), ``max_rms_diff_m`` (max |difference| of ``rms_position_error_m``),
@@ -635,6 +650,12 @@ def engine_table(vector_entries: list[dict[str, Any]], reference_dir: str | Path
     difference, ``policy/seed``) and ``reference`` (what :func:`load_reference` says of the reference sweep).
     """
     reference, meta = load_reference(reference_dir)
+    theirs = meta.get("time_scale")
+    if time_scale is not None and theirs is not None and not math.isclose(float(theirs), float(time_scale)):
+        raise ValueError(
+            f"the PyBullet reference {reference_dir} was flown at time scale {theirs:g}, these runs at "
+            f"{time_scale:g}: compare sweeps of one time scale"
+        )
     ref = {(r["scenario"], r["policy"], int(r["seed"])): r for r in reference}
     rows: dict[str, dict[str, Any]] = {}
     for run in vector_entries:

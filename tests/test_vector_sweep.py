@@ -215,3 +215,16 @@ def test_ctrl_c_stops_the_batch_and_propagates(tmp_path):
         vector_sweep.run_jobs([job], progress=interrupt)
     assert calls == [float(vector_sweep.CHUNK_STEPS)]
     assert not (tmp_path / "logs").exists()
+
+
+@pytest.mark.slow
+def test_batches_on_two_processes_give_what_one_gives(tmp_path):
+    """Two control rates are two batches; on two spawned processes they give the same runs as one after the other."""
+    jobs = [Job("paper_smc_comparison", p, 0, 0.05, str(tmp_path)) for p in ("pd", "adrc_paper_gains")]
+    ticks: list[float] = []
+    parallel = vector_sweep.run_jobs(jobs, progress=ticks.append, workers=2)
+    serial = vector_sweep.run_jobs(jobs, workers=1)
+    assert ticks[-1] == pytest.approx(sum(j.cost() for j in jobs))
+    for (e1, l1, _), (e2, l2, _) in zip(parallel, serial):
+        assert e1 == e2
+        assert_array_equal(l1.x1, l2.x1)

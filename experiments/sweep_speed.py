@@ -43,21 +43,31 @@ def _load() -> str:
         return "load average unknown"
 
 
+def _cpu_s() -> float:
+    """CPU seconds (user + system) of this process and of its finished child processes."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--time-scale", type=float, default=1.0, help="every time x K (default 1: full length)")
     p.add_argument("--policies", nargs="+", metavar="NAME", help="subset of the registered policies")
     p.add_argument("--reference", type=Path, metavar="DIR", help="a PyBullet sweep (summary.json) to compare with")
+    p.add_argument("--workers", type=int, help="processes for the batches (default: run_jobs' own, 2)")
     p.add_argument("--out", type=Path, metavar="DIR", help="write the vector entries to DIR/summary.json")
     args = p.parse_args(argv)
     jobs = default_jobs(args.time_scale, args.policies)
     print(f"[sweep_speed] {len(jobs)} runs on the vector engine; before: {_load()}", file=sys.stderr)
-    t0 = time.perf_counter()
-    outcomes = run_jobs(jobs)
-    wall = time.perf_counter() - t0
+    t0, c0 = time.perf_counter(), _cpu_s()
+    outcomes = run_jobs(jobs, workers=args.workers)
+    wall, cpu = time.perf_counter() - t0, _cpu_s() - c0
     entries = [entry for entry, _, _ in outcomes]
     errors = [e for e in entries if e.get("error")]
-    print(f"vector engine: {len(jobs)} runs in {wall:.1f} s ({_load()}); {len(errors)} error runs")
+    print(
+        f"vector engine: {len(jobs)} runs in {wall:.1f} s wall, {cpu:.1f} s CPU (this process and its workers; "
+        f"{_load()}); {len(errors)} error runs"
+    )
     for e in errors[:5]:
         print(f"  error: {e['scenario']}/{e['policy']}/{e['seed']}: {e['error']}")
     if args.out is not None:

@@ -213,7 +213,7 @@ def test_ctrl_c_stops_the_batch_and_propagates(tmp_path):
     job = Job("paper_smc_comparison", "pd", 0, 0.15, str(tmp_path / "logs"))
     with pytest.raises(KeyboardInterrupt):
         vector_sweep.run_jobs([job], progress=interrupt)
-    assert calls == [float(vector_sweep.CHUNK_STEPS)]
+    assert calls == [pytest.approx(job.cost() * vector_sweep.CHUNK_STEPS / 750)]
     assert not (tmp_path / "logs").exists()
 
 

@@ -315,6 +315,7 @@ def _fly_batch(jobs: list[Job], groups: list[_Group], control_hz: int, progress:
     scenarios = [job.scenario_spec for job in jobs]
     n = len(jobs)
     steps_of = np.array([episode_steps(s.duration_s, control_hz) for s in scenarios], dtype=float)
+    costs = np.array([job.cost() for job in jobs], dtype=float)
     env = FixedTaskVectorEnv(
         [s.task for s in scenarios],
         [s.initial_state for s in scenarios],
@@ -380,8 +381,8 @@ def _fly_batch(jobs: list[Job], groups: list[_Group], control_hz: int, progress:
                 elif error[i] > DIVERGENCE_M:
                     crash[i] = (float(t[i]), "divergence")
                 active[i] = False
-            if progress is not None and rec.k == 0:
-                progress(done_before + float(np.minimum(step, steps_of).sum()))
+            if progress is not None and rec.k == 0:  # each run's cost, in the share of its steps flown
+                progress(done_before + float(costs @ (np.minimum(step, steps_of) / steps_of)))
     except Exception as exc:  # the batch stops; its unfinished runs are recorded as errors, the sweep goes on
         failure = f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=4)}"
         unfinished = active.copy()
@@ -547,8 +548,8 @@ def run_jobs(
     The jobs of all policies at one control rate fly as one batch (the module doc). With several batches, they
     run on ``workers`` spawned processes (default: 2, or the CPU count if lower; 1: all here, one after the
     other), provided a fresh process knows every scenario and policy by name (built in, or an entry point);
-    otherwise here. ``progress(cost_done)`` is called as the batches go, with the cost (:meth:`Job.cost` units:
-    control steps, cumulative) flown so far. ``ValueError`` naming the scenario and the wrapper if a scenario's
+    otherwise here. ``progress(cost_done)`` is called as the batches go, with the cost (:meth:`Job.cost` units,
+    cumulative) flown so far: each run counts the share of its cost that its flown steps are of its steps. ``ValueError`` naming the scenario and the wrapper if a scenario's
     wrapper has no vector twin, before anything runs. Ctrl-C (``KeyboardInterrupt``) stops it at once (the
     workers are terminated) and propagates; nothing is written.
     """

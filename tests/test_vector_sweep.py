@@ -178,7 +178,9 @@ def _run(scenario, policy, seed, rms, crashed=False, sat=0.0):
 def test_engine_table_compares_the_same_runs_per_scenario(tmp_path):
     reference = [_run("a", "adrc", 0, 0.010), _run("a", "adrc", 1, 0.020), _run("b", "pd", 0, 0.5, crashed=True),
                  _run("only_in_reference", "pd", 0, 0.1)]  # fmt: skip
-    (tmp_path / "summary.json").write_text(json.dumps({"runs": reference, "commit": "abc1234", "dirty": False}))
+    (tmp_path / "summary.json").write_text(
+        json.dumps({"runs": reference, "git": {"commit": "abc1234", "dirty": False}})
+    )
     vector = [_run("a", "adrc", 0, 0.011), _run("a", "adrc", 1, 0.0203, sat=0.25), _run("b", "pd", 0, 0.5),
               _run("only_in_vector", "pd", 0, 0.1)]  # fmt: skip
     rows = {r["scenario"]: r for r in vector_sweep.engine_table(vector, tmp_path)}

@@ -609,12 +609,14 @@ def default_reference(cwd: str | Path = ".") -> Path | None:
 
 def load_reference(reference_dir: str | Path) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """The runs of a PyBullet sweep's ``summary.json`` in ``reference_dir`` and what it says of itself
-    (``commit``, ``dirty``, ``engine``, where recorded). ``FileNotFoundError`` naming the file if it is missing."""
+    (``commit`` and ``dirty`` from its ``git`` entry, ``engine``, ``time_scale``, where recorded). ``FileNotFoundError`` naming the file if it is missing."""
     path = Path(reference_dir) / "summary.json"
     if not path.is_file():
         raise FileNotFoundError(f"no PyBullet reference sweep at {reference_dir}: {path} not found")
     data = json.loads(path.read_text())
-    meta = {k: data[k] for k in ("commit", "dirty", "engine", "time_scale") if k in data}
+    git = data.get("git") if isinstance(data.get("git"), dict) else data  # {"git": {"commit", "dirty"}}, or flat
+    meta = {k: git[k] for k in ("commit", "dirty") if k in git}
+    meta.update({k: data[k] for k in ("engine", "time_scale") if k in data})
     meta["path"] = str(reference_dir)
     return list(data.get("runs", [])), meta
 

@@ -316,21 +316,25 @@ def _fly_batch(jobs: list[Job], groups: list[_Group], control_hz: int, progress:
     n = len(jobs)
     steps_of = np.array([episode_steps(s.duration_s, control_hz) for s in scenarios], dtype=float)
     costs = np.array([job.cost() for job in jobs], dtype=float)
-    env = FixedTaskVectorEnv(
-        [s.task for s in scenarios],
-        [s.initial_state for s in scenarios],
-        duration=max(s.duration_s for s in scenarios),
-        physics_hz=PHYSICS_HZ,
-        control_hz=control_hz,
-    )
-    tap = _truth_tap(env)
-    chain: Any = tap
-    for layer in plan_layers(scenarios):
+    try:  # a case that the engine or a wrapper rejects: every run of the batch is an error run, as on PyBullet
+        env = FixedTaskVectorEnv(
+            [s.task for s in scenarios],
+            [s.initial_state for s in scenarios],
+            duration=max(s.duration_s for s in scenarios),
+            physics_hz=PHYSICS_HZ,
+            control_hz=control_hz,
+        )
+        tap = _truth_tap(env)
+        chain: Any = tap
+        for layer in plan_layers(scenarios):
 
-        def make(view: Any, layer: _Layer = layer) -> Any:
-            return layer.factory(view, **layer.kwargs, source=layer.source)
+            def make(view: Any, layer: _Layer = layer) -> Any:
+                return layer.factory(view, **layer.kwargs, source=layer.source)
 
-        chain = VectorSubset(chain, make, layer.vehicles, report=False)
+            chain = VectorSubset(chain, make, layer.vehicles, report=False)
+    except Exception as exc:
+        failure = f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=4)}"
+        return [(_error_log(failure), failure) for _ in jobs]
     nominal = env.params
     omega_limit = float(nominal.omega_max) * (1.0 - 1e-6)
     rec = _Recorder(n)

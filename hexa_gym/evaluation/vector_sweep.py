@@ -208,15 +208,24 @@ def merge_groups(groups: list[_Group]) -> list[_Group]:
 
 
 # ---------------------------------------------------------------------------------------------- per-vehicle reads
-def _estimates(policy: Any, n: int) -> np.ndarray | None:
-    """Each vehicle's total-disturbance estimate (n, 6) (m/s^2, rad/s^2) after the last ``predict``, or None."""
+def _estimate_source(policy: Any) -> Any:
+    """What :func:`~hexa_gym.evaluation.runner._estimate_of` finds (the policy or its ``base`` with a
+    ``disturbance_estimate``), looked up on the class so that the property is not evaluated."""
+    for p in (policy, getattr(policy, "base", None)):
+        if p is not None and (hasattr(type(p), "disturbance_estimate") or "disturbance_estimate" in vars(p)):
+            return p
+    return None
+
+
+def _estimates(policy: Any, n: int, src: Any) -> np.ndarray | None:
+    """Each vehicle's total-disturbance estimate (n, 6) (m/s^2, rad/s^2) after the last ``predict``, or None;
+    ``src``: the policy's :func:`_estimate_source`."""
     if isinstance(policy, PerVehiclePolicy):
         rows = []
         for p in policy.policies:
-            src = _estimate_of(p)
-            rows.append(np.full(6, np.nan) if src is None else np.asarray(src.disturbance_estimate, dtype=float))
+            one = _estimate_of(p)
+            rows.append(np.full(6, np.nan) if one is None else np.asarray(one.disturbance_estimate, dtype=float))
         return np.stack(rows)
-    src = _estimate_of(policy)
     if src is None:
         return None
     batch = getattr(src, "_batch", None)  # a ClassicalPolicy's batch memory: its observer holds every vehicle
@@ -343,19 +352,19 @@ def _fly_batch(jobs: list[Job], groups: list[_Group], control_hz: int, progress:
     actions = np.zeros((n, nominal.n_rotors))
     estimate = np.full((n, 6), np.nan)
     policy_sat = np.zeros(n, dtype=bool)
-    members = [(g, np.array(g.vehicles)) for g in groups]
+    members = [(g, np.array(g.vehicles), _estimate_source(g.policy)) for g in groups]
     step = 0
     try:
         obs, info = chain.reset(seed=[int(job.seed) for job in jobs])
-        for g, _ in members:
+        for g, _, _ in members:
             if hasattr(g.policy, "reset"):
                 g.policy.reset()
         start = True
         while active.any():
-            for g, ids in members:
+            for g, ids, src in members:
                 a, _ = g.policy.predict(obs[ids], episode_start=start, deterministic=True)
                 actions[ids] = np.asarray(a, dtype=float).reshape(len(ids), -1)
-                est = _estimates(g.policy, len(ids))
+                est = _estimates(g.policy, len(ids), src)
                 estimate[ids] = np.nan if est is None else est
                 policy_sat[ids] = _policy_saturated(g.policy, len(ids))
             start = False

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -20,7 +21,7 @@ TINY = ["--quick", "--scenarios", "paper_smc_comparison", "--policies", "pd", "-
 
 @pytest.fixture
 def no_sweep(monkeypatch):
-    monkeypatch.setattr("hexa_gym.evaluation.cli.run_sweep", lambda *a, **k: pytest.fail("simulated"))
+    monkeypatch.setattr("hexa_gym.evaluation.comparison.run_sweep", lambda *a, **k: pytest.fail("simulated"))
 
 
 @pytest.mark.parametrize(
@@ -132,7 +133,7 @@ def test_interrupted_write_leaves_the_previous_output_untouched(tmp_path, monkey
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt  # Ctrl-C after summary.json and metrics.csv, before report.md
 
-    monkeypatch.setattr("hexa_gym.evaluation.cli.write_report", interrupted)
+    monkeypatch.setattr("hexa_gym.evaluation.comparison.write_report", interrupted)
     assert main([*TINY, "--seeds", "1", "--out", str(out)]) == 130  # Ctrl-C: exit status 130, nothing published
     after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert after == before  # still the first sweep, seed 0, whole
@@ -151,14 +152,16 @@ def test_complete_marker_is_written_last(tmp_path):
     assert ".partial" not in table and "out/report.md" in table
 
 
-def test_quick_without_out_keeps_results_untouched(tmp_path, monkeypatch, capsys):
+def test_without_out_a_sweep_writes_a_fresh_runs_folder_and_leaves_results_untouched(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "results").mkdir()
     (tmp_path / "results" / "summary.json").write_text('{"committed": true}')
     assert main(TINY) == 0
+    assert main(TINY) == 0  # a second sweep in the same second gets its own folder
     assert (tmp_path / "results" / "summary.json").read_text() == '{"committed": true}'
-    assert (tmp_path / "runs" / "quick" / COMPLETE).is_file()
-    assert "writing to runs/quick/" in capsys.readouterr().err
+    made = sorted((tmp_path / "runs").iterdir())
+    assert len(made) == 2 and all((d / COMPLETE).is_file() for d in made)
+    assert re.fullmatch(r"\d{8}-\d{6}(-\d+)?", made[0].name), made[0].name
 
 
 def test_a_lost_worker_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):

@@ -94,7 +94,7 @@ def test_unknown_names_list_the_valid_ones(argv, match, tmp_path, capsys):
 def test_out_that_is_a_file_fails_before_simulating(tmp_path, capsys, monkeypatch):
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    monkeypatch.setattr("hexa_gym.evaluation.cli.run_sweep", lambda *a, **k: pytest.fail("simulated"))
+    monkeypatch.setattr("hexa_gym.evaluation.comparison.run_sweep", lambda *a, **k: pytest.fail("simulated"))
     with pytest.raises(SystemExit):
         main(["--out", str(blocker / "results"), "--quick"])
     assert "not writable" in capsys.readouterr().err
@@ -194,7 +194,7 @@ def test_update_readme_replaces_only_the_marked_block(tmp_path):
 def test_readme_without_markers_fails_before_simulating(tmp_path, capsys, monkeypatch):
     readme = tmp_path / "README.md"
     readme.write_text("# nothing to replace\n")
-    monkeypatch.setattr("hexa_gym.evaluation.cli.run_sweep", lambda *a, **k: pytest.fail("simulated"))
+    monkeypatch.setattr("hexa_gym.evaluation.comparison.run_sweep", lambda *a, **k: pytest.fail("simulated"))
     with pytest.raises(SystemExit):
-        main(["--out", str(tmp_path / "out"), "--quick", "--readme", str(readme)])
+        main(["--out", str(tmp_path / "out"), "--publish", "--readme", str(readme)])
     assert "no results block" in capsys.readouterr().err

@@ -1,6 +1,6 @@
 """Hypothesis fuzz of the two command lines' flags, in-process (issue 23, item 5): every flag set either parses
 and reaches the sweep, or exits with status 2 naming a flag. No sweep is flown (compare.py stops at a missing
-``--readme`` file, the last check; robustness.py's sweep is replaced by a recorder)."""
+``--publish --readme`` file, the last check; robustness.py's sweep is replaced by a recorder)."""
 
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ def _run(main, argv: list[str]) -> tuple[int, str]:
 def test_compare_flags_exit_2_naming_a_flag(time_scale, workers, seeds) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         argv = ["--time-scale", time_scale, "--workers", workers, "--policies", "pd", "--out", f"{tmp}/o",
-                "--readme", f"{tmp}/missing.md"]  # fmt: skip
+                "--publish", "--readme", f"{tmp}/missing.md"]  # fmt: skip
         if seeds:
             argv += ["--seeds", *seeds]
         code, err = _run(compare_main, argv)

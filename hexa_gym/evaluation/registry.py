@@ -43,6 +43,20 @@ import numpy as np
 
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ
 
+__all__ = [
+    "ENTRY_POINT_GROUP",
+    "POLICIES",
+    "PerVehiclePolicy",
+    "PolicyRegistry",
+    "PolicySpec",
+    "PolicyUnavailable",
+    "UnknownPolicyError",
+    "check_available",
+    "get_policy",
+    "policy_names",
+    "register_policy",
+]
+
 ENTRY_POINT_GROUP = "hexa_gym.policies"
 """The entry-point group whose hooks register policies: ``name = "package.module:register"``."""
 

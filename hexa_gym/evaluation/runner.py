@@ -13,12 +13,22 @@ in the calling process, so a run on a remote Ray node writes nothing there. The 
 
 The truth is read from a tap wrapped directly around the env, so sensor-noise wrappers change what
 the policy sees but not what is scored.
+
+Two engines run a sweep (:data:`ENGINES`): ``"pybullet"`` (the reference, one env per run, in processes or on
+Ray) and ``"vector"`` (:mod:`hexa_gym.evaluation.vector_sweep`: the runs of a policy as one batch of vehicles,
+in this process). Policies and scenarios registered in this process (plug-ins) travel with each run to the
+worker processes, so they need to be importable there: a factory defined in a module, not a lambda or a
+notebook cell (with ``workers=1`` anything works). The progress bar counts runs weighted by their
+:meth:`Job.cost`, so its time estimate holds from the first finished run.
 """
 
 from __future__ import annotations
 
+import pickle
+import subprocess
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -29,11 +39,15 @@ import numpy as np
 
 from hexa_gym.evaluation.metrics import RunLog, clean_for_json, compute_metrics
 from hexa_gym.evaluation.policies import PHYSICS_HZ, describe_policy
-from hexa_gym.evaluation.registry import POLICIES
+from hexa_gym.evaluation.registry import POLICIES, get_policy
 from hexa_gym.evaluation.scenario import Scenario, check_time_scale
-from hexa_gym.evaluation.scenarios import get_scenario
+from hexa_gym.evaluation.scenarios import SCENARIO_NAMES, get_scenario, register_scenario
 from hexa_gym.evaluation.workers import process_map
 from hexa_gym.task.observation import POSITION, REF_POSE, REF_VEL, X1, X2
+
+ProgressCallback = Callable[[float], None]
+"""What the vector engine calls as it goes: ``progress(done_cost)``, the cost (:meth:`Job.cost` units,
+cumulative) of the runs done so far."""
 
 DIVERGENCE_M = 5.0
 """A run whose position error exceeds this (m) is stopped and recorded as diverged."""
@@ -44,6 +58,9 @@ class Job:
     """One run: ``scenario`` x ``policy`` x ``seed``, with the scenario's times multiplied by ``time_scale``.
 
     ``time_scale`` is a number in [MIN_TIME_SCALE, 1] (1: the full-length case; :meth:`Scenario.scaled`).
+    ``scenario`` and ``policy`` must be registered names: an unknown one is a ``ValueError`` listing the
+    registered ones (:func:`~hexa_gym.evaluation.scenarios.get_scenario`,
+    :func:`~hexa_gym.evaluation.registry.get_policy`).
     """
 
     scenario: str
@@ -54,6 +71,8 @@ class Job:
 
     def __post_init__(self) -> None:
         check_time_scale(self.time_scale)
+        get_scenario(self.scenario)
+        get_policy(self.policy)
 
     @property
     def scenario_spec(self) -> Scenario:
@@ -65,7 +84,8 @@ class Job:
         return f"{self.scenario}__{self.policy}__seed{self.seed}"
 
     def cost(self) -> float:
-        """Rough relative wall time (simulated s x control rate), to start long runs first."""
+        """Rough relative wall time (simulated s x control rate: control steps), to start long runs first and
+        to weight the progress bar."""
         return self.scenario_spec.duration_s * POLICIES[self.policy].control_hz
 
 
@@ -190,12 +210,14 @@ def _stack(cols: dict[str, list[Any]]) -> dict[str, np.ndarray]:
 
 
 def execute(job: Job) -> tuple[dict[str, Any], RunLog]:
-    """Run one job and return its summary entry and its log; writes nothing and never raises."""
-    scenario = job.scenario_spec
-    spec = POLICIES[job.policy]
-    config: dict[str, Any] = {"control_hz": spec.control_hz, "physics_hz": PHYSICS_HZ}
+    """Run one job and return its summary entry and its log; writes nothing and never raises (a name that is
+    not registered in this process, such as a plug-in missing in a worker, is recorded as an error run)."""
+    config: dict[str, Any] = {"physics_hz": PHYSICS_HZ}
     env = None
     try:
+        spec = POLICIES[job.policy]
+        config["control_hz"] = spec.control_hz
+        scenario = job.scenario_spec
         env, tap = make_env(scenario, spec.control_hz)
         policy = spec.build(env, scenario.observer_on_after_s)
         config["policy"] = describe_policy(policy)
@@ -214,14 +236,17 @@ def _error_log(error: str) -> RunLog:
 
 
 def _entry(job: Job, log: RunLog, config: dict[str, Any]) -> dict[str, Any]:
-    scenario = job.scenario_spec
-    metrics, events = compute_metrics(
-        log,
-        events_s=scenario.events_s,
-        steady_window_s=scenario.steady_window_s,
-        eval_window_s=scenario.eval_window_s,
-        estimate_from_s=scenario.observer_on_after_s,
-    )
+    try:
+        scenario = job.scenario_spec
+        windows = {
+            "events_s": scenario.events_s,
+            "steady_window_s": scenario.steady_window_s,
+            "eval_window_s": scenario.eval_window_s,
+            "estimate_from_s": scenario.observer_on_after_s,
+        }
+    except ValueError:  # the scenario is not registered here: the run is an error run already
+        windows = {}
+    metrics, events = compute_metrics(log, **windows)
     entry = {
         "scenario": job.scenario,
         "policy": job.policy,
@@ -245,7 +270,14 @@ def save_log(job: Job, log: RunLog) -> Path:
 
 
 def run_one(job: Job) -> dict[str, Any]:
-    """Run one job, save its log and return its summary entry (never raises)."""
+    """Run one job, save its log and return its summary entry.
+
+    A crash, a divergence or an exception inside the run is recorded in the entry, never raised. What is raised
+    is bad input, before anything runs: a ``ValueError`` listing the registered names if ``job.scenario`` or
+    ``job.policy`` is not registered (any more).
+    """
+    get_scenario(job.scenario)
+    get_policy(job.policy)
     entry, log = execute(job)
     save_log(job, log)
     return entry
@@ -257,50 +289,196 @@ def _timed(job: Job) -> tuple[dict[str, Any], RunLog, float]:
     return entry, log, time.perf_counter() - t0
 
 
+def _portable(jobs: list[Job]) -> dict[str, Any]:
+    """The policies and scenarios of ``jobs`` that a fresh worker process must be given: every one that pickles
+    (a factory defined in a module) and is not built in; the built-in ones register themselves there."""
+    plugins: dict[str, Any] = {"policies": {}, "scenarios": {}}
+    for name in dict.fromkeys(j.policy for j in jobs):
+        spec = POLICIES[name]
+        if str(getattr(spec.factory, "__module__", "")).startswith("hexa_gym."):
+            continue
+        try:
+            pickle.dumps(spec)
+        except Exception:  # a lambda or a notebook's function: the worker will say it does not know the name
+            continue
+        plugins["policies"][name] = spec
+    for name in dict.fromkeys(j.scenario for j in jobs):
+        if name in SCENARIO_NAMES:
+            continue
+        scenario = get_scenario(name)
+        try:
+            pickle.dumps(scenario)
+        except Exception:
+            continue
+        plugins["scenarios"][name] = scenario
+    return plugins
+
+
+def _install(plugins: dict[str, Any]) -> None:
+    """Register, in a worker process, the plug-ins the parent sent (:func:`_portable`)."""
+    for name, spec in plugins["policies"].items():
+        if POLICIES.get(name) != spec:
+            POLICIES[name] = spec
+    for name, scenario in plugins["scenarios"].items():
+        register_scenario(name, scenario, replace=True)
+
+
+def _timed_with(item: tuple[Job, dict[str, Any]]) -> tuple[dict[str, Any], RunLog, float]:
+    """:func:`_timed` in a worker, after installing the plug-ins sent with the job."""
+    job, plugins = item
+    try:
+        _install(plugins)
+    except Exception as exc:  # recorded like any failed run
+        log = _error_log(f"{type(exc).__name__}: {exc}")
+        return _entry(job, log, {}), log, 0.0
+    return _timed(job)
+
+
+class CostProgress:
+    """A tqdm bar over the runs, weighted by :meth:`Job.cost`, with credit for the runs in progress.
+
+    The bar's unit is the cost (control steps); its postfix counts runs. With ``lanes`` runs in parallel the
+    runs of the queue start in order as lanes free up, so when one finishes the others have been running for
+    a known time: they are credited ``rate x that time`` (capped below their cost), where ``rate`` is the
+    cost per second per lane of the runs finished so far. Without that credit the first estimate after the
+    first (longest) run would be ``lanes`` times too long.
+    """
+
+    def __init__(self, jobs: list[Job], lanes: int, enabled: bool = True) -> None:
+        from tqdm.auto import tqdm
+
+        self.costs = [j.cost() for j in jobs]
+        self.n_runs = len(jobs)
+        self.lanes = max(1, min(int(lanes), len(jobs) or 1))
+        self.t0 = time.perf_counter()
+        self.starts: dict[int, float] = {k: self.t0 for k in range(min(self.lanes, len(jobs)))}
+        self.finished: set[int] = set()
+        self.done_cost = self.busy_s = 0.0
+        self.shown = 0.0
+        self.bar = tqdm(
+            total=sum(self.costs) or 1.0,
+            desc="runs",
+            disable=not enabled,
+            smoothing=0.0,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix} [{elapsed}<{remaining}]",
+        )
+        self.bar.set_postfix_str(f"0/{self.n_runs} runs", refresh=False)
+
+    def finish(self, k: int, label: str = "") -> None:
+        """Run ``k`` (an index into the jobs in submission order) is done."""
+        now = time.perf_counter()
+        self.finished.add(k)
+        self.done_cost += self.costs[k]
+        self.busy_s += now - self.starts.get(k, self.t0)
+        nxt = self.lanes + len(self.finished) - 1  # the run of the queue that takes the freed lane
+        if nxt < self.n_runs:
+            self.starts[nxt] = now
+        rate = self.done_cost / self.busy_s if self.busy_s > 0 else 0.0
+        credit = sum(
+            min(0.9 * self.costs[j], rate * (now - t)) for j, t in self.starts.items() if j not in self.finished
+        )
+        self._show(self.done_cost + credit, f"{len(self.finished)}/{self.n_runs} runs {label}".rstrip())
+
+    def advance_to(self, done_cost: float) -> None:
+        """The engine reports ``done_cost`` (cumulative, in :meth:`Job.cost` units) done so far."""
+        self._show(float(done_cost), None)
+
+    def _show(self, value: float, postfix: str | None) -> None:
+        value = min(max(value, self.shown), self.bar.total)
+        self.bar.update(value - self.shown)
+        self.shown = value
+        if postfix is not None:
+            self.bar.set_postfix_str(postfix)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
 def run_sweep(
     jobs: list[Job],
     workers: int = 2,
     progress: bool = True,
     backend: str = "processes",
     address: str | None = None,
+    engine: str = "pybullet",
+    save_logs: bool = True,
 ) -> tuple[list[dict[str, Any]], dict[str, float]]:
-    """Run ``jobs`` with a tqdm bar and save each run's log (in this process, wherever the run was).
+    """Run ``jobs`` with a progress bar and save each run's log (in this process, wherever the run was).
 
-    ``backend="processes"``: ``workers`` local processes (1: in this process). ``backend="ray"``:
-    one Ray task per job (:mod:`hexa_gym.evaluation.ray_backend`), on the cluster at ``address``
-    or on a local Ray with ``workers`` CPUs. A run whose worker died is recorded as an error run.
-    Returns the entries in the order of ``jobs`` and the wall time of each run (s, by stem).
+    ``engine="pybullet"``: ``backend="processes"`` runs ``workers`` local processes (1: in this process);
+    ``backend="ray"`` one Ray task per job (:mod:`hexa_gym.evaluation.ray_backend`), on the cluster at
+    ``address`` or on a local Ray with ``workers`` CPUs. A run whose worker died is recorded as an error run.
+    ``engine="vector"``: :func:`hexa_gym.evaluation.vector_sweep.run_jobs`, in this process. ``save_logs=False``
+    writes nothing. Returns the entries in the order of ``jobs`` and the wall time of each run (s, by stem).
     """
-    from tqdm.auto import tqdm
-
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if engine == "vector":
+        return _run_vector(jobs, progress, save_logs)
     order = sorted(range(len(jobs)), key=lambda i: -jobs[i].cost())
-    if backend == "ray":
-        from hexa_gym.evaluation.ray_backend import ray_map
-
-        completed = ray_map(_timed, [jobs[i] for i in order], workers=workers, address=address)
+    queue = [jobs[i] for i in order]
+    lanes = max(1, workers)
+    if backend == "processes" and workers <= 1:  # in this process: the registry here is the one the runs see
+        completed = process_map(_timed, queue, workers=1)
     else:
-        completed = process_map(_timed, [jobs[i] for i in order], workers=workers)
+        plugins = _portable(queue)
+        items = [(job, plugins) for job in queue]
+        if backend == "ray":
+            from hexa_gym.evaluation.ray_backend import ray_map
+
+            completed = ray_map(_timed_with, items, workers=workers, address=address)
+        else:
+            completed = process_map(_timed_with, items, workers=workers)
     results: dict[int, dict[str, Any]] = {}
     walls: dict[str, float] = {}
-    with tqdm(total=len(jobs), desc="runs", unit="run", disable=not progress) as bar:
+    bar = CostProgress(queue, lanes, enabled=progress)
+    try:
         for k, outcome in completed:
-            job = jobs[order[k]]
+            job = queue[k]
             if isinstance(outcome, BaseException):  # the worker died: recorded, the sweep goes on
                 log = _error_log(f"{type(outcome).__name__}: {outcome}")
                 entry, wall = _entry(job, log, {}), float("nan")
             else:
                 entry, log, wall = outcome
-            save_log(job, log)
+            if save_logs:
+                save_log(job, log)
             results[order[k]], walls[job.stem] = entry, wall
-            bar.set_postfix_str(job.stem, refresh=False)
-            bar.update()
+            bar.finish(k, job.stem)
+    finally:
+        bar.close()
     return [results[i] for i in range(len(jobs))], walls
 
 
+def _run_vector(jobs: list[Job], progress: bool, save_logs: bool) -> tuple[list[dict[str, Any]], dict[str, float]]:
+    """The vector engine's sweep: :func:`hexa_gym.evaluation.vector_sweep.run_jobs` with a cost-weighted bar."""
+    from hexa_gym.evaluation import vector_sweep
+
+    bar = CostProgress(jobs, 1, enabled=progress)
+    try:
+        outcomes = vector_sweep.run_jobs(jobs, progress=bar.advance_to)
+        bar.advance_to(sum(bar.costs))
+        bar.bar.set_postfix_str(f"{len(jobs)}/{len(jobs)} runs")
+    finally:
+        bar.close()
+    if len(outcomes) != len(jobs):
+        raise RuntimeError(f"the vector engine returned {len(outcomes)} runs for {len(jobs)} jobs")
+    walls: dict[str, float] = {}
+    runs = []
+    for job, (entry, log, wall) in zip(jobs, outcomes):
+        if save_logs:
+            save_log(job, log)
+        runs.append(entry)
+        walls[job.stem] = wall
+    return runs, walls
+
+
 BACKENDS = ("processes", "ray")
-"""Where :func:`run_sweep` runs the jobs."""
+"""Where :func:`run_sweep` runs the PyBullet engine's jobs."""
+
+ENGINES = ("pybullet", "vector")
+"""The engines a sweep can run on: PyBullet (the reference, default) or the array engine."""
 
 
 def versions() -> dict[str, str]:
@@ -314,3 +492,26 @@ def versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             continue
     return out
+
+
+def git_state(package_dir: Path | None = None) -> dict[str, Any] | None:
+    """``{"commit": sha, "dirty": bool}`` of the git checkout the package runs from, ``None`` if it is not one
+    (an installed wheel). ``dirty``: a tracked file differs from the commit, or an untracked file is not ignored.
+    """
+    root = Path(package_dir) if package_dir is not None else Path(__file__).resolve().parents[2]
+
+    def git(*args: str) -> str | None:
+        try:
+            done = subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10)
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return done.stdout.strip() if done.returncode == 0 else None
+
+    top = git("rev-parse", "--show-toplevel")
+    if top is None or Path(top).resolve() != root.resolve():  # e.g. a venv inside another checkout
+        return None
+    commit = git("rev-parse", "HEAD")
+    status = git("status", "--porcelain")
+    if commit is None or status is None:
+        return None
+    return {"commit": commit, "dirty": bool(status)}

@@ -34,9 +34,26 @@ set point, as in the paper. Where things are:
 
 The groups (:data:`PAPER_SCENARIOS`, :data:`REALISTIC_SCENARIOS`, :data:`HARDER_SCENARIOS`) come from
 each scenario's :attr:`Scenario.group <hexa_gym.evaluation.scenario.Scenario.group>`.
+
+Your own scenario: :func:`register_scenario` adds a :class:`Scenario` under a name, after the built-in ones
+(:func:`scenario_names` lists them all; :data:`SCENARIO_NAMES` stays the built-in fifteen), and
+``compare.py --scenario NAME=module:factory`` does the same from the command line
+(:mod:`hexa_gym.evaluation.study`).
+
+Example
+-------
+>>> from dataclasses import replace
+>>> from hexa_gym.evaluation.scenarios import get_scenario, register_scenario, scenario_names, unregister_scenario
+>>> short = register_scenario("doc_short_hover", replace(get_scenario("sensor_noise"), duration_s=2.0))
+>>> scenario_names()[-1], get_scenario("doc_short_hover").duration_s
+('doc_short_hover', 2.0)
+>>> unregister_scenario("doc_short_hover")
 """
 
 from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
 
 from hexa_gym.evaluation import harder_cases as harder
 from hexa_gym.evaluation import paper_cases as paper
@@ -62,6 +79,9 @@ __all__ = [
     "flyable_frequency",
     "get_scenario",
     "realistic_twin",
+    "register_scenario",
+    "scenario_names",
+    "unregister_scenario",
 ]
 
 _tracking, _shear, _blow, _payload = paper.tracking(), paper.wind_shear(), paper.wind_blow(), paper.payload()
@@ -85,9 +105,10 @@ SCENARIOS: tuple[Scenario, ...] = (
 )
 """Every scenario at full length, in report order."""
 
-_BY_NAME = {s.name: s for s in SCENARIOS}
+_BY_NAME: dict[str, Scenario] = {s.name: s for s in SCENARIOS}
+"""Every registered scenario by name: the built-in ones, then :func:`register_scenario`'s."""
 SCENARIO_NAMES: tuple[str, ...] = tuple(_BY_NAME)
-"""Every scenario's name, in report order."""
+"""Every built-in scenario's name, in report order (:func:`scenario_names` adds the registered ones)."""
 PAPER_SCENARIOS: tuple[str, ...] = tuple(s.name for s in SCENARIOS if s.group == "paper")
 """The paper's case studies with ideal sensing."""
 REALISTIC_SCENARIOS: tuple[str, ...] = tuple(s.name for s in SCENARIOS if s.group == "realistic")
@@ -96,14 +117,63 @@ HARDER_SCENARIOS: tuple[str, ...] = tuple(s.name for s in SCENARIOS if s.group =
 """Cases the paper never tried."""
 
 
+def scenario_names() -> tuple[str, ...]:
+    """Every registered scenario's name: the built-in ones in report order, then yours in registration order."""
+    return tuple(_BY_NAME)
+
+
+def register_scenario(name: str, scenario: Scenario | Callable[[], Scenario], *, replace: bool = False) -> Scenario:
+    """Add ``scenario`` (a :class:`Scenario`, or a callable of no arguments returning one) under ``name``.
+
+    The scenario is stored at full length under ``name`` (its own ``name`` field is set to it), after the
+    built-in ones; :func:`get_scenario`, the runner and the report then find it like any other. ``name`` must be
+    a Python identifier, new unless ``replace`` (a built-in scenario is never replaced). Returns the
+    stored scenario.
+    """
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"a scenario name must be a Python identifier (letters, digits, _), got {name!r}")
+    if not isinstance(scenario, Scenario) and callable(scenario):
+        made = scenario()
+        if not isinstance(made, Scenario):
+            raise TypeError(
+                f"the factory of scenario {name!r} returned {type(made).__name__}, not a hexa_gym.evaluation.Scenario"
+            )
+        scenario = made
+    if not isinstance(scenario, Scenario):
+        raise TypeError(
+            f"scenario {name!r} must be a hexa_gym.evaluation.Scenario or a callable returning one, "
+            f"got {type(scenario).__name__}"
+        )
+    if scenario.time_scale != 1.0:
+        raise ValueError(
+            f"scenario {name!r} must be registered at full length (time_scale 1), got {scenario.time_scale}"
+        )
+    if name in SCENARIO_NAMES:
+        raise ValueError(f"{name!r} is a built-in scenario; choose another name")
+    if name in _BY_NAME and not replace:
+        raise ValueError(f"scenario {name!r} is already registered (pass replace=True to replace it)")
+    stored = scenario if scenario.name == name else dataclasses.replace(scenario, name=name)
+    _BY_NAME[name] = stored
+    return stored
+
+
+def unregister_scenario(name: str) -> None:
+    """Remove the scenario ``name`` that :func:`register_scenario` added (``ValueError`` for a built-in one)."""
+    if name in SCENARIO_NAMES:
+        raise ValueError(f"{name!r} is a built-in scenario and cannot be removed")
+    if name not in _BY_NAME:
+        raise ValueError(f"unknown scenario {name!r}; registered: {', '.join(_BY_NAME)}")
+    del _BY_NAME[name]
+
+
 def get_scenario(name: str, time_scale: float = 1.0, *, quick: bool = False) -> Scenario:
     """Scenario ``name`` with every time multiplied by ``time_scale`` in [MIN_TIME_SCALE, 1] (:meth:`Scenario.scaled`).
 
     ``quick=True`` is ``time_scale=QUICK_TIME_SCALE``, the short test version. An unknown name
-    raises ``ValueError`` listing the valid ones.
+    raises ``ValueError`` listing the registered ones.
     """
     if name not in _BY_NAME:
-        raise ValueError(f"unknown scenario {name!r}; valid scenarios: {', '.join(SCENARIO_NAMES)}")
+        raise ValueError(f"unknown scenario {name!r}; valid scenarios: {', '.join(_BY_NAME)}")
     k = check_time_scale(time_scale)
     if quick:
         if k != 1.0:

@@ -22,7 +22,6 @@ import signal
 import sys
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
@@ -66,7 +65,8 @@ def worker_init(parent_pid: int) -> None:
 def process_map(fn: Callable[[Any], Any], items: list[Any], workers: int) -> Iterator[tuple[int, Any]]:
     """``(k, fn(items[k]))`` as they complete, on ``workers`` spawned processes (1: here, in order).
 
-    A worker that died yields its ``BrokenProcessPool``. Any exception in the caller (Ctrl-C,
+    A worker that died yields its ``BrokenProcessPool``; an item or a result that could not be sent between the
+    processes (pickling) yields that exception. Any exception in the caller (Ctrl-C,
     :class:`Terminated`, an error) cancels what is pending and terminates the workers at once.
     """
     if workers <= 1:
@@ -83,7 +83,7 @@ def process_map(fn: Callable[[Any], Any], items: list[Any], workers: int) -> Ite
         for fut in as_completed(futures):
             try:
                 yield futures[fut], fut.result()
-            except BrokenProcessPool as exc:
+            except Exception as exc:  # BrokenProcessPool, or an item or result that did not pickle across
                 yield futures[fut], exc
     except BaseException:
         stop_pool(ex)

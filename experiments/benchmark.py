@@ -290,13 +290,13 @@ def speed_tables(r: dict) -> str:
     return "\n".join(rows)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=50_000, help="steps per timing (default 5e4)")
     parser.add_argument("--rss-steps", type=int, default=100_000, help="steps for the RSS check (default 1e5)")
     parser.add_argument("--readme", metavar="FILE", help="also rewrite FILE's marked speed block (e.g. README.md)")
     parser.add_argument("--wrappers-only", action="store_true", help="time the wrapper layer only")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     if args.wrappers_only:
         w = wrapper_stack(args.steps // 10)
         print_wrapper_stack(w)

@@ -5,7 +5,6 @@ and reaches the sweep, or exits with status 2 naming a flag. No sweep is flown (
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import io
 import math
 import tempfile
@@ -14,12 +13,8 @@ from pathlib import Path
 from hypothesis import given
 from hypothesis import strategies as st
 
+from hexa_gym.evaluation import robustness_cli
 from hexa_gym.evaluation.cli import main as compare_main
-
-ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("robustness_cli_fuzz", ROOT / "experiments" / "robustness.py")
-robustness_cli = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(robustness_cli)
 
 tokens = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),

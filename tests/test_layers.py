@@ -2,7 +2,8 @@
 
 The layers, from the ground up (docs/architecture.md): ``validation``; ``model``; ``task``; ``disturbances`` and
 ``protocol``; the engines ``envs`` (PyBullet) and ``vector`` (arrays), which never import each other; ``wrappers``;
-``controllers``; ``evaluation``; ``rl`` (which registers its policies with the evaluation). Every import of a
+``controllers``; ``evaluation``; ``rl`` (which registers its policies with the evaluation); the ``hexa-gym`` command
+(``cli``, ``__main__``), which dispatches to all of them. Every import of a
 ``hexa_gym`` module counts, the lazy ones inside functions included.
 """
 
@@ -28,6 +29,8 @@ LAYERS = {
     "controllers": 6,
     "evaluation": 7,
     "rl": 8,
+    "cli": 9,
+    "__main__": 9,
 }
 ENGINES = {"envs", "vector"}
 

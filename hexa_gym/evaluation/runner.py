@@ -453,11 +453,11 @@ def run_sweep(
 
 def _run_vector(jobs: list[Job], progress: bool, save_logs: bool) -> tuple[list[dict[str, Any]], dict[str, float]]:
     """The vector engine's sweep: :func:`hexa_gym.evaluation.vector_sweep.run_jobs` with a cost-weighted bar."""
-    from hexa_gym.evaluation import vector_sweep
+    from hexa_gym.evaluation.vector_sweep import run_jobs
 
     bar = CostProgress(jobs, 1, enabled=progress)
     try:
-        outcomes = vector_sweep.run_jobs(jobs, progress=bar.advance_to)
+        outcomes = run_jobs(jobs, progress=bar.advance_to)
         bar.advance_to(sum(bar.costs))
         bar.bar.set_postfix_str(f"{len(jobs)}/{len(jobs)} runs")
     finally:

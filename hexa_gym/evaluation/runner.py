@@ -49,6 +49,11 @@ ProgressCallback = Callable[[float], None]
 """What the vector engine calls as it goes: ``progress(done_cost)``, the cost (:meth:`Job.cost` units,
 cumulative) of the runs done so far."""
 
+PHYSICS_STEP_COST = 0.25
+"""Wall time of a physics sub-step relative to a control step (policy, wrappers, env bookkeeping), for
+:meth:`Job.cost`. Fit to the per-run wall times of the full sweep (``results/timing.json``): a run at 1 kHz
+control costs about 2.5 times one at 250 Hz over the same simulated time, both at 1 kHz physics."""
+
 DIVERGENCE_M = 5.0
 """A run whose position error exceeds this (m) is stopped and recorded as diverged."""
 
@@ -84,9 +89,11 @@ class Job:
         return f"{self.scenario}__{self.policy}__seed{self.seed}"
 
     def cost(self) -> float:
-        """Rough relative wall time (simulated s x control rate: control steps), to start long runs first and
-        to weight the progress bar."""
-        return self.scenario_spec.duration_s * POLICIES[self.policy].control_hz
+        """Relative wall time of the run, to start long runs first and to weight the progress bar: its control
+        steps plus :data:`PHYSICS_STEP_COST` of its physics steps (simulated s x (control rate + that share of
+        the physics rate))."""
+        rate = POLICIES[self.policy].control_hz + PHYSICS_STEP_COST * PHYSICS_HZ
+        return self.scenario_spec.duration_s * rate
 
 
 class _TruthTap(gym.Wrapper):
@@ -337,7 +344,7 @@ def _timed_with(item: tuple[Job, dict[str, Any]]) -> tuple[dict[str, Any], RunLo
 class CostProgress:
     """A tqdm bar over the runs, weighted by :meth:`Job.cost`, with credit for the runs in progress.
 
-    The bar's unit is the cost (control steps); its postfix counts runs. With ``lanes`` runs in parallel the
+    The bar's unit is the cost (:meth:`Job.cost`); its label counts runs. With ``lanes`` runs in parallel the
     runs of the queue start in order as lanes free up, so when one finishes the others have been running for
     a known time: they are credited ``rate x that time`` (capped below their cost), where ``rate`` is the
     cost per second per lane of the runs finished so far. Without that credit the first estimate after the
@@ -360,9 +367,9 @@ class CostProgress:
             desc="runs",
             disable=not enabled,
             smoothing=0.0,
-            bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix} [{elapsed}<{remaining}]",
+            bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}{postfix}]",
         )
-        self.bar.set_postfix_str(f"0/{self.n_runs} runs", refresh=False)
+        self.bar.set_description_str(f"runs 0/{self.n_runs}", refresh=False)
 
     def finish(self, k: int, label: str = "") -> None:
         """Run ``k`` (an index into the jobs in submission order) is done."""
@@ -377,7 +384,8 @@ class CostProgress:
         credit = sum(
             min(0.9 * self.costs[j], rate * (now - t)) for j, t in self.starts.items() if j not in self.finished
         )
-        self._show(self.done_cost + credit, f"{len(self.finished)}/{self.n_runs} runs {label}".rstrip())
+        self.bar.set_description_str(f"runs {len(self.finished)}/{self.n_runs}", refresh=False)
+        self._show(self.done_cost + credit, label)
 
     def advance_to(self, done_cost: float) -> None:
         """The engine reports ``done_cost`` (cumulative, in :meth:`Job.cost` units) done so far."""
@@ -388,7 +396,7 @@ class CostProgress:
         self.bar.update(value - self.shown)
         self.shown = value
         if postfix is not None:
-            self.bar.set_postfix_str(postfix)
+            self.bar.set_postfix_str(postfix)  # refreshes (update() alone is throttled)
 
     def close(self) -> None:
         self.bar.close()
@@ -458,8 +466,8 @@ def _run_vector(jobs: list[Job], progress: bool, save_logs: bool) -> tuple[list[
     bar = CostProgress(jobs, 1, enabled=progress)
     try:
         outcomes = run_jobs(jobs, progress=bar.advance_to)
+        bar.bar.set_description_str(f"runs {len(jobs)}/{len(jobs)}", refresh=False)
         bar.advance_to(sum(bar.costs))
-        bar.bar.set_postfix_str(f"{len(jobs)}/{len(jobs)} runs")
     finally:
         bar.close()
     if len(outcomes) != len(jobs):

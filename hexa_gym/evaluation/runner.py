@@ -54,6 +54,11 @@ PHYSICS_STEP_COST = 0.25
 :meth:`Job.cost`. Fit to the per-run wall times of the full sweep (``results/timing.json``): a run at 1 kHz
 control costs about 2.5 times one at 250 Hz over the same simulated time, both at 1 kHz physics."""
 
+RUN_SETUP_COST = 5000.0
+"""The part of :meth:`Job.cost` that does not scale with the simulated time (gym.make, the policy and its tuning
+for the sensor, the metrics), in control steps: about 10 simulated s at 250 Hz. It keeps the first estimate
+of the progress bar within 2x of the truth when the first runs to finish are ones cut short by a crash."""
+
 DIVERGENCE_M = 5.0
 """A run whose position error exceeds this (m) is stopped and recorded as diverged."""
 
@@ -90,10 +95,10 @@ class Job:
 
     def cost(self) -> float:
         """Relative wall time of the run, to start long runs first and to weight the progress bar: its control
-        steps plus :data:`PHYSICS_STEP_COST` of its physics steps (simulated s x (control rate + that share of
-        the physics rate))."""
+        steps plus :data:`PHYSICS_STEP_COST` of each physics step, plus :data:`RUN_SETUP_COST` for building
+        the env and the policy and scoring the run."""
         rate = POLICIES[self.policy].control_hz + PHYSICS_STEP_COST * PHYSICS_HZ
-        return self.scenario_spec.duration_s * rate
+        return self.scenario_spec.duration_s * rate + RUN_SETUP_COST
 
 
 class _TruthTap(gym.Wrapper):
@@ -371,11 +376,14 @@ class CostProgress:
         )
         self.bar.set_description_str(f"runs 0/{self.n_runs}", refresh=False)
 
-    def finish(self, k: int, label: str = "") -> None:
-        """Run ``k`` (an index into the jobs in submission order) is done."""
+    def finish(self, k: int, label: str = "", flown: float = 1.0) -> None:
+        """Run ``k`` (an index into the jobs in submission order) is done, after ``flown`` of its simulated time
+        (below 1 for a crash: the rest of its cost is taken off the total, so that the rate stays the real one)."""
         now = time.perf_counter()
+        flown = min(max(float(flown), 0.0), 1.0)
         self.finished.add(k)
-        self.done_cost += self.costs[k]
+        self.bar.total -= self.costs[k] * (1.0 - flown)
+        self.done_cost += self.costs[k] * flown
         self.busy_s += now - self.starts.get(k, self.t0)
         nxt = self.lanes + len(self.finished) - 1  # the run of the queue that takes the freed lane
         if nxt < self.n_runs:
@@ -453,10 +461,22 @@ def run_sweep(
             if save_logs:
                 save_log(job, log)
             results[order[k]], walls[job.stem] = entry, wall
-            bar.finish(k, job.stem)
+            bar.finish(k, job.stem, _flown(job, entry))
     finally:
         bar.close()
     return [results[i] for i in range(len(jobs))], walls
+
+
+def _flown(job: Job, entry: dict[str, Any]) -> float:
+    """The share of ``job``'s cost that its run took: 1 unless it crashed or failed, then its set-up and the
+    simulated time it flew."""
+    m = entry.get("metrics", {})
+    if not m.get("crashed"):
+        return 1.0
+    t = m.get("crash_time_s")
+    flown = 0.0 if t is None else min(float(t) / job.scenario_spec.duration_s, 1.0)
+    cost = job.cost()
+    return (RUN_SETUP_COST + (cost - RUN_SETUP_COST) * flown) / cost
 
 
 def _run_vector(jobs: list[Job], progress: bool, save_logs: bool) -> tuple[list[dict[str, Any]], dict[str, float]]:

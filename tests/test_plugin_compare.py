@@ -305,6 +305,7 @@ def test_the_progress_bar_credits_the_runs_in_flight(monkeypatch):
     bar.close()
 
 
+@pytest.mark.slow
 def test_the_vector_engine_runs_the_same_jobs(user_module, tmp_path):
     pytest.importorskip("hexa_gym.evaluation.vector_sweep")
     result = compare(policies=["pd", f"vecpd={user_module}:make"], scenarios=["paper_smc_comparison"], seeds=[0],

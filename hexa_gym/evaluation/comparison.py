@@ -324,10 +324,23 @@ def prepare(
     _probe(plan)
     if not plan.policies:
         raise ValueError("no policy left to run: " + "; ".join(plan.skipped))
+    if plan.engine == "vector":
+        _check_vector(plan)
     plan.git = git_state()  # before the staging folder exists (it would count as a change)
     if plan.out is not None:
         plan.staging = check_out_dir(plan.out)
     return plan
+
+
+def _check_vector(plan: Plan) -> None:
+    """``ValueError`` before anything runs if the vector engine cannot fly the plan's jobs (or is absent)."""
+    try:
+        from hexa_gym.evaluation import vector_sweep
+    except ImportError as exc:
+        raise ValueError(f"--engine vector is not available here: {exc}") from None
+    check = getattr(vector_sweep, "check_jobs", None)
+    if check is not None:
+        check(plan.jobs("logs"))
 
 
 def _python_call(policies: Any, scenarios: Any, seeds: Any, engine: str, out: Any, k: float) -> str:

@@ -432,7 +432,7 @@ def run_sweep(
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     if engine == "vector":
-        return _run_vector(jobs, progress, save_logs)
+        return _run_vector(jobs, progress, save_logs, workers)
     order = sorted(range(len(jobs)), key=lambda i: -jobs[i].cost())
     queue = [jobs[i] for i in order]
     lanes = max(1, workers)
@@ -479,13 +479,18 @@ def _flown(job: Job, entry: dict[str, Any]) -> float:
     return (RUN_SETUP_COST + (cost - RUN_SETUP_COST) * flown) / cost
 
 
-def _run_vector(jobs: list[Job], progress: bool, save_logs: bool) -> tuple[list[dict[str, Any]], dict[str, float]]:
+def _run_vector(
+    jobs: list[Job], progress: bool, save_logs: bool, workers: int
+) -> tuple[list[dict[str, Any]], dict[str, float]]:
     """The vector engine's sweep: :func:`hexa_gym.evaluation.vector_sweep.run_jobs` with a cost-weighted bar."""
+    import inspect
+
     from hexa_gym.evaluation.vector_sweep import run_jobs
 
     bar = CostProgress(jobs, 1, enabled=progress)
     try:
-        outcomes = run_jobs(jobs, progress=bar.advance_to)
+        takes_workers = "workers" in inspect.signature(run_jobs).parameters
+        outcomes = run_jobs(jobs, progress=bar.advance_to, **({"workers": workers} if takes_workers else {}))
         bar.bar.set_description_str(f"runs {len(jobs)}/{len(jobs)}", refresh=False)
         bar.advance_to(sum(bar.costs))
     finally:

@@ -335,7 +335,7 @@ def prepare(
 def _check_vector(plan: Plan) -> None:
     """``ValueError`` before anything runs if the vector engine cannot fly the plan's jobs (or is absent)."""
     try:
-        from hexa_gym.evaluation import vector_sweep
+        import hexa_gym.evaluation.vector_sweep as vector_sweep
     except ImportError as exc:
         raise ValueError(f"--engine vector is not available here: {exc}") from None
     check = getattr(vector_sweep, "check_jobs", None)

@@ -435,10 +435,14 @@ def compare(
         that holds something else is refused.
     workers:
         Processes for the PyBullet engine (1: in this process, where a policy defined in a notebook works).
-    time_scale, quick:
-        Every time of every scenario multiplied by ``time_scale`` in [0.05, 1]; ``quick=True`` is 0.2.
-    backend, address:
-        ``"processes"`` or ``"ray"`` (the ``ray`` extra), and the Ray cluster's ``HOST:PORT``.
+    time_scale:
+        Every time of every scenario multiplied by this number in [0.05, 1] (default 1: the paper's timings).
+    quick:
+        The short test versions: ``time_scale`` 0.2.
+    backend:
+        ``"processes"`` or ``"ray"`` (the ``ray`` extra) for the PyBullet engine.
+    address:
+        The Ray cluster's ``HOST:PORT`` (``None``: a local Ray).
     readme:
         A README whose marked results block gets the short table (needs ``out``).
     progress:

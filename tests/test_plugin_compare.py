@@ -284,24 +284,27 @@ def test_git_state_of_a_folder_that_is_no_checkout_is_none(tmp_path):
     assert "clean tree" in comparison.source_line({"commit": "a" * 40, "dirty": False})
 
 
-def test_the_progress_bar_credits_the_runs_in_flight(monkeypatch):
-    """Two lanes, four runs of equal cost: when the first ends at t = 10 s the second has run 10 s too, so the bar
-    stands near 2 of 4 runs (an estimate of 10 s left, the truth), not 1 of 4 (30 s left)."""
+def test_the_progress_bar_credits_the_runs_in_flight_and_estimates_from_the_runs_own_times(monkeypatch):
+    """Two lanes, four runs of equal cost, 10 s each by their own clocks, after 5 s of worker start-up: when the
+    first ends (t = 15 s) the second has run as long, so the bar stands near 2 of 4 runs and the estimate is the
+    10 s that the last two take, not the 45 s that the first run's cost over the elapsed time would give."""
     import hexa_gym.evaluation.runner as runner
 
-    clock = iter([0.0, 10.0, 10.5, 20.0, 20.5])
+    clock = iter([0.0, 15.0, 15.5, 25.0, 25.5])
     monkeypatch.setattr(runner.time, "perf_counter", lambda: next(clock))
     jobs = [Job("paper_smc_comparison", "pd", seed) for seed in range(4)]
     bar = runner.CostProgress(jobs, lanes=2, enabled=False)
     cost = jobs[0].cost()
-    bar.finish(0)
+    bar.finish(0, seconds=10.0)
     assert bar.shown == pytest.approx(cost + 0.9 * cost)  # run 1 capped at 90 % of its cost
-    bar.finish(1)
-    # run 2 took run 0's lane at 10 s, run 3 run 1's at 10.5 s; rate: 2 runs in 20.5 lane-seconds
-    assert bar.shown == pytest.approx(2 * cost + (2 * cost / 20.5) * 0.5)
-    bar.finish(2)
-    bar.finish(3)
-    assert bar.shown == pytest.approx(4 * cost)
+    rate = cost / 10.0
+    assert bar.eta_s == pytest.approx((4 * cost - 1.9 * cost) / (2 * rate))  # 10.5 s: the truth is 10 s
+    bar.finish(1, seconds=10.0)
+    # run 2 took run 0's lane at 15 s, run 3 run 1's at 15.5 s
+    assert bar.shown == pytest.approx(2 * cost + rate * 0.5)
+    bar.finish(2, seconds=10.0)
+    bar.finish(3, flown=0.5, seconds=5.0)  # cut short by a crash: its unflown half leaves the total
+    assert bar.shown == pytest.approx(bar.bar.total) and bar.bar.total == pytest.approx(3.5 * cost)
     bar.close()
 
 

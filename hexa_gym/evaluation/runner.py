@@ -24,6 +24,7 @@ notebook cell (with ``workers=1`` anything works). The progress bar counts runs 
 
 from __future__ import annotations
 
+import math
 import pickle
 import subprocess
 import time
@@ -347,13 +348,13 @@ def _timed_with(item: tuple[Job, dict[str, Any]]) -> tuple[dict[str, Any], RunLo
 
 
 class CostProgress:
-    """A tqdm bar over the runs, weighted by :meth:`Job.cost`, with credit for the runs in progress.
+    """A tqdm bar over the runs, weighted by :meth:`Job.cost`, and its own estimate of the time left.
 
-    The bar's unit is the cost (:meth:`Job.cost`); its label counts runs. With ``lanes`` runs in parallel the
-    runs of the queue start in order as lanes free up, so when one finishes the others have been running for
-    a known time: they are credited ``rate x that time`` (capped below their cost), where ``rate`` is the
-    cost per second per lane of the runs finished so far. Without that credit the first estimate after the
-    first (longest) run would be ``lanes`` times too long.
+    The bar's unit is the cost (:meth:`Job.cost`); its label counts runs. The time left is the cost left over
+    the throughput, ``lanes x rate``, where ``rate`` is the cost per second of the finished runs measured by
+    the runs themselves (their own wall time, ``seconds``): the start of the worker processes and the runs
+    still in flight then bias nothing. The bar's position credits each run in flight with ``rate x`` the time
+    since its lane freed (capped below its cost), so that it does not stand still while the long runs go.
     """
 
     def __init__(self, jobs: list[Job], lanes: int, enabled: bool = True) -> None:
@@ -367,24 +368,27 @@ class CostProgress:
         self.finished: set[int] = set()
         self.done_cost = self.busy_s = 0.0
         self.shown = 0.0
+        self.eta_s: float | None = None
         self.bar = tqdm(
             total=sum(self.costs) or 1.0,
             desc="runs",
             disable=not enabled,
-            smoothing=0.0,
-            bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}{postfix}]",
+            bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{postfix}]",
         )
         self.bar.set_description_str(f"runs 0/{self.n_runs}", refresh=False)
+        self.bar.set_postfix_str("?", refresh=False)
 
-    def finish(self, k: int, label: str = "", flown: float = 1.0) -> None:
-        """Run ``k`` (an index into the jobs in submission order) is done, after ``flown`` of its simulated time
-        (below 1 for a crash: the rest of its cost is taken off the total, so that the rate stays the real one)."""
+    def finish(self, k: int, label: str = "", flown: float = 1.0, seconds: float | None = None) -> None:
+        """Run ``k`` (an index into the jobs in submission order) is done, after ``flown`` of its cost (below 1
+        for a crash: the rest is taken off the total) in ``seconds`` of its own wall time (``None``: the time
+        since its lane freed)."""
         now = time.perf_counter()
         flown = min(max(float(flown), 0.0), 1.0)
         self.finished.add(k)
         self.bar.total -= self.costs[k] * (1.0 - flown)
         self.done_cost += self.costs[k] * flown
-        self.busy_s += now - self.starts.get(k, self.t0)
+        lane_s = now - self.starts.get(k, self.t0)
+        self.busy_s += lane_s if seconds is None or not math.isfinite(seconds) or seconds <= 0 else seconds
         nxt = self.lanes + len(self.finished) - 1  # the run of the queue that takes the freed lane
         if nxt < self.n_runs:
             self.starts[nxt] = now
@@ -392,19 +396,24 @@ class CostProgress:
         credit = sum(
             min(0.9 * self.costs[j], rate * (now - t)) for j, t in self.starts.items() if j not in self.finished
         )
+        left = max(self.bar.total - self.done_cost - credit, 0.0)
+        self.eta_s = left / (rate * self.lanes) if rate > 0 else None
         self.bar.set_description_str(f"runs {len(self.finished)}/{self.n_runs}", refresh=False)
         self._show(self.done_cost + credit, label)
 
     def advance_to(self, done_cost: float) -> None:
         """The engine reports ``done_cost`` (cumulative, in :meth:`Job.cost` units) done so far."""
-        self._show(float(done_cost), None)
+        elapsed = time.perf_counter() - self.t0
+        done = float(done_cost)
+        self.eta_s = elapsed * max(self.bar.total - done, 0.0) / done if done > 0 else None
+        self._show(done, "", refresh=False)
 
-    def _show(self, value: float, postfix: str | None) -> None:
+    def _show(self, value: float, label: str, refresh: bool = True) -> None:
         value = min(max(value, self.shown), self.bar.total)
         self.bar.update(value - self.shown)
         self.shown = value
-        if postfix is not None:
-            self.bar.set_postfix_str(postfix)  # refreshes (update() alone is throttled)
+        eta = "?" if self.eta_s is None else self.bar.format_interval(self.eta_s)
+        self.bar.set_postfix_str(f"{eta}, {label}" if label else eta, refresh=refresh)  # update() alone is throttled
 
     def close(self) -> None:
         self.bar.close()
@@ -461,7 +470,7 @@ def run_sweep(
             if save_logs:
                 save_log(job, log)
             results[order[k]], walls[job.stem] = entry, wall
-            bar.finish(k, job.stem, _flown(job, entry))
+            bar.finish(k, job.stem, _flown(job, entry), wall)
     finally:
         bar.close()
     return [results[i] for i in range(len(jobs))], walls

@@ -369,14 +369,21 @@ class CostProgress:
         self.done_cost = self.busy_s = 0.0
         self.shown = 0.0
         self.eta_s: float | None = None
-        self.bar = tqdm(
+        progress = self
+
+        class Bar(tqdm):  # the bar's format gets {eta}: this estimate, not tqdm's count over elapsed time
+            @property
+            def format_dict(self) -> dict[str, Any]:
+                d = super().format_dict
+                d["eta"] = "?" if progress.eta_s is None else self.format_interval(progress.eta_s)
+                return d
+
+        self.bar = Bar(
             total=sum(self.costs) or 1.0,
-            desc="runs",
+            desc=f"runs 0/{self.n_runs}",
             disable=not enabled,
-            bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{postfix}]",
+            bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{eta}{postfix}]",
         )
-        self.bar.set_description_str(f"runs 0/{self.n_runs}", refresh=False)
-        self.bar.set_postfix_str("?", refresh=False)
 
     def finish(self, k: int, label: str = "", flown: float = 1.0, seconds: float | None = None) -> None:
         """Run ``k`` (an index into the jobs in submission order) is done, after ``flown`` of its cost (below 1
@@ -412,8 +419,10 @@ class CostProgress:
         value = min(max(value, self.shown), self.bar.total)
         self.bar.update(value - self.shown)
         self.shown = value
-        eta = "?" if self.eta_s is None else self.bar.format_interval(self.eta_s)
-        self.bar.set_postfix_str(f"{eta}, {label}" if label else eta, refresh=refresh)  # update() alone is throttled
+        if label:
+            self.bar.set_postfix_str(label, refresh=False)
+        if refresh:
+            self.bar.refresh()  # update() alone is throttled
 
     def close(self) -> None:
         self.bar.close()

@@ -308,6 +308,24 @@ def test_the_progress_bar_credits_the_runs_in_flight_and_estimates_from_the_runs
     bar.close()
 
 
+def test_a_run_cut_short_by_a_crash_does_not_set_the_estimate(monkeypatch):
+    """Its wall time is mostly set-up: the estimate waits for a run that flew its whole time, then uses only those."""
+    import hexa_gym.evaluation.runner as runner
+
+    clock = iter([0.0, 3.0, 10.0])
+    monkeypatch.setattr(runner.time, "perf_counter", lambda: next(clock))
+    jobs = [Job("paper_smc_comparison", "pd", seed) for seed in range(4)]
+    bar = runner.CostProgress(jobs, lanes=2, enabled=False)
+    cost = jobs[0].cost()
+    bar.finish(1, flown=0.1, seconds=3.0)  # a crash: 3 s for a tenth of its flight
+    assert bar.eta_s is None
+    bar.finish(0, seconds=10.0)
+    rate = cost / 10.0
+    left = bar.bar.total - bar.done_cost - min(0.9 * cost, rate * 7.0)  # run 2 in flight since t = 3 s
+    assert bar.eta_s == pytest.approx(left / (2 * rate))
+    bar.close()
+
+
 @pytest.mark.slow
 def test_the_vector_engine_runs_the_same_jobs(user_module, tmp_path):
     pytest.importorskip("hexa_gym.evaluation.vector_sweep")

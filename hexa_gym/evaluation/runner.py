@@ -353,7 +353,9 @@ class CostProgress:
     The bar's unit is the cost (:meth:`Job.cost`); its label counts runs. The time left is the cost left over
     the throughput, ``lanes x rate``, where ``rate`` is the cost per second of the finished runs measured by
     the runs themselves (their own wall time, ``seconds``): the start of the worker processes and the runs
-    still in flight then bias nothing. The bar's position credits each run in flight with ``rate x`` the time
+    still in flight then bias nothing. A run cut short by a crash is mostly its set-up, so it counts in the
+    rate only until a run that flew its whole time has finished (the estimate shows ``?`` until then, or
+    until more than ``lanes`` runs have). The bar's position credits each run in flight with ``rate x`` the time
     since its lane freed (capped below its cost), so that it does not stand still while the long runs go.
     """
 
@@ -367,6 +369,7 @@ class CostProgress:
         self.starts: dict[int, float] = {k: self.t0 for k in range(min(self.lanes, len(jobs)))}
         self.finished: set[int] = set()
         self.done_cost = self.busy_s = 0.0
+        self.whole_cost = self.whole_s = 0.0  # the runs that flew their whole time
         self.shown = 0.0
         self.eta_s: float | None = None
         progress = self
@@ -395,16 +398,25 @@ class CostProgress:
         self.bar.total -= self.costs[k] * (1.0 - flown)
         self.done_cost += self.costs[k] * flown
         lane_s = now - self.starts.get(k, self.t0)
-        self.busy_s += lane_s if seconds is None or not math.isfinite(seconds) or seconds <= 0 else seconds
+        run_s = lane_s if seconds is None or not math.isfinite(seconds) or seconds <= 0 else seconds
+        self.busy_s += run_s
+        if flown == 1.0:
+            self.whole_cost += self.costs[k]
+            self.whole_s += run_s
         nxt = self.lanes + len(self.finished) - 1  # the run of the queue that takes the freed lane
         if nxt < self.n_runs:
             self.starts[nxt] = now
-        rate = self.done_cost / self.busy_s if self.busy_s > 0 else 0.0
+        # a run cut short by a crash is mostly its set-up: the rate comes from whole runs once there is one
+        if self.whole_s > 0:
+            rate = self.whole_cost / self.whole_s
+        else:
+            rate = self.done_cost / self.busy_s if self.busy_s > 0 else 0.0
         credit = sum(
             min(0.9 * self.costs[j], rate * (now - t)) for j, t in self.starts.items() if j not in self.finished
         )
         left = max(self.bar.total - self.done_cost - credit, 0.0)
-        self.eta_s = left / (rate * self.lanes) if rate > 0 else None
+        known = self.whole_s > 0 or len(self.finished) > self.lanes
+        self.eta_s = left / (rate * self.lanes) if rate > 0 and known else None
         self.bar.set_description_str(f"runs {len(self.finished)}/{self.n_runs}", refresh=False)
         self._show(self.done_cost + credit, label)
 

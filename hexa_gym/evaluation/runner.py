@@ -15,11 +15,11 @@ The truth is read from a tap wrapped directly around the env, so sensor-noise wr
 the policy sees but not what is scored.
 
 Two engines run a sweep (:data:`ENGINES`): ``"pybullet"`` (the reference, one env per run, in processes or on
-Ray) and ``"vector"`` (:mod:`hexa_gym.evaluation.vector_sweep`: the runs of a policy as one batch of vehicles,
-in this process). Policies and scenarios registered in this process (plug-ins) travel with each run to the
+Ray) and ``"vector"`` (:mod:`hexa_gym.evaluation.vector_sweep`: the runs of a policy as one batch of vehicles).
+Policies and scenarios registered in this process (plug-ins) travel with each run to the
 worker processes, so they need to be importable there: a factory defined in a module, not a lambda or a
 notebook cell (with ``workers=1`` anything works). The progress bar counts runs weighted by their
-:meth:`Job.cost`, so its time estimate holds from the first finished run.
+:meth:`Job.cost` and estimates the time left from the runs' own wall times (:class:`CostProgress`).
 """
 
 from __future__ import annotations
@@ -57,8 +57,8 @@ control costs about 2.5 times one at 250 Hz over the same simulated time, both a
 
 RUN_SETUP_COST = 5000.0
 """The part of :meth:`Job.cost` that does not scale with the simulated time (gym.make, the policy and its tuning
-for the sensor, the metrics), in control steps: about 10 simulated s at 250 Hz. It keeps the first estimate
-of the progress bar within 2x of the truth when the first runs to finish are ones cut short by a crash."""
+for the sensor, the metrics), in control steps: about 10 simulated s at 250 Hz (a run cut short by a crash
+keeps this part of its cost)."""
 
 DIVERGENCE_M = 5.0
 """A run whose position error exceeds this (m) is stopped and recorded as diverged."""

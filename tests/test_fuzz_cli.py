@@ -1,11 +1,10 @@
 """Hypothesis fuzz of the two command lines' flags, in-process (issue 23, item 5): every flag set either parses
 and reaches the sweep, or exits with status 2 naming a flag. No sweep is flown (compare.py stops at a missing
-``--readme`` file, the last check; robustness.py's sweep is replaced by a recorder)."""
+``--publish --readme`` file, the last check; robustness.py's sweep is replaced by a recorder)."""
 
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import io
 import math
 import tempfile
@@ -14,12 +13,8 @@ from pathlib import Path
 from hypothesis import given
 from hypothesis import strategies as st
 
+from hexa_gym.evaluation import robustness_cli
 from hexa_gym.evaluation.cli import main as compare_main
-
-ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("robustness_cli_fuzz", ROOT / "experiments" / "robustness.py")
-robustness_cli = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(robustness_cli)
 
 tokens = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
@@ -42,7 +37,7 @@ def _run(main, argv: list[str]) -> tuple[int, str]:
 def test_compare_flags_exit_2_naming_a_flag(time_scale, workers, seeds) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         argv = ["--time-scale", time_scale, "--workers", workers, "--policies", "pd", "--out", f"{tmp}/o",
-                "--readme", f"{tmp}/missing.md"]  # fmt: skip
+                "--publish", "--readme", f"{tmp}/missing.md"]  # fmt: skip
         if seeds:
             argv += ["--seeds", *seeds]
         code, err = _run(compare_main, argv)

@@ -1,7 +1,8 @@
 """How long ``ADRCPolicy.for_sensing`` and ``SMCPolicy.for_sensing`` take over a grid of sensing delays and rates.
 
-Prints one line per (policy, delay, rate) with the wall time, whether it warned, and the worst case with the
-machine load (``uptime``). Usage: ``python experiments/tuner_speed.py [--quick]``.
+Prints one line per (policy, delay, rate) with the wall time, the value chosen and whether it warned, then the
+worst case per policy with the machine load (``uptime``). The target (issue 23): at most 10 s for every model
+``SensingModel`` accepts. Usage: ``python experiments/tuner_speed.py [--quick] [--control-hz 250]``.
 """
 
 from __future__ import annotations
@@ -16,36 +17,47 @@ from hexa_gym.controllers.adrc import ADRCPolicy
 from hexa_gym.controllers.smc import SMCPolicy
 from hexa_gym.disturbances.sensing import SensingModel
 
-DELAYS_S = (0.0, 0.004, 0.02, 0.1, 0.26, 0.5, 1.0, 2.0, 5.0, 10.0)
-RATES_HZ = (None, 100.0, 20.0)
+DELAYS_S = (0.0, 0.004, 0.02, 0.064, 0.1, 0.26, 0.5, 1.0, 2.0, 5.0, 10.0)
+"""Sensing delays, s: 0 up to 10 s, the largest ``SensingModel`` accepts."""
+RATES_HZ = (1.0, 5.0, 20.0, 50.0, 100.0, 250.0, 1000.0)
+"""Sensor rates, Hz, from 1 Hz to 1 kHz (above the control rate: a measurement every control step)."""
+QUICK_DELAYS_S = (0.02, 0.26, 1.0, 10.0)
+QUICK_RATES_HZ = (1.0, 20.0, 1000.0)
+
+
+def _uptime() -> str:
+    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--quick", action="store_true", help="delays 1 s and 10 s only")
+    ap.add_argument("--quick", action="store_true", help=f"delays {QUICK_DELAYS_S} s x rates {QUICK_RATES_HZ} Hz")
     ap.add_argument("--std", type=float, default=0.01, help="position noise std (m)")
+    ap.add_argument("--control-hz", type=float, default=250.0, help="control rate the tuner designs for (Hz)")
     args = ap.parse_args()
-    delays = (1.0, 10.0) if args.quick else DELAYS_S
-    print(
-        "uptime:", subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip(), f"cpus={os.cpu_count()}"
-    )
-    worst = (0.0, "")
-    for name, cls in (("ADRC", ADRCPolicy), ("SMC", SMCPolicy)):
-        for delay in delays:
-            for rate in RATES_HZ:
-                model = SensingModel(std_x1=args.std, delay_s=delay, rate_hz=rate)
-                t0 = time.perf_counter()
-                with warnings.catch_warnings(record=True) as caught:
-                    warnings.simplefilter("always")
-                    policy = cls.for_sensing(model)
-                dt = time.perf_counter() - t0
-                value = policy.tuning.value
-                print(f"{name:4s} delay={delay:5g} s rate={rate!s:>5} Hz: {dt:7.2f} s  value={value:g}  "
-                      f"warnings={len(caught)}", flush=True)  # fmt: skip
-                if dt > worst[0]:
-                    worst = (dt, f"{name} delay={delay:g} s rate={rate} Hz")
-    print(f"worst: {worst[0]:.2f} s ({worst[1]})")
-    print("uptime:", subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip())
+    delays, rates = (QUICK_DELAYS_S, QUICK_RATES_HZ) if args.quick else (DELAYS_S, RATES_HZ)
+    print("uptime:", _uptime(), f"cpus={os.cpu_count()}", f"control_hz={args.control_hz:g}")
+    worst: dict[str, tuple[float, str]] = {}
+    try:
+        for name, cls in (("ADRC", ADRCPolicy), ("SMC", SMCPolicy)):
+            for delay in delays:
+                for rate in rates:
+                    model = SensingModel(std_x1=args.std, delay_s=delay, rate_hz=rate)
+                    t0 = time.perf_counter()
+                    with warnings.catch_warnings(record=True) as caught:
+                        warnings.simplefilter("always")
+                        policy = cls.for_sensing(model, control_hz=args.control_hz)
+                    dt = time.perf_counter() - t0
+                    stable = policy.tuning.chosen.stable
+                    print(f"{name:4s} delay={delay:6g} s rate={rate:6g} Hz: {dt:6.2f} s  value={policy.tuning.value:g}"
+                          f"  stable={stable!s:5}  warnings={len(caught)}", flush=True)  # fmt: skip
+                    if dt > worst.get(name, (-1.0, ""))[0]:
+                        worst[name] = (dt, f"delay={delay:g} s rate={rate:g} Hz")
+    except KeyboardInterrupt:
+        print("interrupted")
+    for name, (dt, where) in worst.items():
+        print(f"worst {name}: {dt:.2f} s ({where}); target <= 10 s")
+    print("uptime:", _uptime())
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ long-delay evaluation of predicted_error against the lifted one it replaces."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -135,3 +136,15 @@ def test_for_sensing_answers_for_the_longest_delays_with_every_candidate_unstabl
     print(f"{cls.__name__}.for_sensing({model.delay_s} s, {model.rate_hz} Hz): {time.perf_counter() - t0:.2f} s")
     assert not policy.tuning.chosen.stable
     assert not any(c.stable for c in policy.tuning.candidates)
+
+
+@pytest.mark.parametrize("cls", [ADRCPolicy, SMCPolicy])
+def test_for_sensing_takes_control_hz_none_as_the_default_rate(cls) -> None:
+    """``control_hz=None`` (as the tuning rules read it) is the default 250 Hz, for the tuning and the policy alike."""
+    model = SensingModel(std_x1=0.01, delay_s=0.02, rate_hz=50.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        none = cls.for_sensing(model, control_hz=None)
+        default = cls.for_sensing(model)
+    assert none.control_dt == default.control_dt == 1.0 / 250
+    assert none.tuning.value == default.tuning.value

@@ -29,6 +29,9 @@ from hexa_gym.task.observation import EULER, REF_ACC, X1, X2
 
 Array = NDArray[np.float64]
 
+_FROM_CHAIN = "tuned for the sensing model of the SensorNoise in the env's wrapper chain"
+_GIVEN = "tuned for the sensing model given to for_sensing / from_env_for_sensing"
+
 
 @dataclass
 class _ADRCMemory:
@@ -151,6 +154,32 @@ class ADRCPolicy(ClassicalPolicy):
         self.tuning: Any = None  # set by for_sensing
 
     @classmethod
+    def from_env(cls, env: Any, **kwargs: Any) -> ADRCPolicy:
+        """An ADRC matched to ``env`` (rate, nominal params, action mode) and to the sensor in its wrapper chain.
+
+        Where the chain holds a ``SensorNoise`` with a non-ideal model (found by
+        :func:`hexa_gym.wrappers.sensing.sensing_model_of`, as a datasheet would tell it), eps (and, with the
+        default gains, the lateral bandwidth) is tuned for it, as :meth:`from_env_for_sensing` does. An explicit
+        ``observer_gains=`` keeps what was given: it is scored under that model, and a ``RuntimeWarning`` says when
+        it is predicted to be unstable or to drive rotors to zero. :attr:`tuning` records the model, the eps and
+        why (``None`` without a sensing model: the defaults, as for perfect sensing).
+        """
+        from hexa_gym.controllers.tuning import score_observer, warn_if_saturating
+        from hexa_gym.wrappers.sensing import sensing_model_of
+
+        model = sensing_model_of(env)
+        if model is None:
+            return cls._matched_to(env, **kwargs)  # type: ignore[return-value]
+        if kwargs.get("observer_gains") is None:
+            kwargs.pop("observer_gains", None)
+            return cls._tuned(model, None, kwargs.pop("design_step_n", 0.5), None, None, env, kwargs, _FROM_CHAIN)
+        policy: ADRCPolicy = cls._matched_to(env, **kwargs)  # type: ignore[assignment]
+        policy.tuning = score_observer(model, policy.gains, policy.observer_gains, policy.params, policy.control_dt,
+                                       reason="explicit observer_gains= kept, scored for the env's sensing model")  # fmt: skip
+        warn_if_saturating("ADRCPolicy.from_env", policy.tuning, policy.params)
+        return policy
+
+    @classmethod
     def for_sensing(
         cls, model: Any, observer_gains: ObserverGains | None = None, design_step_n: float = 0.5, **kwargs: Any
     ) -> ADRCPolicy:
@@ -162,38 +191,49 @@ class ADRCPolicy(ClassicalPolicy):
         (:func:`hexa_gym.controllers.tuning.observer_gains_for`). With ``gains="default"`` (the
         default) the lateral feedback bandwidth is chosen with it, within the lateral authority;
         given gains are kept. Other keyword arguments go to the constructor (``params``,
-        ``control_dt`` ...); the choice is in :attr:`tuning`. ``ValueError`` naming the argument for
-        NaN or negative noise, rate, delay, step or period.
-        """
-        params = kwargs.get("params") or HexarotorParams()
-        from hexa_gym.controllers.tuning import control_period
+        ``control_hz``, ``control_dt`` ...; ``control_hz=None`` means the default rate,
+        :data:`~hexa_gym.model.params.DEFAULT_CONTROL_HZ`); the choice is in :attr:`tuning`. ``ValueError``
+        naming the argument for NaN or negative noise, rate, delay, step or period.
 
-        dt = control_period(kwargs.get("control_hz"), kwargs.get("control_dt"))
-        return cls._tuned(model, observer_gains, design_step_n, params, dt, None, kwargs)
+        Long delays are cheap: the stability of each candidate is decided from the delay-free loop and the
+        delay's powers of ``w`` alone (:mod:`hexa_gym.controllers.delay`), so the tuner answers in seconds for
+        every model ``SensingModel`` accepts (``experiments/tuner_speed.py``).
+        """
+        if kwargs.get("control_hz", 0) is None:
+            kwargs.pop("control_hz")
+        return cls._tuned(model, observer_gains, design_step_n, kwargs.get("params"), None, None, kwargs, _GIVEN)
 
     @classmethod
     def from_env_for_sensing(cls, env: Any, model: Any, design_step_n: float = 0.5, **kwargs: Any) -> ADRCPolicy:
-        """:meth:`from_env` with the gains of :meth:`for_sensing`."""
-        base = env.unwrapped if hasattr(env, "unwrapped") else env
-        params = kwargs.get("params") or base.params
+        """:meth:`from_env` with the gains of :meth:`for_sensing` for the given ``model`` (whatever the chain holds)."""
         og = kwargs.pop("observer_gains", None)
-        return cls._tuned(model, og, design_step_n, params, float(base.control_dt), env, kwargs)
+        return cls._tuned(model, og, design_step_n, None, None, env, kwargs, _GIVEN)
 
     @classmethod
     def _tuned(
-        cls, model: Any, og: Any, step_n: float, params: HexarotorParams, dt: float, env: Any, kwargs: dict[str, Any]
+        cls, model: Any, og: Any, step_n: float, params: Any, dt: Any, env: Any, kwargs: dict[str, Any], reason: str
     ) -> ADRCPolicy:
-        from hexa_gym.controllers.tuning import observer_gains_for
+        from dataclasses import replace
 
+        from hexa_gym.controllers.tuning import control_period, observer_gains_for, resolve_model
+
+        if env is not None:
+            base = env.unwrapped if hasattr(env, "unwrapped") else env
+            params = kwargs.get("params") or base.params
+            dt = float(base.control_dt)
+        else:
+            params = params or HexarotorParams()
+            dt = control_period(kwargs.get("control_hz"), kwargs.get("control_dt"))
+        model = resolve_model(model)
         gains = kwargs.pop("gains", "default")
         fb, og, tuning = observer_gains_for(model, og, gains, params=params, control_dt=dt, step_n=step_n)
         policy = (
             cls(gains=fb, observer_gains=og, **kwargs)
             if env is None
-            else cls.from_env(env, gains=fb, observer_gains=og, **kwargs)
+            else cls._matched_to(env, gains=fb, observer_gains=og, **kwargs)
         )
-        policy.tuning = tuning
-        return policy
+        policy.tuning = replace(tuning, model=model, reason=reason)  # type: ignore[attr-defined]
+        return policy  # type: ignore[return-value]
 
     def _check_sampled_stability(self) -> dict[str, float]:
         """Spectral radius per channel of the sampled loop with motor lag (docs/paper-notes.md#e9); warn if >= 1."""

@@ -159,8 +159,14 @@ class ClassicalPolicy(ABC):
     def from_env(cls, env: Any, **kwargs: Any) -> ClassicalPolicy:
         """Build a policy matched to ``env.unwrapped``'s control period, nominal params and action mode.
 
-        Keyword arguments override (for example ``params=`` for a deliberately wrong model).
+        Keyword arguments override (for example ``params=`` for a deliberately wrong model). ``ADRCPolicy`` and
+        ``SMCPolicy`` also tune for the sensing model of a ``SensorNoise`` in the chain (their ``from_env``).
         """
+        return cls._matched_to(env, **kwargs)
+
+    @classmethod
+    def _matched_to(cls, env: Any, **kwargs: Any) -> ClassicalPolicy:
+        """The policy of :meth:`from_env` without reading the env's sensor: its rate, params, action mode, dtype."""
         base = env.unwrapped if hasattr(env, "unwrapped") else env
         kwargs.setdefault("params", getattr(base, "params", None))
         kwargs.setdefault("control_dt", float(base.control_dt))

@@ -21,11 +21,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.controllers.delay import certainly_unstable, lifted_couplings, lifted_N, unstable_count
+from hexa_gym.controllers.delay import lifted_couplings, lifted_N, unit_circle_verdict, unstable_count
 from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
 from hexa_gym.model.linalg import expm
 
@@ -123,6 +124,34 @@ class Prediction:
         return math.hypot(self.noise_rms, self.step_peak)
 
 
+@lru_cache(maxsize=512)
+def _plant_step(dt: float, tau: float) -> tuple[Array, Array]:
+    """Zero-order-hold step of the plant (pos, vel, motor-lagged acc) over ``dt``: columns command, disturbance.
+
+    Cached: a tuning rule asks for the same two motor lags at one rate hundreds of times."""
+    Ap = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / tau]])
+    Bp = np.array([[0.0, 0.0], [0.0, 1.0], [1.0 / tau, 0.0]])
+    Ad, Bd = zoh_discretize(Ap, Bp, dt)
+    Ad.setflags(write=False)
+    Bd.setflags(write=False)
+    return Ad, Bd
+
+
+@lru_cache(maxsize=512)
+def _observer_step(dt: float, beta: tuple[float, float, float]) -> tuple[Array, Array, Array]:
+    """The linear ESO over ``dt``: ``Phi``, ``G`` (zero-order hold of (y, u)) and ``Gr`` (first-order hold of y)."""
+    Ao, Bo = observer_matrices(beta)
+    Phi, G = zoh_discretize(Ao, Bo[:, :2], dt)
+    big = np.zeros((5, 5))
+    big[:3, :3] = Ao
+    big[:3, 3] = Bo[:, 0]
+    big[3, 4] = 1.0
+    Gr = expm(big * dt)[:3, 4] / dt
+    for a in (Phi, G, Gr):
+        a.setflags(write=False)
+    return Phi, G, Gr
+
+
 def _loop_matrices(
     kp: float,
     kd: float,
@@ -139,9 +168,7 @@ def _loop_matrices(
     noise ``n = (n_y, n_v, n_a)``; ``d`` an acceleration disturbance. ``switching = (kp_eq, kd_eq)``
     replaces the ADRC law by the linear SMC law inside the boundary layer (no observer).
     """
-    Ap = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / tau]])
-    Bp = np.array([[0.0, 0.0], [0.0, 1.0], [1.0 / tau, 0.0]])  # columns: command, disturbance acceleration
-    Ad, Bd = zoh_discretize(Ap, Bp, dt)
+    Ad, Bd = _plant_step(float(dt), float(tau))
     nh = 2 * delay
     i_hist, i_z, i_u, i_h = 3, 3 + nh, 6 + nh, 7 + nh
     ns = 9 + nh
@@ -161,13 +188,7 @@ def _loop_matrices(
         held[0, i_h] = held[1, i_h + 1] = 1.0
     z = np.zeros((3, width))
     if switching is None:
-        Ao, Bo = observer_matrices(beta)  # type: ignore[arg-type]
-        Phi, G = zoh_discretize(Ao, Bo[:, :2], dt)
-        big = np.zeros((5, 5))
-        big[:3, :3] = Ao
-        big[:3, 3] = Bo[:, 0]
-        big[3, 4] = 1.0
-        Gr = expm(big * dt)[:3, 4] / dt
+        Phi, G, Gr = _observer_step(float(dt), tuple(float(b) for b in beta))  # type: ignore[union-attr]
         z[:, i_z : i_z + 3] = Phi
         z[:, i_h] += G[:, 0] - Gr
         z += np.outer(Gr, held[0])
@@ -229,7 +250,8 @@ def predicted_error(
     hold = len(pattern)
     if int(noise.delay) > LONG_DELAY_STEPS:
         return _predicted_error_long(kp, kd, dt, tau, noise, beta, step, horizon_s, switching)
-    mats = [_loop_matrices(kp, kd, dt, tau, beta, int(noise.delay), r, switching) for r in pattern]
+    by_refresh = {r: _loop_matrices(kp, kd, dt, tau, beta, int(noise.delay), r, switching) for r in set(pattern)}
+    mats = [by_refresh[r] for r in pattern]  # two kinds of step (refresh or hold): each built once
     Sigma = np.diag([noise.var_y, noise.var_v, noise.var_a])
     ns = mats[0][0].shape[0]
     A_per, Q_per = np.eye(ns), np.zeros((ns, ns))
@@ -245,14 +267,35 @@ def predicted_error(
         var_pos += P[0, 0]
         var_u += float((Cu[:, :ns] @ P @ Cu[:, :ns].T)[0, 0] + (Cu[:, ns:] @ Sigma @ Cu[:, ns:].T)[0, 0])
         P = T @ P @ T.T + E @ Sigma @ E.T
-    peak = 0.0
-    if step:
-        s = np.zeros(ns)
-        for k in range(int(round(horizon_s / dt))):
-            T, _, Bw, _ = mats[k % hold]
-            s = T @ s + Bw[:, 0] * step
-            peak = max(peak, abs(float(s[0])))
+    peak = step_peak([(T, Bw[:, 0] * step) for T, _, Bw, _ in mats], int(round(horizon_s / dt))) if step else 0.0
     return Prediction(math.sqrt(var_pos / hold), peak, math.sqrt(var_u / hold), radius)
+
+
+def step_peak(phases: list[tuple[Array, Array]], steps: int) -> float:
+    """``max |s[0]|`` over ``s_1 ... s_steps`` of ``s_(k+1) = T_(k mod h) s_k + b_(k mod h)``, ``s_0 = 0``.
+
+    The same sums as that loop, in ``log2(steps / h)`` matrix products instead of ``steps`` matrix-vector ones:
+    with a constant input the state after ``m + L`` periods is ``A^L x_m + x_L`` (``A`` the period map, ``x_m``
+    the state after ``m`` periods), so the period-start states double at each product; the states inside a
+    period follow from the period-start one by the phases' partial products.
+    """
+    h = len(phases)
+    ns = phases[0][0].shape[0]
+    Psi, f = [np.eye(ns)], [np.zeros(ns)]  # s_(m h + j) = Psi_j x_m + f_j
+    for T, b in phases:
+        Psi.append(T @ Psi[-1])
+        f.append(T @ f[-1] + b)
+    A, x_next = Psi[h], f[h]  # period map, and x_1
+    periods = -(-steps // h)
+    X = np.zeros((1, ns))  # x_0 ... x_(L-1), as rows
+    AL, xL = A, x_next  # A^L and x_L, L = len(X)
+    while len(X) < periods:
+        X = np.concatenate([X, X @ AL.T + xL])
+        AL, xL = AL @ AL, AL @ xL + xL
+    X = X[:periods]
+    rows = np.stack([P[0] for P in Psi[1:]])  # pos of s_(m h + j) for j = 1 ... h, from x_m
+    pos = X @ rows.T + np.array([v[0] for v in f[1:]])
+    return float(np.max(np.abs(pos.reshape(-1)[:steps])))
 
 
 def _core_matrices(
@@ -309,8 +352,9 @@ def _predicted_error_long(
     pattern = tuple(bool(v) for v in noise.refresh) or (True,)
     h = len(pattern)
     delay = int(noise.delay)
-    cores = [_core_matrices(kp, kd, dt, tau, beta, r, switching) for r in pattern]
-    if certainly_unstable(cores, delay):  # a root found outside a circle beyond the unit one: the same verdict, cheaply
+    by_refresh = {r: _core_matrices(kp, kd, dt, tau, beta, r, switching) for r in set(pattern)}
+    cores = [by_refresh[r] for r in pattern]
+    if unit_circle_verdict(cores, delay):  # a root found outside the unit circle with 2h-square matrices: cheaply
         return Prediction(math.inf, math.inf, math.inf, 1.0)
     n_out, samples = unstable_count(cores, delay)
     if n_out > 0:

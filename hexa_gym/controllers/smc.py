@@ -27,6 +27,9 @@ from hexa_gym.task.observation import REF_ACC
 
 Array = NDArray[np.float64]
 
+_FROM_CHAIN = "tuned for the sensing model of the SensorNoise in the env's wrapper chain"
+_GIVEN = "tuned for the sensing model given to for_sensing / from_env_for_sensing"
+
 
 @dataclass
 class _SMCMemory:
@@ -91,46 +94,77 @@ class SMCPolicy(ClassicalPolicy):
         self.tuning: Any = None  # set by for_sensing
 
     @classmethod
+    def from_env(cls, env: Any, **kwargs: Any) -> SMCPolicy:
+        """An SMC matched to ``env`` (rate, nominal params, action mode) and to the sensor in its wrapper chain.
+
+        Where the chain holds a ``SensorNoise`` with a non-ideal model
+        (:func:`hexa_gym.wrappers.sensing.sensing_model_of`), the boundary layer phi is tuned for it, as
+        :meth:`from_env_for_sensing` does. Explicit ``gains=`` (an :class:`SMCGains`, whose ``phi`` is the boundary
+        layer) are kept: scored under that model, with a ``RuntimeWarning`` when they are predicted to be unstable
+        or to drive rotors to zero; ``gains="paper"`` (``sign`` switching, no layer) is kept as is. :attr:`tuning`
+        records the model, phi and why (``None`` without a sensing model).
+        """
+        from hexa_gym.controllers.tuning import score_boundary_layer, warn_if_saturating
+        from hexa_gym.wrappers.sensing import sensing_model_of
+
+        model = sensing_model_of(env)
+        gains = kwargs.get("gains", "default")
+        if model is None or (isinstance(gains, str) and gains == "paper"):
+            return cls._matched_to(env, **kwargs)  # type: ignore[return-value]
+        if isinstance(gains, str) and gains == "default":
+            return cls._tuned(model, None, env, kwargs, _FROM_CHAIN)
+        policy: SMCPolicy = cls._matched_to(env, **kwargs)  # type: ignore[assignment]
+        if policy.gains.switching == "sat":
+            policy.tuning = score_boundary_layer(model, policy.gains, policy.params, policy.control_dt,
+                                                 reason="explicit gains= kept, scored for the env's sensing model")  # fmt: skip
+            warn_if_saturating("SMCPolicy.from_env", policy.tuning, policy.params)
+        return policy
+
+    @classmethod
     def from_env_for_sensing(cls, env: Any, model: Any, **kwargs: Any) -> SMCPolicy:
         """:meth:`from_env` with the boundary layer phi chosen for the sensing model ``model``.
 
         The same rule and knowledge as :meth:`ADRCPolicy.for_sensing`
         (:func:`hexa_gym.controllers.tuning.choose_boundary_layer`); the choice is in :attr:`tuning`.
         """
-        from dataclasses import replace
-
-        from hexa_gym.controllers.tuning import choose_boundary_layer
-
-        base = env.unwrapped if hasattr(env, "unwrapped") else env
-        params = kwargs.get("params") or base.params
-        gains = kwargs.pop("gains", "default")
-        gains = SMCGains.scaled_to_authority(params) if gains == "default" else gains
-        if not isinstance(gains, SMCGains):
-            raise ValueError(f"gains must be an SMCGains or 'default' for a tuned boundary layer, got {gains!r}")
-        tuning = choose_boundary_layer(model, gains, params, float(base.control_dt))
-        policy = cls.from_env(env, gains=replace(gains, phi=(tuning.value,) * 6), **kwargs)
-        policy.tuning = tuning
-        return policy
+        return cls._tuned(model, None, env, kwargs, _GIVEN)
 
     @classmethod
     def for_sensing(cls, model: Any, **kwargs: Any) -> SMCPolicy:
-        """An SMC whose boundary layer suits ``model`` (see :meth:`from_env_for_sensing`)."""
-        from dataclasses import replace
+        """An SMC whose boundary layer suits ``model`` (see :meth:`from_env_for_sensing`).
 
-        from hexa_gym.controllers.tuning import choose_boundary_layer
-
-        params = kwargs.get("params") or HexarotorParams()
+        ``control_hz=None`` means the default rate (:data:`~hexa_gym.model.params.DEFAULT_CONTROL_HZ`). Long
+        delays are cheap (see :meth:`ADRCPolicy.for_sensing`).
+        """
         from hexa_gym.controllers.tuning import control_period
 
-        dt = control_period(kwargs.get("control_hz"), kwargs.get("control_dt"))
+        if kwargs.get("control_hz", 0) is None:
+            kwargs.pop("control_hz")
+        return cls._tuned(model, control_period(kwargs.get("control_hz"), kwargs.get("control_dt")), None, kwargs,
+                          _GIVEN)  # fmt: skip
+
+    @classmethod
+    def _tuned(cls, model: Any, dt: float | None, env: Any, kwargs: dict[str, Any], reason: str) -> SMCPolicy:
+        from dataclasses import replace
+
+        from hexa_gym.controllers.tuning import choose_boundary_layer, resolve_model
+
+        if env is not None:
+            base = env.unwrapped if hasattr(env, "unwrapped") else env
+            params = kwargs.get("params") or base.params
+            dt = float(base.control_dt)
+        else:
+            params = kwargs.get("params") or HexarotorParams()
         gains = kwargs.pop("gains", "default")
-        gains = SMCGains.scaled_to_authority(params) if gains == "default" else gains
+        gains = SMCGains.scaled_to_authority(params) if isinstance(gains, str) and gains == "default" else gains
         if not isinstance(gains, SMCGains):
             raise ValueError(f"gains must be an SMCGains or 'default' for a tuned boundary layer, got {gains!r}")
-        tuning = choose_boundary_layer(model, gains, params, dt)
-        policy = cls(gains=replace(gains, phi=(tuning.value,) * 6), **kwargs)
-        policy.tuning = tuning
-        return policy
+        model = resolve_model(model)
+        tuning = choose_boundary_layer(model, gains, params, float(dt))  # type: ignore[arg-type]
+        tuned = replace(gains, phi=(tuning.value,) * 6)
+        policy = cls(gains=tuned, **kwargs) if env is None else cls._matched_to(env, gains=tuned, **kwargs)
+        policy.tuning = replace(tuning, model=model, reason=reason)  # type: ignore[attr-defined]
+        return policy  # type: ignore[return-value]
 
     def _check_sampled_stability(self) -> None:
         """Warn if the linear loop inside the boundary layer is unstable at this rate (docs/paper-notes.md#e9)."""

@@ -125,20 +125,40 @@ class Candidate:
 
 @dataclass(frozen=True)
 class Tuning:
-    """What a rule chose (``value``) and every candidate it scored, for the trade-off plot and the report."""
+    """What a rule chose (``value``) and every candidate it scored, for the trade-off plot and the report.
+
+    ``model`` is the sensing model it was chosen (or, for gains the user gave, scored) for, and ``reason``
+    says in a sentence why this value: tuned by the rule, or the user's explicit gains kept.
+    """
 
     parameter: str
     value: float
     chosen: Candidate
     candidates: tuple[Candidate, ...]
     value_z: float | None = None
+    model: Any = None
+    reason: str = ""
 
-    def describe(self) -> dict[str, float | str]:
+    def describe(self) -> dict[str, Any]:
+        """The choice, JSON-friendly: parameter, value, the sensing model, why, and the predicted figures."""
         c = self.chosen
-        extra = {} if self.value_z is None else {"value_z": self.value_z}
+        extra: dict[str, Any] = {} if self.value_z is None else {"value_z": self.value_z}
+        if self.model is not None:
+            extra["sensing_model"] = describe_model(self.model)
+        if self.reason:
+            extra["reason"] = self.reason
         return {"parameter": self.parameter, "value": self.value, **extra, "predicted_noise_rms_m": c.noise_rms_m,
                 "predicted_step_peak_m": c.step_peak_m, "predicted_total_m": c.total_m,
-                "predicted_thrust_std_n": c.thrust_std_n}  # fmt: skip
+                "predicted_thrust_std_n": c.thrust_std_n, "predicted_admissible": c.admissible}  # fmt: skip
+
+
+def describe_model(model: Any) -> dict[str, Any]:
+    """A sensing model's figures that the rules use, JSON-friendly: the noise sigma per channel (sqrt of the
+    variance, bias excluded), the delay in s and the rate in Hz."""
+    v1 = np.sqrt(np.asarray(model.variance_x1, dtype=float))
+    v2 = np.sqrt(np.asarray(model.variance_x2, dtype=float))
+    return {"sigma_x1": [round(float(x), 6) for x in v1], "sigma_x2": [round(float(x), 6) for x in v2],
+            "delay_s": float(model.delay_s), "rate_hz": None if model.rate_hz is None else float(model.rate_hz)}  # fmt: skip
 
 
 def _thrust_std(cmd_rms: list[float], params: HexarotorParams, allocator: Allocator) -> float:
@@ -205,9 +225,10 @@ def choose_eps(
         return cache[(eps, i)]
 
     cands = []
+    order = _ChannelOrder(gains.kd)
     for eps in grid:
         _check_positive("grid (eps, s)", eps)
-        cands.append(_score(_until_unstable(lambda i, e=float(eps): pred(e, i)), float(eps), params, alloc))
+        cands.append(_score(order.until_unstable(lambda i, e=float(eps): pred(e, i)), float(eps), params, alloc))
     tuning = _pick("eps_s", cands)
     if not tuning.chosen.stable:  # nothing on the grid is stable: no faster z either
         return Tuning("eps_s", tuning.value, tuning.chosen, tuning.candidates, tuning.value)
@@ -239,15 +260,25 @@ def coarse_grid(grid: tuple[float, ...], noises: tuple[ChannelNoise, ...]) -> tu
     return picked if picked[-1] == grid[-1] else (*picked, grid[-1])
 
 
-def _until_unstable(channel: Any) -> list[Prediction]:
-    """``[channel(0), ..., channel(5)]``, cut after the first unstable one (the candidate is out then:
-    the rest would cost time, and with a long delay much of it, without changing the verdict)."""
-    preds = []
-    for i in range(6):
-        preds.append(channel(i))
-        if not preds[-1].stable:
-            break
-    return preds
+class _ChannelOrder:
+    """The order in which a rule scores the six channels of a candidate: the one found unstable last first,
+    then by falling velocity gain (a loop with a larger gain tolerates less delay). Only the cost changes:
+    a candidate is out as soon as one channel is unstable, and a stable one gets all six in channel order."""
+
+    def __init__(self, velocity_gains: Any) -> None:
+        self.order = [int(i) for i in np.argsort(-np.asarray(velocity_gains, dtype=float), kind="stable")]
+
+    def until_unstable(self, channel: Any) -> list[Prediction]:
+        """``[channel(0), ..., channel(5)]``, or a shorter list ending with an unstable prediction (the candidate
+        is out then: the other channels would cost time, with a long delay much of it, for the same verdict)."""
+        preds: dict[int, Prediction] = {}
+        for i in self.order:
+            preds[i] = channel(i)
+            if not preds[i].stable:
+                self.order.remove(i)
+                self.order.insert(0, i)
+                return [preds[i]]
+        return [preds[i] for i in range(6)]
 
 
 def _worst_over_taus(predict: Any, params: HexarotorParams) -> Prediction:
@@ -300,6 +331,7 @@ def choose_boundary_layer(
     grid = coarse_grid(grid, noises)
     alloc = Allocator(params)
     cands = []
+    order = _ChannelOrder(gains.boundary_layer_equivalent().kd)
     for phi in grid:
         _check_positive("grid (phi)", phi)
 
@@ -311,7 +343,7 @@ def choose_boundary_layer(
             )
 
         offset = params.g * phi / (gains.kp[2] * gains.lam[2])
-        cands.append(_score(_until_unstable(channel), float(phi), params, alloc, offset))
+        cands.append(_score(order.until_unstable(channel), float(phi), params, alloc, offset))
     tuning = _pick("phi", cands)
     warn_if_inadmissible("choose_boundary_layer", tuning, params)
     return tuning
@@ -405,3 +437,78 @@ def observer_gains_for(
         k = tuple(v * 0.5 / (eps * k[2]) for v in k)  # type: ignore[assignment]
     channel_eps = None if eps_z == eps else (eps, eps, eps_z, eps, eps, eps)
     return fb, replace(base, eps=eps, k=k, channel_eps=channel_eps), tuning
+
+
+def score_observer(
+    model: Any,
+    gains: FeedbackGains,
+    observer_gains: ObserverGains,
+    params: HexarotorParams,
+    control_dt: float,
+    step_n: float = DESIGN_STEP_N,
+    reason: str = "",
+) -> Tuning:
+    """The criterion of :func:`choose_eps` applied to given ADRC gains (each channel at its own eps): a one-candidate
+    :class:`Tuning` whose ``chosen.admissible`` says whether the rotors are predicted to stay clear of zero."""
+    dt = _check_positive("control_dt", control_dt)
+    noises = channel_noises(model, dt, params.g)
+
+    def channel(i: int) -> Prediction:
+        acc = step_n / params.mass if i < 3 else 0.0
+        beta = observer_gains.channel_beta(i)
+        return _worst_over_taus(
+            lambda tau: predicted_error(gains.kp[i], gains.kd[i], dt, tau, noises[i], beta, step=acc), params
+        )
+
+    c = _score(_ChannelOrder(gains.kd).until_unstable(channel), float(observer_gains.eps), params, Allocator(params))
+    eps_z = None if observer_gains.channel_eps is None else float(observer_gains.channel_eps[2])
+    return Tuning("eps_s", float(observer_gains.eps), c, (c,), eps_z, resolve_model(model), reason)
+
+
+def score_boundary_layer(
+    model: Any,
+    gains: SMCGains,
+    params: HexarotorParams,
+    control_dt: float,
+    step_n: float = DESIGN_STEP_N,
+    reason: str = "",
+) -> Tuning:
+    """The criterion of :func:`choose_boundary_layer` applied to given SMC gains (each channel at its own phi)."""
+    dt = _check_positive("control_dt", control_dt)
+    noises = channel_noises(model, dt, params.g)
+
+    def channel(i: int) -> Prediction:
+        acc = step_n / params.mass if i < 3 else 0.0
+        eq = (gains.kp[i] * gains.lam[i] / gains.phi[i], gains.kp[i] / gains.phi[i] + gains.kd[i])
+        return _worst_over_taus(
+            lambda tau: predicted_error(0.0, 0.0, dt, tau, noises[i], None, step=acc, switching=eq), params
+        )
+
+    order = _ChannelOrder(gains.boundary_layer_equivalent().kd)
+    offset = params.g * gains.phi[2] / (gains.kp[2] * gains.lam[2])
+    c = _score(order.until_unstable(channel), float(gains.phi[0]), params, Allocator(params), offset)
+    return Tuning("phi", float(gains.phi[0]), c, (c,), None, resolve_model(model), reason)
+
+
+def warn_if_saturating(who: str, tuning: Tuning, params: HexarotorParams) -> None:
+    """``RuntimeWarning`` when gains the user gave are predicted to be unstable or to drive rotors to zero under the
+    sensing model of ``tuning`` (from :func:`score_observer` / :func:`score_boundary_layer`)."""
+    c = tuning.chosen
+    if c.admissible:
+        return
+    import warnings
+
+    what = f"{tuning.parameter} = {tuning.value:g}"
+    if not c.stable:
+        why = "gives an unstable sampled loop (delay / hold / rate; docs/paper-notes.md#e9)"
+    else:
+        why = (
+            f"predicts a rotor-thrust noise of {c.thrust_std_n:.3g} N std, above the bound hover thrust / "
+            f"{THRUST_SIGMAS:g} = {params.hover_thrust / THRUST_SIGMAS:.3g} N: expect rotors at their limits"
+        )
+    warnings.warn(
+        f"{who}: under the sensing model of the env's SensorNoise, the given {what} {why}; leave the gains out "
+        "to have them tuned for it",
+        RuntimeWarning,
+        stacklevel=3,
+    )

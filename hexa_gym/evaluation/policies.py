@@ -16,9 +16,11 @@ The first four register here, when this module is imported; ``rl_residual`` is r
 
 Knowledge of the sensor: where the scenario's env has a ``SensorNoise`` wrapper, every policy is
 told its :class:`~hexa_gym.disturbances.sensing.SensingModel` (as a datasheet would), never the disturbance:
-the ADRCs get eps from :meth:`ADRCPolicy.from_env_for_sensing`, SMC its boundary layer from
-:meth:`SMCPolicy.from_env_for_sensing`; PD has no noise-relevant parameter (its gains are the
-ADRC's). With perfect sensing every policy keeps its defaults.
+:meth:`ADRCPolicy.from_env` and :meth:`SMCPolicy.from_env` read it off the wrapper chain
+(:func:`sensing_model_of`, which lives in :mod:`hexa_gym.wrappers.sensing`) and tune eps / the boundary
+layer for it, the same code path a user gets; PD has no noise-relevant parameter (its gains are the
+ADRC's). With perfect sensing every policy keeps its defaults. :func:`describe_policy` reports the choice
+(``tuned_for_sensing``: the model, the value, why, and the predicted figures).
 """
 
 from __future__ import annotations
@@ -30,23 +32,12 @@ import numpy as np
 
 from hexa_gym.evaluation.registry import register_policy
 from hexa_gym.model.params import DEFAULT_PHYSICS_HZ
+from hexa_gym.wrappers.sensing import sensing_model_of
 
 PHYSICS_HZ = DEFAULT_PHYSICS_HZ
 """Physics rate of every run, Hz: the env's default (:data:`hexa_gym.model.params.DEFAULT_PHYSICS_HZ`)."""
 
-
-def sensing_model_of(env: Any) -> Any:
-    """The :class:`~hexa_gym.disturbances.sensing.SensingModel` of the outermost ``SensorNoise`` in ``env``'s
-    wrapper chain, or ``None`` when there is none or it is ideal."""
-    from hexa_gym.wrappers import SensorNoise
-
-    e = env
-    while e is not None:
-        if isinstance(e, SensorNoise):
-            model = e.model
-            return None if model.is_ideal else model
-        e = getattr(e, "env", None)
-    return None
+__all__ = ["PHYSICS_HZ", "describe_policy", "sensing_model_of"]
 
 
 def _adrc(gains: str) -> Callable[[Any, float], Any]:
@@ -55,12 +46,9 @@ def _adrc(gains: str) -> Callable[[Any, float], Any]:
 
         from hexa_gym.controllers import ADRCPolicy
 
-        model = sensing_model_of(env)
         with warnings.catch_warnings():  # Table 1's gains warn about 250 Hz; these runs are at 1 kHz
             warnings.simplefilter("ignore", RuntimeWarning)
-            if model is not None:
-                return ADRCPolicy.from_env_for_sensing(env, model, gains=gains, observer_on_after_s=observer_on_after_s)
-            return ADRCPolicy.from_env(env, gains=gains, observer_on_after_s=observer_on_after_s)
+            return ADRCPolicy.from_env(env, gains=gains, observer_on_after_s=observer_on_after_s)  # reads the sensor
 
     return build
 
@@ -68,10 +56,7 @@ def _adrc(gains: str) -> Callable[[Any, float], Any]:
 def _smc(env: Any, observer_on_after_s: float) -> Any:
     from hexa_gym.controllers import SMCPolicy
 
-    model = sensing_model_of(env)
-    if model is not None:
-        return SMCPolicy.from_env_for_sensing(env, model)
-    return SMCPolicy.from_env(env)
+    return SMCPolicy.from_env(env)  # tunes phi for a SensorNoise in the chain
 
 
 def _pd(env: Any, observer_on_after_s: float) -> Any:

@@ -176,3 +176,18 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
         return self.observation(obs), reward, terminated, truncated, self._info(info)
+
+
+def sensing_model_of(env: Any) -> SensingModel | None:
+    """The :class:`~hexa_gym.disturbances.sensing.SensingModel` of the outermost :class:`SensorNoise` in ``env``'s
+    wrapper chain (what a datasheet tells a controller designer), or ``None`` when there is none or it is ideal.
+
+    The constructors that read an env (``ADRCPolicy.from_env``, ``SMCPolicy.from_env``) and the evaluation tune
+    for it; the disturbances in the chain stay unknown to them.
+    """
+    e = env
+    while e is not None:
+        if isinstance(e, SensorNoise):
+            return None if e.model.is_ideal else e.model
+        e = getattr(e, "env", None)
+    return None

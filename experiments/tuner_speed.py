@@ -1,7 +1,8 @@
 """How long ``ADRCPolicy.for_sensing`` and ``SMCPolicy.for_sensing`` take over a grid of sensing delays and rates.
 
-Prints one line per (policy, delay, rate) with the wall time, the value chosen and whether it warned, then the
-worst case per policy with the machine load (``uptime``). The target (issue 23): at most 10 s for every model
+Prints one line per (policy, delay, rate) with the wall time and the process's CPU time (the wall time a quiet
+machine would show: the tuner runs on one core), the value chosen and whether it warned, then the worst case per
+policy with the machine load (``uptime``). The target (issue 23): at most 10 s for every model
 ``SensingModel`` accepts. Usage: ``python experiments/tuner_speed.py [--quick] [--control-hz 250]``.
 """
 
@@ -38,25 +39,31 @@ def main() -> None:
     delays, rates = (QUICK_DELAYS_S, QUICK_RATES_HZ) if args.quick else (DELAYS_S, RATES_HZ)
     print("uptime:", _uptime(), f"cpus={os.cpu_count()}", f"control_hz={args.control_hz:g}")
     worst: dict[str, tuple[float, str]] = {}
+    worst_cpu: dict[str, tuple[float, str]] = {}
     try:
         for name, cls in (("ADRC", ADRCPolicy), ("SMC", SMCPolicy)):
             for delay in delays:
                 for rate in rates:
                     model = SensingModel(std_x1=args.std, delay_s=delay, rate_hz=rate)
-                    t0 = time.perf_counter()
+                    t0, c0 = time.perf_counter(), time.process_time()
                     with warnings.catch_warnings(record=True) as caught:
                         warnings.simplefilter("always")
                         policy = cls.for_sensing(model, control_hz=args.control_hz)
-                    dt = time.perf_counter() - t0
+                    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
                     stable = policy.tuning.chosen.stable
-                    print(f"{name:4s} delay={delay:6g} s rate={rate:6g} Hz: {dt:6.2f} s  value={policy.tuning.value:g}"
+                    print(f"{name:4s} delay={delay:6g} s rate={rate:6g} Hz: wall {dt:6.2f} s cpu {cpu:6.2f} s  "
+                          f"value={policy.tuning.value:g}"
                           f"  stable={stable!s:5}  warnings={len(caught)}", flush=True)  # fmt: skip
+                    where = f"delay={delay:g} s rate={rate:g} Hz"
                     if dt > worst.get(name, (-1.0, ""))[0]:
-                        worst[name] = (dt, f"delay={delay:g} s rate={rate:g} Hz")
+                        worst[name] = (dt, where)
+                    if cpu > worst_cpu.get(name, (-1.0, ""))[0]:
+                        worst_cpu[name] = (cpu, where)
     except KeyboardInterrupt:
         print("interrupted")
     for name, (dt, where) in worst.items():
-        print(f"worst {name}: {dt:.2f} s ({where}); target <= 10 s")
+        cpu, where_cpu = worst_cpu[name]
+        print(f"worst {name}: wall {dt:.2f} s ({where}), cpu {cpu:.2f} s ({where_cpu}); target <= 10 s")
     print("uptime:", _uptime())
 
 

@@ -114,28 +114,83 @@ def test_the_cheap_instability_certificate_never_contradicts_the_unit_circle_cou
         assert unstable_count(cores, delay)[0] > 0
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize(
     "cls, model",
     [
         (SMCPolicy, SensingModel(std_x1=0.01, delay_s=10.0)),
-        (ADRCPolicy, SensingModel(std_x1=0.01, delay_s=1.0, rate_hz=20.0)),
+        (SMCPolicy, SensingModel(std_x1=0.01, delay_s=1.0, rate_hz=20.0)),
+        (ADRCPolicy, SensingModel(std_x1=0.01, delay_s=10.0, rate_hz=20.0)),
     ],
 )
 def test_for_sensing_answers_for_the_longest_delays_with_every_candidate_unstable(cls, model) -> None:
-    """The largest delay SensingModel accepts, and a long delay with a slow sensor: the tuner answers (the time
-    is printed; experiments/tuner_speed.py measures it), and says no candidate gives a stable loop. (SMC with a
-    slow sensor behind a long delay, e.g. 1 s at 20 Hz, still takes minutes: not run here.)"""
-    import time
-    import warnings
-
-    t0 = time.perf_counter()
+    """The largest delay SensingModel accepts, and long delays behind a slow sensor (258 s and 28 s before the
+    delay-free evaluation of :mod:`hexa_gym.controllers.delay`; experiments/tuner_speed.py prints the times):
+    the tuner answers, and says no candidate gives a stable loop."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         policy = cls.for_sensing(model)
-    print(f"{cls.__name__}.for_sensing({model.delay_s} s, {model.rate_hz} Hz): {time.perf_counter() - t0:.2f} s")
     assert not policy.tuning.chosen.stable
     assert not any(c.stable for c in policy.tuning.candidates)
+
+
+def _cores(channel: int, delay: int, rate_hz, eps: float | None, tau: float = 0.0125):
+    """The phases of one channel (ADRC at ``eps``, or SMC's boundary layer at phi = 1 with ``eps=None``)."""
+    from hexa_gym.controllers.gains import SMCGains
+
+    noise = channel_noises(SensingModel(delay_s=delay * 0.004, rate_hz=rate_hz), 0.004)[channel]
+    if eps is None:
+        eq = SMCGains.scaled_to_authority().boundary_layer_equivalent()
+        args = (0.0, 0.0, 0.004, tau, None)
+        sw = (eq.kp[channel], eq.kd[channel])
+    else:
+        g = FeedbackGains()
+        args, sw = (g.kp[channel], g.kd[channel], 0.004, tau, _eso(eps)), None
+    return [noise_mod._core_matrices(*args, r, sw) for r in noise.refresh]
+
+
+@pytest.mark.parametrize(
+    "rate_hz, delay, channel, eps",
+    [(r, d, c, e) for r, d in ((None, 250), (100.0, 130)) for c, e in ((0, 0.3), (0, None), (3, 0.03))]
+    + [(None, 70, 0, 0.3), (None, 70, 0, None)],  # (the lifted count is the costly part: cheap cases only)
+)
+def test_the_delay_free_determinant_and_its_verdicts_agree_with_the_lifted_count(rate_hz, delay, channel, eps) -> None:
+    """DelayFreePart's det N equals the lifted one; the sector never finds more roots than the whole outside of the
+    unit circle holds, and the unit-circle verdict is the lifted count's."""
+    from hexa_gym.controllers.delay import (
+        DelayFreePart,
+        lifted_couplings,
+        lifted_N,
+        roots_in_sector,
+        unit_circle_verdict,
+        unstable_count,
+    )
+
+    cores = _cores(channel, delay, rate_hz, eps)
+    part = DelayFreePart(cores, delay)
+    w = np.exp(1j * np.linspace(0.1, 6.0, 7)) * np.array([1.0, 1.01, 1.5, 0.999, 1.0, 3.0, 1.2])
+    nc = cores[0][0].shape[0]
+    lifted = np.linalg.det(lifted_N(lifted_couplings(cores, delay), nc, len(cores) * nc, w))
+    assert_allclose(part.det(w), lifted, rtol=1e-9)
+    exact = unstable_count(cores, delay)[0]
+    sector = roots_in_sector(part, delay)
+    assert sector is None or 0 <= sector <= exact
+    verdict = unit_circle_verdict(cores, delay)
+    assert verdict is None or verdict == (exact > 0)
+
+
+def test_the_step_peak_by_doubling_is_the_step_by_step_run() -> None:
+    from hexa_gym.controllers.noise import _loop_matrices, step_peak
+
+    g = FeedbackGains()
+    for rate_hz, delay in ((None, 0), (50.0, 5), (20.0, 2)):
+        noise = channel_noises(SensingModel(delay_s=delay * 0.004, rate_hz=rate_hz), 0.004)[0]
+        mats = [_loop_matrices(g.kp[0], g.kd[0], 0.004, 0.0125, _eso(0.1), delay, r) for r in noise.refresh]
+        s, peak = np.zeros(mats[0][0].shape[0]), 0.0
+        for k in range(750):
+            T, _, Bw, _ = mats[k % len(mats)]
+            s = T @ s + Bw[:, 0] * 0.2
+            peak = max(peak, abs(float(s[0])))
+        assert_allclose(step_peak([(T, Bw[:, 0] * 0.2) for T, _, Bw, _ in mats], 750), peak, rtol=1e-12)
 
 
 @pytest.mark.parametrize("cls", [ADRCPolicy, SMCPolicy])

@@ -5,15 +5,22 @@ The loop is the one of :mod:`~hexa_gym.controllers.noise` with the delayed measu
 lifted over its refresh period ``h`` with ``w = z^h``: the phases' states ``X`` satisfy ``N(w) X = 0``
 (:func:`lifted_N`), and the closed-loop roots are the zeros of ``det N``. ``N`` holds only negative
 powers of ``w``, so it is analytic outside any circle about 0 and ``det N(inf) = 1``: by the argument
-principle, the roots with ``|w| >= rho`` number minus the winding of ``det N`` along ``|w| = rho``.
+principle, the roots with ``|w| >= rho`` number minus the winding of ``det N`` along ``|w| = rho``, and
+the roots inside any closed path in ``|w| > 0`` number its winding along that path.
 
-* :func:`unstable_count` counts them on the unit circle (the stability verdict of a long delay).
-* :func:`certainly_unstable` counts them on a circle ``rho > 1`` chosen so that the delay term is
-  damped there (``rho^(delay / h) = DAMPING``). Any root found there lies outside the unit circle, so the
-  loop is unstable: the verdict is exact, not an approximation. Finding none says nothing (it then
-  leaves the question to :func:`unstable_count`). On that circle ``det N`` is evaluated by the matrix
-  determinant lemma (:func:`fast_det`) on a ``2h``-square matrix instead of the ``9h``-square ``N``, and
-  the phase is sampled adaptively: only the steps that turn by more than pi/4 are halved.
+Why a long delay is cheap here (the tuner's 10 s bound, ``experiments/tuner_speed.py``):
+
+* :class:`DelayFreePart` evaluates ``det N(w)`` from the loop *without* delay (precomputed once) and the
+  delay's powers ``w^q`` alone: by the matrix determinant lemma on ``4 r``-square matrices (``r`` the
+  phases with a new measurement), not the ``9h``-square ``N``; its cost per ``w`` does not grow with the delay.
+* :func:`roots_in_sector` counts the roots in a thin sector at low frequency outside the unit circle
+  (``|arg w| <= 4`` turns of the delay term): a delay makes a loop unstable first at low frequency, so a
+  root there, and the verdict "unstable" (exact: the root is outside the unit circle), costs a few thousand
+  samples whatever the delay.
+* :func:`roots_outside` counts on a whole circle (:func:`certainly_unstable`: ``rho > 1``, where the delay
+  term is damped; then the unit circle), its samples refined where the phase turns by more than pi/4.
+* :func:`unit_circle_verdict` chains them; only a loop they find stable (or cannot decide) goes on to
+  :func:`unstable_count` on the lifted ``N``, which also sets the frequency grid of the noise integral.
 """
 
 from __future__ import annotations

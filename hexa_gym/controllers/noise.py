@@ -340,7 +340,9 @@ def _predicted_error_long(
     so every matrix is ``h x 9`` square whatever the delay; only the number of frequency samples
     grows (linearly) with it.
 
-    1. Stability: :func:`unstable_count` on the unit circle; an unstable loop is answered at once.
+    1. Stability: :func:`~hexa_gym.controllers.delay.unit_circle_verdict` (from the delay-free loop, at a cost
+       that hardly grows with the delay) answers an unstable loop at once; a stable one is counted again by
+       :func:`unstable_count` on the unit circle, whose grid the noise integral uses.
     2. Noise: by Parseval, the summed squared impulse responses that the Lyapunov equation of
        :func:`predicted_error` adds up equal the mean of ``|H(w)|^2`` over the unit circle, with
        ``H = N^-1 B`` the lifted transfer from the noise of every phase to the position and the

@@ -22,6 +22,12 @@ from hexa_gym.protocol import vehicle_params
 from hexa_gym.wrappers.vector.base import Array, VectorDisturbance
 
 
+def _is_array(value: Any, ndim: int) -> bool:
+    """Whether ``value`` is a NumPy array of ``ndim`` dimensions (the batched form of an argument: one row per
+    vehicle; anything else is checked as the single-env wrapper checks it)."""
+    return isinstance(value, np.ndarray) and value.ndim == ndim
+
+
 class VectorParameterRandomization(VectorDisturbance):
     """At every vehicle's reset, draw its true params (the batched :class:`~hexa_gym.wrappers.ParameterRandomization`).
 
@@ -110,7 +116,11 @@ class VectorPayloadMass(VectorDisturbance):
     :class:`~hexa_gym.wrappers.PayloadMass` (same arguments, defaults and checks, the same
     :func:`~hexa_gym.wrappers.payload.payload_params`). An offset load adds the gravity torque of the load,
     ``r x (R^T m_p (0, 0, -g))`` (N m, body), per vehicle. ``added_mass_kg`` (N,) and ``gravity_force_world``
-    (N, 3) are reported as by the single wrapper."""
+    (N, 3) are reported as by the single wrapper.
+
+    Batched extra: ``mass`` may be a NumPy array (N,) and ``com_offset`` one of (N, 3), one load per vehicle
+    (each checked as the single wrapper checks its one); a vehicle whose mass is 0 carries nothing.
+    """
 
     twin = "PayloadMass"
     requires = ("sim_time", "set_external_wrench", "true_state", "true_params", "set_true_params")
@@ -120,16 +130,34 @@ class VectorPayloadMass(VectorDisturbance):
         env: VectorEnv,
         start: float,
         duration: float = PayloadMassModel.duration,
-        mass: float = PayloadMassModel.mass,
+        mass: float | ArrayLike = PayloadMassModel.mass,
         com_offset: ArrayLike = PayloadMassModel.com_offset,
         source: str | None = None,
     ) -> None:
-        self.model = PayloadMassModel(start, duration, mass, com_offset)
+        per_vehicle = _is_array(mass, 1) or _is_array(com_offset, 2)
+        if per_vehicle:
+            masses = np.asarray(mass, dtype=float).reshape(-1)
+            offsets = np.asarray(com_offset, dtype=float).reshape(-1, 3)
+            masses, _ = np.broadcast_arrays(masses, offsets[:, 0])
+            offsets = np.broadcast_to(offsets, (len(masses), 3))
+            models = [
+                PayloadMassModel(start, duration, m, r) if m != 0.0 else None
+                for m, r in zip(masses.tolist(), offsets.tolist())
+            ]
+            self.model = next((m for m in models if m is not None), PayloadMassModel(start, duration))
+        else:
+            self.model = PayloadMassModel(start, duration, mass, com_offset)
         super().__init__(env, source)
         true = self.base.true_params
         n = len(self.pending)
-        for i in range(n):
-            self.model.check_airframe(vehicle_params(true, i), f"VectorPayloadMass (vehicle {i})")
+        if per_vehicle and len(models) != n:
+            raise ValueError(f"mass and com_offset per vehicle must have {n} rows, got {len(models)}")
+        self._models: list[PayloadMassModel | None] = models if per_vehicle else [self.model] * n
+        self._mass = np.array([0.0 if m is None else m.mass for m in self._models])  # kg per vehicle
+        self._offset = np.array([np.zeros(3) if m is None else m.com_offset for m in self._models])  # m, (N, 3)
+        for i, m in enumerate(self._models):
+            if m is not None:
+                m.check_airframe(vehicle_params(true, i), f"VectorPayloadMass (vehicle {i})")
         self._before: list[Any] = [None] * n
         self._loaded: list[Any] = [None] * n
         self._g = np.zeros(n)  # gravity of each loaded vehicle, m/s^2 (0: not carrying)
@@ -145,14 +173,14 @@ class VectorPayloadMass(VectorDisturbance):
         self._g[ids] = 0.0
 
     def apply(self) -> None:
-        m = self.model
-        on = np.asarray(m.carried(np.asarray(self.base.sim_time, dtype=float)), dtype=bool)
+        on = np.asarray(self.model.carried(np.asarray(self.base.sim_time, dtype=float)), dtype=bool)
+        on = on & (self._mass > 0.0)
         change = np.flatnonzero(on != self.carrying)
         if len(change):
             true = self.base.true_params
             new = []
             for i in change.tolist():
-                current = vehicle_params(true, i)
+                current, m = vehicle_params(true, i), self._models[i]
                 if on[i]:
                     self._before[i], self._loaded[i] = current, m.loaded(current)
                     self._g[i] = gravity_of(self._loaded[i])
@@ -164,19 +192,19 @@ class VectorPayloadMass(VectorDisturbance):
             self.base.set_true_params(new, env_ids=change)
         n = len(self.pending)
         torque = np.zeros((n, 3))
-        if np.any(m.com_offset) and self._g.any():
-            torque = payload_torque_batch(self.base.true_state.rotation, self._weight(), m.com_offset)
+        if np.any(self._offset) and self._g.any():
+            torque = payload_torque_batch(self.base.true_state.rotation, self._weight(), self._offset)
         self.set_wrench(np.zeros((n, 3)), torque)
 
     def _weight(self) -> Array:
         """Each vehicle's load weight, N (world), (N, 3): zero where not carried."""
         w = np.zeros((len(self.pending), 3))
-        w[:, 2] = -self.model.mass * self._g
+        w[:, 2] = -self._mass * self._g
         return w
 
     def detail(self) -> dict[str, Any]:
         carrying = self.carrying
-        return {"added_mass_kg": np.where(carrying, self.model.mass, 0.0), "gravity_force_world": self._weight()}
+        return {"added_mass_kg": np.where(carrying, self._mass, 0.0), "gravity_force_world": self._weight()}
 
 
 class VectorMotorFault(VectorDisturbance):
@@ -185,6 +213,8 @@ class VectorMotorFault(VectorDisturbance):
     The batched :class:`~hexa_gym.wrappers.MotorFault` (same arguments and checks): at the first control step
     whose start time is >= ``start`` the rotor's effectiveness is multiplied by ``1 - fraction``; after
     ``duration`` the value found is put back. The rotor count is the width of ``rotor_effectiveness``.
+    Batched extra: ``rotor`` and ``fraction`` may be NumPy arrays (N,), one per vehicle (each checked as the
+    single wrapper checks its one).
     """
 
     twin = "MotorFault"
@@ -193,17 +223,32 @@ class VectorMotorFault(VectorDisturbance):
     def __init__(
         self,
         env: VectorEnv,
-        rotor: int = MotorFaultModel.rotor,
-        fraction: float = MotorFaultModel.fraction,
+        rotor: int | ArrayLike = MotorFaultModel.rotor,
+        fraction: float | ArrayLike = MotorFaultModel.fraction,
         start: float = MotorFaultModel.start,
         duration: float = MotorFaultModel.duration,
         source: str | None = None,
     ) -> None:
-        self.model = MotorFaultModel(rotor, fraction, start, duration)
+        per_vehicle = _is_array(rotor, 1) or _is_array(fraction, 1)
+        if per_vehicle:
+            rotors, fractions = np.broadcast_arrays(np.asarray(rotor), np.asarray(fraction, dtype=float))
+            models = [MotorFaultModel(r, f, start, duration) for r, f in zip(rotors.tolist(), fractions.tolist())]
+            self.model = models[0]
+        else:
+            self.model = MotorFaultModel(rotor, fraction, start, duration)
         super().__init__(env, source)
-        self.model.check_rotors(np.shape(self.base.rotor_effectiveness)[-1])
-        self.rotor, self.fraction = self.model.rotor, self.model.fraction
+        n_rotors = np.shape(self.base.rotor_effectiveness)[-1]
         n = len(self.pending)
+        if per_vehicle:
+            if len(models) != n:
+                raise ValueError(f"rotor and fraction per vehicle must have shape ({n},), got {rotors.shape}")
+            for m in models:
+                m.check_rotors(n_rotors)
+            self.rotor = np.array([m.rotor for m in models], dtype=np.intp)
+            self.fraction = np.array([m.fraction for m in models])
+        else:
+            self.model.check_rotors(n_rotors)
+            self.rotor, self.fraction = self.model.rotor, self.model.fraction
         self._before = np.full(n, np.nan)  # NaN: fault not active
         self._done = np.zeros(n, dtype=bool)
 
@@ -222,9 +267,12 @@ class VectorMotorFault(VectorDisturbance):
         begin, end = self.model.begins(t, active, self._done), self.model.ends(t, active)
         if begin.any() or end.any():
             eff = np.array(self.base.rotor_effectiveness, dtype=float)
-            self._before[begin] = eff[begin, self.rotor]
-            eff[begin, self.rotor] *= 1.0 - self.fraction
-            eff[end, self.rotor] = self._before[end]
+            rows = np.arange(len(eff))
+            rotor = np.broadcast_to(self.rotor, rows.shape)
+            fraction = np.broadcast_to(self.fraction, rows.shape)
+            self._before[begin] = eff[rows[begin], rotor[begin]]
+            eff[rows[begin], rotor[begin]] *= 1.0 - fraction[begin]
+            eff[rows[end], rotor[end]] = self._before[end]
             self._before[end] = np.nan
             self._done |= end
             self.base.set_rotor_effectiveness(eff)
@@ -233,7 +281,7 @@ class VectorMotorFault(VectorDisturbance):
         n = len(self._done)
         return {
             "active": self.active,
-            "rotor": np.full(n, self.rotor),
-            "fraction": np.full(n, self.fraction),
+            "rotor": np.broadcast_to(self.rotor, (n,)).copy(),
+            "fraction": np.broadcast_to(self.fraction, (n,)).copy(),
             "rotor_effectiveness": np.array(self.base.rotor_effectiveness, dtype=float),
         }

@@ -11,9 +11,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
 from gymnasium.vector import VectorEnv
+from numpy.typing import ArrayLike
 
-from hexa_gym.disturbances.schedules import PayloadModel, WindBlowModel, WindShearModel
+from hexa_gym.disturbances.schedules import PayloadModel, WindBlowModel, WindShearModel, wind_shear_force
 from hexa_gym.disturbances.wrench_schedule import WrenchFunction, WrenchScheduleModel
 from hexa_gym.wrappers.vector.base import VectorModelWrapper
 
@@ -44,18 +46,40 @@ class VectorWrenchSchedule(VectorModelWrapper):
 
 
 class VectorWindShear(VectorModelWrapper):
-    """Eq. 41 on every vehicle (the batched :class:`~hexa_gym.wrappers.WindShear`; same arguments)."""
+    """Eq. 41 on every vehicle (the batched :class:`~hexa_gym.wrappers.WindShear`; same arguments).
+
+    Batched extra: ``amplitude`` may be a NumPy array (N,), one amplitude per vehicle (N, each checked as the
+    single wrapper checks its one).
+    """
 
     def __init__(
         self,
         env: VectorEnv,
-        amplitude: float = _SHEAR.amplitude,
+        amplitude: float | ArrayLike = _SHEAR.amplitude,
         start: float = _SHEAR.start,
         duration: float = _SHEAR.duration,
         period: float = _SHEAR.period,
         source: str | None = None,
     ) -> None:
+        self.amplitudes: np.ndarray | None = None
+        if isinstance(amplitude, np.ndarray) and amplitude.ndim == 1:
+            values = np.asarray(amplitude, dtype=float)
+            for a in values.ravel().tolist():
+                WindShearModel(a, start, duration, period)  # the single wrapper's checks, per vehicle
+            self.amplitudes, amplitude = values, 1.0
         super().__init__(env, WindShearModel(amplitude, start, duration, period), source)
+        if self.amplitudes is not None and self.amplitudes.shape != (len(self.pending),):
+            raise ValueError(
+                f"amplitude per vehicle must have shape ({len(self.pending)},), got {self.amplitudes.shape}"
+            )
+
+    def apply(self) -> None:
+        if self.amplitudes is None:
+            return super().apply()
+        m = self.model  # eq. 41 with one amplitude per vehicle, at each vehicle's time
+        force = wind_shear_force(self.times(), self.amplitudes, m.start, m.duration, m.period)
+        self._detail = {}
+        self.set_wrench(force)
 
 
 class VectorWindBlow(VectorModelWrapper):

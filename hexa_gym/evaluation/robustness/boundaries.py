@@ -1,0 +1,195 @@
+"""The physical envelope of the maps: where the rotors can still hold the airframe, whatever the controller.
+
+At a level hover the rotors must give, in the body frame, the weight of the airframe (and its payload) along z,
+the wind force ``(F_x, F_y)`` back against the wind, and the roll and pitch torque that cancels an offset
+payload's gravity torque. The six rotors of the hexarotor are six unknowns in ``[0, e_k T_max]`` (``T_max =
+k_f omega_max^2``, ``e_k`` the rotor's effectiveness after a fault) and the wrench is ``F f``
+(:func:`~hexa_gym.model.allocation.allocation_matrix`). The allocation keeps the thrust first, then roll and
+pitch, then the lateral force, and gives up the yaw torque first
+(:data:`~hexa_gym.model.allocation.DEFAULT_PRIORITY`), so the envelope leaves yaw free: five equations in six
+thrusts, whose solutions are a line ``f = f_0 + s n`` (``n`` spans the null space of the five rows). The
+airframe can hold the wrench iff some ``s`` keeps every thrust in its box, an interval test in closed form
+(:func:`holds`). Outside that envelope no controller can hover: a map whose controller survives there shows a
+bug (docs/robustness.md).
+
+The derivation and the three boundaries it gives (the mass the thrust can no longer hold, the wind the tilt's
+lateral force cannot reject, the tilt below which the lateral authority is too small) are in docs/robustness.md.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from hexa_gym.model.allocation import allocation_matrix
+from hexa_gym.model.params import HexarotorParams
+
+Array = NDArray[np.float64]
+
+HELD_ROWS = (0, 1, 2, 3, 4)
+"""The wrench components the envelope requires (fx, fy, fz, tx, ty); yaw torque, the allocation's last
+priority, is left free."""
+WIND_DIRECTIONS = ((1.0, 1.0), (-1.0, 1.0))
+"""The directions of eq. 41's force (per-axis signs) within the maps' flights: (+, +) until t = pi s, then
+(-, +) (``sign(cos(t/2)), sign(sin(t/2))``); the envelope must hold both."""
+
+
+@functools.lru_cache(maxsize=4096)
+def _held_rows(n_rotors: int, arm_length: float, alpha_deg: float, sigma: float) -> tuple[Array, Array]:
+    """``(A^+, n)`` of the held rows ``A`` of the allocation matrix: the least-norm thrusts of a held wrench and
+    the unit null direction of ``A`` (the yaw the envelope leaves free)."""
+    from hexa_gym.model.allocation import tilted_rotor_geometry
+
+    F = allocation_matrix(tilted_rotor_geometry(n_rotors, arm_length, math.radians(alpha_deg), sigma))
+    A = F[list(HELD_ROWS)]
+    return np.linalg.pinv(A), np.linalg.svd(A)[2][-1]
+
+
+def holds(
+    params: HexarotorParams,
+    force_body: ArrayLike,
+    torque_body: ArrayLike = (0.0, 0.0, 0.0),
+    effectiveness: ArrayLike | None = None,
+) -> bool:
+    """Whether thrusts within ``[0, e_k T_max]`` give ``force_body`` (N) and the roll/pitch of ``torque_body``
+    (N m), yaw free: some ``f = f_0 + s n`` inside the box (module doc). ``effectiveness``: (n_rotors,) in
+    [0, 1] (default all 1)."""
+    pinv, null = _held_rows(params.n_rotors, params.arm_length, params.alpha_deg, params.sigma)
+    w = np.concatenate([np.asarray(force_body, float), np.asarray(torque_body, float)])[list(HELD_ROWS)]
+    upper = params.max_thrust * (np.ones(len(null)) if effectiveness is None else np.asarray(effectiveness, float))
+    f0 = pinv @ w  # the held rows have full rank (the Allocator refuses a geometry that does not)
+    lo, hi = -math.inf, math.inf
+    tol = 1e-9 * max(1.0, float(params.max_thrust))
+    for f, n, u in zip(f0.tolist(), null.tolist(), upper.tolist()):
+        if abs(n) < 1e-12:
+            if f < -tol or f > u + tol:
+                return False
+            continue
+        a, b = (-f - tol) / n, (u - f + tol) / n
+        lo, hi = max(lo, min(a, b)), min(hi, max(a, b))
+    return lo <= hi
+
+
+def hover_holds(
+    params: HexarotorParams,
+    wind_n: float,
+    payload_kg: float = 0.0,
+    com_offset_x_m: float = 0.0,
+    effectiveness: ArrayLike | None = None,
+) -> bool:
+    """Whether the airframe ``params`` (its ``mass`` without the payload) holds a level hover against eq. 41's
+    wind of amplitude ``wind_n`` (N per axis) in both of its directions (:data:`WIND_DIRECTIONS`), carrying
+    ``payload_kg`` at ``com_offset_x_m`` (m, body x; its gravity torque ``-x m_p g`` about y is cancelled)."""
+    weight = (params.mass + payload_kg) * params.g
+    torque = (0.0, -com_offset_x_m * payload_kg * params.g, 0.0)  # the rotors cancel r x m_p g
+    return all(holds(params, (-sx * wind_n, -sy * wind_n, weight), torque, effectiveness) for sx, sy in WIND_DIRECTIONS)
+
+
+def largest(predicate, low: float, high: float, iterations: int = 50) -> float:
+    """The largest value in ``[low, high]`` where ``predicate`` holds, by bisection, for a predicate that holds
+    on an interval starting at ``low`` (``low`` itself if it fails there, ``high`` if it holds there)."""
+    if not predicate(low):
+        return low
+    if predicate(high):
+        return high
+    for _ in range(iterations):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if predicate(mid) else (low, mid)
+    return low
+
+
+def thrust_limit_mass_factor(params: HexarotorParams) -> float:
+    """The mass factor at which all rotors at ``omega_max`` just hold the weight: ``n T_max cos(alpha) / (m g)``."""
+    return params.n_rotors * params.max_thrust * math.cos(params.alpha) / params.weight
+
+
+def mass_boundary(params: HexarotorParams, wind_n: float) -> float:
+    """The largest mass factor (>= 1) whose airframe still holds the hover against ``wind_n`` (N per axis)."""
+    from dataclasses import replace
+
+    top = thrust_limit_mass_factor(params) * (1.0 - 1e-12)  # params beyond it are refused
+    return largest(lambda f: hover_holds(replace(params, mass=params.mass * f), wind_n), 1.0, top)
+
+
+def lateral_capacity(params: HexarotorParams, **kwargs: float) -> float:
+    """The largest eq. 41 amplitude (N per axis) the airframe rejects at hover (``kwargs``: of :func:`hover_holds`)."""
+    return largest(lambda a: hover_holds(params, a, **kwargs), 0.0, 1e3)
+
+
+def tilt_boundary(params: HexarotorParams, wind_n: float, high_deg: float = 60.0, iterations: int = 50) -> float:
+    """The smallest tilt (deg) in (0, ``high_deg``] at which the airframe rejects ``wind_n`` (N per axis) at
+    hover, by bisection (the lateral force grows with the tilt there); ``high_deg`` if even it cannot."""
+    from dataclasses import replace
+
+    def ok(alpha_deg: float) -> bool:
+        try:
+            tilted = replace(params, alpha_deg=alpha_deg)
+        except ValueError:  # too steep for the thrust to hold the weight at all
+            return False
+        return hover_holds(tilted, wind_n)
+
+    low, high = 1e-3, high_deg
+    if ok(low) or not ok(high):
+        return low if ok(low) else high
+    for _ in range(iterations):
+        mid = 0.5 * (low + high)
+        low, high = (low, mid) if ok(mid) else (mid, high)
+    return high
+
+
+def true_params(row: dict[str, float], nominal: HexarotorParams) -> HexarotorParams | None:
+    """The true airframe of one :class:`~.grids.Conditions` row (without its payload), or ``None`` where the
+    params refuse it (its rotors cannot lift it at all)."""
+    from dataclasses import replace
+
+    try:
+        return replace(
+            nominal,
+            mass=nominal.mass * row["mass_factor"],
+            inertia=tuple(float(i) * row["inertia_factor"] for i in nominal.inertia),
+            alpha_deg=row["alpha_deg"],
+            k_f=nominal.k_f * row["k_f_factor"],
+        )
+    except ValueError:
+        return None
+
+
+def row_holds(row: dict[str, float], nominal: HexarotorParams, rotor: int | None = None) -> bool:
+    """Whether the airframe of one conditions row lies inside the envelope (:func:`hover_holds`); ``rotor``
+    overrides the row's faulty rotor."""
+    params = true_params(row, nominal)
+    if params is None:
+        return False
+    eff = np.ones(params.n_rotors)
+    eff[int(row["fault_rotor"]) if rotor is None else rotor] -= row["fault_fraction"]
+    return hover_holds(params, row["wind_n"], row["payload_kg"], row["com_offset_m"], eff)
+
+
+def envelope(conds: Any, nominal: HexarotorParams | None = None) -> NDArray[np.bool_]:
+    """(N,) whether each airframe of ``conds`` (:class:`~.grids.Conditions`) lies inside the envelope."""
+    nominal = HexarotorParams() if nominal is None else nominal
+    return np.array([row_holds(conds.row(i), nominal) for i in range(len(conds))], dtype=bool)
+
+
+def envelope_mesh(grid: Any, points: int = 61, nominal: HexarotorParams | None = None) -> tuple[Array, Array, Array]:
+    """The envelope over a ``points x points`` mesh of ``grid``'s axes (their units): ``(xs, ys, share)`` with
+    ``share[iy, ix]`` the fraction of rotors whose fault the airframe survives (a fault grid), else 1 inside the
+    envelope and 0 outside. The 0.5 contour is the boundary drawn on the maps."""
+    from hexa_gym.evaluation.robustness.grids import check_grid, conditions
+
+    g = check_grid(grid)
+    nominal = HexarotorParams() if nominal is None else nominal
+    xs = np.linspace(g.x.low, g.x.high, points)
+    ys = np.linspace(g.y.low, g.y.high, points)
+    X, Y = np.meshgrid(xs, ys)
+    conds = conditions(g, X.ravel(), Y.ravel(), n_rotors=nominal.n_rotors)
+    rotors = range(nominal.n_rotors) if g.fault else [None]
+    share = np.zeros(X.size)
+    for i in range(X.size):
+        row = conds.row(i)
+        share[i] = np.mean([row_holds(row, nominal, r) for r in rotors])
+    return xs, ys, share.reshape(X.shape)

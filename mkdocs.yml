@@ -22,6 +22,7 @@ nav:
   - Evaluation:
       - evaluation.md
       - The report: report.md
+      - Robustness maps: robustness.md
   - Paper notes: paper-notes.md
   - Speed: speed.md
   - Architecture: architecture.md

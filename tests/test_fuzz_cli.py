@@ -1,6 +1,6 @@
 """Hypothesis fuzz of the two command lines' flags, in-process (issue 23, item 5): every flag set either parses
 and reaches the sweep, or exits with status 2 naming a flag. No sweep is flown (compare.py stops at a missing
-``--readme`` file, the last check; robustness.py's sweep is replaced by a recorder)."""
+``--readme`` file, the last check; robustness.py's sweep, ``hexa_gym.evaluation.robustness.run.run_maps``, is replaced by a recorder)."""
 
 from __future__ import annotations
 
@@ -15,11 +15,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hexa_gym.evaluation.cli import main as compare_main
+from hexa_gym.evaluation.robustness import run as robustness_run  # its run_maps is what the command line calls
 
 ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("robustness_cli_fuzz", ROOT / "experiments" / "robustness.py")
 robustness_cli = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(robustness_cli)
+
 
 tokens = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
@@ -55,15 +57,15 @@ def test_compare_flags_exit_2_naming_a_flag(time_scale, workers, seeds) -> None:
 @given(airframes=tokens, cells=tokens, duration=tokens, seed=tokens)
 def test_robustness_flags_run_or_exit_2_naming_the_flag(airframes, cells, duration, seed) -> None:
     calls = []
-    real = robustness_cli.run_maps
-    robustness_cli.run_maps = lambda *a, **k: calls.append((a, k)) or {}
+    real = robustness_run.run_maps
+    robustness_run.run_maps = lambda *a, **k: calls.append((a, k)) or {}
     try:
         with tempfile.TemporaryDirectory() as tmp:
             argv = ["--out", f"{tmp}/r", "--airframes", airframes, "--cells", cells, "--duration", duration,
                     "--seed", seed, "--controllers", "pd", "--grids", "mass_inertia"]  # fmt: skip
             code, err = _run(robustness_cli.main, argv)
     finally:
-        robustness_cli.run_maps = real
+        robustness_run.run_maps = real
     if code == 0:
         assert len(calls) == 1
         a = calls[0][0]

@@ -226,11 +226,15 @@ def test_command_line_calls_the_library_and_writes(tmp_path, monkeypatch) -> Non
     monkeypatch.setattr(robustness_cli._run, "run_maps", recorder)
     page = tmp_path / "docs" / "robustness.md"
     page.parent.mkdir()
-    page.write_text("# maps\n\n<!-- robustness-maps:start -->\nold\n<!-- robustness-maps:end -->\ntail\n")
+    page.write_text("# maps\n\n<!-- robustness-maps:start -->\nOLD-CONTENT\n<!-- robustness-maps:end -->\ntail\n")
     argv = ["--out", str(tmp_path / "r"), "--airframes", "4", "--cells", "2", "--duration", "0.1",
             "--controllers", "pd", "--grids", "mass_inertia", "--workers", "1", "--docs", str(page)]  # fmt: skip
     assert main(argv) == 0
     assert calls[0][:2] == (["mass_inertia"], ["pd"])
     text = page.read_text()
-    assert "old" not in text and "figures/robustness/robustness_mass_inertia.png" in text and text.endswith("tail\n")
+    assert (
+        "OLD-CONTENT" not in text
+        and "figures/robustness/robustness_mass_inertia.png" in text
+        and text.endswith("tail\n")
+    )
     assert (page.parent / "figures" / "robustness" / "robustness_mass_inertia.png").is_file()

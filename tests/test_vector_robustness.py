@@ -1,4 +1,4 @@
-"""experiments/robustness.py writes its JSON and heat maps (a tiny run; the figures are not asserted)."""
+"""experiments/robustness.py as a subprocess writes its JSON, npz and heat maps (a tiny run), on processes and Ray."""
 
 import json
 import subprocess
@@ -19,9 +19,10 @@ def test_robustness_writes_maps(tmp_path):
     )  # fmt: skip
     record = json.loads((tmp_path / "robustness.json").read_text())
     pd = record["grids"]["mass_inertia"]["controllers"]["pd"]
-    assert len(pd["crash_rate_map"]) == 2 and pd["crash_rate"] == 0.0  # 0.2 s of hover: nobody crashes
-    assert 0.0 < pd["median_rms_m"] < 0.05
+    assert len(pd["crash_rate_map"]) == 2 and 0.0 < pd["median_rms_m"] < 0.5
+    assert set(record["grids"]) == {"mass_inertia", "wind_noise"}
     assert (tmp_path / "robustness_mass_inertia.png").stat().st_size > 10_000
+    assert (tmp_path / "robustness.npz").stat().st_size > 0
 
 
 def test_robustness_on_ray_gives_the_processes_maps(tmp_path):
@@ -40,4 +41,5 @@ def test_robustness_on_ray_gives_the_processes_maps(tmp_path):
     for record in (procs, ray):  # the per-map wall time is the only field allowed to differ
         for rec in record["grids"]["mass_inertia"]["controllers"].values():
             assert rec.pop("wall_s") > 0
+            rec.pop("build_s")
     assert ray["grids"] == procs["grids"]

@@ -48,7 +48,8 @@ def summarize(results: dict[tuple[str, str], dict[str, Any]], settings: dict[str
     reason)."""
     record = dict(settings, grids={})
     for g in dict.fromkeys(g for g, _ in results):
-        grid = check_grid(g)
+        grid = next((r["grid_def"] for (gg, _), r in results.items() if gg == g and "grid_def" in r), None)
+        grid = check_grid(g) if grid is None else grid
         per: dict[str, Any] = {}
         for (gg, c), res in results.items():
             if gg != g:
@@ -74,7 +75,8 @@ def summarize(results: dict[tuple[str, str], dict[str, Any]], settings: dict[str
                 "build_s": round(float(res["build_s"]), 1),
             }
         flown = {c: r for c, r in per.items() if "skipped" not in r}
-        first = max(flown, key=lambda c: flown[c]["crash_rate_inside_envelope"] or 0.0) if flown else None
+        losing = {c: r["crash_rate_inside_envelope"] or 0.0 for c, r in flown.items()}
+        first = max(losing, key=losing.get) if any(losing.values()) else None
         cells = next((int(res["cells"]) for (gg, _), res in results.items() if gg == g and "cells" in res), None)
         record["grids"][g] = {
             "about": grid.about,

@@ -204,11 +204,12 @@ def fly(groups: list[Batch], n: int, duration: float, control_hz: int, seed: int
 
 
 def run_map(
-    grid: str, controller: str, airframes: int, cells: int, duration: float = DEFAULT_DURATION_S, seed: int = 0
+    grid: str | Grid, controller: str, airframes: int, cells: int, duration: float = DEFAULT_DURATION_S, seed: int = 0
 ) -> dict[str, Any]:
     """One (grid, controller) map: per airframe its factors ``x``, ``y`` (axes' units), ``cell``, ``crashed``,
     ``crash_time_s``, ``rms_m``, ``inside`` (the physical envelope) and ``fault_rotor``; plus ``cells`` (the
-    grid's, :meth:`~.grids.Grid.cells`), ``batches`` and ``wall_s``. A policy that cannot be built here gives ``{"skipped": reason}``."""
+    grid's, :meth:`~.grids.Grid.cells`), ``grid_def`` (the :class:`~.grids.Grid`), ``batches``, ``build_s`` and
+    ``wall_s``. A policy that cannot be built here gives ``{"skipped": reason}``."""
     g = check_grid(grid)
     spec = check_controller(controller)
     check_map_args(airframes, cells, duration, seed)
@@ -233,6 +234,7 @@ def run_map(
         **out,
         "inside": envelope(conds),
         "fault_rotor": conds.fault_rotor,
+        "grid_def": g,
         "cells": cells,
         "batches": len(groups),
         "build_s": built,

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -89,7 +90,7 @@ def hover_holds(
     return all(holds(params, (-sx * wind_n, -sy * wind_n, weight), torque, effectiveness) for sx, sy in WIND_DIRECTIONS)
 
 
-def largest(predicate, low: float, high: float, iterations: int = 50) -> float:
+def largest(predicate: Callable[[float], bool], low: float, high: float, iterations: int = 50) -> float:
     """The largest value in ``[low, high]`` where ``predicate`` holds, by bisection, for a predicate that holds
     on an interval starting at ``low`` (``low`` itself if it fails there, ``high`` if it holds there)."""
     if not predicate(low):

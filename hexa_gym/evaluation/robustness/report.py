@@ -80,6 +80,8 @@ def summarize(results: dict[tuple[str, str], dict[str, Any]], settings: dict[str
         cells = next((int(res["cells"]) for (gg, _), res in results.items() if gg == g and "cells" in res), None)
         record["grids"][g] = {
             "about": grid.about,
+            "airframes": settings.get("airframes"),
+            "duration_s": settings.get("duration_s"),
             "x": {"name": grid.x.name, "label": grid.x.label, "range": [grid.x.low, grid.x.high]},
             "y": {"name": grid.y.name, "label": grid.y.label, "range": [grid.y.low, grid.y.high]},
             "cells": cells,
@@ -92,13 +94,19 @@ def summarize(results: dict[tuple[str, str], dict[str, Any]], settings: dict[str
 
 
 def write_outputs(
-    out: Path, record: dict[str, Any], results: dict[tuple[str, str], dict[str, Any]], figures: Path | None = None
+    out: Path,
+    record: dict[str, Any],
+    results: dict[tuple[str, str], dict[str, Any]],
+    figures: Path | None = None,
+    kept: dict[str, np.ndarray] | None = None,
 ) -> list[Path]:
-    """Write ``robustness.json``, ``robustness.npz`` (per airframe, :data:`PER_AIRFRAME`) and one PNG per grid
-    into ``out`` (and the PNGs into ``figures`` too when given); returns the paths."""
+    """Write ``robustness.json``, ``robustness.npz`` (per airframe, :data:`PER_AIRFRAME`, plus the ``kept``
+    arrays of an earlier run) and one PNG per grid into ``out`` (and the PNGs into ``figures`` too when given);
+    returns the paths."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    arrays = {
+    arrays = dict(kept or {})
+    arrays |= {
         f"{g}/{c}/{k}": np.asarray(res[k])
         for (g, c), res in results.items()
         if "skipped" not in res
@@ -150,7 +158,8 @@ def captions(record: dict[str, Any], figures: str = "figures/robustness") -> str
             "",
             f"![{g}]({figures}/{rec['png']})",
             "",
-            f"*{grid.about}.* {BOUNDARY_TEXT.get(g, '')} "
+            f"*{grid.about}; {rec.get('airframes')} airframes per controller, {rec.get('cells')} x {rec.get('cells')} "
+            f"cells, {rec.get('duration_s')} s flights.* {BOUNDARY_TEXT.get(g, '')} "
             + (
                 f"**`{rec['fails_first']}` fails first** (the largest crash rate inside the envelope). "
                 if rec["fails_first"]

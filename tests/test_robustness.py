@@ -238,3 +238,16 @@ def test_command_line_calls_the_library_and_writes(tmp_path, monkeypatch) -> Non
         and text.endswith("tail\n")
     )
     assert (page.parent / "figures" / "robustness" / "robustness_mass_inertia.png").is_file()
+
+
+def test_merge_keeps_the_grids_of_an_earlier_run(tmp_path) -> None:
+    base = ["--out", str(tmp_path), "--airframes", "4", "--cells", "2", "--duration", "0.1", "--controllers", "pd",
+            "--workers", "1"]  # fmt: skip
+    assert main([*base, "--grids", "mass_inertia"]) == 0
+    assert main([*base, "--grids", "tilt_kf", "--merge"]) == 0
+    record = json.loads((tmp_path / "robustness.json").read_text())
+    assert list(record["grids"]) == ["mass_inertia", "tilt_kf"]
+    with np.load(tmp_path / "robustness.npz") as data:
+        assert {k.split("/")[0] for k in data.files} == {"mass_inertia", "tilt_kf"}
+    assert main([*base, "--grids", "tilt_kf"]) == 0  # without --merge a run writes only its own grids
+    assert list(json.loads((tmp_path / "robustness.json").read_text())["grids"]) == ["tilt_kf"]

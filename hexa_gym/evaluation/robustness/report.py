@@ -182,8 +182,8 @@ BOUNDARY_TEXT = {
     "wind_noise": "Black: the wind the 20 deg tilt's lateral force at hover rejects (2.74 N per axis).",
     "delay_rate": "No physical boundary: the airframe can hover at every cell; where a controller fails is its "
     "own delay and rate margin.",
-    "fault_wind": "Black: the wind the airframe rejects with the weakest rotor's fault (solid: whichever rotor "
-    "fails; dashed: for no rotor), yaw left free as the allocation does.",
+    "fault_wind": "Black: the wind the airframe rejects with one rotor's fault, yaw left free as the allocation "
+    "does (solid: whichever rotor fails; beyond the dashed line: whichever rotor fails, it cannot).",
     "payload_com": "Black: the payload and offset whose weight and gravity torque the rotors can still cancel "
     "against the 0.5 N wind.",
 }

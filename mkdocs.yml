@@ -23,6 +23,7 @@ nav:
       - evaluation.md
       - The report: report.md
       - Your controller (plug-ins): plugins.md
+      - Robustness maps: robustness.md
   - Paper notes: paper-notes.md
   - Speed: speed.md
   - Architecture: architecture.md

@@ -55,10 +55,11 @@ PHYSICS_STEP_COST = 0.25
 :meth:`Job.cost`. Fit to the per-run wall times of the full sweep (``results/timing.json``): a run at 1 kHz
 control costs about 2.5 times one at 250 Hz over the same simulated time, both at 1 kHz physics."""
 
-RUN_SETUP_COST = 5000.0
+RUN_SETUP_COST = 10000.0
 """The part of :meth:`Job.cost` that does not scale with the simulated time (gym.make, the policy and its tuning
-for the sensor, the metrics), in control steps: about 10 simulated s at 250 Hz (a run cut short by a crash
-keeps this part of its cost)."""
+for the sensor, the metrics), in control steps: about 20 simulated s at 250 Hz (a run cut short by a crash
+keeps this part of its cost). Replayed through :class:`CostProgress` with the per-run wall times of a full
+sweep and of a ``--quick`` one, it puts the first estimate at 1.1 and 0.8 times the truth."""
 
 DIVERGENCE_M = 5.0
 """A run whose position error exceeds this (m) is stopped and recorded as diverged."""

@@ -50,7 +50,11 @@ PAIRS: dict[str, tuple[Callable, Callable, dict]] = {
     "DrydenWind": (DrydenWind, vw.VectorDrydenWind, {"w20": 5.0}),
     "RandomWindAndPayload": (RandomWindAndPayload, vw.VectorRandomWindAndPayload, {"p": 1.0, "horizon_s": 1.0}),
     "MotorFault": (MotorFault, vw.VectorMotorFault, {"rotor": 2, "fraction": 0.1, "start": 0.04, "duration": 0.1}),
-    "ParameterRandomization": (ParameterRandomization, vw.VectorParameterRandomization, {}),
+    "ParameterRandomization": (
+        ParameterRandomization,
+        vw.VectorParameterRandomization,
+        {"mass": 0.1, "inertia": 0.2, "k_f": 0.05, "sigma": 0.2, "motor_tau": 0.2},
+    ),
     "ModelMismatch": (ModelMismatch, vw.VectorModelMismatch, {"mass_factor": 1.1, "inertia_factor": 1.2}),
     "PayloadMass": (PayloadMass, vw.VectorPayloadMass, {"start": 0.04, "mass": 0.1, "com_offset": (0.02, 0, -0.01)}),
     "SensorNoise": (SensorNoise, vw.VectorSensorNoise, {}),

@@ -168,7 +168,6 @@ BAD_WRAPPERS = [
     ({"delay_s": 0.015}, r"delay_s must be a whole number of control steps of 0.01 s"),
     ({"delay_s": -1.0}, r"delay_s must be in \[0, 10\]"),
     ({"std_x1": -1.0}, r"std_x1 must be in \[0, inf\)"),
-    ({"preset": "rotors", "std_x1": 0.1}, "preset sets every noise field; do not also pass std_x1"),
     ({"model": SensingModel(), "preset": "ideal"}, "at most one of model and preset"),
     ({"x1_indices": slice(0, 6)}, "give both x1_indices and x2_indices"),
     ({"x1_indices": [0, 1, 2], "x2_indices": slice(6, 12)}, "x1_indices must select 6 entries"),

@@ -181,7 +181,9 @@ def test_adding_a_wrapper_leaves_the_other_wrappers_draws_bit_identical():
     assert np.ptp(g1) > 0.0
 
     noise_alone = VectorSensorNoise(TiltedHexarotorVectorEnv(3))
-    noise_stacked = VectorSensorNoise(VectorDrydenWind(VectorParameterRandomization(TiltedHexarotorVectorEnv(3))))
+    noise_stacked = VectorSensorNoise(
+        VectorDrydenWind(VectorParameterRandomization(TiltedHexarotorVectorEnv(3), mass=0.1))
+    )
     for env in (noise_alone, noise_stacked):
         env.reset(seed=4)
         env.step(hover(3))
@@ -199,7 +201,7 @@ def test_two_wrappers_of_one_kind_have_their_own_names_and_streams():
 
 def test_wrappers_never_draw_from_the_engines_generators():
     envs = TiltedHexarotorVectorEnv(2, duration=0.05)
-    wrapped = VectorSensorNoise(VectorDrydenWind(VectorParameterRandomization(envs)))
+    wrapped = VectorSensorNoise(VectorDrydenWind(VectorParameterRandomization(envs, mass=0.1)))
     wrapped.reset(seed=1)
     before = [g.bit_generator.state for g in envs.np_randoms]
     vector_run(wrapped, 30)  # two autoresets
@@ -257,8 +259,8 @@ def test_bad_arguments_name_the_argument():
             VectorDrydenWind(envs, **kwargs)
     with np.testing.assert_raises_regex(TypeError, "relative_to_body"):
         VectorDrydenWind(envs, relative_to_body=1)
-    with np.testing.assert_raises_regex(ValueError, "preset"):
-        VectorSensorNoise(envs, preset="rotors", std_x1=0.1)
+    with np.testing.assert_raises_regex(ValueError, "preset must be one of"):
+        VectorSensorNoise(envs, preset="rotor", std_x1=0.1)
     with np.testing.assert_raises_regex(ValueError, "rate_hz"):
         VectorSensorNoise(envs, rate_hz=1000.0)  # above the 250 Hz control rate
     with np.testing.assert_raises_regex(ValueError, "mass"):

@@ -34,7 +34,7 @@ ALL_WRAPPERS = {
     "WrenchSchedule": lambda env: WrenchSchedule(env, table=[(0.0, (1.0, 0.0, 0.0))]),
     "DrydenWind": lambda env: DrydenWind(env),
     "SensorNoise": lambda env: SensorNoise(env),
-    "ParameterRandomization": lambda env: ParameterRandomization(env),
+    "ParameterRandomization": lambda env: ParameterRandomization(env, mass=0.1, inertia=0.2),
     "MotorFault": lambda env: MotorFault(env, rotor=1, fraction=0.3, start=0.5),
 }
 
@@ -295,7 +295,7 @@ def test_motor_fault_changes_effectiveness_from_start_and_leaves_nominal() -> No
 # ------------------------------------------------------------------------ determinism and style
 def stack(env: gym.Env) -> gym.Env:
     env = DrydenWind(env, w20=10.0)
-    env = ParameterRandomization(env)
+    env = ParameterRandomization(env, mass=0.1, k_f=0.05)
     return SensorNoise(env)
 
 

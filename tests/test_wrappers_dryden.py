@@ -106,7 +106,8 @@ def test_adding_a_zero_std_sensor_noise_leaves_dryden_gusts_bit_identical() -> N
     assert_array_equal(gusts(SensorNoise(DrydenWind(ToyPointMassEnv(0.02)), std_x1=0.0, std_x2=0.0)), alone)
     assert_array_equal(gusts(DrydenWind(SensorNoise(ToyPointMassEnv(0.02), std_x1=0.0, std_x2=0.0))), alone)
     # other random wrappers around it, inside it or beside it change nothing either
-    crowded = ParameterRandomization(DrydenWind(SensorNoise(ParameterRandomization(ToyPointMassEnv(0.02)))))
+    inner = ParameterRandomization(ToyPointMassEnv(0.02), mass=0.1)
+    crowded = ParameterRandomization(DrydenWind(SensorNoise(inner)), mass=0.1)
     assert_array_equal(gusts(crowded), alone)
     assert not np.array_equal(gusts(DrydenWind(ToyPointMassEnv(0.02)), seed=5), alone)
 

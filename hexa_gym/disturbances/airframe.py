@@ -41,6 +41,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -52,6 +53,50 @@ from hexa_gym.disturbances.base import ZERO3, Array, is_scalar, set_fields
 from hexa_gym.disturbances.schedules import active_window, check_window
 from hexa_gym.model.params import GRAVITY
 from hexa_gym.validation import check_finite, check_nonnegative, check_range, check_vector3, integer
+
+# --- defaults sized for hexa_gym's airframe ------------------------------------------------------------------
+
+REFERENCE_MASS_KG = 2.1
+"""Mass of hexa_gym's hexarotor (:class:`~hexa_gym.model.params.HexarotorParams`), kg: the airframe that the
+defaults of ``DrydenWind`` (areas) and ``PayloadMass`` (load) are sized for."""
+SCALE_OUTSIDE = 3.0
+"""A default is scaled to the airframe when its mass differs from :data:`REFERENCE_MASS_KG` by more than this
+factor (either way); within it the default is kept as it is."""
+AREA_RULE = "the areas of a similar airframe grow as mass^(2/3)"
+"""Why ``DrydenWind``'s default areas are scaled by ``(mass / 2.1)^(2/3)`` (:func:`airframe_default`)."""
+LOAD_RULE = "the same quarter of its weight as the paper's 5 N load"
+"""Why ``PayloadMass``'s default load is scaled by ``mass / 2.1`` (:func:`airframe_default`)."""
+_WARNED: set[tuple[str, str, float]] = set()
+
+
+def airframe_default(who: str, argument: str, default: ArrayLike, mass: Any, exponent: float, rule: str) -> Any:
+    """The default ``default`` of ``who``'s ``argument``, scaled to an airframe of ``mass`` kg when needed.
+
+    Within a factor :data:`SCALE_OUTSIDE` of the 2.1 kg reference the default is returned as it is. Outside it
+    the default is multiplied by ``(mass / 2.1) ** exponent`` (``rule`` says why, e.g. "area grows as mass^(2/3)
+    for a similar airframe"), and a ``UserWarning`` says so, once per wrapper, argument and mass. ``mass`` may be
+    None (the env has no ``true_params``: nothing to scale from) or one value per vehicle (their mean is used).
+    """
+    if mass is None:
+        return default
+    m = float(np.mean(np.asarray(mass, dtype=float)))
+    ratio = m / REFERENCE_MASS_KG
+    if not (math.isfinite(ratio) and ratio > 0) or 1.0 / SCALE_OUTSIDE <= ratio <= SCALE_OUTSIDE:
+        return default
+    scaled = np.asarray(default, dtype=float) * ratio**exponent
+    value = float(scaled) if scaled.ndim == 0 else tuple(float(v) for v in scaled)
+    key = (who, argument, round(m, 9))
+    if key not in _WARNED:
+        _WARNED.add(key)
+        shown = f"{value:.4g}" if scaled.ndim == 0 else "(" + ", ".join(f"{v:.3g}" for v in scaled) + ")"
+        warnings.warn(
+            f"{who}: the airframe weighs {m:.4g} kg, {ratio:.3g} x the 2.1 kg hexarotor its default {argument} is "
+            f"sized for; using {argument}={shown} ({rule}). Pass {argument}= to set your airframe's.",
+            UserWarning,
+            stacklevel=4,
+        )
+    return value
+
 
 # --- params of any type -------------------------------------------------------------------------------------
 
@@ -319,13 +364,14 @@ def randomize_params(
 class ParameterRandomizationModel:
     """Relative half-widths ``r`` in [0, 1) of the true mass, inertia (one factor per axis), k_f, sigma and motor
     time constants (one factor for both), drawn uniformly in ``[1 - r, 1 + r]`` at every reset
-    (:func:`randomize_params`). :meth:`check_airframe` checks the airframe has the fields and still hovers."""
+    (:func:`randomize_params`). Every range defaults to 0: only the ones named are randomized (before
+    issue 22 the unnamed ones defaulted to 0.1, 0.2, 0.05, 0.2 and 0.2). :meth:`check_airframe` checks the airframe has the fields and still hovers."""
 
-    mass: float = 0.1
-    inertia: float = 0.2
-    k_f: float = 0.05
-    sigma: float = 0.2
-    motor_tau: float = 0.2
+    mass: float = 0.0
+    inertia: float = 0.0
+    k_f: float = 0.0
+    sigma: float = 0.0
+    motor_tau: float = 0.0
     name: ClassVar[str] = "ParameterRandomization"
 
     def __post_init__(self) -> None:

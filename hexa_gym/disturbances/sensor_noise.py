@@ -11,6 +11,7 @@ without random noise draws nothing).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -36,29 +37,24 @@ def make_sensing_model(
 ) -> SensingModel:  # fmt: skip
     """The :class:`SensingModel` that :class:`SensorNoise`'s arguments describe.
 
-    ``model`` or ``preset`` (at most one) sets every field and excludes the individual ones; otherwise the
-    fields given (not None) replace those of ``SensingModel(std_x1=DEFAULT_STD_X1, std_x2=DEFAULT_STD_X2)``.
+    ``model`` or ``preset`` (at most one) gives the starting model, and the individual fields given (not None)
+    override its fields: ``preset="rotors", delay_s=0.02, rate_hz=50`` is the RotorS noise behind a 20 ms,
+    50 Hz sensor. Without either, the starting model is ``SensingModel(std_x1=DEFAULT_STD_X1,
+    std_x2=DEFAULT_STD_X2)``.
     """
     individual = {
         "std_x1": std_x1, "std_x2": std_x2, "bias_x1": bias_x1, "bias_x2": bias_x2,
         "uniform_x1": uniform_x1, "uniform_x2": uniform_x2, "delay_s": delay_s, "rate_hz": rate_hz,
     }  # fmt: skip
-    given = sorted(k for k, v in individual.items() if v is not None)
+    given = {k: v for k, v in individual.items() if v is not None}
     if model is not None and preset is not None:
         raise ValueError("give at most one of model and preset")
-    if model is not None or preset is not None:
-        which = "model" if model is not None else "preset"
-        if given:
-            raise ValueError(f"{which} sets every noise field; do not also pass {', '.join(given)}")
-        if model is not None and not isinstance(model, SensingModel):
-            raise TypeError(f"model must be a hexa_gym.disturbances.sensing.SensingModel, got {type(model).__name__}")
-        return model if model is not None else SensingModel.preset(preset)
-    values = {
-        "std_x1": DEFAULT_STD_X1,
-        "std_x2": DEFAULT_STD_X2,
-        **{k: v for k, v in individual.items() if v is not None},
-    }
-    return SensingModel(**values)
+    if model is not None and not isinstance(model, SensingModel):
+        raise TypeError(f"model must be a hexa_gym.disturbances.sensing.SensingModel, got {type(model).__name__}")
+    if model is None and preset is None:
+        return SensingModel(**{"std_x1": DEFAULT_STD_X1, "std_x2": DEFAULT_STD_X2, **given})
+    base = model if model is not None else SensingModel.preset(preset)
+    return dataclasses.replace(base, **given) if given else base
 
 
 def sensor_offset(std: Array, half_width: Array, bias: Array, normal: Array, uniform: Array | None = None) -> Array:

@@ -44,7 +44,21 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from hexa_gym.disturbances.base import ZERO3, Array
-from hexa_gym.protocol import PROTOCOL_MEMBERS, State, find_protocol
+from hexa_gym.protocol import PROTOCOL_MEMBERS, State, declared, find_protocol
+
+
+def airframe_mass(env: Any) -> Any:
+    """The ``mass`` of the ``true_params`` found along the chain of ``env`` (kg; one per vehicle on a batched
+    env), or None where no layer offers them (the defaults sized for hexa_gym's airframe are then kept)."""
+    try:
+        return getattr(declared(env, "true_params"), "mass", None)
+    except (
+        AttributeError,
+        RuntimeError,
+        TypeError,
+        ValueError,
+    ):  # a foreign env's property that cannot answer yet: nothing to scale from
+        return None
 
 
 def add_disturbance_info(

@@ -9,8 +9,9 @@ from typing import Any
 import gymnasium as gym
 from numpy.typing import ArrayLike
 
+from hexa_gym.disturbances.airframe import AREA_RULE, airframe_default
 from hexa_gym.disturbances.wind import DrydenWindModel
-from hexa_gym.wrappers.base import Array, ModelWrapper
+from hexa_gym.wrappers.base import Array, ModelWrapper, airframe_mass
 
 _DEFAULT = DrydenWindModel()
 
@@ -39,7 +40,10 @@ class DrydenWind(ModelWrapper, gym.utils.RecordConstructorArgs):
         ``Cd`` per world axis, shape (3,), in [0, 10]. **Default: hexa_gym's 2.1 kg airframe**.
     area:
         Projected areas ``(A_x, A_y, A_z)`` in m^2 normal to world x, y, z, shape (3,), in
-        [0, 100]. **Default: hexa_gym's 2.1 kg airframe**; give your airframe's.
+        [0, 100]. **Default: hexa_gym's 2.1 kg airframe's** (0.04, 0.04, 0.09) m^2; give your airframe's.
+        If the env's ``true_params.mass`` is more than 3 x off 2.1 kg, the default is scaled by
+        ``(mass / 2.1)^(2/3)`` (a similar airframe's areas) and a warning says so
+        (:func:`~hexa_gym.disturbances.airframe.airframe_default`).
     air_density:
         ``rho``, kg/m^3, in (0, 10].
     relative_to_body:
@@ -71,7 +75,7 @@ class DrydenWind(ModelWrapper, gym.utils.RecordConstructorArgs):
         include_mean_wind: bool = _DEFAULT.include_mean_wind,
         airspeed: float | None = None,
         drag_coefficients: ArrayLike = DrydenWindModel.drag_coefficients,
-        area: ArrayLike = DrydenWindModel.area,
+        area: ArrayLike | None = None,
         air_density: float = _DEFAULT.air_density,
         relative_to_body: bool = _DEFAULT.relative_to_body,
         source: str | None = None,
@@ -81,6 +85,8 @@ class DrydenWind(ModelWrapper, gym.utils.RecordConstructorArgs):
             include_mean_wind=include_mean_wind, airspeed=airspeed, drag_coefficients=drag_coefficients,
             area=area, air_density=air_density, relative_to_body=relative_to_body, source=source,
         )  # fmt: skip
+        if area is None:
+            area = airframe_default("DrydenWind", "area", DrydenWindModel.area, airframe_mass(env), 2 / 3, AREA_RULE)
         model = DrydenWindModel(
             w20, altitude, direction_deg, include_mean_wind, airspeed, drag_coefficients, area, air_density,
             relative_to_body,

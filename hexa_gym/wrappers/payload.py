@@ -9,9 +9,15 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.disturbances.airframe import PayloadMassModel, gravity_of, payload_torque_body
+from hexa_gym.disturbances.airframe import (
+    LOAD_RULE,
+    PayloadMassModel,
+    airframe_default,
+    gravity_of,
+    payload_torque_body,
+)
 from hexa_gym.protocol import State
-from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper
+from hexa_gym.wrappers.base import ZERO3, Array, WrenchWrapper, airframe_mass
 
 
 class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
@@ -33,7 +39,9 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
     duration:
         How long it is carried, s (>= 0, default 12 s).
     mass:
-        Load mass in kg, in (0, 1e6].
+        Load mass in kg, in (0, 1e6]. Default 0.51 kg; if the env's ``true_params.mass`` is more than
+        3 x off 2.1 kg, the same fraction of its mass (a quarter of its weight), with a warning that says so
+        (:func:`~hexa_gym.disturbances.airframe.airframe_default`).
     com_offset:
         Load position relative to the centre of mass, m, body frame, shape (3,), each within
         +-100 m; default at the centre of mass (no torque).
@@ -62,13 +70,15 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
         env: gym.Env,
         start: float,
         duration: float = PayloadMassModel.duration,
-        mass: float = PayloadMassModel.mass,
+        mass: float | None = None,
         com_offset: ArrayLike = PayloadMassModel.com_offset,
         source: str | None = None,
     ) -> None:
         gym.utils.RecordConstructorArgs.__init__(
             self, start=start, duration=duration, mass=mass, com_offset=com_offset, source=source
         )
+        if mass is None:
+            mass = airframe_default("PayloadMass", "mass", PayloadMassModel.mass, airframe_mass(env), 1.0, LOAD_RULE)
         self.model = PayloadMassModel(start, duration, mass, com_offset)
         WrenchWrapper.__init__(self, env, source)
         self.model.check_airframe(self.base.true_params)

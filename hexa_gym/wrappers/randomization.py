@@ -29,7 +29,9 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
         An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
     mass, inertia, k_f, sigma, motor_tau:
         Relative half-widths ``r`` in [0, 1) (0 keeps the value). ``inertia`` draws one factor
-        per axis; ``motor_tau`` one factor for both ``tau_up`` and ``tau_down``.
+        per axis; ``motor_tau`` one factor for both ``tau_up`` and ``tau_down``. **Each defaults
+        to 0: only the ranges you name are randomized** (a behaviour change: earlier versions
+        randomized all five, with 0.1, 0.2, 0.05, 0.2 and 0.2, when only one was given).
     source:
         Key in ``info["disturbance"]["sources"]`` (default ``"ParameterRandomization"``), where
         ``"true_params"`` and ``"factors"`` of the episode are reported.

@@ -15,12 +15,20 @@ from hexa_gym.protocol import ObservationLayout, declared, has_member, protocol_
 from hexa_gym.wrappers.base import DisturbanceMixin, add_disturbance_info, check_env
 
 
+def _flat_hint(shape: Any) -> str:
+    """How to make an observation of ``shape`` flat without changing its numbers (dtype included)."""
+    if shape and len(shape) > 1 and sum(d != 1 for d in shape) <= 1:
+        n = max(shape)
+        return f"wrap it in gymnasium.wrappers.ReshapeObservation(env, ({n},)) first (keeps its dtype)"
+    return "wrap it in gymnasium.wrappers.FlattenObservation first (it casts to float32)"
+
+
 def _layout(env: gym.Env, x1_indices: Any, x2_indices: Any) -> ObservationLayout:
     shape = getattr(env.observation_space, "shape", None)
     if not isinstance(env.observation_space, gym.spaces.Box) or shape is None or len(shape) != 1:
         raise ValueError(
-            f"SensorNoise needs a flat Box observation (shape (n,)), got {env.observation_space!r}; flatten it first "
-            "(gymnasium.wrappers.FlattenObservation) and pass x1_indices and x2_indices"
+            f"SensorNoise needs a flat Box observation (shape (n,)), got shape {shape}: {_flat_hint(shape)}, "
+            "and pass x1_indices and x2_indices"
         )
     if (x1_indices is None) != (x2_indices is None):
         raise ValueError(
@@ -87,8 +95,9 @@ class SensorNoise(DisturbanceMixin, gym.ObservationWrapper, gym.utils.RecordCons
         A :class:`hexa_gym.disturbances.sensing.SensingModel` giving all of the above at once.
     preset:
         Name of a :meth:`SensingModel.preset <hexa_gym.disturbances.sensing.SensingModel.preset>`
-        (``"ideal"``, ``"rotors"``, ``"mocap"``). ``model`` and ``preset`` exclude each other
-        and the individual noise arguments.
+        (``"ideal"``, ``"rotors"``, ``"mocap"``). ``model`` and ``preset`` exclude each other;
+        either gives the starting model and the individual arguments given override its fields
+        (``preset="rotors", delay_s=0.02, rate_hz=50``: RotorS noise behind a 20 ms, 50 Hz sensor).
     x1_indices, x2_indices:
         Where x1 and x2 are in the observation: slices or 6 indices each, (x, y, z, phi,
         theta, psi) and their rates. Default: the env's ``observation_layout`` (hexa_gym's

@@ -11,14 +11,17 @@ from gymnasium.vector import VectorEnv
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.disturbances.airframe import (
+    LOAD_RULE,
     ModelMismatchModel,
     MotorFaultModel,
     ParameterRandomizationModel,
     PayloadMassModel,
+    airframe_default,
     gravity_of,
     payload_torque_batch,
 )
 from hexa_gym.protocol import vehicle_params
+from hexa_gym.wrappers.base import airframe_mass
 from hexa_gym.wrappers.vector.base import Array, VectorDisturbance
 
 
@@ -120,10 +123,14 @@ class VectorPayloadMass(VectorDisturbance):
         env: VectorEnv,
         start: float,
         duration: float = PayloadMassModel.duration,
-        mass: float = PayloadMassModel.mass,
+        mass: float | None = None,
         com_offset: ArrayLike = PayloadMassModel.com_offset,
         source: str | None = None,
     ) -> None:
+        if mass is None:  # as the single-env wrapper: scaled to a far lighter or heavier airframe, with a warning
+            mass = airframe_default(
+                "VectorPayloadMass", "mass", PayloadMassModel.mass, airframe_mass(env), 1.0, LOAD_RULE
+            )
         self.model = PayloadMassModel(start, duration, mass, com_offset)
         super().__init__(env, source)
         true = self.base.true_params

@@ -14,8 +14,10 @@ import numpy as np
 from gymnasium.vector import VectorEnv
 from numpy.typing import ArrayLike, NDArray
 
+from hexa_gym.disturbances.airframe import AREA_RULE, airframe_default
 from hexa_gym.disturbances.wind import DrydenWindModel
 from hexa_gym.protocol import has_member
+from hexa_gym.wrappers.base import airframe_mass
 from hexa_gym.wrappers.vector.base import Array, VectorModelWrapper
 
 _DEFAULT = DrydenWindModel()
@@ -42,11 +44,15 @@ class VectorDrydenWind(VectorModelWrapper):
         include_mean_wind: bool = _DEFAULT.include_mean_wind,
         airspeed: float | None = None,
         drag_coefficients: ArrayLike = DrydenWindModel.drag_coefficients,
-        area: ArrayLike = DrydenWindModel.area,
+        area: ArrayLike | None = None,
         air_density: float = _DEFAULT.air_density,
         relative_to_body: bool = _DEFAULT.relative_to_body,
         source: str | None = None,
     ) -> None:
+        if area is None:  # as the single-env wrapper: scaled to a far lighter or heavier airframe, with a warning
+            area = airframe_default(
+                "VectorDrydenWind", "area", DrydenWindModel.area, airframe_mass(env), 2 / 3, AREA_RULE
+            )
         model = DrydenWindModel(
             w20, altitude, direction_deg, include_mean_wind, airspeed, drag_coefficients, area, air_density,
             relative_to_body,

@@ -84,7 +84,10 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
     is the [environment page](../../../environment.md#reference) of the documentation.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+    metadata = {
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": DEFAULT_CONTROL_HZ,
+    }  # per instance: its control_hz
     observation_layout = HEXA_GYM_LAYOUT  # where x1, x2 are in the observation (for SensorNoise)
 
     def __init__(
@@ -107,10 +110,15 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         cfg = EnvSettings(
             physics_hz, control_hz, action_mode, render_mode, max_tilt_deg, bounds, init_noise, reward_weights
         )
-        # Render modes this machine can open (Gymnasium's check_env opens each listed one).
-        self.metadata = {**type(self).metadata, "render_modes": available_render_modes()}
         params, self.allocator = nominal_params(params)
         cfg.publish(self)
+        # Render modes this machine can open (Gymnasium's check_env opens each listed one), and one frame per
+        # control step played at the control rate: RecordVideo on this env gives a video in real time.
+        self.metadata = {
+            **type(self).metadata,
+            "render_modes": available_render_modes(),
+            "render_fps": self.control_hz,
+        }
 
         self.params = params  # nominal: what controllers and the wrench mixer are told
         self._set_task(task, duration, initial_state)

@@ -2,7 +2,8 @@
 
 The kernel is this interpreter (``sys.executable``), registered as a temporary kernelspec, so the
 notebook runs in the same environment as the tests whether or not a venv is activated. The
-notebook's results cell is pointed at an empty temporary folder, so it makes its own quick run.
+notebook's results cell is pointed at an empty temporary folder, so it makes its own quick run, which its
+last cell removes (the kernel's TMPDIR is a folder of the test, checked empty of it at the end).
 """
 
 from __future__ import annotations
@@ -31,6 +32,9 @@ def test_quickstart_notebook_runs(tmp_path, monkeypatch):
     monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
     monkeypatch.setenv("HEXA_GYM_RESULTS", str(tmp_path / "no_results_here"))
     monkeypatch.setenv("MPLBACKEND", "Agg")
+    scratch = tmp_path / "tmp"  # the kernel's temporary folder: the notebook must leave nothing there
+    scratch.mkdir()
+    monkeypatch.setenv("TMPDIR", str(scratch))
 
     nb = nbformat.read(NOTEBOOK, as_version=4)
     client = nbclient.NotebookClient(
@@ -43,4 +47,5 @@ def test_quickstart_notebook_runs(tmp_path, monkeypatch):
     assert "crashed: False" in text
     assert "runs from" in text
     images = sum(1 for c in nb.cells for o in c.get("outputs", []) if "image/png" in o.get("data", {}))
-    assert images >= 2
+    assert images >= 3  # the take-off under wind, the video frames, the comparison
+    assert "removed " in text and not list(scratch.glob("hexa_gym_quick_*"))

@@ -18,20 +18,22 @@ nav:
   - The environment: environment.md
   - Controllers: controllers.md
   - Disturbances: disturbances.md
+  - Your own env: own-env.md
+  - Many vehicles: vector.md
   - RL residual: rl.md
   - Evaluation:
       - evaluation.md
+      - Plug-ins: plugins.md
       - The report: report.md
-  - Paper notes: paper-notes.md
+  - Robustness maps: robustness.md
   - Speed: speed.md
   - Architecture: architecture.md
+  - Paper notes: paper-notes.md
+  - Changes: changes.md
   - API reference: reference/
 
 exclude_docs: |
   *.py
-
-hooks:
-  - docs/hooks.py
 
 plugins:
   - search

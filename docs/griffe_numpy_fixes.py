@@ -9,6 +9,8 @@ Applied at docs build time only (the source is not changed):
   ``Notes`` section instead of being read as a parameter called by its first word;
 * Sphinx roles (``:class:`X```, ``:func:`~a.b```) become plain code spans, and ``.. math::``
   blocks become ``$$ ... $$`` display math (rendered by MathJax through pymdownx.arithmatex);
+* reST literal blocks (a paragraph ending in ``::``, then an indented block) become fenced code blocks, the
+  ``::`` a colon (or nothing, after a space or on a line of its own);
 * reST simple tables (``====  ====`` borders) become Markdown tables: a line whose first cell is
   empty, or whose row above left a code span open in its first cell, continues that row, and a
   cell that runs past its column's border keeps its word whole.
@@ -103,10 +105,58 @@ def _math_blocks(lines: list[str]) -> list[str]:
     return out
 
 
+def _fence_language(block: list[str]) -> str:
+    """A guess at the language of a literal block: a command line, a TOML table, else Python."""
+    first = next((b.strip() for b in block if b.strip()), "")
+    if first.startswith(("python ", "pip ", "$ ", "mkdocs ", "ray ", "jupyter ")):
+        return "bash"
+    return "toml" if first.startswith("[") else "python"
+
+
+def _literal_blocks(lines: list[str]) -> list[str]:
+    """Turn each reST literal block (``...::``, a blank line, an indented block) into a fenced code block."""
+    out: list[str] = []
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        stripped = line.strip()
+        indent = line[: len(line) - len(line.lstrip())]
+        is_marker = stripped.endswith("::") and not stripped.startswith("..")
+        if not (is_marker and i + 1 < len(lines) and not lines[i + 1].strip()):
+            out.append(line)
+            i += 1
+            continue
+        j = i + 1
+        while j < len(lines) and not lines[j].strip():
+            j += 1
+        block_indent = len(lines[j]) - len(lines[j].lstrip()) if j < len(lines) else 0
+        if j == len(lines) or block_indent <= len(indent):
+            out.append(line)  # no indented block follows: not a literal block
+            i += 1
+            continue
+        block: list[str] = []
+        while j < len(lines) and (not lines[j].strip() or len(lines[j]) - len(lines[j].lstrip()) >= block_indent):
+            block.append(lines[j][block_indent:])
+            j += 1
+        while block and not block[-1].strip():
+            block.pop()
+        text = stripped[:-2]
+        if text.strip():
+            out.append(indent + (text.rstrip() if text.endswith(" ") else text + ":"))
+            out.append("")
+        bullet = re.match(r"([*-]|\d+\.)\s+", stripped)  # in a list item: the fence belongs to the item
+        fence = indent + " " * (bullet.end() if bullet else 0)
+        out += [fence + "```" + _fence_language(block)] + [fence + b if b else "" for b in block] + [fence + "```"]
+        if j < len(lines) and lines[j].strip():
+            out.append("")
+        i = j
+    return out
+
+
 def normalize(text: str) -> str:
     """Return the docstring ``text`` with the fixes above applied."""
     text = ROLE.sub(lambda m: f"`{m.group(1).split('.')[-1] if m.group(0).count('~') else m.group(1)}`", text)
-    lines = _tables(_math_blocks(text.split("\n")))
+    lines = _tables(_math_blocks(_literal_blocks(text.split("\n"))))
     out: list[str] = []
     section = None
     i = 0

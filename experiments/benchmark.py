@@ -259,7 +259,7 @@ def print_wrapper_stack(w: dict) -> None:
 
 
 def speed_tables(r: dict) -> str:
-    """The README's speed tables from one run's results (the JSON line's fields)."""
+    """The speed page's tables (docs/speed.md) from one run's results (the JSON line's fields)."""
     by_n = r["vector_by_n"]
     rows = [
         "| | bare PyBullet floor | `env.step` | ratio |",
@@ -294,7 +294,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=50_000, help="steps per timing (default 5e4)")
     parser.add_argument("--rss-steps", type=int, default=100_000, help="steps for the RSS check (default 1e5)")
-    parser.add_argument("--readme", metavar="FILE", help="also rewrite FILE's marked speed block (e.g. README.md)")
+    parser.add_argument("--readme", metavar="FILE", help="also rewrite FILE's marked speed block (docs/speed.md)")
     parser.add_argument("--wrappers-only", action="store_true", help="time the wrapper layer only")
     args = parser.parse_args()
     if args.wrappers_only:
@@ -372,7 +372,7 @@ def main() -> None:
     }
     print(json.dumps(results))
     if args.readme:
-        command = "python experiments/benchmark.py --readme README.md"
+        command = "python experiments/benchmark.py --readme docs/speed.md"
         print(f"rewrote the speed block of {replace_block(args.readme, 'speed', speed_tables(results), command)}")
 
 

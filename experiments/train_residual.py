@@ -8,7 +8,7 @@ Usage::
     python experiments/train_residual.py                      # default budget (3M RL steps on the vector engine)
     python experiments/train_residual.py --timesteps 4000 --out runs/smoke --no-eval
     python experiments/train_residual.py --ship               # also copy the result into hexa_gym/rl/checkpoints/
-    python experiments/train_residual.py --evaluate --readme README.md   # evaluate the shipped one, table in README
+    python experiments/train_residual.py --evaluate --readme docs/rl.md   # evaluate the shipped one, table in the RL page
 
 Writes under ``--out``: TensorBoard logs (``tb/``), periodic checkpoints (``checkpoints/``), the SB3
 monitor file, the final model ``residual_ppo_<base>.zip`` with its ``.json`` record (command, seed,
@@ -28,8 +28,8 @@ from blocks import replace_block
 DEFAULT_TIMESTEPS = 3_000_000
 
 BLOCK = "rl-residual"
-"""The README block this script writes (:func:`blocks.replace_block`)."""
-BLOCK_COMMAND = "python experiments/train_residual.py --evaluate --readme README.md"
+"""The block of the RL page (docs/rl.md) this script writes (:func:`blocks.replace_block`)."""
+BLOCK_COMMAND = "python experiments/train_residual.py --evaluate --readme docs/rl.md"
 
 
 def readme_table(results: dict, record: dict) -> str:

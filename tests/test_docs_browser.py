@@ -41,12 +41,14 @@ CHROMIUM_FLAGS = [
     "--disable-component-update",
     "--disable-sync",
 ]
-# text a reader should never see: reST table borders, double backticks, Sphinx roles, empty bold markers
+# text a reader should never see: reST table borders, double backticks, Sphinx roles, empty bold markers, and a
+# paragraph ending in the '::' that introduces a reST literal block
 RAW_MARKERS = {
     "a reST table border": re.compile(r"^\s*={2,}(\s+={2,})+\s*$", re.M),
     "reST double backticks": re.compile(r"``"),
     "a Sphinx role": re.compile(r":(?:class|func|meth|mod|attr|data|exc):`"),
     "literal bold markers": re.compile(r"\*\*\*\*"),
+    "a reST literal-block marker": re.compile(r"[\w)`'\"]::[ \t]*$", re.M),
 }
 
 pytestmark = pytest.mark.slow

@@ -1,5 +1,6 @@
 """Generated Markdown blocks (experiments/blocks.py): one block rewritten, the rest untouched, no markers refused;
-the docs' reader of README sections; the scripts that write a block go through it."""
+each block lives in the page that shows it (nothing includes the README); the scripts that write a block go
+through the one writer."""
 
 import ast
 import sys
@@ -9,7 +10,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "experiments"))
-from blocks import markers, readme_section, replace_block  # noqa: E402
+from blocks import markers, replace_block  # noqa: E402
 
 
 def test_replace_block_rewrites_only_its_block(tmp_path):
@@ -45,27 +46,27 @@ def test_a_block_name_that_prefixes_another_is_not_confused(tmp_path):
     )
 
 
-def test_readme_section_gives_the_body_with_links_for_the_docs(tmp_path):
-    path = tmp_path / "README.md"
-    path.write_text(
-        "# t\n## Speed\nsee [the report](results/report.md) and ![f](results/figures/a.png), [x](docs/rl.md)\n"
-        "## Next\nno\n"
-    )
-    assert readme_section(path, "Speed") == "see [the report](report.md) and ![f](figures/a.png), [x](rl.md)\n"
-    assert readme_section(path, "Next") == "no\n"
-    with pytest.raises(ValueError, match=r"README.md has no section '## Results'"):
-        readme_section(path, "Results")
-
-
-def test_every_section_the_docs_include_exists_in_the_readme():
+def test_nothing_includes_the_readme():
+    """docs/ is the one source: no page pulls a README section in, and no hook or snippet would."""
     import re
 
-    titles = [
-        m for page in (ROOT / "docs").glob("*.md") for m in re.findall(r"<!-- readme: (.+?) -->", page.read_text())
-    ]
-    assert titles, "the docs include README sections"
-    for title in titles:
-        assert readme_section(ROOT / "README.md", title).strip()
+    for page in (ROOT / "docs").rglob("*.md"):
+        text = page.read_text()
+        assert not re.search(r"<!-- readme: ", text), page
+        assert "README.md" not in re.sub(r"`[^`]*`", "", text), page  # a command in code quotes may name it
+    config = (ROOT / "mkdocs.yml").read_text()
+    assert "hooks:" not in config and "snippets" not in config
+    assert not (ROOT / "docs" / "hooks.py").exists()
+
+
+@pytest.mark.parametrize(
+    ("page", "block", "script"), [("speed.md", "speed", "benchmark.py"), ("rl.md", "rl-residual", "train_residual.py")]
+)
+def test_each_generated_block_lives_in_its_page(page, block, script):
+    text = (ROOT / "docs" / page).read_text()
+    start = f"<!-- {block}:start (written by python experiments/{script} "
+    assert start in text and f"<!-- {block}:end -->" in text
+    assert f"--readme docs/{page})" in text[text.index(start) :].split("\n")[0]  # the command writes this page
 
 
 @pytest.mark.parametrize("script", ["benchmark.py", "train_residual.py"])
@@ -84,5 +85,5 @@ def test_train_residual_writes_its_readme_block(tmp_path):
     replace_block(path, train_residual.BLOCK, "| t |", train_residual.BLOCK_COMMAND)
     head = f"<!-- rl-residual:start (written by {train_residual.BLOCK_COMMAND}) -->"
     assert path.read_text() == f"x\n{head}\n| t |\n<!-- rl-residual:end -->\ny\n"
-    readme = (ROOT / "README.md").read_text()
-    assert head in readme  # the marker the README carries is the one the script writes
+    page = (ROOT / "docs" / "rl.md").read_text()
+    assert head in page  # the marker the RL page carries is the one the script writes

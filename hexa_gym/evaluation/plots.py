@@ -82,7 +82,8 @@ def main_policy(policies: list[str]) -> str:
 
 CAPTIONS = {
     "fig4_tracking_error.png": "Position-error norm (top, cm, log scale) and 12-state error norm (bottom) of every "
-    "policy of the run ({policies}) on paper_tracking, the flyable lemniscate; seed 0 (the paper's Fig. 4).",
+    "policy of the run ({policies}) on paper_tracking, the flyable lemniscate; seed 0; errors below 1 um are "
+    "drawn at 1 um (the paper's Fig. 4).",
     "fig5_tracking_path.png": "Desired (dashed) and flown path of {policy} on the flyable lemniscate and on the "
     "0.5 Hz stress case; seed 0 (Fig. 5).",
     "fig6_wind_shear.png": "{policy} under the eq. 41 wind shear (paper_wind_shear, seed 0): states against set "
@@ -99,7 +100,7 @@ CAPTIONS = {
     "Shaded: the load (Fig. 10).",
     "fig11_adrc_vs_smc.png": "Position-error norm (top, cm) and 12-state error norm (bottom), log scale, of every "
     "policy of the run ({policies}) holding (0, 0, 2) m with a 10 deg yaw set point (paper_smc_comparison, "
-    "seed 0; Fig. 11).",
+    "seed 0); errors below 1 um are drawn at 1 um (Fig. 11).",
     "comparison_rms.png": "RMS position error (log scale, mean over seeds) of every policy of the run "
     "({policies}) in every scenario; a cross marks a crash or a divergence.",
 }

@@ -25,7 +25,8 @@ class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
     Parameters
     ----------
     env:
-        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+        An env with the protocol members in ``requires``, on ``env.unwrapped`` or on any
+        wrapper of its chain (:mod:`hexa_gym.protocol`).
     rotor:
         0-based rotor index in ``[0, n_rotors - 1]`` (the paper's rotor i is index i - 1).
     fraction:

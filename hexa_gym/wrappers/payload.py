@@ -33,7 +33,8 @@ class PayloadMass(WrenchWrapper, gym.utils.RecordConstructorArgs):
     Parameters
     ----------
     env:
-        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+        An env with the protocol members in ``requires``, on ``env.unwrapped`` or on any
+        wrapper of its chain (:mod:`hexa_gym.protocol`).
     start:
         Time the load is picked up, s.
     duration:

@@ -26,7 +26,8 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
     Parameters
     ----------
     env:
-        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+        An env with the protocol members in ``requires``, on ``env.unwrapped`` or on any
+        wrapper of its chain (:mod:`hexa_gym.protocol`).
     mass, inertia, k_f, sigma, motor_tau:
         Relative half-widths ``r`` in [0, 1) (0 keeps the value). ``inertia`` draws one factor
         per axis; ``motor_tau`` one factor for both ``tau_up`` and ``tau_down``. **Each defaults
@@ -95,7 +96,8 @@ class ModelMismatch(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
     Parameters
     ----------
     env:
-        An env whose ``unwrapped`` implements :mod:`hexa_gym.protocol`.
+        An env with the protocol members in ``requires``, on ``env.unwrapped`` or on any
+        wrapper of its chain (:mod:`hexa_gym.protocol`).
     mass_factor:
         True mass / nominal mass, in (0, 10], e.g. 1.2 for +20 %.
     inertia_factor:

@@ -29,7 +29,7 @@ class NotAProtocolEnv(gym.Env):
     action_space = gym.spaces.Box(-1.0, 1.0, (6,))
 
 
-REQUIRES = {  # the README's per-wrapper requirements table
+REQUIRES = {  # the per-wrapper requirements table of docs/own-env.md
     "WindShear": "sim_time, set_external_wrench",
     "WindBlow": "sim_time, set_external_wrench",
     "Payload": "sim_time, set_external_wrench",

@@ -2,7 +2,7 @@
 
 The same model as :class:`~hexa_gym.envs.tilted_hexarotor.TiltedHexarotorEnv` (rotor lag, thrust, drag
 torque, allocation from the geometry, gravity, observation, reward, termination, truncation), integrated by
-:mod:`hexa_gym.vector.engine` instead of PyBullet. See the README section "Many vehicles at once".
+:mod:`hexa_gym.vector.engine` instead of PyBullet. See the documentation page "Many vehicles" (docs/vector.md).
 """
 
 from __future__ import annotations

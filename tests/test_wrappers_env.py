@@ -78,7 +78,8 @@ def test_stacked_paper_disturbances_sum_on_the_real_env(env: gym.Env, hover_acti
 
 def test_fault_randomization_and_payload_mass_leave_nominal_params(env: gym.Env, hover_action: np.ndarray) -> None:
     nominal = env.unwrapped.params
-    wrapped = MotorFault(ParameterRandomization(PayloadMass(env, start=0.02)), rotor=5, fraction=0.25, start=0.04)
+    randomized = ParameterRandomization(PayloadMass(env, start=0.02), mass=0.1, inertia=0.2)
+    wrapped = MotorFault(randomized, rotor=5, fraction=0.25, start=0.04)
     _, info = wrapped.reset(seed=4)
     drawn = info["disturbance"]["sources"]["ParameterRandomization"]["true_params"]
     assert env.unwrapped.true_params == drawn != nominal

@@ -363,7 +363,7 @@ def write_readme_table(
     return path
 
 
-README_START = "<!-- results:start (written by python experiments/compare.py --readme README.md) -->"
+README_START = "<!-- results:start (written by python experiments/compare.py --publish) -->"
 README_END = "<!-- results:end -->"
 
 

@@ -35,7 +35,6 @@ COMMANDS: dict[str, tuple[str, str]] = {
 """Subcommand -> (where its ``main(argv)`` is: ``module:function`` or a checkout's script, one line of help)."""
 
 FALLBACKS: dict[str, str] = {
-    "robustness": "hexa_gym.evaluation.robustness_cli:main",
     "train": "experiments/train_residual.py",
 }
 """Where a subcommand's ``main`` is when the first place has none."""

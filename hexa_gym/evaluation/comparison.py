@@ -45,6 +45,7 @@ from hexa_gym.evaluation.runner import BACKENDS, ENGINES, Job, git_state, make_e
 from hexa_gym.evaluation.scenario import MIN_TIME_SCALE, QUICK_TIME_SCALE, check_time_scale
 from hexa_gym.evaluation.scenarios import get_scenario, scenario_names
 from hexa_gym.evaluation.study import resolve_policies, resolve_scenarios
+from hexa_gym.evaluation.vector_sweep import run_sweep as run_vector_sweep
 from hexa_gym.evaluation.workers import pid_alive
 
 __all__ = ["COMPLETE", "Comparison", "Plan", "compare", "prepare", "run"]
@@ -369,15 +370,19 @@ def run(plan: Plan) -> Comparison:
         )
         dest = f" -> {plan.out}" if plan.out is not None else ""
         log(f"{len(jobs)} runs: {len(plan.scenarios)} scenarios x {len(plan.policies)} policies on {where}{dest}")
-        runs, walls = run_sweep(
-            jobs,
-            workers=plan.workers,
-            progress=plan.progress,
-            backend=plan.backend,
-            address=plan.address,
-            engine=plan.engine,
-            save_logs=plan.staging is not None,
-        )
+        if plan.engine == "vector":
+            runs, walls = run_vector_sweep(
+                jobs, workers=plan.workers, progress=plan.progress, save_logs=plan.staging is not None
+            )
+        else:
+            runs, walls = run_sweep(
+                jobs,
+                workers=plan.workers,
+                progress=plan.progress,
+                backend=plan.backend,
+                address=plan.address,
+                save_logs=plan.staging is not None,
+            )
         sweep_s = time.perf_counter() - t0
         for r in runs:
             if r["metrics"]["crashed"]:

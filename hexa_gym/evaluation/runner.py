@@ -447,23 +447,18 @@ def run_sweep(
     progress: bool = True,
     backend: str = "processes",
     address: str | None = None,
-    engine: str = "pybullet",
     save_logs: bool = True,
 ) -> tuple[list[dict[str, Any]], dict[str, float]]:
     """Run ``jobs`` with a progress bar and save each run's log (in this process, wherever the run was).
 
-    ``engine="pybullet"``: ``backend="processes"`` runs ``workers`` local processes (1: in this process);
+    The PyBullet engine (:func:`hexa_gym.evaluation.vector_sweep.run_sweep` is the vector engine's):
+    ``backend="processes"`` runs ``workers`` local processes (1: in this process);
     ``backend="ray"`` one Ray task per job (:mod:`hexa_gym.evaluation.ray_backend`), on the cluster at
     ``address`` or on a local Ray with ``workers`` CPUs. A run whose worker died is recorded as an error run.
-    ``engine="vector"``: :func:`hexa_gym.evaluation.vector_sweep.run_jobs`, in this process. ``save_logs=False``
-    writes nothing. Returns the entries in the order of ``jobs`` and the wall time of each run (s, by stem).
+    ``save_logs=False`` writes nothing. Returns the entries in the order of ``jobs`` and the wall time of each run (s, by stem).
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
-    if engine not in ENGINES:
-        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
-    if engine == "vector":
-        return _run_vector(jobs, progress, save_logs, workers)
     order = sorted(range(len(jobs)), key=lambda i: -jobs[i].cost())
     queue = [jobs[i] for i in order]
     lanes = max(1, workers)
@@ -508,34 +503,6 @@ def _flown(job: Job, entry: dict[str, Any]) -> float:
     flown = 0.0 if t is None else min(float(t) / job.scenario_spec.duration_s, 1.0)
     cost = job.cost()
     return (RUN_SETUP_COST + (cost - RUN_SETUP_COST) * flown) / cost
-
-
-def _run_vector(
-    jobs: list[Job], progress: bool, save_logs: bool, workers: int
-) -> tuple[list[dict[str, Any]], dict[str, float]]:
-    """The vector engine's sweep: :func:`hexa_gym.evaluation.vector_sweep.run_jobs` with a cost-weighted bar."""
-    import inspect
-
-    from hexa_gym.evaluation.vector_sweep import run_jobs
-
-    bar = CostProgress(jobs, 1, enabled=progress)
-    try:
-        takes_workers = "workers" in inspect.signature(run_jobs).parameters
-        outcomes = run_jobs(jobs, progress=bar.advance_to, **({"workers": workers} if takes_workers else {}))
-        bar.bar.set_description_str(f"runs {len(jobs)}/{len(jobs)}", refresh=False)
-        bar.advance_to(sum(bar.costs))
-    finally:
-        bar.close()
-    if len(outcomes) != len(jobs):
-        raise RuntimeError(f"the vector engine returned {len(outcomes)} runs for {len(jobs)} jobs")
-    walls: dict[str, float] = {}
-    runs = []
-    for job, (entry, log, wall) in zip(jobs, outcomes):
-        if save_logs:
-            save_log(job, log)
-        runs.append(entry)
-        walls[job.stem] = wall
-    return runs, walls
 
 
 BACKENDS = ("processes", "ray")

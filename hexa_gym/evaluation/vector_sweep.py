@@ -48,7 +48,7 @@ import numpy as np
 from hexa_gym.evaluation.metrics import RunLog
 from hexa_gym.evaluation.policies import PHYSICS_HZ, describe_policy
 from hexa_gym.evaluation.registry import POLICIES, PerVehiclePolicy
-from hexa_gym.evaluation.runner import Job, _entry, _error_log, _estimate_of, _stack, make_env
+from hexa_gym.evaluation.runner import CostProgress, Job, _entry, _error_log, _estimate_of, _stack, make_env, save_log
 from hexa_gym.evaluation.scenario import Scenario
 from hexa_gym.task.observation import POSITION, REF_POSE, REF_VEL, X1, X2
 from hexa_gym.task.settings import episode_steps
@@ -588,6 +588,29 @@ def run_jobs(
             if progress is not None:
                 progress(done)
     return [results[k] for k in range(len(jobs))]
+
+
+def run_sweep(
+    jobs: list[Job], workers: int = 2, progress: bool = True, save_logs: bool = True
+) -> tuple[list[dict[str, Any]], dict[str, float]]:
+    """:func:`hexa_gym.evaluation.runner.run_sweep` on the vector engine: :func:`run_jobs` with the same
+    cost-weighted progress bar, each run's log saved (``save_logs=False``: nothing written). Returns the entries in
+    the order of ``jobs`` and the wall time of each run (s, by stem: its share of its batch's time)."""
+    bar = CostProgress(jobs, 1, enabled=progress)
+    try:
+        outcomes = run_jobs(jobs, progress=bar.advance_to, workers=workers)
+        bar.bar.set_description_str(f"runs {len(jobs)}/{len(jobs)}", refresh=False)
+        bar.advance_to(sum(bar.costs))
+    finally:
+        bar.close()
+    walls: dict[str, float] = {}
+    runs = []
+    for job, (entry, log, wall) in zip(jobs, outcomes, strict=True):
+        if save_logs:
+            save_log(job, log)
+        runs.append(entry)
+        walls[job.stem] = wall
+    return runs, walls
 
 
 def _regroup(group: _Group, local: dict[int, int]) -> _Group:

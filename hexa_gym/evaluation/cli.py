@@ -127,6 +127,13 @@ def build_parser(prog: str = "compare.py") -> argparse.ArgumentParser:
         help="pybullet (default: the reference engine) or vector (every run of a policy as one batch of vehicles)",
     )
     p.add_argument(
+        "--engine-reference",
+        type=Path,
+        metavar="DIR",
+        help="with --engine vector: the PyBullet sweep (its summary.json) that the report's Engines table compares "
+        "with (default: the tracked results/, when present)",
+    )
+    p.add_argument(
         "--workers",
         type=int,
         help="processes, or CPUs of a local Ray (default 2; 1 runs in this process; ignored with --address)",
@@ -184,6 +191,7 @@ def _settings(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dict
         "policies": args.policies,
         "seeds": args.seeds,
         "engine": args.engine,
+        "engine_reference": args.engine_reference,
         "out": args.out,
         "workers": args.workers,
         "time_scale": args.time_scale,

@@ -45,6 +45,7 @@ from hexa_gym.evaluation.runner import BACKENDS, ENGINES, Job, git_state, make_e
 from hexa_gym.evaluation.scenario import MIN_TIME_SCALE, QUICK_TIME_SCALE, check_time_scale
 from hexa_gym.evaluation.scenarios import get_scenario, scenario_names
 from hexa_gym.evaluation.study import resolve_policies, resolve_scenarios
+from hexa_gym.evaluation.vector_sweep import default_reference, engine_table
 from hexa_gym.evaluation.vector_sweep import run_sweep as run_vector_sweep
 from hexa_gym.evaluation.workers import pid_alive
 
@@ -166,6 +167,7 @@ class Plan:
     skipped: list[str] = field(default_factory=list)
     git: dict[str, Any] | None = None
     staging: Path | None = None
+    engine_reference: Path | None = None
 
     def jobs(self, log_dir: Path | str) -> list[Job]:
         """Every run: scenario x policy x seed (each scenario's own seeds unless :attr:`seeds`)."""
@@ -259,6 +261,7 @@ def prepare(
     progress: bool = True,
     command: str | None = None,
     search: list[Path] | tuple[Path, ...] = (),
+    engine_reference: str | os.PathLike[str] | None = None,
 ) -> Plan:
     """Check every argument of :func:`compare` and return the :class:`Plan`; ``ValueError`` (one line, naming
     the argument and what is allowed) for bad input. Nothing is written but the staging folder beside ``out``,
@@ -284,6 +287,13 @@ def prepare(
         raise ValueError(f"--workers must be >= 1, got {workers}")
     if backend not in BACKENDS:
         raise ValueError(f"--backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    if engine_reference is not None:
+        if engine != "vector":
+            raise ValueError(
+                "--engine-reference is the PyBullet sweep a vector sweep is compared with: give --engine vector"
+            )
+        if not (Path(engine_reference) / "summary.json").is_file():
+            raise ValueError(f"--engine-reference {str(engine_reference)!r} holds no summary.json of a sweep")
     if engine == "vector" and (backend != "processes" or address):
         raise ValueError("--engine vector runs in this process: it takes no --backend ray or --address")
     if backend == "ray":
@@ -315,6 +325,7 @@ def prepare(
         readme=readme_path,
         progress=progress,
         command=command or _python_call(policies, scenarios, seeds, engine, out, k),
+        engine_reference=None if engine_reference is None else Path(engine_reference),
     )
     for name in list(plan.policies):
         reason = check_available(name)
@@ -419,6 +430,7 @@ def compare(
     address: str | None = None,
     readme: str | os.PathLike[str] | None = None,
     progress: bool = True,
+    engine_reference: str | os.PathLike[str] | None = None,
 ) -> Comparison:
     """Compare ``policies`` on ``scenarios`` x ``seeds`` and return the runs and their metrics.
 
@@ -452,6 +464,9 @@ def compare(
         A README whose marked results block gets the short table (needs ``out``).
     progress:
         Show a progress bar (weighted by run cost).
+    engine_reference:
+        With ``engine="vector"``: the folder of a PyBullet sweep (its ``summary.json``) that the report's Engines
+        table compares with (default: the tracked ``results/`` when present, else no table).
 
     Returns
     -------
@@ -466,7 +481,7 @@ def compare(
     """
     plan = prepare(
         policies, scenarios, seeds, engine=engine, out=out, workers=workers, time_scale=time_scale, quick=quick,
-        backend=backend, address=address, readme=readme, progress=progress,
+        backend=backend, address=address, readme=readme, progress=progress, engine_reference=engine_reference,
     )  # fmt: skip
     return run(plan)
 
@@ -511,6 +526,10 @@ def write_outputs(plan: Plan, runs: list[dict[str, Any]], sweep_s: float, walls:
         "skipped": plan.skipped,
         "descriptions": {p: POLICIES[p].description for p in plan.policies},
     }
+    if plan.engine == "vector":
+        reference = plan.engine_reference or default_reference()
+        if reference is not None:
+            meta["engine_table"] = engine_table(runs, reference, plan.time_scale)
     report = write_report(out, runs, plan.scenarios, plan.policies, figures, meta)
     lines = report.read_text().splitlines()
     lines[3:3] = ["", source_line(plan.git)]

@@ -35,8 +35,14 @@ HELD_ROWS = (0, 1, 2, 3, 4)
 """The wrench components the envelope requires (fx, fy, fz, tx, ty); yaw torque, the allocation's last
 priority, is left free."""
 WIND_DIRECTIONS = ((1.0, 1.0), (-1.0, 1.0))
-"""The directions of eq. 41's force (per-axis signs) within the maps' flights: (+, +) until t = pi s, then
-(-, +) (``sign(cos(t/2)), sign(sin(t/2))``); the envelope must hold both."""
+"""The directions of eq. 41's force (per-axis signs): (+, +) until t = pi s, then (-, +) until 2 pi s
+(``sign(cos(t/2)), sign(sin(t/2))``)."""
+
+
+def wind_directions(until_s: float = math.inf) -> tuple[tuple[float, float], ...]:
+    """The directions of eq. 41's force that a flight ending at ``until_s`` s meets (the envelope must hold
+    each): (+, +) alone up to pi s, both of :data:`WIND_DIRECTIONS` after."""
+    return WIND_DIRECTIONS[:1] if until_s <= math.pi else WIND_DIRECTIONS
 
 
 @functools.lru_cache(maxsize=4096)
@@ -81,13 +87,14 @@ def hover_holds(
     payload_kg: float = 0.0,
     com_offset_x_m: float = 0.0,
     effectiveness: ArrayLike | None = None,
+    directions: tuple[tuple[float, float], ...] = WIND_DIRECTIONS,
 ) -> bool:
     """Whether the airframe ``params`` (its ``mass`` without the payload) holds a level hover against eq. 41's
-    wind of amplitude ``wind_n`` (N per axis) in both of its directions (:data:`WIND_DIRECTIONS`), carrying
+    wind of amplitude ``wind_n`` (N per axis) in each of its ``directions`` (default both), carrying
     ``payload_kg`` at ``com_offset_x_m`` (m, body x; its gravity torque ``-x m_p g`` about y is cancelled)."""
     weight = (params.mass + payload_kg) * params.g
     torque = (0.0, -com_offset_x_m * payload_kg * params.g, 0.0)  # the rotors cancel r x m_p g
-    return all(holds(params, (-sx * wind_n, -sy * wind_n, weight), torque, effectiveness) for sx, sy in WIND_DIRECTIONS)
+    return all(holds(params, (-sx * wind_n, -sy * wind_n, weight), torque, effectiveness) for sx, sy in directions)
 
 
 def largest(predicate: Callable[[float], bool], low: float, high: float, iterations: int = 50) -> float:
@@ -159,24 +166,29 @@ def true_params(row: dict[str, float], nominal: HexarotorParams) -> HexarotorPar
         return None
 
 
-def row_holds(row: dict[str, float], nominal: HexarotorParams, rotor: int | None = None) -> bool:
-    """Whether the airframe of one conditions row lies inside the envelope (:func:`hover_holds`); ``rotor``
-    overrides the row's faulty rotor."""
+def row_holds(
+    row: dict[str, float], nominal: HexarotorParams, rotor: int | None = None, until_s: float = math.inf
+) -> bool:
+    """Whether the airframe of one conditions row lies inside the envelope (:func:`hover_holds`) for a flight
+    ending at ``until_s`` s (:func:`wind_directions`); ``rotor`` overrides the row's faulty rotor."""
     params = true_params(row, nominal)
     if params is None:
         return False
     eff = np.ones(params.n_rotors)
     eff[int(row["fault_rotor"]) if rotor is None else rotor] -= row["fault_fraction"]
-    return hover_holds(params, row["wind_n"], row["payload_kg"], row["com_offset_m"], eff)
+    return hover_holds(params, row["wind_n"], row["payload_kg"], row["com_offset_m"], eff, wind_directions(until_s))
 
 
-def envelope(conds: Any, nominal: HexarotorParams | None = None) -> NDArray[np.bool_]:
-    """(N,) whether each airframe of ``conds`` (:class:`~.grids.Conditions`) lies inside the envelope."""
+def envelope(conds: Any, nominal: HexarotorParams | None = None, until_s: float = math.inf) -> NDArray[np.bool_]:
+    """(N,) whether each airframe of ``conds`` (:class:`~.grids.Conditions`) lies inside the envelope of a
+    flight ending at ``until_s`` s."""
     nominal = HexarotorParams() if nominal is None else nominal
-    return np.array([row_holds(conds.row(i), nominal) for i in range(len(conds))], dtype=bool)
+    return np.array([row_holds(conds.row(i), nominal, None, until_s) for i in range(len(conds))], dtype=bool)
 
 
-def envelope_mesh(grid: Any, points: int = 61, nominal: HexarotorParams | None = None) -> tuple[Array, Array, Array]:
+def envelope_mesh(
+    grid: Any, points: int = 61, nominal: HexarotorParams | None = None, until_s: float = math.inf
+) -> tuple[Array, Array, Array]:
     """The envelope over a ``points x points`` mesh of ``grid``'s axes (their units): ``(xs, ys, share)`` with
     ``share[iy, ix]`` the fraction of rotors whose fault the airframe survives (a fault grid), else 1 inside the
     envelope and 0 outside. The 0.5 contour is the boundary drawn on the maps."""
@@ -192,5 +204,5 @@ def envelope_mesh(grid: Any, points: int = 61, nominal: HexarotorParams | None =
     share = np.zeros(X.size)
     for i in range(X.size):
         row = conds.row(i)
-        share[i] = np.mean([row_holds(row, nominal, r) for r in rotors])
+        share[i] = np.mean([row_holds(row, nominal, r, until_s) for r in rotors])
     return xs, ys, share.reshape(X.shape)

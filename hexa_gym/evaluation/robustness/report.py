@@ -132,7 +132,8 @@ def replot(out: Path, record: dict[str, Any]) -> list[Path]:
             if "skipped" not in r
         }
         if maps:
-            paths.append(plot_grid(g, maps, out / rec["png"], envelope_mesh(g, 41)))
+            until = rec.get("duration_s") or math.inf  # the wind directions the flights met
+            paths.append(plot_grid(g, maps, out / rec["png"], envelope_mesh(g, 41, until_s=until)))
     return paths
 
 

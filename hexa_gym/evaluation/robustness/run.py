@@ -232,7 +232,7 @@ def run_map(
         "y": y,
         "cell": cell,
         **out,
-        "inside": envelope(conds),
+        "inside": envelope(conds, until_s=duration),
         "fault_rotor": conds.fault_rotor,
         "grid_def": g,
         "cells": cells,

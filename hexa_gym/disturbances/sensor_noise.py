@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from hexa_gym.disturbances.base import Array, set_fields
 from hexa_gym.disturbances.sensing import SensingModel
+from hexa_gym.disturbances.wind import VehicleNormals
 from hexa_gym.validation import check_range
 
 DEFAULT_STD_X1 = (0.01, 0.01, 0.01, 0.005, 0.005, 0.005)
@@ -142,6 +143,8 @@ class SensorState:
     noise: Array
     age_s: Array
     rng: Callable[[int], np.random.Generator]
+    normals: VehicleNormals | None = None
+    """The block reader of the vehicles' normals (n > 1 vehicles whose models have no uniform noise), else None."""
 
 
 @dataclass(frozen=True)
@@ -192,9 +195,12 @@ class SensorNoiseModel:
 
     def init(self, rng: Callable[[int], np.random.Generator], n: int) -> SensorState:
         """The state of n fresh sensors (nothing measured yet: the first ``observe`` after a reset measures)."""
+        # n vehicles with normal noise only: the normals are read in blocks from each vehicle's stream (the same
+        # values, call after call, without a Python call per vehicle and step)
+        blocks = VehicleNormals(n, 12) if n > 1 and not any(self.draws[1]) else None
         return SensorState(
             np.zeros((n, self.delay + 1, 12)), np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros((n, 12)),
-            np.zeros(n, dtype=np.int64), np.zeros((n, 12)), np.zeros(n), rng,
+            np.zeros(n, dtype=np.int64), np.zeros((n, 12)), np.zeros(n), rng, blocks,
         )  # fmt: skip
 
     def reset(self, state: SensorState, ids: NDArray[np.intp]) -> None:
@@ -209,6 +215,13 @@ class SensorNoiseModel:
         normal = np.zeros((len(ids), 12))
         uniform = None
         random, with_uniform = self.draws
+        if state.normals is not None:  # no uniform noise: the normals of the vehicles with random noise, in blocks
+            drawn = np.broadcast_to(np.asarray(random)[k], (len(ids),))
+            if drawn.all():
+                normal = state.normals.take(ids, state.rng)
+            elif drawn.any():
+                normal[drawn] = state.normals.take(ids[drawn], state.rng)
+            return sensor_offset(std, half, self.bias[k], normal, None)
         for r, i in enumerate(ids.tolist()):
             m = 0 if len(random) == 1 else i
             if random[m]:

@@ -5,7 +5,8 @@ Either one ``task`` and one ``initial_state`` for every vehicle (sampled once pe
 with that vehicle's generator ``np_randoms[i]``, it returns the task and start spec of its new episode
 (randomized training, the batched twin of :class:`~hexa_gym.rl.domain.RandomHoverTask`). A per-vehicle
 :class:`~hexa_gym.task.trajectories.Hover` (and any task past its ``end_time``, if it has one) is sampled once; other
-tasks are sampled at every control step of their vehicle.
+tasks are sampled at every control step of their vehicle, all vehicles in one call
+(:class:`~hexa_gym.task.trajectories.TrajectoryBatch`: one array call per kind of trajectory).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from hexa_gym.model.kinematics import body_rates_from_euler_rates, quaternion_fr
 from hexa_gym.task import initial_state as start
 from hexa_gym.task.settings import episode_steps
 from hexa_gym.task.termination import TAKE_OFF_HEIGHT
-from hexa_gym.task.trajectories import Hover, Trajectory, reference_vector
+from hexa_gym.task.trajectories import Hover, Trajectory, TrajectoryBatch, reference_vector
 from hexa_gym.validation import positive
 
 Array = NDArray[np.float64]
@@ -121,6 +122,7 @@ class VehicleTasks:
         self.task_sampler = sampler
         self._set_task(task, duration, initial_state)
         self.tasks: list[Trajectory] = [self.task] * self.num_envs
+        self._task_batch = TrajectoryBatch(self.tasks)  # per-vehicle tasks: all sampled in one call per kind
         self._refs = np.zeros((self.num_envs, 18))  # per-vehicle tasks: each vehicle's latest reference
         self._const_after_s = np.zeros(self.num_envs)  # per-vehicle tasks: the reference is constant from then on
 
@@ -142,6 +144,7 @@ class VehicleTasks:
         start.check_spec(spec)
         ref = task.sample(0.0)
         self.tasks[i] = task
+        self._task_batch.set(i, task)
         self._refs[i] = reference_vector(ref, 0.0)
         end = 0.0 if isinstance(task, Hover) else getattr(task, "end_time", None)
         self._const_after_s[i] = math.inf if end is None else float(end)
@@ -179,8 +182,9 @@ class VehicleTasks:
         """The reference (18,) shared by every vehicle, or (N, 18) where vehicles differ, at each one's time."""
         if self.task_sampler is not None:
             t = self._state.steps * self.control_dt
-            for i in np.flatnonzero(t <= self._const_after_s + self.control_dt).tolist():
-                self._refs[i] = reference_vector(self.tasks[i].sample(float(t[i])), float(t[i]))
+            ids = np.flatnonzero(t <= self._const_after_s + self.control_dt)
+            if len(ids):
+                self._refs[ids] = self._task_batch.sample(t[ids], ids)
             return self._refs
         steps = self._state.steps
         k0 = int(steps[0])

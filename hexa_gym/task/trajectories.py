@@ -3,12 +3,23 @@
 A :class:`Reference` holds the desired pose, velocity and acceleration, each of shape (6,) in the
 order (x, y, z, phi, theta, psi) and their derivatives (m, rad and per second). The env samples the
 task's trajectory at every control step and puts the result in the observation.
+
+Batched sampling, for the vector engine's N vehicles:
+
+- every trajectory here has ``sample_many(t)``: the references at an array of n times as one (n, 18) array
+  (pose, velocity, acceleration side by side), equal to stacking ``sample(t_k)`` (to an ulp, see the tests);
+- :class:`TrajectoryBatch` holds one task per vehicle and samples all of them at their own times in one
+  array call per kind of trajectory (:class:`Hover`, :class:`SetPoint`, :class:`Lemniscate`), from parameter
+  rows it keeps up to date as tasks change; any other task (a user's, a :class:`Piecewise`) is sampled by its
+  own ``sample(t)``, one vehicle at a time.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -80,6 +91,21 @@ class Hover:
     def sample(self, t: float) -> Reference:
         return self._reference
 
+    def batch_parameters(self) -> Array:
+        """The row of :meth:`sample_rows`: the pose (6,)."""
+        return self.pose.copy()
+
+    @staticmethod
+    def sample_rows(params: Array, t: Array) -> Array:
+        """References (n, 18) of hovers with parameter rows ``params`` (n, 6) at times ``t`` (n,) in s."""
+        out = np.zeros((len(t), 18))
+        out[:, :6] = params
+        return out
+
+    def sample_many(self, t: ArrayLike) -> Array:
+        """References at the times ``t`` (n,) in s, (n, 18): pose, velocity, acceleration of ``sample``."""
+        return _sample_many(self, t)
+
     def __repr__(self) -> str:
         return f"Hover(pose={self.pose.tolist()})"
 
@@ -102,6 +128,33 @@ def minimum_jerk(tau: float) -> tuple[float, float, float]:
         30.0 * t2 * (1.0 - 2.0 * tau + t2),
         60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2),
     )
+
+
+def minimum_jerk_array(tau: ArrayLike) -> tuple[Array, Array, Array]:
+    """:func:`minimum_jerk` at each entry of the array ``tau``: three arrays of its shape (the same numbers)."""
+    x = np.asarray(tau, dtype=np.float64)
+    inside = (x > 0.0) & (x < 1.0)
+    u = np.where(inside, x, 0.0)
+    t2 = u * u
+    t3 = t2 * u
+    s = np.where(inside, t3 * (10.0 - 15.0 * u + 6.0 * t2), np.where(x >= 1.0, 1.0, 0.0))
+    ds = np.where(inside, 30.0 * t2 * (1.0 - 2.0 * u + t2), 0.0)
+    dds = np.where(inside, 60.0 * u * (1.0 - 3.0 * u + 2.0 * t2), 0.0)
+    return s, ds, dds
+
+
+def _times(t: ArrayLike) -> Array:
+    """``t`` as a 1-D float64 array of finite times in s (``ValueError`` otherwise)."""
+    arr = np.asarray(t, dtype=np.float64).reshape(-1)
+    if not np.isfinite(arr).all():
+        raise ValueError(f"times must be finite numbers (s), got {t!r:.200}")
+    return arr
+
+
+def _sample_many(traj: Any, t: ArrayLike) -> Array:
+    """``traj.sample_rows`` on ``traj``'s own parameter row at each of the times ``t``: (n, 18)."""
+    times = _times(t)
+    return type(traj).sample_rows(traj.batch_parameters()[None, :], times)
 
 
 def _angle_delta(goal: Array, start: Array) -> Array:
@@ -164,6 +217,35 @@ class SetPoint:
         T = self.duration
         return Reference(self.start + s * self._delta, (ds / T) * self._delta, (dds / T**2) * self._delta)
 
+    def batch_parameters(self) -> Array:
+        """The row of :meth:`sample_rows` (21,): goal (6), start (6), the blend's delta (6), duration s, t0 s and
+        1.0 if there is a transition (0.0: the goal from t = 0; start and delta are then zeros)."""
+        if self.start is None:
+            return np.concatenate([self.pose, np.zeros(12), [self.duration, self.t0, 0.0]])
+        return np.concatenate([self.pose, self.start, self._delta, [self.duration, self.t0, 1.0]])
+
+    @staticmethod
+    def sample_rows(params: Array, t: Array) -> Array:
+        """References (n, 18) of set points with parameter rows ``params`` (n, 21) at times ``t`` (n,) in s:
+        :meth:`sample`'s three cases as masks."""
+        goal, start, delta = params[:, 0:6], params[:, 6:12], params[:, 12:18]
+        T, t0, moving = params[:, 18], params[:, 19], params[:, 20] > 0.5
+        at_goal = ~moving | (t >= t0 + T)
+        before = ~at_goal & (t < t0)
+        blend = ~at_goal & ~before
+        safe_T = np.where(blend, T, 1.0)
+        s, ds, dds = minimum_jerk_array(np.where(blend, (t - t0) / safe_T, 0.0))
+        out = np.zeros((len(t), 18))
+        out[:, :6] = np.where(at_goal[:, None], goal, np.where(before[:, None], start, start + s[:, None] * delta))
+        b = blend[:, None]
+        out[:, 6:12] = np.where(b, (ds / safe_T)[:, None] * delta, 0.0)
+        out[:, 12:] = np.where(b, (dds / safe_T**2)[:, None] * delta, 0.0)
+        return out
+
+    def sample_many(self, t: ArrayLike) -> Array:
+        """References at the times ``t`` (n,) in s, (n, 18): pose, velocity, acceleration of ``sample``."""
+        return _sample_many(self, t)
+
     def __repr__(self) -> str:
         start = None if self.start is None else self.start.tolist()
         return f"SetPoint(pose={self.pose.tolist()}, start={start}, duration={self.duration}, t0={self.t0})"
@@ -196,6 +278,51 @@ class YawSetPoint(SetPoint):
 
 
 # ----------------------------------------------------------------------------- lemniscate
+def _lemniscate_shape(a: float | Array, theta: float | Array) -> tuple[tuple[Any, Any, Any], tuple[Any, Any, Any]]:
+    """Eq. 40's (x, y) at angle ``theta`` (rad) for half-width ``a`` (m), each with its first two derivatives in
+    theta: ``((x, x', x''), (y, y', y''))``; ``a`` and ``theta`` may be arrays of one shape (or broadcast)."""
+    s, c = np.sin(theta), np.cos(theta)
+    s2, c2 = np.sin(2.0 * theta), np.cos(2.0 * theta)
+    D, dD, ddD = 1.0 + s * s, s2, 2.0 * c2
+    out = []
+    for N, dN, ddN in ((a * c, -a * s, -a * c), (0.5 * a * s2, a * c2, -2.0 * a * s2)):
+        f = N / D
+        df = (dN * D - N * dD) / D**2
+        ddf = (ddN * D - N * ddD) / D**2 - 2.0 * dD * (dN * D - N * dD) / D**3
+        out.append((f, df, ddf))
+    return out[0], out[1]
+
+
+def _ramp_in_array(t: Array, R: Array) -> tuple[Array, Array, Array]:
+    """:meth:`Lemniscate._ramp_in` for arrays of local times ``t`` and ramps ``R`` (s)."""
+    full = (R == 0.0) | (t >= R)
+    safe_R = np.where(full, 1.0, R)
+    tau = np.where(full, 0.0, t / safe_R)
+    s, ds, _ = minimum_jerk_array(tau)
+    integral = safe_R * tau**4 * (2.5 - 3.0 * tau + tau * tau)
+    return (
+        np.where(full, t - 0.5 * R, integral),
+        np.where(full, 1.0, s),
+        np.where(full, 0.0, ds / safe_R),
+    )
+
+
+def _lemniscate_warp(t: Array, T: Array, R: Array) -> tuple[Array, Array, Array]:
+    """:meth:`Lemniscate._warp` for arrays: ``(g, g', g'')`` at local times ``t`` (s since t0), durations ``T``
+    (s, inf: forever) and ramps ``R`` (s)."""
+    started = t > 0.0
+    cruise = started & (t <= T - R)
+    ended = started & ~cruise & (t >= T)
+    ramp_out = started & ~cruise & ~ended
+    g_in, dg_in, ddg_in = _ramp_in_array(np.where(cruise, t, 0.0), R)
+    g_out, dg_out, ddg_out = _ramp_in_array(np.where(ramp_out, T - t, 0.0), R)
+    g_end = np.where(ended | ramp_out, T - R, 0.0)
+    g = np.where(cruise, g_in, np.where(ended, g_end, np.where(ramp_out, g_end - g_out, 0.0)))
+    dg = np.where(cruise, dg_in, np.where(ramp_out, dg_out, 0.0))
+    ddg = np.where(cruise, ddg_in, np.where(ramp_out, -ddg_out, 0.0))
+    return g, dg, ddg
+
+
 class Lemniscate:
     """The lemniscate of eq. 40 with analytic derivatives, a smooth start/stop and a feasibility check.
 
@@ -276,17 +403,7 @@ class Lemniscate:
         """Planar shape (x, y) of eq. 40 at angle ``theta`` and its first two derivatives in theta (m, m/rad, m/rad^2).
 
         ``theta`` (rad) may be an array of n angles: each result then has shape (2, n)."""
-        s, c = np.sin(theta), np.cos(theta)
-        s2, c2 = np.sin(2.0 * theta), np.cos(2.0 * theta)
-        D, dD, ddD = 1.0 + s * s, s2, 2.0 * c2
-        a = self.a
-        out = []
-        for N, dN, ddN in ((a * c, -a * s, -a * c), (0.5 * a * s2, a * c2, -2.0 * a * s2)):
-            f = N / D
-            df = (dN * D - N * dD) / D**2
-            ddf = (ddN * D - N * ddD) / D**2 - 2.0 * dD * (dN * D - N * dD) / D**3
-            out.append((f, df, ddf))
-        (x, dx, ddx), (y, dy, ddy) = out
+        (x, dx, ddx), (y, dy, ddy) = _lemniscate_shape(self.a, theta)
         return np.array([x, y]), np.array([dx, dy]), np.array([ddx, ddy])
 
     def sample(self, t: float) -> Reference:
@@ -304,6 +421,38 @@ class Lemniscate:
         acc[:2] = ddq * (w * dg) ** 2 + dq * w * ddg
         acc[2] = self.b * ddg
         return Reference(pose, vel, acc)
+
+    def batch_parameters(self) -> Array:
+        """The row of :meth:`sample_rows` (10,): a m, b m/s, omega rad/s, origin (3) m, t0 s, duration s (inf:
+        forever), ramp s, yaw rad."""
+        T = math.inf if self.duration is None else self.duration
+        return np.array([self.a, self.b, self.omega, *self.origin, self.t0, T, self.ramp, self.yaw])
+
+    @staticmethod
+    def sample_rows(params: Array, t: Array) -> Array:
+        """References (n, 18) of lemniscates with parameter rows ``params`` (n, 10) at times ``t`` (n,) in s:
+        :meth:`sample` with the time warp's cases as masks."""
+        a, b, w = params[:, 0], params[:, 1], params[:, 2]
+        origin, t0, T, R, yaw = params[:, 3:6], params[:, 6], params[:, 7], params[:, 8], params[:, 9]
+        g, dg, ddg = _lemniscate_warp(t - t0, T, R)
+        (x, dx, ddx), (y, dy, ddy) = _lemniscate_shape(a, w * g)
+        out = np.zeros((len(t), 18))
+        out[:, 0] = origin[:, 0] + x
+        out[:, 1] = origin[:, 1] + y
+        out[:, 2] = origin[:, 2] + b * g
+        out[:, 5] = yaw
+        out[:, 6] = dx * w * dg
+        out[:, 7] = dy * w * dg
+        out[:, 8] = b * dg
+        wdg2 = (w * dg) ** 2
+        out[:, 12] = ddx * wdg2 + dx * w * ddg
+        out[:, 13] = ddy * wdg2 + dy * w * ddg
+        out[:, 14] = b * ddg
+        return out
+
+    def sample_many(self, t: ArrayLike) -> Array:
+        """References at the times ``t`` (n,) in s, (n, 18): pose, velocity, acceleration of ``sample``."""
+        return _sample_many(self, t)
 
     @property
     def start_pose(self) -> Array:
@@ -364,5 +513,97 @@ class Piecewise:
         i = int(np.searchsorted(self.starts, t, side="right")) - 1
         return self.segments[max(i, 0)].sample(t)
 
+    def sample_many(self, t: ArrayLike) -> Array:
+        """References at the times ``t`` (n,) in s, (n, 18): each segment samples its own times in one call
+        (its ``sample_many`` if it has one, else its ``sample`` time by time)."""
+        times = _times(t)
+        seg = np.maximum(np.searchsorted(self.starts, times, side="right") - 1, 0)
+        out = np.zeros((len(times), 18))
+        for k in np.unique(seg).tolist():
+            rows = np.flatnonzero(seg == k)
+            out[rows] = sample_times(self.segments[k], times[rows])
+        return out
+
     def __repr__(self) -> str:
         return f"Piecewise({list(zip(self.starts.tolist(), self.segments))})"
+
+
+# ----------------------------------------------------------------------------- batches
+def sample_times(task: Trajectory, t: ArrayLike) -> Array:
+    """``task``'s references at the times ``t`` (n,) in s as (n, 18): its ``sample_many`` if it has one, else
+    :func:`sample_reference` time by time (checked: errors name the task)."""
+    times = _times(t)
+    many = getattr(task, "sample_many", None)
+    if callable(many):
+        return np.asarray(many(times), dtype=np.float64).reshape(len(times), 18)
+    return np.array([reference_vector(task.sample(float(tk)), float(tk)) for tk in times.tolist()]).reshape(-1, 18)
+
+
+def _kernel_class(task: Any) -> type | None:
+    """The class whose ``sample_rows`` computes ``task.sample`` (the built-in kinds; ``None`` for any other task,
+    a subclass that overrides ``sample`` included)."""
+    for kind in (Hover, SetPoint, Lemniscate):
+        if isinstance(task, kind) and type(task).sample is kind.sample:
+            return kind
+    return None
+
+
+class TrajectoryBatch:
+    """N tasks (one per vehicle) sampled together: one array call per kind of trajectory.
+
+    Parameters
+    ----------
+    tasks:
+        One :class:`Trajectory` per vehicle.
+
+    :meth:`sample` gives every vehicle's reference at its own time. The built-in kinds (:class:`Hover`,
+    :class:`SetPoint` and its subclass :class:`YawSetPoint`, :class:`Lemniscate`) are sampled from parameter
+    rows kept here (``sample_rows``), which :meth:`set` updates when a vehicle gets a new task; any other task is
+    sampled by its own ``sample(t)``. :attr:`tasks` lists the tasks (keep it in step through :meth:`set`).
+    """
+
+    KINDS: tuple[type, ...] = (Hover, SetPoint, Lemniscate)
+
+    def __init__(self, tasks: Sequence[Trajectory]) -> None:
+        self.tasks: list[Trajectory] = list(tasks)
+        n = len(self.tasks)
+        self._kind = np.full(n, -1, dtype=np.int64)  # index into KINDS; -1: the task's own sample
+        self._rows = [np.zeros((n, len(k.batch_parameters(_EXAMPLES[k])))) for k in self.KINDS]
+        for i, task in enumerate(self.tasks):
+            self.set(i, task)
+
+    def __len__(self) -> int:
+        return len(self.tasks)
+
+    def set(self, i: int, task: Trajectory) -> None:
+        """Vehicle ``i`` flies ``task`` from now on."""
+        self.tasks[i] = task
+        kind = _kernel_class(task)
+        if kind is None:
+            self._kind[i] = -1
+            return
+        k = self.KINDS.index(kind)
+        self._kind[i] = k
+        self._rows[k][i] = task.batch_parameters()  # type: ignore[attr-defined]
+
+    def sample(self, t: ArrayLike, ids: ArrayLike | None = None) -> Array:
+        """References (m, 18) of the vehicles ``ids`` (default: all N) at their times ``t`` (m,) in s."""
+        times = _times(t)
+        rows = np.arange(len(self.tasks)) if ids is None else np.asarray(ids, dtype=np.intp).reshape(-1)
+        if times.shape != rows.shape:
+            raise ValueError(f"t must hold one time per vehicle sampled ({len(rows)}), got {times.shape}")
+        out = np.empty((len(rows), 18))
+        kinds = self._kind[rows]
+        for k in np.unique(kinds).tolist():
+            sel = np.flatnonzero(kinds == k)
+            if k >= 0:
+                out[sel] = self.KINDS[k].sample_rows(self._rows[k][rows[sel]], times[sel])
+                continue
+            for j in sel.tolist():  # a task of another kind: its own sample, one vehicle at a time
+                i, tj = int(rows[j]), float(times[j])
+                out[j] = reference_vector(self.tasks[i].sample(tj), tj)
+        return out
+
+
+_EXAMPLES: dict[type, Any] = {Hover: Hover(), SetPoint: SetPoint((0.0, 0.0, 1.0)), Lemniscate: Lemniscate()}
+"""One task of each batched kind (to size the parameter rows)."""

@@ -124,6 +124,12 @@ class VectorSensorNoise(VectorDisturbance):
             rows[:, self._idx] = held[ids]
             self._out[ids] = rows
 
+    def _seed_streams(self, seed: int | list[int | None] | None, ids: NDArray[np.intp]) -> NDArray[np.intp]:
+        reseeded = super()._seed_streams(seed, ids)
+        if self._state.normals is not None:
+            self._state.normals.discard(reseeded)  # rows drawn from the old streams
+        return reseeded
+
     def on_reset(self, ids: NDArray[np.intp]) -> None:
         self.sensor.reset(self._state, ids)
 

@@ -206,9 +206,23 @@ def test_tiny_training_run_through_the_script(tmp_path):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     out = tmp_path / "run"
-    module.main(["--timesteps", "2048", "--n-envs", "16", "--out", str(out), "--no-eval", "--no-progress"])
+    module.main(
+        [
+            "--timesteps",
+            "2048",
+            "--n-envs",
+            "16",
+            "--out",
+            str(out),
+            "--no-eval",
+            "--no-progress",
+            "--eval-episodes",
+            "0",
+        ]
+    )
     record = json.loads((out / "residual_ppo_pd.json").read_text())
     assert record["engine"] == "vector" and record["timesteps"] >= 2048 and record["train_wall_s"] > 0
+    assert record["rollout_s"] > 0 and record["learner_s"] > 0 and record["rl_steps_per_s"] > 0
     assert record["command"].startswith("python experiments/train_residual.py --timesteps 2048")
     policy = ResidualPolicy.load(out / "residual_ppo_pd.zip")
     from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv

@@ -21,22 +21,40 @@ from hexa_gym.controllers.policy_io import observation_batch
 from hexa_gym.model.allocation import Allocator
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ
 from hexa_gym.rl.config import ResidualConfig
-from hexa_gym.rl.features import N_FEATURES, applied_residual, leaky_integral, residual_features, residual_speeds
-from hexa_gym.task.observation import EULER
+from hexa_gym.rl.features import (
+    FEATURE_NAMES,
+    N_FEATURES,
+    applied_residual,
+    leaky_integral,
+    residual_features,
+    residual_speeds,
+)
+from hexa_gym.task.observation import EULER, OBS_SIZE
 
 Array = NDArray[np.float64]
 
 SHIPPED_CHECKPOINT = Path(str(resources.files("hexa_gym.rl") / "checkpoints" / "residual_ppo_pd.zip"))
 """The checkpoint that ``ResidualPolicy.load()`` loads."""
 
-BASE_POLICIES = ("pd", "smc", "adrc")
+BASE_POLICIES = ("pd", "smc", "adrc", "feedforward")
+"""Bases by name: the classical controllers, and ``"feedforward"`` (the hover wrench alone, which makes the learned
+wrench the whole command: :class:`~hexa_gym.rl.end_to_end.GravityFeedforward`, the end-to-end policy's zero)."""
+
+ACTIONS = {"residual": "residual_wrench", "end_to_end": "wrench"}
+"""What a checkpoint's action is, by its kind: a residual wrench on a base controller, or the whole wrench about
+the hover wrench (:mod:`hexa_gym.rl.end_to_end`). Both are allocated to rotor speeds, the env's action mode."""
+
+ENV_ACTION_MODE = "speeds"
+"""The action mode of the env a checkpoint drives (its policy outputs rotor speeds)."""
 
 
 def make_base(name: str, env: Any | None = None, **kwargs: Any) -> Any:
-    """Build a base controller by name (``"pd"``, ``"smc"`` or ``"adrc"``), matched to ``env`` if given."""
+    """Build a base controller by name (``"pd"``, ``"smc"``, ``"adrc"`` or ``"feedforward"``), matched to ``env``
+    if given."""
     from hexa_gym.controllers import ADRCPolicy, PDPolicy, SMCPolicy
+    from hexa_gym.rl.feedforward import GravityFeedforward
 
-    classes = {"pd": PDPolicy, "smc": SMCPolicy, "adrc": ADRCPolicy}
+    classes = {"pd": PDPolicy, "smc": SMCPolicy, "adrc": ADRCPolicy, "feedforward": GravityFeedforward}
     if name not in classes:
         raise ValueError(f"unknown base policy {name!r}; choose one of {', '.join(BASE_POLICIES)}")
     cls = classes[name]
@@ -60,9 +78,17 @@ class ResidualPolicy:
     The residual is recomputed every ``config.repeat`` calls and held in between, as in training.
     Call ``reset()`` (or pass ``episode_start``) at the start of each episode.
 
+    ``load()`` reads a checkpoint of the kind :attr:`KIND` (``"residual"``; :class:`~hexa_gym.rl.end_to_end.
+    EndToEndPolicy` reads ``"end_to_end"``).
+
     ``predict`` takes one observation (30,) or a batch (N, 30) and is array code throughout: the features of the
     vehicles whose residual is due go through the actor in one call, and the wrenches are allocated together.
     """
+
+    KIND = "residual"
+    """The kind of checkpoint :meth:`load` reads (:data:`ACTIONS`)."""
+    DEFAULT_CHECKPOINT = SHIPPED_CHECKPOINT
+    """What :meth:`load` reads without a path."""
 
     def __init__(
         self,
@@ -89,7 +115,7 @@ class ResidualPolicy:
 
     # ----------------------------------------------------------------- loading
     @classmethod
-    def load(cls, path: str | Path | None = None, base: Any | None = None, env: Any | None = None) -> ResidualPolicy:
+    def load(cls, path: str | Path | None = None, base: Any | None = None, env: Any | None = None) -> Any:
         """Load a checkpoint (default: the shipped one).
 
         Parameters
@@ -102,12 +128,14 @@ class ResidualPolicy:
             If given, the base is built with ``from_env(env)`` (rates and nominal params of that env).
 
         Raises ``FileNotFoundError`` naming the path if a file is missing, and ``ValueError`` naming the
-        path if it cannot be read as a checkpoint or its spaces do not match the residual's
-        (observation ``(N_FEATURES,)``, action ``(6,)``).
+        path if it cannot be read as a checkpoint, if its spaces do not match the residual's
+        (observation ``(N_FEATURES,)``, action ``(6,)``), if its observation layout (the feature names in its
+        record) or its action (:data:`ACTIONS`) is not this class's, or if ``env`` does not give the 30-float
+        observation or take rotor speeds; each message names both sides.
         """
         if path is not None and not isinstance(path, (str, os.PathLike)):
             raise TypeError(f"path must be a str or os.PathLike to NAME.zip, got {type(path).__name__}")
-        zip_path = SHIPPED_CHECKPOINT if path is None else Path(path)
+        zip_path = cls.DEFAULT_CHECKPOINT if path is None else Path(path)
         try:
             if zip_path.suffix != ".zip":
                 zip_path = zip_path.with_suffix(".zip")
@@ -125,6 +153,7 @@ class ResidualPolicy:
                 raise ValueError(f"'base' must be one of {', '.join(BASE_POLICIES)}, got {base_name!r}")
         except (ValueError, KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"corrupt residual checkpoint metadata {meta_path}: {exc}") from exc
+        cls._check_interface(zip_path, metadata, env)
         try:
             from stable_baselines3 import PPO
 
@@ -144,6 +173,38 @@ class ResidualPolicy:
         if base is None:
             base = make_base(base_name, env)
         return cls(model, base, config, metadata=metadata)
+
+    @classmethod
+    def _check_interface(cls, zip_path: Path, metadata: dict[str, Any], env: Any | None) -> None:
+        """``ValueError`` naming both sides when the checkpoint's observation layout or action is not this class's,
+        or ``env``'s observation or action mode is not the one the checkpoint was trained on."""
+        layout = metadata.get("observation_layout", list(FEATURE_NAMES))  # older records: today's features
+        if list(layout) != list(FEATURE_NAMES):
+            raise ValueError(
+                f"checkpoint {zip_path} has observation layout {list(layout)}, but {cls.__name__} feeds "
+                f"{list(FEATURE_NAMES)} (hexa_gym.rl.features)"
+            )
+        kind = metadata.get("kind", "residual")
+        action = ACTIONS.get(kind, kind)
+        if action != ACTIONS[cls.KIND]:
+            raise ValueError(
+                f"checkpoint {zip_path} has action {action!r} ({kind} policy), but {cls.__name__} applies "
+                f"{ACTIONS[cls.KIND]!r} ({cls.KIND} policy)"
+            )
+        if env is None:
+            return
+        mode = getattr(env.unwrapped, "action_mode", ENV_ACTION_MODE)
+        if mode != ENV_ACTION_MODE:
+            raise ValueError(
+                f"checkpoint {zip_path} drives an env in action_mode={ENV_ACTION_MODE!r}, but the env's action mode "
+                f"is {mode!r}"
+            )
+        shape = getattr(getattr(env, "observation_space", None), "shape", None)
+        if shape is not None and tuple(shape[-1:]) != (OBS_SIZE,):
+            raise ValueError(
+                f"checkpoint {zip_path} reads the ({OBS_SIZE},) observation of hexa_gym.task.observation, but the "
+                f"env's observation has shape {shape}"
+            )
 
     # ----------------------------------------------------------------- interface
     def reset(self) -> None:

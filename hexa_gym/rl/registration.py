@@ -1,7 +1,7 @@
 """Registers the RL policies with the evaluation's registry (the ``hexa_gym.policies`` entry point ``rl``).
 
 ``pyproject.toml`` declares ``rl = "hexa_gym.rl.registration:register"`` in the ``hexa_gym.policies`` group, so the
-evaluation finds ``rl_residual`` at its first lookup without importing :mod:`hexa_gym.rl` itself. Registering costs
+evaluation finds ``rl_residual`` and ``rl_policy`` (the end-to-end policy) at its first lookup without importing :mod:`hexa_gym.rl` itself. Registering costs
 no torch or stable-baselines3 import: the checkpoint is loaded when a run builds the policy.
 """
 
@@ -41,8 +41,38 @@ def rl_residual(env: Any) -> Any:
     return policy
 
 
+def rl_policy_unavailable() -> str | None:
+    """``None`` if the shipped end-to-end policy can be built here, else why not."""
+    from hexa_gym.rl.end_to_end import SHIPPED_POLICY
+
+    for path in (SHIPPED_POLICY, SHIPPED_POLICY.with_suffix(".json")):
+        if not path.is_file():
+            return f"rl_policy skipped: checkpoint file not found: {path}"
+    try:
+        import stable_baselines3  # noqa: F401
+    except ImportError as exc:
+        return f"rl_policy skipped: stable-baselines3 is not installed ({exc})"
+    return None
+
+
+def rl_policy(env: Any) -> Any:
+    """The shipped end-to-end PPO policy (observation -> wrench, no base controller), matched to ``env``;
+    :class:`PolicyUnavailable` when the checkpoint or stable-baselines3 is missing."""
+    try:
+        from hexa_gym.rl.end_to_end import EndToEndPolicy
+
+        policy = EndToEndPolicy.load(env=env)
+    except (ImportError, FileNotFoundError) as exc:
+        raise PolicyUnavailable(f"rl_policy skipped: {type(exc).__name__}: {exc}") from exc
+    import torch
+
+    torch.set_num_threads(1)  # one process per core already
+    return policy
+
+
 def register() -> None:
-    """Add ``rl_residual`` to :data:`hexa_gym.evaluation.registry.POLICIES` (the entry point's hook)."""
+    """Add ``rl_residual`` and ``rl_policy`` to :data:`hexa_gym.evaluation.registry.POLICIES` (the entry point's
+    hook)."""
     register_policy(
         "rl_residual",
         rl_residual,
@@ -50,5 +80,14 @@ def register() -> None:
         control_hz=250,
         batched=True,
         available=rl_residual_unavailable,
+        replace=True,
+    )
+    register_policy(
+        "rl_policy",
+        rl_policy,
+        description="end-to-end PPO policy: observation to an allocated wrench, no base controller (shipped checkpoint)",
+        control_hz=250,
+        batched=True,
+        available=rl_policy_unavailable,
         replace=True,
     )

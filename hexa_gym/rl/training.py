@@ -1,4 +1,4 @@
-"""Training of the residual with stable-baselines3 PPO.
+"""Training of the residual and of the end-to-end policy with stable-baselines3 PPO.
 
 Why PPO: the residual sits on a base controller that already flies, so the learning problem is a
 small, well-shaped correction; PPO is stable on it with default hyper-parameters, and its large on-policy
@@ -13,6 +13,13 @@ Two engines (``train(engine=...)``):
   :class:`~hexa_gym.rl.vector_residual.VectorResidualWrapper`, seen by SB3 through
   :class:`~hexa_gym.rl.sb3_vec.SB3VecEnv`. Validation on the same vector engine (held-out seeds).
 - ``"pybullet"``: the reference env (:func:`make_randomized_env`, hover set points only), one per process.
+
+Two kinds (``train(kind=...)``): ``"residual"`` (a residual wrench on a base controller, PD by default) and
+``"end_to_end"`` (:mod:`hexa_gym.rl.end_to_end`: the whole wrench about the hover wrench, no base controller).
+
+The record beside a checkpoint carries the time spent collecting rollouts (``rollout_s``: the env and the policy's
+forward passes), in PPO's updates (``learner_s``) and in validation (``eval_s``), and ``rl_steps_per_s`` over the
+whole run, measured by :class:`TrainingClock`.
 """
 
 from __future__ import annotations
@@ -35,8 +42,12 @@ from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
 from hexa_gym.rl.config import ResidualConfig
 from hexa_gym.rl.curves import training_curve
 from hexa_gym.rl.domain import RandomHoverTask, draw_training_task
+from hexa_gym.rl.end_to_end import END_TO_END_CONFIG
+from hexa_gym.rl.features import FEATURE_NAMES
 from hexa_gym.rl.network import ZeroErrorPolicy
+from hexa_gym.rl.policy import ACTIONS, ENV_ACTION_MODE
 from hexa_gym.rl.residual import ResidualActionWrapper
+from hexa_gym.task.observation import REF_POSE
 
 EPISODE_S = 8.0
 """Length of a training episode in s."""
@@ -121,17 +132,15 @@ def make_vector_training_env(
     num_envs: int, seed: int = 0, config: ResidualConfig | None = None, base_name: str = "pd", randomize: bool = True
 ) -> Any:
     """:func:`make_vector_randomized_env` under the batched residual, as an SB3 ``VecEnv``:
-    ``SB3VecEnv(RescaleAction(VectorResidualWrapper(...), -1, 1))``; the next ``reset`` uses seeds
+    ``SB3VecEnv(UnitActions(VectorResidualWrapper(...)))`` (actions in [-1, 1]^6); the next ``reset`` uses seeds
     ``seed + i``."""
-    from gymnasium.wrappers.vector import RescaleAction as VectorRescaleAction
-
     from hexa_gym.rl.policy import make_base
     from hexa_gym.rl.sb3_vec import SB3VecEnv
-    from hexa_gym.rl.vector_residual import VectorResidualWrapper
+    from hexa_gym.rl.vector_residual import UnitActions, VectorResidualWrapper
 
     env = make_vector_randomized_env(num_envs, randomize)
     env = VectorResidualWrapper(env, base=make_base(base_name, env), config=config)
-    venv = SB3VecEnv(VectorRescaleAction(env, -1.0, 1.0))
+    venv = SB3VecEnv(UnitActions(env))
     venv.seed(seed)
     return venv
 
@@ -144,12 +153,25 @@ def env_factory(seed: int, config: ResidualConfig | None, base_name: str) -> Cal
 
 
 PPO_SETTINGS: dict[str, dict[str, Any]] = {
-    "vector": {"n_steps": 64, "batch_size": 512, "n_epochs": 10},
-    "pybullet": {"n_steps": 1024, "batch_size": 256, "n_epochs": 10},
+    "vector": {"n_steps": 32, "batch_size": 4096, "n_epochs": 5, "learning_rate": 3e-4},
+    "pybullet": {"n_steps": 1024, "batch_size": 256, "n_epochs": 10, "learning_rate": 3e-4},
 }
-"""Rollout length per env, minibatch and epochs per engine (the vector engine runs hundreds of envs at once)."""
+"""Rollout length per env, minibatch, epochs and initial learning rate (decaying linearly to 0) per engine.
 
-DEFAULT_N_ENVS = {"vector": 256, "pybullet": 2}
+The vector engine's are large-batch settings chosen by measurement (docs/rl.md, "Training at the engine's speed"):
+1024 vehicles x 32 steps = 32768 samples per rollout, 8 minibatches of 4096, 5 epochs: 40 gradient steps per
+rollout instead of the previous 320 (256 x 64 samples, minibatch 512, 10 epochs)."""
+
+DEFAULT_N_ENVS = {"vector": 1024, "pybullet": 2}
+
+KINDS = ("residual", "end_to_end")
+"""What :func:`train` trains: a residual on a base controller, or the end-to-end policy (no base)."""
+
+VALIDATION_EVERY = {"vector": 500_000, "pybullet": 250_000}
+"""RL steps between validations, per engine (a vector validation flies ``eval_episodes`` full episodes)."""
+
+CRASH_PENALTY_M = 1.0
+"""Added to an episode's RMS position error (m) in the validation score when it crashed."""
 
 TRAINING_CONFIG = ResidualConfig()
 """The residual trained by default: no dead band. The previous checkpoint needed one (5 % of the scale) to hide the
@@ -188,6 +210,130 @@ class TqdmProgress(BaseCallback):  # type: ignore[misc]
         self._bar.close()
 
 
+class TrainingClock(BaseCallback):  # type: ignore[misc]
+    """Where the training's wall time goes: rollouts (the env and the policy's forward passes) and PPO's updates
+    (the learner), in s, from SB3's rollout hooks; validation time (``validation.seconds``, spent inside the
+    rollouts) is taken out of the rollouts and reported on its own."""
+
+    def __init__(self, validation: Any | None = None) -> None:
+        super().__init__()
+        self.validation = validation
+        self.rollout_s = self.learner_s = 0.0
+        self._start = self._rollout_start = self._rollout_end = math.nan
+
+    def _on_training_start(self) -> None:
+        self._start = time.perf_counter()
+
+    def _on_rollout_start(self) -> None:
+        now = time.perf_counter()
+        if not math.isnan(self._rollout_end):
+            self.learner_s += now - self._rollout_end
+        self._rollout_start = now
+
+    def _on_rollout_end(self) -> None:
+        self._rollout_end = time.perf_counter()
+        self.rollout_s += self._rollout_end - self._rollout_start
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        if not math.isnan(self._rollout_end):
+            self.learner_s += time.perf_counter() - self._rollout_end
+
+    def record(self) -> dict[str, float]:
+        """``rollout_s``, ``learner_s``, ``eval_s`` (s)."""
+        eval_in_rollouts = getattr(self.validation, "seconds_in_rollouts", 0.0)
+        return {
+            "rollout_s": round(self.rollout_s - eval_in_rollouts, 1),
+            "learner_s": round(self.learner_s, 1),
+            "eval_s": round(getattr(self.validation, "seconds", 0.0), 1),
+        }
+
+
+class VectorValidation(BaseCallback):  # type: ignore[misc]
+    """Fly the deterministic policy on the same validation episodes every ``every`` RL steps (and at the end).
+
+    ``eval_env``: an SB3 ``VecEnv`` from :func:`make_vector_training_env` (seeded with :data:`VALIDATION_SEED`
+    before each validation), one full episode per vehicle. Per validation it records the RL steps, the wall time
+    since the training started (s), the mean return, the mean RMS of the true position error (m, at the end of each
+    RL step, the reference from the observation) and the crashed episodes; the model with the lowest
+    ``score_m`` (mean over episodes of the RMS error plus :data:`CRASH_PENALTY_M` if it crashed) is saved as
+    ``save_dir/best_model.zip``.
+    """
+
+    def __init__(self, eval_env: Any, every: int, steps_per_episode: int, save_dir: Path) -> None:
+        super().__init__()
+        self.eval_env, self.every, self.steps_per_episode = eval_env, int(every), int(steps_per_episode)
+        self.save_dir = Path(save_dir)
+        self.results: list[dict[str, float]] = []
+        self.seconds = self.seconds_in_rollouts = 0.0
+        self._next = self.every
+        self._start = math.nan
+        self.best_score = math.inf
+
+    def _on_training_start(self) -> None:
+        self._start = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self._next:
+            self._next += self.every
+            self.seconds_in_rollouts += self.evaluate()
+        return True
+
+    def _on_training_end(self) -> None:
+        if not self.results or self.results[-1]["timesteps"] != self.num_timesteps:
+            self.evaluate()
+
+    def evaluate(self) -> float:
+        """One validation; returns its duration in s."""
+        t0 = time.perf_counter()
+        venv = self.eval_env
+        venv.seed(VALIDATION_SEED)
+        obs = venv.reset()
+        residual_env = venv.env.env  # SB3VecEnv(UnitActions(VectorResidualWrapper))
+        base = residual_env.unwrapped
+        n = venv.num_envs
+        live = np.ones(n, dtype=bool)
+        crashed = np.zeros(n, dtype=bool)
+        ret, sq, count = np.zeros(n), np.zeros(n), np.zeros(n)
+        for _ in range(self.steps_per_episode):
+            action, _ = self.model.predict(obs, deterministic=True)
+            obs, reward, done, infos = venv.step(action)
+            ret[live] += reward[live]
+            truncated = np.array([bool(i.get("TimeLimit.truncated", False)) for i in infos])
+            crashed |= live & done & ~truncated
+            still = live & ~done
+            err = base.true_state.position - residual_env.observation[:, REF_POSE][:, :3]
+            sq[still] += np.sum(err[still] ** 2, axis=1)
+            count[still] += 1
+            live = still
+            if not live.any():
+                break
+        rms = np.sqrt(sq / np.maximum(count, 1))
+        score = float(np.mean(rms + CRASH_PENALTY_M * crashed))
+        seconds = time.perf_counter() - t0
+        self.seconds += seconds
+        self.results.append(
+            {
+                "timesteps": int(self.num_timesteps),
+                "wall_s": round(time.perf_counter() - self._start, 1),
+                "mean_return": float(np.mean(ret)),
+                "rms_position_error_m": float(np.mean(rms)),
+                "crashed_episodes": int(crashed.sum()),
+                "score_m": score,
+            }
+        )
+        self.logger.record("validation/rms_position_error_m", float(np.mean(rms)))
+        self.logger.record("validation/mean_return", float(np.mean(ret)))
+        self.logger.record("validation/crashed_episodes", int(crashed.sum()))
+        if score < self.best_score:
+            self.best_score = score
+            self.save_dir.mkdir(parents=True, exist_ok=True)
+            self.model.save(str(self.save_dir / "best_model"))
+        return seconds
+
+
 class _SeededEvalCallback(EvalCallback):  # type: ignore[misc]
     """SB3's ``EvalCallback`` on the same validation episodes every time: the eval env is re-seeded before
     each evaluation (SB3 seeds only the first reset)."""
@@ -202,30 +348,53 @@ class _SeededEvalCallback(EvalCallback):  # type: ignore[misc]
         return super()._on_step()
 
 
+def rollout_size(engine: str, n_envs: int | None = None) -> int:
+    """RL steps in one PPO rollout: ``n_steps`` of :data:`PPO_SETTINGS` times the number of envs."""
+    return int(PPO_SETTINGS[engine]["n_steps"]) * int(DEFAULT_N_ENVS[engine] if n_envs is None else n_envs)
+
+
+def default_base(kind: str) -> str:
+    """The base of each kind: PD under the residual, the hover feed-forward (no controller) under the end-to-end
+    policy."""
+    return "feedforward" if kind == "end_to_end" else "pd"
+
+
+def checkpoint_stem(kind: str, base_name: str) -> str:
+    """File stem of a trained model: ``residual_ppo_<base>`` or ``policy_ppo``."""
+    return "policy_ppo" if kind == "end_to_end" else f"residual_ppo_{base_name}"
+
+
 def train(
     timesteps: int = 300_000,
     seed: int = 0,
     n_envs: int | None = None,
     out: str | Path = "runs/residual",
-    base_name: str = "pd",
+    base_name: str | None = None,
     config: ResidualConfig | None = None,
     progress_bar: bool = True,
-    checkpoint_every: int = 250_000,
+    checkpoint_every: int = 1_000_000,
     vec: str = "subproc",
-    eval_every: int = 250_000,
+    eval_every: int | None = None,
     eval_episodes: int | None = None,
     engine: str = "vector",
     actor: str = "zero_error",
+    kind: str = "residual",
+    learning_rate: float | None = None,
+    ent_coef: float = 0.0,
 ) -> tuple[Any, dict[str, Any]]:
-    """Train a residual with PPO; write TensorBoard logs, checkpoints, the final model and curves.
+    """Train a residual (``kind="residual"``) or the end-to-end policy (``"end_to_end"``) with PPO; write
+    TensorBoard logs, checkpoints, the selected model and its record.
 
-    ``engine``: ``"vector"`` (default: ``n_envs`` vehicles, default 256, in this process) or ``"pybullet"``
-    (``n_envs`` processes, default 2, ``vec="subproc"``). Every ``eval_every`` steps the policy is evaluated on
-    ``eval_episodes`` validation episodes of the same engine (seeds from :data:`VALIDATION_SEED`, the same
-    episodes every time; default 64 on the vector engine, 10 on PyBullet) and the best one by mean return is
-    kept (SB3's ``EvalCallback``); the learning rate decays linearly to zero. Returns ``(model, record)``; the
-    selected model is saved as ``out/residual_ppo_<base>.zip`` with its ``.json`` metadata beside it (loadable
-    by :meth:`ResidualPolicy.load`); the last model is ``out/last_model.zip``.
+    ``engine``: ``"vector"`` (default: ``n_envs`` vehicles, default 1024, in this process) or ``"pybullet"``
+    (``n_envs`` processes, default 2, ``vec="subproc"``). Every ``eval_every`` steps (:data:`VALIDATION_EVERY`) the
+    policy is validated on ``eval_episodes`` episodes of the same engine (seeds from :data:`VALIDATION_SEED`, the
+    same episodes every time; default 64 on the vector engine, 10 on PyBullet) and the best one is kept: on the
+    vector engine by the validation score of :class:`VectorValidation` (RMS position error, crashes penalised),
+    on PyBullet by mean return (SB3's ``EvalCallback``). The learning rate (default that of :data:`PPO_SETTINGS`)
+    decays linearly to zero. ``timesteps`` must hold at least one rollout (:func:`rollout_size`). Returns
+    ``(model, record)``; the selected model is saved as ``out/<stem>.zip`` (:func:`checkpoint_stem`) with its
+    ``.json`` record beside it (loadable by :meth:`ResidualPolicy.load` or :meth:`EndToEndPolicy.load`); the last
+    model is ``out/last_model.zip``.
     """
     import stable_baselines3
     import torch
@@ -238,77 +407,120 @@ def train(
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     if actor not in ACTORS:
         raise ValueError(f"actor must be one of {', '.join(ACTORS)}, got {actor!r}")
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    if kind == "end_to_end" and engine != "vector":
+        raise ValueError("the end-to-end policy trains on the vector engine only (engine='vector')")
     n_envs = DEFAULT_N_ENVS[engine] if n_envs is None else n_envs
-    if not (isinstance(n_envs, int) and n_envs >= 1):
+    if not (isinstance(n_envs, int) and not isinstance(n_envs, bool) and n_envs >= 1):
         raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
+    one_rollout = rollout_size(engine, n_envs)
+    if not (isinstance(timesteps, int) and timesteps >= one_rollout):
+        raise ValueError(
+            f"timesteps must be at least one rollout ({PPO_SETTINGS[engine]['n_steps']} steps x {n_envs} envs = "
+            f"{one_rollout}), got {timesteps!r}"
+        )
+    base_name = default_base(kind) if base_name is None else base_name
     eval_episodes = (64 if engine == "vector" else 10) if eval_episodes is None else eval_episodes
-    config = config or TRAINING_CONFIG
+    eval_every = VALIDATION_EVERY[engine] if eval_every is None else eval_every
+    config = config or (END_TO_END_CONFIG if kind == "end_to_end" else TRAINING_CONFIG)
+    ppo = dict(PPO_SETTINGS[engine])
+    if learning_rate is not None:
+        ppo["learning_rate"] = float(learning_rate)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)
+    steps_per_episode = int(round(EPISODE_S * 250 / config.repeat))
+    if not (isinstance(eval_episodes, int) and eval_episodes >= 0):
+        raise ValueError(f"eval_episodes must be an integer >= 0 (0: no validation), got {eval_episodes!r}")
+    validation: Any = None
     if engine == "vector":
         venv = make_vector_training_env(n_envs, seed, config, base_name)
-        eval_env = VecMonitor(make_vector_training_env(eval_episodes, VALIDATION_SEED, config, base_name))
-    else:
+    if engine == "vector" and eval_episodes:
+        validation = VectorValidation(
+            make_vector_training_env(eval_episodes, VALIDATION_SEED, config, base_name),
+            eval_every,
+            steps_per_episode,
+            out / "best",
+        )
+    if engine == "pybullet":
         factories = [env_factory(seed + 1000 * i, config, base_name) for i in range(n_envs)]
         venv = SubprocVecEnv(factories) if (vec == "subproc" and n_envs > 1) else DummyVecEnv(factories)
         venv.seed(seed)
-        eval_env = VecMonitor(DummyVecEnv([env_factory(VALIDATION_SEED, config, base_name)]))
+    if engine == "pybullet" and eval_episodes:
+        eval_env = VecNormalize(
+            VecMonitor(DummyVecEnv([env_factory(VALIDATION_SEED, config, base_name)])),
+            norm_obs=False,
+            norm_reward=False,
+            training=False,
+        )
+        validation = _SeededEvalCallback(
+            eval_env,
+            validation_seed=VALIDATION_SEED,
+            n_eval_episodes=eval_episodes,
+            eval_freq=max(eval_every // n_envs, 1),
+            best_model_save_path=str(out / "best"),
+            log_path=str(out / "eval"),
+            deterministic=True,
+            verbose=0,
+        )
     # the returns are large and nearly constant (the alive bonus: about 460 per state at gamma 0.99) next to what
-    # the residual changes; scaling the rewards by the running return's spread lets the critic fit them in
+    # the policy changes; scaling the rewards by the running return's spread lets the critic fit them in
     # far fewer updates (SB3's VecNormalize, rewards only: the policy's observation stays as it is)
     venv = VecNormalize(VecMonitor(venv, filename=str(out / "monitor")), norm_obs=False, norm_reward=True, gamma=0.99)
-    eval_env = VecNormalize(eval_env, norm_obs=False, norm_reward=False, training=False)
-    steps_per_episode = int(round(EPISODE_S * 250 / config.repeat))
-    ppo = PPO_SETTINGS[engine]
     model = PPO(
         ACTORS[actor],
         venv,
         n_steps=ppo["n_steps"],
-        batch_size=min(ppo["batch_size"], ppo["n_steps"] * n_envs),
+        batch_size=min(ppo["batch_size"], one_rollout),
         n_epochs=ppo["n_epochs"],
         gamma=0.99,
         gae_lambda=0.95,
-        learning_rate=LinearSchedule(3e-4, 0.0, 1.0),  # linear decay to 0 over the run
+        learning_rate=LinearSchedule(ppo["learning_rate"], 0.0, 1.0),  # linear decay to 0 over the run
         clip_range=0.2,
-        ent_coef=0.0,
+        ent_coef=float(ent_coef),
         policy_kwargs={"net_arch": [64, 64], "log_std_init": LOG_STD_INIT},
         tensorboard_log=str(out / "tb"),
         seed=seed,
         device="cpu",
         verbose=0,
     )
-    evaluator = _SeededEvalCallback(
-        eval_env,
-        validation_seed=VALIDATION_SEED,
-        n_eval_episodes=eval_episodes,
-        eval_freq=max(eval_every // n_envs, 1),
-        best_model_save_path=str(out / "best"),
-        log_path=str(out / "eval"),
-        deterministic=True,
-        verbose=0,
-    )
-    checkpoints = CheckpointCallback(
-        max(checkpoint_every // n_envs, 1), str(out / "checkpoints"), name_prefix="residual"
-    )
+    prefix = "policy" if kind == "end_to_end" else "residual"
+    checkpoints = CheckpointCallback(max(checkpoint_every // n_envs, 1), str(out / "checkpoints"), name_prefix=prefix)
+    clock = TrainingClock(validation)
+    callbacks = [
+        clock,
+        checkpoints,
+        *([validation] if validation else []),
+        *([TqdmProgress(timesteps)] if progress_bar else []),
+    ]
+    load_before = _load_average()
     t0 = time.perf_counter()
-    model.learn(
-        total_timesteps=timesteps,
-        callback=CallbackList([checkpoints, evaluator, *([TqdmProgress(timesteps)] if progress_bar else [])]),
-        tb_log_name="ppo",
-    )
+    model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks), tb_log_name="ppo")
     wall = time.perf_counter() - t0
     venv.close()
-    eval_env.close()
-    stem = out / f"residual_ppo_{base_name}"
+    if validation is not None:
+        validation.eval_env.close()
+    stem = out / checkpoint_stem(kind, base_name)
     model.save(str(out / "last_model"))
     best = out / "best" / "best_model.zip"
     if best.is_file():
         shutil.copy(best, stem.with_suffix(".zip"))
     else:  # no evaluation happened (very short run): keep the last model
         model.save(str(stem))
-    evaluations = _evaluations(out / "eval" / "evaluations.npz", steps_per_episode)
+    if validation is None:
+        evaluations, best_i = [], -1
+    elif engine == "vector":
+        evaluations = validation.results
+        best_i = int(np.argmin([e["score_m"] for e in evaluations]))
+    else:
+        evaluations = _evaluations(out / "eval" / "evaluations.npz", steps_per_episode)
+        best_i = int(np.argmax([e["mean_return"] for e in evaluations])) if evaluations else -1
     record: dict[str, Any] = {
+        "kind": kind,
+        "action": ACTIONS[kind],
+        "env_action_mode": ENV_ACTION_MODE,
+        "observation_layout": list(FEATURE_NAMES),
         "config": config.to_dict(),
         "base": base_name,
         "algorithm": "PPO",
@@ -318,11 +530,12 @@ def train(
         "requested_timesteps": int(timesteps),
         "seed": int(seed),
         "n_envs": int(n_envs),
-        "ppo": dict(ppo, log_std_init=LOG_STD_INIT),
+        "ppo": dict(ppo, rollout=one_rollout, log_std_init=LOG_STD_INIT, ent_coef=float(ent_coef)),
         "episode_s": EPISODE_S,
         "rl_steps_per_episode": steps_per_episode,
         "validation_episodes": int(eval_episodes),
         "train_wall_s": round(wall, 1),
+        **clock.record(),
         "rl_steps_per_s": round(model.num_timesteps / wall, 1),
         "versions": {
             "stable_baselines3": stable_baselines3.__version__,
@@ -332,16 +545,29 @@ def train(
             "python": platform.python_version(),
         },
     }
+    record["load_average"] = {"start": load_before, "end": _load_average()}  # 1, 5, 15 min
     curve = training_curve(out / "monitor.monitor.csv")
     record["final_mean_episode_return"] = curve[-1][1] if curve else math.nan
     record["validation"] = evaluations
-    if evaluations:
-        best_i = int(np.argmax([e["mean_return"] for e in evaluations]))
-        record["selected_step"] = evaluations[best_i]["timesteps"]
+    record["selected_step"] = evaluations[best_i]["timesteps"] if evaluations else int(model.num_timesteps)
+    if validation is None:
+        record["selection"] = "the last model (no validation)"
+    elif engine == "vector":
+        record["selection"] = "lowest validation score_m (mean RMS position error + 1 m per crashed episode)"
     else:
-        record["selected_step"] = int(model.num_timesteps)
+        record["selection"] = "highest validation mean return"
     stem.with_suffix(".json").write_text(json.dumps(record, indent=2))
     return model, record
+
+
+def _load_average() -> list[float] | None:
+    """The machine's 1, 5 and 15 min load averages (``os.getloadavg``), None where the system has none."""
+    import os
+
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
 
 
 def _evaluations(npz: Path, full_length: int) -> list[dict[str, float]]:

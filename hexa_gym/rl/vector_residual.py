@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
-from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
+from gymnasium.vector import AutoresetMode, VectorActionWrapper, VectorEnv, VectorWrapper
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
@@ -75,6 +75,13 @@ class VectorResidualWrapper(VectorWrapper):
         self._obs: Array | None = None
         self._integral = np.zeros((n, 3))
         self._starts = np.ones(n, dtype=bool)
+
+    @property
+    def observation(self) -> Array:
+        """The latest raw observations of the inner env (after its sensing wrappers), (N, 30)."""
+        if self._obs is None:
+            raise RuntimeError("call reset() before reading the observation")
+        return self._obs
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
@@ -135,3 +142,23 @@ class VectorResidualWrapper(VectorWrapper):
         self._integral = leaky_integral(self._integral, self._obs, self._dt, self.config.integral_tau_s)
         features = residual_features(self._obs, self._integral, self.config)
         return features, total, terminated, truncated, info
+
+
+class UnitActions(VectorActionWrapper):
+    """The actions of ``env`` (a ``Box`` action space per vehicle) as [-1, 1], mapped affinely for all vehicles in one
+    array expression: ``low + (a + 1) (high - low) / 2``, clipped to the box. Gymnasium's vector ``RescaleAction``
+    maps one vehicle at a time; this is the same map in array form."""
+
+    def __init__(self, env: VectorEnv) -> None:
+        super().__init__(env)
+        space = env.single_action_space
+        if not isinstance(space, spaces.Box):
+            raise TypeError(f"UnitActions needs a Box action space, got {type(space).__name__}")
+        self._low, self._high = space.low.astype(np.float64), space.high.astype(np.float64)
+        one = np.ones(space.shape, dtype=np.float32)
+        self.single_action_space = spaces.Box(-one, one, dtype=np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+
+    def actions(self, actions: ArrayLike) -> Array:
+        a = np.asarray(actions, dtype=np.float64)
+        return np.clip(self._low + (a + 1.0) * (0.5 * (self._high - self._low)), self._low, self._high)

@@ -115,7 +115,11 @@ def applied_residual(residual: ArrayLike, config: ResidualConfig) -> Array:
 
 
 def residual_speeds(
-    allocator: Allocator, base_speeds: ArrayLike, residual: ArrayLike, euler: ArrayLike
+    allocator: Allocator,
+    base_speeds: ArrayLike | None,
+    residual: ArrayLike,
+    euler: ArrayLike,
+    base_wrench: ArrayLike | None = None,
 ) -> tuple[Array, Array]:
     """Rotor speeds for ``base`` plus ``residual`` added in wrench space (one vehicle or N).
 
@@ -124,11 +128,14 @@ def residual_speeds(
     allocator:
         The nominal allocation.
     base_speeds:
-        The base policy's rotor speeds in rad/s, (n,) or (N, n).
+        The base policy's rotor speeds in rad/s, (n,) or (N, n); ignored when ``base_wrench`` is given.
     residual:
         World force (N, 3) and body torque (N m, 3) in physical units, (6,) or (N, 6).
     euler:
         Current attitude (phi, theta, psi) in rad, (3,) or (N, 3), to rotate the world force into the body frame.
+    base_wrench:
+        The base's body wrench (N, N m), (6,) or (N, 6), for a base that gives one
+        (:class:`~hexa_gym.rl.feedforward.GravityFeedforward`): no round trip through rotor speeds.
 
     Returns
     -------
@@ -137,7 +144,10 @@ def residual_speeds(
         (n,) / (6,) or (N, n) / (N, 6).
     """
     r = np.asarray(residual, dtype=np.float64)
-    wrench = allocator.speeds_to_wrench(base_speeds)
+    if base_wrench is None:
+        wrench = allocator.speeds_to_wrench(base_speeds)
+    else:
+        wrench = np.array(base_wrench, dtype=np.float64)
     wrench[..., :3] += world_to_body(r[..., :3], euler)
     wrench[..., 3:] += r[..., 3:]
     return allocator.wrench_to_speeds(wrench).speeds, wrench

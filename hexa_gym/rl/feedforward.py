@@ -14,7 +14,7 @@ from hexa_gym.controllers.policy_io import observation_batch
 from hexa_gym.model.allocation import Allocator
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 from hexa_gym.rl.features import world_to_body
-from hexa_gym.task.observation import EULER
+from hexa_gym.task.observation import EULER, OBS_SIZE
 
 Array = NDArray[np.float64]
 
@@ -59,9 +59,14 @@ class GravityFeedforward:
     ) -> tuple[Array, Any]:
         """Rotor speeds (rad/s) of the hover wrench for observations (30,) or (N, 30)."""
         batch, _, single = observation_batch(observation, episode_start)
+        speeds = self.allocator.wrench_to_speeds(self.body_wrench(batch)).speeds
+        return (speeds[0] if single else speeds), state
+
+    def body_wrench(self, observation: ArrayLike) -> Array:
+        """The hover wrench in body axes, (N, 6) for observations (N, 30): ``(R_b(eta)^T m g e_z, 0)`` (N, N m)."""
+        batch = np.asarray(observation, dtype=np.float64).reshape(-1, OBS_SIZE)
         force = np.zeros((batch.shape[0], 3))
         force[:, 2] = self._weight
         wrench = np.zeros((batch.shape[0], 6))
         wrench[:, :3] = world_to_body(force, batch[:, EULER])
-        speeds = self.allocator.wrench_to_speeds(wrench).speeds
-        return (speeds[0] if single else speeds), state
+        return wrench

@@ -227,9 +227,11 @@ class ResidualPolicy:
             self._clear(n)
         if starts.any():
             self._integral[starts], self._held[starts], self._count[starts] = 0.0, 0.0, 0
-        base_obs, base_starts = (batch[0], bool(starts[0])) if single else (batch, starts)
-        base_speeds, _ = self.base.predict(base_obs, episode_start=base_starts, deterministic=True)
-        base_speeds = np.asarray(base_speeds, dtype=float).reshape(n, -1)
+        direct = hasattr(self.base, "body_wrench")  # a base that gives its wrench (the end-to-end policy's zero)
+        if not direct:
+            base_obs, base_starts = (batch[0], bool(starts[0])) if single else (batch, starts)
+            base_speeds, _ = self.base.predict(base_obs, episode_start=base_starts, deterministic=True)
+            base_speeds = np.asarray(base_speeds, dtype=float).reshape(n, -1)
         due = self._count % self.config.repeat == 0
         if due.any():
             integral = leaky_integral(self._integral[due], batch[due], self._dt, self.config.integral_tau_s)
@@ -237,7 +239,10 @@ class ResidualPolicy:
             action = self.residual_action(residual_features(batch[due], integral, self.config), deterministic)
             self._held[due] = applied_residual(np.clip(action, -1.0, 1.0) * self._scale, self.config)
         self._count += 1
-        out, _ = residual_speeds(self.allocator, base_speeds, self._held, batch[:, EULER])
+        if direct:
+            out, _ = residual_speeds(self.allocator, None, self._held, batch[:, EULER], self.base.body_wrench(batch))
+        else:
+            out, _ = residual_speeds(self.allocator, base_speeds, self._held, batch[:, EULER])
         return (out[0] if single else out), state
 
     def residual_action(self, features: NDArray[np.float32], deterministic: bool = True) -> Array:

@@ -151,8 +151,12 @@ class ResidualActionWrapper(gym.Wrapper):
         terminated = truncated = False
         info: dict[str, Any] = {}
         for _ in range(self.config.repeat):
-            base_speeds, _ = self.base.predict(self._obs, deterministic=True)
-            speeds, _ = residual_speeds(self.allocator, base_speeds, applied, self._obs[EULER])
+            if hasattr(self.base, "body_wrench"):  # a base that gives its wrench: no round trip through speeds
+                wrench = self.base.body_wrench(self._obs)[0]
+                speeds, _ = residual_speeds(self.allocator, None, applied, self._obs[EULER], wrench)
+            else:
+                base_speeds, _ = self.base.predict(self._obs, deterministic=True)
+                speeds, _ = residual_speeds(self.allocator, base_speeds, applied, self._obs[EULER])
             obs, reward, terminated, truncated, info = self.env.step(speeds)
             self._obs = np.asarray(obs, dtype=float)
             total += float(reward)

@@ -51,7 +51,10 @@ def parser(prog: str | None = None) -> argparse.ArgumentParser:
         "--engine", default="vector", choices=["vector", "pybullet"], help="training engine (default vector)"
     )
     p.add_argument(
-        "--n-envs", type=int, default=None, help="vehicles (vector, default 1024) or processes (pybullet, 2)"
+        "--n-envs",
+        type=int,
+        default=None,
+        help="vehicles (vector, default 1024; end-to-end 256) or processes (pybullet, 2)",
     )
     p.add_argument(
         "--base", default="pd", choices=["pd", "smc", "adrc"], help="residual's base controller (default pd)"
@@ -66,7 +69,9 @@ def parser(prog: str | None = None) -> argparse.ArgumentParser:
         "--eval-episodes", type=int, default=None,
         help="validation episodes (default 64 on the vector engine, 10 on PyBullet; 0: no validation, keep the last)",
     )  # fmt: skip
-    p.add_argument("--eval-every", type=int, default=None, help="RL steps between validations (default 500k vector)")
+    p.add_argument(
+        "--eval-every", type=int, default=None, help="RL steps between validations (default 600k on the vector engine)"
+    )
     p.add_argument("--out", default=None, help="output folder (default runs/residual or runs/policy)")
     p.add_argument("--no-eval", action="store_true", help="skip the final evaluation")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -99,7 +104,7 @@ def main(
     argv = list(sys.argv[1:] if argv is None else argv)
     p = parser()
     args = p.parse_args(argv)
-    from hexa_gym.rl.training import PPO_SETTINGS, rollout_size
+    from hexa_gym.rl.training import ppo_settings, rollout_size
 
     kind = args.policy
     timesteps = DEFAULT_TIMESTEPS[kind] if args.timesteps is None else args.timesteps
@@ -109,14 +114,14 @@ def main(
         p.error(f"--eval-episodes must be at least 0, got {args.eval_episodes}")
     if args.eval_every is not None and args.eval_every < 1:
         p.error(f"--eval-every must be at least 1, got {args.eval_every}")
-    one_rollout = rollout_size(args.engine, args.n_envs)
-    if timesteps < one_rollout and not (args.evaluate or args.tune is not None):
-        p.error(
-            f"--timesteps must be at least one rollout ({PPO_SETTINGS[args.engine]['n_steps']} steps x "
-            f"{args.n_envs or 'the default'} envs = {one_rollout}), got {timesteps}"
-        )
     if kind == "end_to_end" and args.engine != "vector":
         p.error("--policy end_to_end trains on --engine vector only")
+    one_rollout = rollout_size(args.engine, args.n_envs, kind)
+    if timesteps < one_rollout and not (args.evaluate or args.tune is not None):
+        p.error(
+            f"--timesteps must be at least one rollout ({ppo_settings(args.engine, kind)['n_steps']} steps x "
+            f"{args.n_envs or 'the default'} envs = {one_rollout}), got {timesteps}"
+        )
     if args.tune is not None:
         from hexa_gym.rl.tune import tune_residual  # needs the ray extra
 

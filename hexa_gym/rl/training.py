@@ -153,7 +153,7 @@ def env_factory(seed: int, config: ResidualConfig | None, base_name: str) -> Cal
 
 
 PPO_SETTINGS: dict[str, dict[str, Any]] = {
-    "vector": {"n_steps": 32, "batch_size": 4096, "n_epochs": 5, "learning_rate": 3e-4},
+    "vector": {"n_steps": 32, "batch_size": 4096, "n_epochs": 5, "learning_rate": 1e-3},
     "pybullet": {"n_steps": 1024, "batch_size": 256, "n_epochs": 10, "learning_rate": 3e-4},
 }
 """Rollout length per env, minibatch, epochs and initial learning rate (decaying linearly to 0) per engine.
@@ -164,10 +164,18 @@ rollout instead of the previous 320 (256 x 64 samples, minibatch 512, 10 epochs)
 
 DEFAULT_N_ENVS = {"vector": 1024, "pybullet": 2}
 
+END_TO_END_PPO: dict[str, Any] = {
+    "n_envs": 256, "n_steps": 32, "batch_size": 1024, "n_epochs": 10, "learning_rate": 3e-4, "log_std_init": -2.0,
+}  # fmt: skip
+"""The end-to-end policy's settings (vector engine): it learns every correction from scratch, so it gets ten times
+the gradient steps per sample of the residual (8192 samples per rollout, 8 minibatches, 10 epochs) and a narrower
+initial Gaussian (0.14 of the scale: 0.07 N m of torque noise per 20 ms keeps the first, untrained flights up for a
+few seconds)."""
+
 KINDS = ("residual", "end_to_end")
 """What :func:`train` trains: a residual on a base controller, or the end-to-end policy (no base)."""
 
-VALIDATION_EVERY = {"vector": 500_000, "pybullet": 250_000}
+VALIDATION_EVERY = {"vector": 600_000, "pybullet": 250_000}
 """RL steps between validations, per engine (a vector validation flies ``eval_episodes`` full episodes)."""
 
 CRASH_PENALTY_M = 1.0
@@ -348,9 +356,18 @@ class _SeededEvalCallback(EvalCallback):  # type: ignore[misc]
         return super()._on_step()
 
 
-def rollout_size(engine: str, n_envs: int | None = None) -> int:
-    """RL steps in one PPO rollout: ``n_steps`` of :data:`PPO_SETTINGS` times the number of envs."""
-    return int(PPO_SETTINGS[engine]["n_steps"]) * int(DEFAULT_N_ENVS[engine] if n_envs is None else n_envs)
+def ppo_settings(engine: str, kind: str = "residual") -> dict[str, Any]:
+    """The PPO settings of a run: ``n_envs``, ``n_steps``, ``batch_size``, ``n_epochs``, ``learning_rate`` and
+    ``log_std_init`` (:data:`PPO_SETTINGS`, :data:`DEFAULT_N_ENVS`, :data:`END_TO_END_PPO`)."""
+    if kind == "end_to_end" and engine == "vector":
+        return dict(END_TO_END_PPO)
+    return dict(PPO_SETTINGS[engine], n_envs=DEFAULT_N_ENVS[engine], log_std_init=LOG_STD_INIT)
+
+
+def rollout_size(engine: str, n_envs: int | None = None, kind: str = "residual") -> int:
+    """RL steps in one PPO rollout: ``n_steps`` of :func:`ppo_settings` times the number of envs."""
+    ppo = ppo_settings(engine, kind)
+    return int(ppo["n_steps"]) * int(ppo["n_envs"] if n_envs is None else n_envs)
 
 
 def default_base(kind: str) -> str:
@@ -385,12 +402,12 @@ def train(
     """Train a residual (``kind="residual"``) or the end-to-end policy (``"end_to_end"``) with PPO; write
     TensorBoard logs, checkpoints, the selected model and its record.
 
-    ``engine``: ``"vector"`` (default: ``n_envs`` vehicles, default 1024, in this process) or ``"pybullet"``
+    ``engine``: ``"vector"`` (default: ``n_envs`` vehicles, default 1024, 256 end-to-end, in this process) or ``"pybullet"``
     (``n_envs`` processes, default 2, ``vec="subproc"``). Every ``eval_every`` steps (:data:`VALIDATION_EVERY`) the
     policy is validated on ``eval_episodes`` episodes of the same engine (seeds from :data:`VALIDATION_SEED`, the
     same episodes every time; default 64 on the vector engine, 10 on PyBullet) and the best one is kept: on the
     vector engine by the validation score of :class:`VectorValidation` (RMS position error, crashes penalised),
-    on PyBullet by mean return (SB3's ``EvalCallback``). The learning rate (default that of :data:`PPO_SETTINGS`)
+    on PyBullet by mean return (SB3's ``EvalCallback``). The learning rate (default that of :func:`ppo_settings`)
     decays linearly to zero. ``timesteps`` must hold at least one rollout (:func:`rollout_size`). Returns
     ``(model, record)``; the selected model is saved as ``out/<stem>.zip`` (:func:`checkpoint_stem`) with its
     ``.json`` record beside it (loadable by :meth:`ResidualPolicy.load` or :meth:`EndToEndPolicy.load`); the last
@@ -411,20 +428,21 @@ def train(
         raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
     if kind == "end_to_end" and engine != "vector":
         raise ValueError("the end-to-end policy trains on the vector engine only (engine='vector')")
-    n_envs = DEFAULT_N_ENVS[engine] if n_envs is None else n_envs
+    ppo = ppo_settings(engine, kind)
+    default_envs = ppo.pop("n_envs")
+    n_envs = default_envs if n_envs is None else n_envs
     if not (isinstance(n_envs, int) and not isinstance(n_envs, bool) and n_envs >= 1):
         raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
-    one_rollout = rollout_size(engine, n_envs)
+    one_rollout = rollout_size(engine, n_envs, kind)
     if not (isinstance(timesteps, int) and timesteps >= one_rollout):
         raise ValueError(
-            f"timesteps must be at least one rollout ({PPO_SETTINGS[engine]['n_steps']} steps x {n_envs} envs = "
+            f"timesteps must be at least one rollout ({ppo['n_steps']} steps x {n_envs} envs = "
             f"{one_rollout}), got {timesteps!r}"
         )
     base_name = default_base(kind) if base_name is None else base_name
     eval_episodes = (64 if engine == "vector" else 10) if eval_episodes is None else eval_episodes
     eval_every = VALIDATION_EVERY[engine] if eval_every is None else eval_every
     config = config or (END_TO_END_CONFIG if kind == "end_to_end" else TRAINING_CONFIG)
-    ppo = dict(PPO_SETTINGS[engine])
     if learning_rate is not None:
         ppo["learning_rate"] = float(learning_rate)
     out = Path(out)
@@ -479,7 +497,7 @@ def train(
         learning_rate=LinearSchedule(ppo["learning_rate"], 0.0, 1.0),  # linear decay to 0 over the run
         clip_range=0.2,
         ent_coef=float(ent_coef),
-        policy_kwargs={"net_arch": [64, 64], "log_std_init": LOG_STD_INIT},
+        policy_kwargs={"net_arch": [64, 64], "log_std_init": ppo["log_std_init"]},
         tensorboard_log=str(out / "tb"),
         seed=seed,
         device="cpu",
@@ -530,7 +548,7 @@ def train(
         "requested_timesteps": int(timesteps),
         "seed": int(seed),
         "n_envs": int(n_envs),
-        "ppo": dict(ppo, rollout=one_rollout, log_std_init=LOG_STD_INIT, ent_coef=float(ent_coef)),
+        "ppo": dict(ppo, rollout=one_rollout, ent_coef=float(ent_coef)),
         "episode_s": EPISODE_S,
         "rl_steps_per_episode": steps_per_episode,
         "validation_episodes": int(eval_episodes),

@@ -110,9 +110,13 @@ class VectorResidualWrapper(VectorWrapper):
         final = np.zeros((n, OBS_SIZE))
         held = applied.copy()
         for _ in range(self.config.repeat):
-            base_speeds, _ = self.base.predict(self._obs, episode_start=self._starts, deterministic=True)
+            euler = self._obs[:, EULER]
+            if hasattr(self.base, "body_wrench"):  # a base that gives its wrench: no round trip through speeds
+                speeds, _ = residual_speeds(self.allocator, None, held, euler, self.base.body_wrench(self._obs))
+            else:
+                base_speeds, _ = self.base.predict(self._obs, episode_start=self._starts, deterministic=True)
+                speeds, _ = residual_speeds(self.allocator, np.asarray(base_speeds, dtype=float), held, euler)
             self._starts[:] = False
-            speeds, _ = residual_speeds(self.allocator, np.asarray(base_speeds, dtype=float), held, self._obs[:, EULER])
             obs, reward, term, trunc, _ = self.env.step(speeds)
             obs = np.asarray(obs, dtype=np.float64)
             live = ~ended

@@ -84,3 +84,21 @@ def test_batch_rejects_mismatched_times() -> None:
         batch.sample([0.0, 1.0, 2.0])
     with pytest.raises(ValueError, match="finite"):
         batch.sample([0.0, np.nan])
+
+
+def test_per_vehicle_task_env_references_are_each_tasks_sample():
+    from hexa_gym.rl.domain import draw_training_task
+    from hexa_gym.task.observation import REF_POSE
+    from hexa_gym.vector.tasks import PerVehicleTaskVectorEnv
+
+    env = PerVehicleTaskVectorEnv(12, draw_training_task, duration=8.0, engine="numpy")
+    obs, _ = env.reset(seed=4)
+    speeds = np.full((12, 6), 600.0)
+    for _ in range(40):
+        obs, *_ = env.step(speeds)
+    t = env.sim_time
+    expected = np.array([_stacked(task, [ti])[0] for task, ti in zip(env.tasks, t)])
+    # the batched call gives what each vehicle's own task.sample(t) gives (vehicles that crashed restarted at t = 0)
+    assert_allclose(obs[:, REF_POSE.start :], expected, rtol=0, atol=1e-12)
+    assert len({type(task).__name__ for task in env.tasks}) >= 2  # several kinds sampled in one step
+    env.close()

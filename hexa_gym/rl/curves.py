@@ -37,10 +37,12 @@ def _smoothed(episodes: np.ndarray, window: int) -> list[tuple[float, float, flo
     return list(zip(steps[k - 1 :].tolist(), smooth.tolist(), wall[k - 1 :].tolist()))
 
 
-def plot_training_curves(monitor_csv: Path, png: Path, record: dict[str, Any], title: str | None = None) -> Path | None:
+def plot_training_curves(
+    monitor_csv: Path, png: Path, record: dict[str, Any], title: str | None = None, star_label: str = "shipped"
+) -> Path | None:
     """Save a 2 x 2 figure: return (training episodes, moving average of 20; validation mean) and validation RMS
     position error, against RL steps (left) and wall time (right); the selected model (``record["selected_step"]``)
-    as a red star. ``None`` (nothing written) when the monitor file holds no episode."""
+    as a red star labelled ``star_label``. ``None`` (nothing written) when the monitor file holds no episode."""
     curve = _smoothed(monitor_episodes(monitor_csv), 20)
     if not curve:
         return None
@@ -63,7 +65,7 @@ def plot_training_curves(monitor_csv: Path, png: Path, record: dict[str, Any], t
                 bottom.plot(vx, [100 * v["rms_position_error_m"] for v in val], "o-", ms=3, color="C1")
             for v in val:
                 if v["timesteps"] == selected:
-                    top.plot([v[xkey]], [v["mean_return"]], "r*", ms=12, label="shipped")
+                    top.plot([v[xkey]], [v["mean_return"]], "r*", ms=12, label=star_label)
                     if "rms_position_error_m" in v:
                         bottom.plot([v[xkey]], [100 * v["rms_position_error_m"]], "r*", ms=12)
         top.set_ylabel("episode return")

@@ -32,7 +32,7 @@ FIGURES = {
 
 def test_names_and_paper_timings():
     assert set(SCENARIO_NAMES) == EXPECTED_SCENARIOS
-    assert set(POLICIES) == {"adrc", "adrc_paper_gains", "smc", "pd", "rl_residual"}
+    assert set(POLICIES) == {"adrc", "adrc_paper_gains", "smc", "pd", "rl_residual", "rl_policy"}
     shear = get_scenario("paper_wind_shear")
     assert shear.events_s[0] == 31.0 and shear.events_s[-1] == 45.0  # eq. 41 on 31-45 s
     assert get_scenario("paper_wind_blow").events_s == (22.0, 32.0)  # eq. 42

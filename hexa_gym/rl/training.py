@@ -1,4 +1,4 @@
-"""Training of the residual with stable-baselines3 PPO.
+"""Training of the residual and of the end-to-end policy with stable-baselines3 PPO.
 
 Why PPO: the residual sits on a base controller that already flies, so the learning problem is a
 small, well-shaped correction; PPO is stable on it with default hyper-parameters, and its large on-policy
@@ -13,6 +13,13 @@ Two engines (``train(engine=...)``):
   :class:`~hexa_gym.rl.vector_residual.VectorResidualWrapper`, seen by SB3 through
   :class:`~hexa_gym.rl.sb3_vec.SB3VecEnv`. Validation on the same vector engine (held-out seeds).
 - ``"pybullet"``: the reference env (:func:`make_randomized_env`, hover set points only), one per process.
+
+Two kinds (``train(kind=...)``): ``"residual"`` (a residual wrench on a base controller, PD by default) and
+``"end_to_end"`` (:mod:`hexa_gym.rl.end_to_end`: the whole wrench about the hover wrench, no base controller).
+
+The record beside a checkpoint carries the time spent collecting rollouts (``rollout_s``: the env and the policy's
+forward passes), in PPO's updates (``learner_s``) and in validation (``eval_s``), and ``rl_steps_per_s`` over the
+whole run, measured by :class:`TrainingClock`.
 """
 
 from __future__ import annotations
@@ -29,13 +36,22 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.wrappers import RecordEpisodeStatistics, RescaleAction
-from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
+from hexa_gym.rl.callbacks import (
+    VALIDATION_SEED,
+    SeededEvalCallback,
+    TqdmProgress,
+    TrainingClock,
+    VectorValidation,
+)
 from hexa_gym.rl.config import ResidualConfig
 from hexa_gym.rl.curves import training_curve
 from hexa_gym.rl.domain import RandomHoverTask, draw_training_task
+from hexa_gym.rl.end_to_end import END_TO_END_CONFIG
+from hexa_gym.rl.features import FEATURE_NAMES
 from hexa_gym.rl.network import ZeroErrorPolicy
+from hexa_gym.rl.policy import ACTIONS, ENV_ACTION_MODE
 from hexa_gym.rl.residual import ResidualActionWrapper
 
 EPISODE_S = 8.0
@@ -43,8 +59,6 @@ EPISODE_S = 8.0
 
 ENGINES = ("vector", "pybullet")
 
-VALIDATION_SEED = 5000
-"""First seed of the validation episodes (training uses 0-1999 and below 1000 * n_envs, the held-out test 10000+)."""
 
 PARAMETER_RANGES = {"mass": 0.15, "inertia": 0.2, "k_f": 0.05, "sigma": 0.2, "motor_tau": 0.2}
 """Relative half-widths of the randomized true params (both engines)."""
@@ -121,17 +135,15 @@ def make_vector_training_env(
     num_envs: int, seed: int = 0, config: ResidualConfig | None = None, base_name: str = "pd", randomize: bool = True
 ) -> Any:
     """:func:`make_vector_randomized_env` under the batched residual, as an SB3 ``VecEnv``:
-    ``SB3VecEnv(RescaleAction(VectorResidualWrapper(...), -1, 1))``; the next ``reset`` uses seeds
+    ``SB3VecEnv(UnitActions(VectorResidualWrapper(...)))`` (actions in [-1, 1]^6); the next ``reset`` uses seeds
     ``seed + i``."""
-    from gymnasium.wrappers.vector import RescaleAction as VectorRescaleAction
-
     from hexa_gym.rl.policy import make_base
     from hexa_gym.rl.sb3_vec import SB3VecEnv
-    from hexa_gym.rl.vector_residual import VectorResidualWrapper
+    from hexa_gym.rl.vector_residual import UnitActions, VectorResidualWrapper
 
     env = make_vector_randomized_env(num_envs, randomize)
     env = VectorResidualWrapper(env, base=make_base(base_name, env), config=config)
-    venv = SB3VecEnv(VectorRescaleAction(env, -1.0, 1.0))
+    venv = SB3VecEnv(UnitActions(env))
     venv.seed(seed)
     return venv
 
@@ -144,12 +156,31 @@ def env_factory(seed: int, config: ResidualConfig | None, base_name: str) -> Cal
 
 
 PPO_SETTINGS: dict[str, dict[str, Any]] = {
-    "vector": {"n_steps": 64, "batch_size": 512, "n_epochs": 10},
-    "pybullet": {"n_steps": 1024, "batch_size": 256, "n_epochs": 10},
+    "vector": {"n_steps": 32, "batch_size": 4096, "n_epochs": 5, "learning_rate": 1e-3},
+    "pybullet": {"n_steps": 1024, "batch_size": 256, "n_epochs": 10, "learning_rate": 3e-4},
 }
-"""Rollout length per env, minibatch and epochs per engine (the vector engine runs hundreds of envs at once)."""
+"""Rollout length per env, minibatch, epochs and initial learning rate (decaying linearly to 0) per engine.
 
-DEFAULT_N_ENVS = {"vector": 256, "pybullet": 2}
+The vector engine's are large-batch settings chosen by measurement (docs/rl.md, "Training at the engine's speed"):
+1024 vehicles x 32 steps = 32768 samples per rollout, 8 minibatches of 4096, 5 epochs: 40 gradient steps per
+rollout instead of the previous 320 (256 x 64 samples, minibatch 512, 10 epochs)."""
+
+DEFAULT_N_ENVS = {"vector": 1024, "pybullet": 2}
+
+END_TO_END_PPO: dict[str, Any] = {
+    "n_envs": 256, "n_steps": 32, "batch_size": 1024, "n_epochs": 10, "learning_rate": 3e-4, "log_std_init": -2.0,
+}  # fmt: skip
+"""The end-to-end policy's settings (vector engine): it learns every correction from scratch, so it gets ten times
+the gradient steps per sample of the residual (8192 samples per rollout, 8 minibatches, 10 epochs) and a narrower
+initial Gaussian (0.14 of the scale: 0.07 N m of torque noise per 20 ms keeps the first, untrained flights up for a
+few seconds)."""
+
+KINDS = ("residual", "end_to_end")
+"""What :func:`train` trains: a residual on a base controller, or the end-to-end policy (no base)."""
+
+VALIDATION_EVERY = {"vector": 600_000, "pybullet": 250_000}
+"""RL steps between validations, per engine (a vector validation flies ``eval_episodes`` full episodes)."""
+
 
 TRAINING_CONFIG = ResidualConfig()
 """The residual trained by default: no dead band. The previous checkpoint needed one (5 % of the scale) to hide the
@@ -166,40 +197,29 @@ LOG_STD_INIT = -1.5
 """Initial log standard deviation of PPO's Gaussian, in units of the scale (about 0.22 of it)."""
 
 
-class TqdmProgress(BaseCallback):  # type: ignore[misc]
-    """A tqdm bar over the RL steps (SB3's own ``progress_bar=True`` needs ``rich``, which hexa_gym does not
-    depend on; tqdm it does)."""
-
-    def __init__(self, total: int) -> None:
-        super().__init__()
-        self.total = int(total)
-        self._bar: Any = None
-
-    def _on_training_start(self) -> None:
-        from tqdm.auto import tqdm
-
-        self._bar = tqdm(total=self.total, unit="step", desc="PPO", smoothing=0.1)
-
-    def _on_step(self) -> bool:
-        self._bar.update(self.training_env.num_envs)
-        return True
-
-    def _on_training_end(self) -> None:
-        self._bar.close()
+def ppo_settings(engine: str, kind: str = "residual") -> dict[str, Any]:
+    """The PPO settings of a run: ``n_envs``, ``n_steps``, ``batch_size``, ``n_epochs``, ``learning_rate`` and
+    ``log_std_init`` (:data:`PPO_SETTINGS`, :data:`DEFAULT_N_ENVS`, :data:`END_TO_END_PPO`)."""
+    if kind == "end_to_end" and engine == "vector":
+        return dict(END_TO_END_PPO)
+    return dict(PPO_SETTINGS[engine], n_envs=DEFAULT_N_ENVS[engine], log_std_init=LOG_STD_INIT)
 
 
-class _SeededEvalCallback(EvalCallback):  # type: ignore[misc]
-    """SB3's ``EvalCallback`` on the same validation episodes every time: the eval env is re-seeded before
-    each evaluation (SB3 seeds only the first reset)."""
+def rollout_size(engine: str, n_envs: int | None = None, kind: str = "residual") -> int:
+    """RL steps in one PPO rollout: ``n_steps`` of :func:`ppo_settings` times the number of envs."""
+    ppo = ppo_settings(engine, kind)
+    return int(ppo["n_steps"]) * int(ppo["n_envs"] if n_envs is None else n_envs)
 
-    def __init__(self, *args: Any, validation_seed: int, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        self.validation_seed = validation_seed
 
-    def _on_step(self) -> bool:
-        if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
-            self.eval_env.seed(self.validation_seed)
-        return super()._on_step()
+def default_base(kind: str) -> str:
+    """The base of each kind: PD under the residual, the hover feed-forward (no controller) under the end-to-end
+    policy."""
+    return "feedforward" if kind == "end_to_end" else "pd"
+
+
+def checkpoint_stem(kind: str, base_name: str) -> str:
+    """File stem of a trained model: ``residual_ppo_<base>`` or ``policy_ppo``."""
+    return "policy_ppo" if kind == "end_to_end" else f"residual_ppo_{base_name}"
 
 
 def train(
@@ -207,25 +227,32 @@ def train(
     seed: int = 0,
     n_envs: int | None = None,
     out: str | Path = "runs/residual",
-    base_name: str = "pd",
+    base_name: str | None = None,
     config: ResidualConfig | None = None,
     progress_bar: bool = True,
-    checkpoint_every: int = 250_000,
+    checkpoint_every: int = 1_000_000,
     vec: str = "subproc",
-    eval_every: int = 250_000,
+    eval_every: int | None = None,
     eval_episodes: int | None = None,
     engine: str = "vector",
     actor: str = "zero_error",
+    kind: str = "residual",
+    learning_rate: float | None = None,
+    ent_coef: float = 0.0,
 ) -> tuple[Any, dict[str, Any]]:
-    """Train a residual with PPO; write TensorBoard logs, checkpoints, the final model and curves.
+    """Train a residual (``kind="residual"``) or the end-to-end policy (``"end_to_end"``) with PPO; write
+    TensorBoard logs, checkpoints, the selected model and its record.
 
-    ``engine``: ``"vector"`` (default: ``n_envs`` vehicles, default 256, in this process) or ``"pybullet"``
-    (``n_envs`` processes, default 2, ``vec="subproc"``). Every ``eval_every`` steps the policy is evaluated on
-    ``eval_episodes`` validation episodes of the same engine (seeds from :data:`VALIDATION_SEED`, the same
-    episodes every time; default 64 on the vector engine, 10 on PyBullet) and the best one by mean return is
-    kept (SB3's ``EvalCallback``); the learning rate decays linearly to zero. Returns ``(model, record)``; the
-    selected model is saved as ``out/residual_ppo_<base>.zip`` with its ``.json`` metadata beside it (loadable
-    by :meth:`ResidualPolicy.load`); the last model is ``out/last_model.zip``.
+    ``engine``: ``"vector"`` (default: ``n_envs`` vehicles, default 1024, 256 end-to-end, in this process) or ``"pybullet"``
+    (``n_envs`` processes, default 2, ``vec="subproc"``). Every ``eval_every`` steps (:data:`VALIDATION_EVERY`) the
+    policy is validated on ``eval_episodes`` episodes of the same engine (seeds from :data:`VALIDATION_SEED`, the
+    same episodes every time; default 64 on the vector engine, 10 on PyBullet) and the best one is kept: on the
+    vector engine by the validation score of :class:`VectorValidation` (RMS position error, crashes penalised),
+    on PyBullet by mean return (SB3's ``EvalCallback``). The learning rate (default that of :func:`ppo_settings`)
+    decays linearly to zero. ``timesteps`` must hold at least one rollout (:func:`rollout_size`). Returns
+    ``(model, record)``; the selected model is saved as ``out/<stem>.zip`` (:func:`checkpoint_stem`) with its
+    ``.json`` record beside it (loadable by :meth:`ResidualPolicy.load` or :meth:`EndToEndPolicy.load`); the last
+    model is ``out/last_model.zip``.
     """
     import stable_baselines3
     import torch
@@ -238,77 +265,121 @@ def train(
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     if actor not in ACTORS:
         raise ValueError(f"actor must be one of {', '.join(ACTORS)}, got {actor!r}")
-    n_envs = DEFAULT_N_ENVS[engine] if n_envs is None else n_envs
-    if not (isinstance(n_envs, int) and n_envs >= 1):
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    if kind == "end_to_end" and engine != "vector":
+        raise ValueError("the end-to-end policy trains on the vector engine only (engine='vector')")
+    ppo = ppo_settings(engine, kind)
+    default_envs = ppo.pop("n_envs")
+    n_envs = default_envs if n_envs is None else n_envs
+    if not (isinstance(n_envs, int) and not isinstance(n_envs, bool) and n_envs >= 1):
         raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
+    one_rollout = rollout_size(engine, n_envs, kind)
+    if not (isinstance(timesteps, int) and timesteps >= one_rollout):
+        raise ValueError(
+            f"timesteps must be at least one rollout ({ppo['n_steps']} steps x {n_envs} envs = "
+            f"{one_rollout}), got {timesteps!r}"
+        )
+    base_name = default_base(kind) if base_name is None else base_name
     eval_episodes = (64 if engine == "vector" else 10) if eval_episodes is None else eval_episodes
-    config = config or TRAINING_CONFIG
+    eval_every = VALIDATION_EVERY[engine] if eval_every is None else eval_every
+    config = config or (END_TO_END_CONFIG if kind == "end_to_end" else TRAINING_CONFIG)
+    if learning_rate is not None:
+        ppo["learning_rate"] = float(learning_rate)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)
+    steps_per_episode = int(round(EPISODE_S * 250 / config.repeat))
+    if not (isinstance(eval_episodes, int) and eval_episodes >= 0):
+        raise ValueError(f"eval_episodes must be an integer >= 0 (0: no validation), got {eval_episodes!r}")
+    validation: Any = None
     if engine == "vector":
         venv = make_vector_training_env(n_envs, seed, config, base_name)
-        eval_env = VecMonitor(make_vector_training_env(eval_episodes, VALIDATION_SEED, config, base_name))
-    else:
+    if engine == "vector" and eval_episodes:
+        validation = VectorValidation(
+            make_vector_training_env(eval_episodes, VALIDATION_SEED, config, base_name),
+            eval_every,
+            steps_per_episode,
+            out / "best",
+        )
+    if engine == "pybullet":
         factories = [env_factory(seed + 1000 * i, config, base_name) for i in range(n_envs)]
         venv = SubprocVecEnv(factories) if (vec == "subproc" and n_envs > 1) else DummyVecEnv(factories)
         venv.seed(seed)
-        eval_env = VecMonitor(DummyVecEnv([env_factory(VALIDATION_SEED, config, base_name)]))
+    if engine == "pybullet" and eval_episodes:
+        eval_env = VecNormalize(
+            VecMonitor(DummyVecEnv([env_factory(VALIDATION_SEED, config, base_name)])),
+            norm_obs=False,
+            norm_reward=False,
+            training=False,
+        )
+        validation = SeededEvalCallback(
+            eval_env,
+            validation_seed=VALIDATION_SEED,
+            n_eval_episodes=eval_episodes,
+            eval_freq=max(eval_every // n_envs, 1),
+            best_model_save_path=str(out / "best"),
+            log_path=str(out / "eval"),
+            deterministic=True,
+            verbose=0,
+        )
     # the returns are large and nearly constant (the alive bonus: about 460 per state at gamma 0.99) next to what
-    # the residual changes; scaling the rewards by the running return's spread lets the critic fit them in
+    # the policy changes; scaling the rewards by the running return's spread lets the critic fit them in
     # far fewer updates (SB3's VecNormalize, rewards only: the policy's observation stays as it is)
     venv = VecNormalize(VecMonitor(venv, filename=str(out / "monitor")), norm_obs=False, norm_reward=True, gamma=0.99)
-    eval_env = VecNormalize(eval_env, norm_obs=False, norm_reward=False, training=False)
-    steps_per_episode = int(round(EPISODE_S * 250 / config.repeat))
-    ppo = PPO_SETTINGS[engine]
     model = PPO(
         ACTORS[actor],
         venv,
         n_steps=ppo["n_steps"],
-        batch_size=min(ppo["batch_size"], ppo["n_steps"] * n_envs),
+        batch_size=min(ppo["batch_size"], one_rollout),
         n_epochs=ppo["n_epochs"],
         gamma=0.99,
         gae_lambda=0.95,
-        learning_rate=LinearSchedule(3e-4, 0.0, 1.0),  # linear decay to 0 over the run
+        learning_rate=LinearSchedule(ppo["learning_rate"], 0.0, 1.0),  # linear decay to 0 over the run
         clip_range=0.2,
-        ent_coef=0.0,
-        policy_kwargs={"net_arch": [64, 64], "log_std_init": LOG_STD_INIT},
+        ent_coef=float(ent_coef),
+        policy_kwargs={"net_arch": [64, 64], "log_std_init": ppo["log_std_init"]},
         tensorboard_log=str(out / "tb"),
         seed=seed,
         device="cpu",
         verbose=0,
     )
-    evaluator = _SeededEvalCallback(
-        eval_env,
-        validation_seed=VALIDATION_SEED,
-        n_eval_episodes=eval_episodes,
-        eval_freq=max(eval_every // n_envs, 1),
-        best_model_save_path=str(out / "best"),
-        log_path=str(out / "eval"),
-        deterministic=True,
-        verbose=0,
-    )
-    checkpoints = CheckpointCallback(
-        max(checkpoint_every // n_envs, 1), str(out / "checkpoints"), name_prefix="residual"
-    )
+    prefix = "policy" if kind == "end_to_end" else "residual"
+    checkpoints = CheckpointCallback(max(checkpoint_every // n_envs, 1), str(out / "checkpoints"), name_prefix=prefix)
+    clock = TrainingClock(validation)
+    callbacks = [
+        clock,
+        checkpoints,
+        *([validation] if validation else []),
+        *([TqdmProgress(timesteps)] if progress_bar else []),
+    ]
+    load_before = _load_average()
     t0 = time.perf_counter()
-    model.learn(
-        total_timesteps=timesteps,
-        callback=CallbackList([checkpoints, evaluator, *([TqdmProgress(timesteps)] if progress_bar else [])]),
-        tb_log_name="ppo",
-    )
+    model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks), tb_log_name="ppo")
     wall = time.perf_counter() - t0
     venv.close()
-    eval_env.close()
-    stem = out / f"residual_ppo_{base_name}"
+    if validation is not None:
+        validation.eval_env.close()
+    stem = out / checkpoint_stem(kind, base_name)
     model.save(str(out / "last_model"))
     best = out / "best" / "best_model.zip"
     if best.is_file():
         shutil.copy(best, stem.with_suffix(".zip"))
     else:  # no evaluation happened (very short run): keep the last model
         model.save(str(stem))
-    evaluations = _evaluations(out / "eval" / "evaluations.npz", steps_per_episode)
+    if validation is None:
+        evaluations, best_i = [], -1
+    elif engine == "vector":
+        evaluations = validation.results
+        best_i = int(np.argmin([e["score_m"] for e in evaluations]))
+    else:
+        evaluations = _evaluations(out / "eval" / "evaluations.npz", steps_per_episode)
+        best_i = int(np.argmax([e["mean_return"] for e in evaluations])) if evaluations else -1
     record: dict[str, Any] = {
+        "kind": kind,
+        "action": ACTIONS[kind],
+        "env_action_mode": ENV_ACTION_MODE,
+        "observation_layout": list(FEATURE_NAMES),
         "config": config.to_dict(),
         "base": base_name,
         "algorithm": "PPO",
@@ -318,11 +389,12 @@ def train(
         "requested_timesteps": int(timesteps),
         "seed": int(seed),
         "n_envs": int(n_envs),
-        "ppo": dict(ppo, log_std_init=LOG_STD_INIT),
+        "ppo": dict(ppo, rollout=one_rollout, ent_coef=float(ent_coef)),
         "episode_s": EPISODE_S,
         "rl_steps_per_episode": steps_per_episode,
         "validation_episodes": int(eval_episodes),
         "train_wall_s": round(wall, 1),
+        **clock.record(),
         "rl_steps_per_s": round(model.num_timesteps / wall, 1),
         "versions": {
             "stable_baselines3": stable_baselines3.__version__,
@@ -332,16 +404,29 @@ def train(
             "python": platform.python_version(),
         },
     }
+    record["load_average"] = {"start": load_before, "end": _load_average()}  # 1, 5, 15 min
     curve = training_curve(out / "monitor.monitor.csv")
     record["final_mean_episode_return"] = curve[-1][1] if curve else math.nan
     record["validation"] = evaluations
-    if evaluations:
-        best_i = int(np.argmax([e["mean_return"] for e in evaluations]))
-        record["selected_step"] = evaluations[best_i]["timesteps"]
+    record["selected_step"] = evaluations[best_i]["timesteps"] if evaluations else int(model.num_timesteps)
+    if validation is None:
+        record["selection"] = "the last model (no validation)"
+    elif engine == "vector":
+        record["selection"] = "lowest validation score_m (mean RMS position error + 1 m per crashed episode)"
     else:
-        record["selected_step"] = int(model.num_timesteps)
+        record["selection"] = "highest validation mean return"
     stem.with_suffix(".json").write_text(json.dumps(record, indent=2))
     return model, record
+
+
+def _load_average() -> list[float] | None:
+    """The machine's 1, 5 and 15 min load averages (``os.getloadavg``), None where the system has none."""
+    import os
+
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
 
 
 def _evaluations(npz: Path, full_length: int) -> list[dict[str, float]]:

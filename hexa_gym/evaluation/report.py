@@ -288,12 +288,16 @@ def write_report(
               "[`sensing/figures/eps_tradeoff.png`](sensing/figures/eps_tradeoff.png), predicted RMS error against "
               "eps for several noise levels with simulated points on top; `python experiments/sensing_tradeoff.py "
               "--out results/sensing`.",
-              "- **Monte Carlo robustness maps** (1000 airframes per grid and controller, crash rate and RMS error): "
+              "- **Monte Carlo robustness maps** (crash rate and RMS error over grids of airframes and disturbances, "
+              "the physical limit drawn, each controller tuned for the cell's sensing): "
               "[(mass, inertia)](robustness/robustness_mass_inertia.png), "
               "[(tilt, k_f)](robustness/robustness_tilt_kf.png), "
-              "[(wind amplitude, sensor noise)](robustness/robustness_wind_noise.png), numbers in "
-              "[`robustness/robustness.json`](robustness/robustness.json); "
-              "`python experiments/robustness.py --out results/robustness`."]  # fmt: skip
+              "[(wind, sensor noise)](robustness/robustness_wind_noise.png), "
+              "[(sensor delay, rate)](robustness/robustness_delay_rate.png), "
+              "[(rotor fault, wind)](robustness/robustness_fault_wind.png), "
+              "[(payload, CoM offset)](robustness/robustness_payload_com.png); numbers in "
+              "[`robustness/robustness.json`](robustness/robustness.json), captions in docs/robustness.md; "
+              "`python experiments/robustness.py --out results/robustness --docs docs/robustness.md`."]  # fmt: skip
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -211,7 +211,10 @@ def test_a_study_file_with_an_unknown_key_names_it_and_the_allowed_ones(tmp_path
         main(["--study", str(study), "--out", str(tmp_path / "out")])
     assert err.value.code == 2
     last = capsys.readouterr().err.strip().splitlines()[-1]
-    assert "unknown key 'policy_list'; allowed keys: scenarios, policies, seeds, engine, engine_reference, out, workers" in last
+    assert (
+        "unknown key 'policy_list'; allowed keys: scenarios, policies, seeds, engine, engine_reference, out, workers"
+        in last
+    )
     assert not (tmp_path / "out").exists()
 
 

@@ -27,8 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexa_gym.controllers.delay import lifted_couplings, lifted_N, unit_circle_verdict, unstable_count
-from hexa_gym.controllers.stability import observer_matrices, zoh_discretize
-from hexa_gym.model.linalg import expm
+from hexa_gym.controllers.stability import observer_step, zoh_discretize
 
 Array = NDArray[np.float64]
 
@@ -137,21 +136,6 @@ def _plant_step(dt: float, tau: float) -> tuple[Array, Array]:
     return Ad, Bd
 
 
-@lru_cache(maxsize=512)
-def _observer_step(dt: float, beta: tuple[float, float, float]) -> tuple[Array, Array, Array]:
-    """The linear ESO over ``dt``: ``Phi``, ``G`` (zero-order hold of (y, u)) and ``Gr`` (first-order hold of y)."""
-    Ao, Bo = observer_matrices(beta)
-    Phi, G = zoh_discretize(Ao, Bo[:, :2], dt)
-    big = np.zeros((5, 5))
-    big[:3, :3] = Ao
-    big[:3, 3] = Bo[:, 0]
-    big[3, 4] = 1.0
-    Gr = expm(big * dt)[:3, 4] / dt
-    for a in (Phi, G, Gr):
-        a.setflags(write=False)
-    return Phi, G, Gr
-
-
 def _loop_matrices(
     kp: float,
     kd: float,
@@ -188,7 +172,7 @@ def _loop_matrices(
         held[0, i_h] = held[1, i_h + 1] = 1.0
     z = np.zeros((3, width))
     if switching is None:
-        Phi, G, Gr = _observer_step(float(dt), tuple(float(b) for b in beta))  # type: ignore[union-attr]
+        Phi, G, Gr = observer_step(float(dt), tuple(float(b) for b in beta))  # type: ignore[union-attr]
         z[:, i_z : i_z + 3] = Phi
         z[:, i_h] += G[:, 0] - Gr
         z += np.outer(Gr, held[0])

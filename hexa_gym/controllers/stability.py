@@ -47,6 +47,21 @@ def observer_matrices(beta: tuple[float, float, float]) -> tuple[Array, Array]:
 
 
 @lru_cache(maxsize=512)
+def observer_step(dt: float, beta: tuple[float, float, float]) -> tuple[Array, Array, Array]:
+    """The linear ESO over ``dt``: ``Phi``, ``G`` (zero-order hold of (y, u)) and ``Gr`` (first-order hold of y)."""
+    Ao, Bo = observer_matrices(beta)
+    Phi, G = zoh_discretize(Ao, Bo[:, :2], dt)
+    big = np.zeros((5, 5))
+    big[:3, :3] = Ao
+    big[:3, 3] = Bo[:, 0]
+    big[3, 4] = 1.0
+    Gr = expm(big * dt)[:3, 4] / dt
+    for a in (Phi, G, Gr):
+        a.setflags(write=False)
+    return Phi, G, Gr
+
+
+@lru_cache(maxsize=512)
 def channel_spectral_radius(
     kp: float,
     kd: float,
@@ -77,13 +92,7 @@ def channel_spectral_radius(
     K = np.array([kp, kd, 0.0])
     if beta is None:
         return float(np.max(np.abs(np.linalg.eigvals(Ad - np.outer(Bd[:, 0], K)))))
-    Ao, Bo = observer_matrices(beta)
-    Phi, G = zoh_discretize(Ao, Bo[:, :2], dt)
-    big = np.zeros((5, 5))
-    big[:3, :3] = Ao
-    big[:3, 3] = Bo[:, 0]
-    big[3, 4] = 1.0
-    Gr = expm(big * dt)[:3, 4] / dt  # first-order hold of the measurement, per unit change
+    Phi, G, Gr = observer_step(float(dt), tuple(float(b) for b in beta))  # Gr: first-order hold of the measurement
     # augmented state [plant x_k (3), observer z_{k-1} (3), u_{k-1}, y_{k-1}]
     Z = np.zeros((3, 8))
     Z[:, 3:6] = Phi

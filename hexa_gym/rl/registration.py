@@ -7,67 +7,75 @@ no torch or stable-baselines3 import: the checkpoint is loaded when a run builds
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from hexa_gym.evaluation.registry import PolicyUnavailable, register_policy
 
 
-def rl_residual_unavailable() -> str | None:
-    """``None`` if the shipped residual can be built here, else why not (the sweep prints it and skips the policy)."""
-    from hexa_gym.rl.policy import SHIPPED_CHECKPOINT
-
-    for path in (SHIPPED_CHECKPOINT, SHIPPED_CHECKPOINT.with_suffix(".json")):
+def _unavailable(name: str, checkpoint: Path) -> str | None:
+    """``None`` if the policy ``name`` shipped as ``checkpoint`` (and its ``.json``) can be built here, else why not
+    (the sweep prints it and skips the policy)."""
+    for path in (checkpoint, checkpoint.with_suffix(".json")):
         if not path.is_file():
-            return f"rl_residual skipped: checkpoint file not found: {path}"
+            return f"{name} skipped: checkpoint file not found: {path}"
     try:
         import stable_baselines3  # noqa: F401
     except ImportError as exc:
-        return f"rl_residual skipped: stable-baselines3 is not installed ({exc})"
+        return f"{name} skipped: stable-baselines3 is not installed ({exc})"
     return None
+
+
+def _load(name: str, load: Callable[[], Any]) -> Any:
+    """``load()``, with a missing checkpoint or stable-baselines3 as :class:`PolicyUnavailable` naming ``name``,
+    and torch on one thread (one process per core already)."""
+    try:
+        policy = load()
+    except (ImportError, FileNotFoundError) as exc:
+        raise PolicyUnavailable(f"{name} skipped: {type(exc).__name__}: {exc}") from exc
+    import torch
+
+    torch.set_num_threads(1)
+    return policy
+
+
+def rl_residual_unavailable() -> str | None:
+    """``None`` if the shipped residual can be built here, else why not."""
+    from hexa_gym.rl.policy import SHIPPED_CHECKPOINT
+
+    return _unavailable("rl_residual", SHIPPED_CHECKPOINT)
 
 
 def rl_residual(env: Any) -> Any:
     """The shipped PPO residual on its base controller, matched to ``env``; :class:`PolicyUnavailable` when the
     checkpoint or stable-baselines3 is missing."""
-    try:
+
+    def load() -> Any:
         from hexa_gym.rl.policy import ResidualPolicy
 
-        policy = ResidualPolicy.load(env=env)
-    except (ImportError, FileNotFoundError) as exc:
-        raise PolicyUnavailable(f"rl_residual skipped: {type(exc).__name__}: {exc}") from exc
-    import torch
+        return ResidualPolicy.load(env=env)
 
-    torch.set_num_threads(1)  # one process per core already
-    return policy
+    return _load("rl_residual", load)
 
 
 def rl_policy_unavailable() -> str | None:
     """``None`` if the shipped end-to-end policy can be built here, else why not."""
     from hexa_gym.rl.end_to_end import SHIPPED_POLICY
 
-    for path in (SHIPPED_POLICY, SHIPPED_POLICY.with_suffix(".json")):
-        if not path.is_file():
-            return f"rl_policy skipped: checkpoint file not found: {path}"
-    try:
-        import stable_baselines3  # noqa: F401
-    except ImportError as exc:
-        return f"rl_policy skipped: stable-baselines3 is not installed ({exc})"
-    return None
+    return _unavailable("rl_policy", SHIPPED_POLICY)
 
 
 def rl_policy(env: Any) -> Any:
     """The shipped end-to-end PPO policy (observation -> wrench, no base controller), matched to ``env``;
     :class:`PolicyUnavailable` when the checkpoint or stable-baselines3 is missing."""
-    try:
+
+    def load() -> Any:
         from hexa_gym.rl.end_to_end import EndToEndPolicy
 
-        policy = EndToEndPolicy.load(env=env)
-    except (ImportError, FileNotFoundError) as exc:
-        raise PolicyUnavailable(f"rl_policy skipped: {type(exc).__name__}: {exc}") from exc
-    import torch
+        return EndToEndPolicy.load(env=env)
 
-    torch.set_num_threads(1)  # one process per core already
-    return policy
+    return _load("rl_policy", load)
 
 
 def register() -> None:

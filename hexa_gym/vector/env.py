@@ -194,6 +194,7 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
                 if seeds[i] is not None:
                     self.np_randoms[i] = seeding.np_random(seeds[i])[0]
         self._reset_envs(ids)
+        self._sum_wrench()
         s.autoreset[ids] = False  # as SyncVectorEnv: a masked reset keeps the others' pending autoresets
         self.just_reset = np.zeros(self.num_envs, dtype=bool)
         self.just_reset[ids] = True
@@ -233,6 +234,7 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         if any_done:
             cmd[:, done] = s.command[:, done]
         s.command, s.n_clipped, s.saturated = cmd, n_clipped, saturated
+        self._sum_wrench()
         control_step(s, self._model, self.physics_dt, self.substeps, self.engine == "numba")
         s.steps += 1
         o = self._observe()  # (30, N): one row per observation entry

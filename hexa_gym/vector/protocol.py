@@ -53,15 +53,25 @@ class BatchedProtocol:
         f = self._per_env(f"force_world of {source!r}", force_world, 3).copy()
         t = self._per_env(f"torque_body of {source!r}", torque_body, 3).copy()
         self._wrench_sources[source] = (f, t)
-        self._sum_wrench()
 
-    def set_checked_external_wrench(self, source: str, force_world: Array, torque_body: Array) -> None:
+    def set_checked_external_wrench(
+        self, source: str, force_world: Array, torque_body: Array, env_ids: NDArray[np.intp] | None = None
+    ) -> None:
         """:meth:`set_external_wrench` for hexa_gym's vector wrappers, whose models compute the wrench from checked
-        arguments: finite float64 arrays of shape (N, 3), set without checking them again at every step."""
-        if force_world.shape != (self.num_envs, 3) or torque_body.shape != (self.num_envs, 3):
-            return self.set_external_wrench(source, force_world, torque_body)  # (3,) for all: the general path
-        self._wrench_sources[source] = (np.ascontiguousarray(force_world.T), np.ascontiguousarray(torque_body.T))
-        self._sum_wrench()
+        arguments: finite float64 arrays of shape (N, 3), set without checking them again at every step.
+
+        ``env_ids`` (distinct indices, for a :class:`~hexa_gym.wrappers.vector.VectorSubset`): the rows are those
+        vehicles' (k, 3), and the source's wrench is zero on every other vehicle."""
+        n = self.num_envs
+        if env_ids is None:
+            if force_world.shape != (n, 3) or torque_body.shape != (n, 3):
+                return self.set_external_wrench(source, force_world, torque_body)  # (3,) for all: the general path
+            self._wrench_sources[source] = (np.ascontiguousarray(force_world.T), np.ascontiguousarray(torque_body.T))
+            return None
+        f, t = np.zeros((3, n)), np.zeros((3, n))
+        f[:, env_ids] = force_world.T
+        t[:, env_ids] = torque_body.T
+        self._wrench_sources[source] = (f, t)
         return None
 
     def clear_external_wrench(self, source: str | None = None) -> None:
@@ -70,16 +80,20 @@ class BatchedProtocol:
             self._wrench_sources.clear()
         else:
             self._wrench_sources.pop(str(source), None)
-        self._sum_wrench()
+
+    def _summed_wrench(self) -> tuple[Array, Array]:
+        """The sum of the sources' wrenches, (3, N) each (new arrays; summed in the order the sources were set)."""
+        force, torque = np.zeros((3, self.num_envs)), np.zeros((3, self.num_envs))
+        for f, t in self._wrench_sources.values():
+            force += f
+            torque += t
+        return force, torque
 
     def _sum_wrench(self) -> None:
-        """Write the sum of the sources' wrenches into the state (the one writer of the state's external wrench)."""
+        """Write the sources' sum into the state (its one writer, called where a step or a reset begins to use it:
+        the setters only record their source, so a step sums once however many sources set a wrench)."""
         s = self._state
-        s.force_world = np.zeros((3, self.num_envs))
-        s.torque_body = np.zeros((3, self.num_envs))
-        for f, t in self._wrench_sources.values():
-            s.force_world += f
-            s.torque_body += t
+        s.force_world, s.torque_body = self._summed_wrench()
 
     def source_wrench(self, source: str) -> tuple[Array, Array]:
         """The ``(force_world N, torque_body N m)`` that ``source`` set, (N, 3) each (zero rows where none)."""
@@ -90,8 +104,9 @@ class BatchedProtocol:
 
     @property
     def external_wrench(self) -> tuple[Array, Array]:
-        """Summed ``(force_world N, torque_body N m)``, shape (N, 3) each."""
-        return self._state.force_world.T.copy(), self._state.torque_body.T.copy()
+        """Summed ``(force_world N, torque_body N m)``, shape (N, 3) each (what the next step applies)."""
+        force, torque = self._summed_wrench()
+        return force.T.copy(), torque.T.copy()
 
     @property
     def true_state(self) -> State:

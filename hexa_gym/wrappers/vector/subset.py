@@ -39,7 +39,6 @@ from hexa_gym.protocol import (
     declared,
     find_protocol,
     has_member,
-    model_wrench_setter,
     protocol_chain,
     vehicle_params,
 )
@@ -137,8 +136,13 @@ class _SubsetView(VectorEnv):
 
     def set_checked_external_wrench(self, source: str, force_world: Array, torque_body: Array) -> None:
         """:meth:`set_external_wrench` for a model's wrench ((k, 3) float64 rows of the subset, finite)."""
-        setter = model_wrench_setter(self._layer("set_external_wrench"))
-        setter(f"{self._source}:{source}", self._spread(force_world), self._spread(torque_body))
+        layer = self._layer("set_external_wrench")
+        name = f"{self._source}:{source}"
+        checked = getattr(layer, "set_checked_external_wrench", None)
+        if checked is not None:  # a hexa_gym engine (or a view over one) takes the subset's rows and their ids
+            checked(name, force_world, torque_body, env_ids=self._ids)
+        else:
+            layer.set_external_wrench(name, self._spread(force_world), self._spread(torque_body))
 
     def _spread(self, rows: Array) -> Array:
         """Rows of the subset ((3,) or (k, 3)) as (N, 3) rows of the env below, zero outside the subset."""

@@ -295,7 +295,10 @@ class ADRCPolicy(ClassicalPolicy):
     def _new_batch(self, n: int) -> _ADRCBatch:
         cls = LinearESO if self.observer_kind == "linear" else SMESO
         if self.stacked_from is not None:  # each vehicle's observer gains (one observer built per distinct policy)
-            own = {id(p): cls(p.observer_gains, self.control_dt) for p in self.stacked_from}  # type: ignore[attr-defined]
+            own: dict[int, Any] = {}
+            for p in self.stacked_from:  # type: ignore[attr-defined]
+                if id(p) not in own:
+                    own[id(p)] = cls(p.observer_gains, self.control_dt)
             observer = cls.stacked([own[id(p)] for p in self.stacked_from])
         else:
             angles = tuple(6 * k + i for k in range(n) for i in (3, 4, 5))

@@ -229,7 +229,28 @@ def predicted_error(
     A delay of more than :data:`LONG_DELAY_STEPS` steps is not lifted into one big matrix (its
     eigenvalues and Lyapunov equation would cost the cube of the delay): see
     :func:`_predicted_error_long`, which answers the same question at a cost linear in the delay.
+
+    Cached (the result is immutable): a tuning rule's searches ask for the same channel about three times over.
     """
+    return _predicted_error(
+        float(kp), float(kd), float(dt), float(tau), noise, None if beta is None else tuple(map(float, beta)),
+        float(step), float(horizon_s), None if switching is None else tuple(map(float, switching)),
+    )  # fmt: skip
+
+
+@lru_cache(maxsize=16384)
+def _predicted_error(
+    kp: float,
+    kd: float,
+    dt: float,
+    tau: float,
+    noise: ChannelNoise,
+    beta: tuple[float, ...] | None,
+    step: float,
+    horizon_s: float,
+    switching: tuple[float, ...] | None,
+) -> Prediction:
+    """:func:`predicted_error` on hashable arguments."""
     pattern = tuple(bool(v) for v in noise.refresh) or (True,)
     hold = len(pattern)
     if int(noise.delay) > LONG_DELAY_STEPS:

@@ -18,11 +18,14 @@ from numpy.typing import NDArray
 
 from hexa_gym.task import initial_state as start
 from hexa_gym.task.episodes import TaskSampler
-from hexa_gym.task.trajectories import Trajectory
+from hexa_gym.task.trajectories import Trajectory, sample_times
 from hexa_gym.validation import reference_vector
 from hexa_gym.vector.env import Array, TiltedHexarotorVectorEnv
 
 __all__ = ["FixedTaskVectorEnv", "PerVehicleTaskVectorEnv", "TaskSampler"]
+
+REFERENCE_BLOCK = 256
+"""Control steps of a task's reference sampled at once by :class:`FixedTaskVectorEnv`."""
 
 
 class PerVehicleTaskVectorEnv(TiltedHexarotorVectorEnv):
@@ -107,6 +110,7 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
             )
         self._fixed = list(zip(tasks, initial_states))
         self._task_groups: Any = None  # (task ids, groups, task index): see _by_task
+        self._blocks: dict[int, tuple[Any, int, Array]] = {}  # id(task) -> (task, first step, references)
         self.idle = np.zeros(n, dtype=bool)
         super().__init__(n, duration=duration, task_sampler=self._vehicle_task, **kwargs)
         for i, (task, spec) in enumerate(self._fixed):
@@ -139,30 +143,36 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
         return self._fixed[i]
 
     def _reference(self) -> Array:
-        """Each vehicle's reference (N, 18) at its own time: one ``sample`` per distinct (task, step)."""
+        """Each vehicle's reference (N, 18) at its own time, read from its task's block of sampled steps."""
         steps = self._state.steps
         t = steps * self.control_dt
-        late = self.control_dt
-        groups, task_index = self._by_task()
-        idle = self.idle
-        some_idle = bool(idle.any())
-        busy = np.flatnonzero(~idle) if some_idle else None
-        if busy is not None and len(busy) == 0:
-            return self._refs
-        k0 = steps[0] if busy is None else steps[busy[0]]
-        if ((steps if busy is None else steps[busy]) == k0).all():  # at one step (reset together): a sample per task
-            t0 = float(t[0] if busy is None else t[busy[0]])
-            for task, ids, const_after in groups:
-                if t0 <= const_after + late:
-                    self._refs[ids[~idle[ids]] if some_idle else ids] = reference_vector(task.sample(t0), t0)
-            return self._refs
-        live = np.flatnonzero((t <= self._const_after_s + late) & ~idle)  # the others keep their last reference
-        if len(live):
-            key = task_index[live] * (int(steps.max()) + 1) + steps[live]
-            _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
-            rows = np.empty((len(first), 18))
-            for j, v in enumerate(live[first].tolist()):
-                tv = float(t[v])
-                rows[j] = reference_vector(self.tasks[v].sample(tv), tv)
-            self._refs[live] = rows[inverse.reshape(-1)]
+        groups, _ = self._by_task()
+        live = (t <= self._const_after_s + self.control_dt) & ~self.idle  # the others keep their last reference
+        for task, ids, _ in groups:
+            rows = ids[live[ids]]
+            if len(rows):
+                self._refs[rows] = self._task_block(task, steps[rows])
         return self._refs
+
+    def _task_block(self, task: Trajectory, steps: NDArray[np.int64]) -> Array:
+        """``task``'s references (len(steps), 18) at the control steps ``steps``: rows of a block of up to
+        :data:`REFERENCE_BLOCK` steps sampled at once (:func:`~hexa_gym.task.trajectories.sample_times`, one array
+        call for the built-in kinds), sampled again from the earliest step once a vehicle leaves it."""
+        held, k0, block = self._blocks.get(id(task), (None, 0, None))
+        lo, hi = int(steps.min()), int(steps.max())
+        if held is not task or lo < k0 or hi >= k0 + len(block):
+            if hi - lo >= REFERENCE_BLOCK:  # vehicles far apart on one task (autoresets): each at its own time
+                return self._checked(task, sample_times(task, steps * self.control_dt), steps)
+            k0, end = lo, min(lo + REFERENCE_BLOCK, self._max_steps + 1)
+            block = sample_times(task, np.arange(k0, max(end, hi + 1)) * self.control_dt)
+            self._blocks[id(task)] = task, k0, block
+        return self._checked(task, block[steps - k0], steps)
+
+    def _checked(self, task: Trajectory, refs: Array, steps: NDArray[np.int64]) -> Array:
+        """``refs`` if finite, else the single env's error for the first vehicle whose reference is not."""
+        if not np.isfinite(refs.sum()):
+            j = int(np.flatnonzero(~np.isfinite(refs).all(axis=1))[0])
+            tj = float(steps[j] * self.control_dt)
+            reference_vector(task.sample(tj), tj)  # raises, naming the entry
+            raise ValueError(f"task.sample_many gave NaN or inf at t = {tj!r} s where task.sample did not")
+        return refs

@@ -206,13 +206,14 @@ class PayloadMassModel:
         offset = check_vector3("com_offset", self.com_offset, "m", bound=MAX_OFFSET_M)
         set_fields(self, start=start, duration=duration, mass=mass, com_offset=offset)
 
-    def check_airframe(self, params: Any, who: str = "PayloadMass") -> None:
-        """``TypeError``/``ValueError`` unless ``params`` (``mass``, 3 diagonal ``inertia``) still fly with the load."""
+    def check_airframe(self, params: Any, who: str = "PayloadMass") -> Any:
+        """``TypeError``/``ValueError`` unless ``params`` (``mass``, 3 diagonal ``inertia``) still fly with the load;
+        returns them with the load on (:meth:`loaded`)."""
         check_params_fields(params, PARAMS_FIELDS, who)
         if np.shape(params.inertia) != (3,):
             raise TypeError(f"{who} needs true_params.inertia as 3 diagonal values (kg m^2), got {params.inertia!r}")
         try:
-            payload_params(params, self.mass, self.com_offset)  # the params' own checks, e.g. still able to hover
+            return payload_params(params, self.mass, self.com_offset)  # the params' own checks, e.g. can hover
         except ValueError as err:
             raise ValueError(
                 f"mass {self.mass!r} kg at com_offset {self.com_offset.tolist()} m is not flyable: {err}"  # type: ignore[union-attr]

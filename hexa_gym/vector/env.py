@@ -17,7 +17,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.model.kinematics import euler_from_matrix, euler_rates_from_body_components
+from hexa_gym.model.kinematics import euler_from_matrix, euler_rates_from_body_components, matrix_from_quaternion
 from hexa_gym.model.motor import motor_decays
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, DEFAULT_PHYSICS_HZ, HexarotorParams
 from hexa_gym.protocol import HEXA_GYM_LAYOUT
@@ -252,7 +252,7 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         if any_done:
             ids = np.flatnonzero(done)
             self._reset_envs(ids)
-            obs[ids] = self._observe().T[ids]
+            obs[ids] = self._observe(ids).T
             reward[ids] = 0.0
             terminated[ids] = truncated[ids] = False
             codes[ids] = 0
@@ -262,17 +262,19 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         return obs.copy(), reward, terminated, truncated, self._info(codes)
 
     # ------------------------------------------------------------------ helpers
-    def _observe(self) -> Array:
-        """The observations, component-first (30, N) (rows contiguous for the reward and termination kernels)."""
+    def _observe(self, ids: NDArray[np.intp] | None = None) -> Array:
+        """The observations, component-first (30, N) (rows contiguous for the reward and termination kernels); of
+        the vehicles ``ids`` only, (30, len(ids)), when given."""
         s = self._state
-        phi, theta, psi = euler_from_matrix(s.rotation())
-        obs = np.empty((layout.OBS_SIZE, self.num_envs))
-        obs[layout.POSITION] = s.position
+        cols: Any = slice(None) if ids is None else ids
+        phi, theta, psi = euler_from_matrix(matrix_from_quaternion(s.quaternion[:, cols]))  # s.rotation()
+        obs = np.empty((layout.OBS_SIZE, self.num_envs if ids is None else len(ids)))
+        obs[layout.POSITION] = s.position[:, cols]
         obs[layout.EULER] = phi, theta, psi
-        obs[layout.VELOCITY] = s.velocity
-        obs[layout.EULER_RATES] = euler_rates_from_body_components(phi, theta, *s.omega_body)
+        obs[layout.VELOCITY] = s.velocity[:, cols]
+        obs[layout.EULER_RATES] = euler_rates_from_body_components(phi, theta, *s.omega_body[:, cols])
         ref = self._reference()
-        obs[layout.REF_POSE.start :] = ref[:, None] if ref.ndim == 1 else ref.T
+        obs[layout.REF_POSE.start :] = ref[:, None] if ref.ndim == 1 else ref[cols].T
         return obs
 
     def _info(self, codes: NDArray[np.int64]) -> dict[str, Any]:

@@ -30,6 +30,7 @@ class BatchParams:
     """True params of N vehicles. Fields as in :class:`HexarotorParams`, shape (N,) (``inertia``: (N, 3)).
 
     ``n_rotors``, ``omega_max`` and ``g`` are shared by the batch (they set the action space and the world).
+    A batch is a value: make a new one (:meth:`replaced`, :meth:`assigned`) rather than change its arrays in place.
     """
 
     mass: Array
@@ -63,6 +64,9 @@ class BatchParams:
                 raise ValueError(f"BatchParams.{name} must have shape {shape} (one entry per vehicle), got {arr.shape}")
             if arr.dtype != np.float64 or arr is not value:
                 object.__setattr__(self, name, arr.astype(np.float64))
+        # each vehicle's HexarotorParams once known (built by params(i), or given to from_params): the arrays are
+        # never changed in place (replaced, assigned and select make new batches), so a known object stays right
+        object.__setattr__(self, "_objects", [None] * num)
 
     @property
     def num_envs(self) -> int:
@@ -86,7 +90,9 @@ class BatchParams:
             for f in fields(cls)
             if f.name not in ("n_rotors", "omega_max", "g")
         }
-        return cls(**arrays, n_rotors=first.n_rotors, omega_max=first.omega_max, g=first.g)
+        batch = cls(**arrays, n_rotors=first.n_rotors, omega_max=first.omega_max, g=first.g)
+        batch._objects[:] = items
+        return batch
 
     @classmethod
     def from_arrays(cls, base: HexarotorParams, num_envs: int, **arrays: object) -> BatchParams:
@@ -119,7 +125,13 @@ class BatchParams:
         return [f.name for f in fields(cls) if f.name not in ("n_rotors", "omega_max", "g")]
 
     def params(self, i: int) -> HexarotorParams:
-        """Vehicle ``i`` as a :class:`HexarotorParams` (validates it)."""
+        """Vehicle ``i`` as a :class:`HexarotorParams` (validated; built once per batch and vehicle)."""
+        known = self._objects[i]
+        if known is None:
+            known = self._objects[i] = self._build(i)
+        return known
+
+    def _build(self, i: int) -> HexarotorParams:
         return HexarotorParams(
             mass=float(self.mass[i]),
             inertia=tuple(float(v) for v in self.inertia[i]),
@@ -147,11 +159,17 @@ class BatchParams:
         merged = {name: getattr(self, name).copy() for name in self.field_names()}
         for name, arr in merged.items():
             arr[ids] = getattr(other, name)
-        return replace(self, **merged)
+        out = replace(self, **merged)
+        out._objects[:] = self._objects
+        for j, i in enumerate(np.arange(self.num_envs)[ids].tolist()):  # indices or a mask
+            out._objects[i] = other._objects[j]
+        return out
 
     def select(self, ids: NDArray[np.intp]) -> BatchParams:
         """The vehicles ``ids`` as a smaller batch."""
-        return replace(self, **{name: getattr(self, name)[ids] for name in self.field_names()})
+        out = replace(self, **{name: getattr(self, name)[ids] for name in self.field_names()})
+        out._objects[:] = [self._objects[i] for i in np.arange(self.num_envs)[ids].tolist()]
+        return out
 
     @property
     def hover_speed(self) -> Array:

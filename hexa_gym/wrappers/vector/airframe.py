@@ -162,9 +162,11 @@ class VectorPayloadMass(VectorDisturbance):
         self._models: list[PayloadMassModel | None] = models if per_vehicle else [self.model] * n
         self._mass = np.array([0.0 if m is None else m.mass for m in self._models])  # kg per vehicle
         self._offset = np.array([np.zeros(3) if m is None else m.com_offset for m in self._models])  # m, (N, 3)
+        self._last_load: list[Any] = [None] * n  # (params, the same with the load) of each vehicle's last pick-up
         for i, m in enumerate(self._models):
             if m is not None:
-                m.check_airframe(vehicle_params(true, i), f"VectorPayloadMass (vehicle {i})")
+                current = vehicle_params(true, i)
+                self._last_load[i] = current, m.check_airframe(current, f"VectorPayloadMass (vehicle {i})")
         self._before: list[Any] = [None] * n
         self._loaded: list[Any] = [None] * n
         self._g = np.zeros(n)  # gravity of each loaded vehicle, m/s^2 (0: not carrying)
@@ -191,7 +193,10 @@ class VectorPayloadMass(VectorDisturbance):
             for i in change.tolist():
                 current, m = vehicle_params(true, i), self._models[i]
                 if on[i]:
-                    self._before[i], self._loaded[i] = current, m.loaded(current)
+                    last = self._last_load[i]  # a vehicle that picks the load up again from the same params
+                    loaded = last[1] if last is not None and last[0] is current else m.loaded(current)
+                    self._last_load[i] = current, loaded
+                    self._before[i], self._loaded[i] = current, loaded
                     self._g[i] = gravity_of(self._loaded[i])
                     new.append(self._loaded[i])
                 else:

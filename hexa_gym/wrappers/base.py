@@ -35,6 +35,7 @@ step and holds it for that step (zero-order hold at the control rate).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 from collections.abc import Sequence
 from typing import Any, SupportsFloat
@@ -147,6 +148,7 @@ def check_env(env: Any, who: str) -> None:
         raise TypeError(f"{who}: env must be a gymnasium.Env, got {type(env).__name__}")
 
 
+@functools.lru_cache(maxsize=1024)
 def stream_key(source: str) -> tuple[int, ...]:
     """Spawn key of the random stream of the wrapper named ``source``: 4 words of its SHA-256."""
     digest = hashlib.sha256(source.encode("utf-8")).digest()

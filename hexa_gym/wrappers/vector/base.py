@@ -101,7 +101,9 @@ class VectorDisturbance(VectorWrapper):
         self.base = find_protocol(env, members, type(self).__name__)
         self.source = unique_source(env, source or self.twin)
         n = int(self.base.num_envs)
-        self._rngs: list[np.random.Generator | None] = [None] * n
+        # per vehicle: its generator, or what makes it on first use (a seed, or None: fresh entropy), so that a
+        # wrapper that never draws (a schedule) never builds its N generators
+        self._rngs: list[np.random.Generator | int | None] = [None] * n
         self.pending = np.zeros(n, dtype=bool)
         self._force = np.zeros((n, 3))
         self._torque = np.zeros((n, 3))
@@ -109,8 +111,8 @@ class VectorDisturbance(VectorWrapper):
     def rng(self, i: int) -> np.random.Generator:
         """Vehicle ``i``'s own generator for this wrapper."""
         g = self._rngs[i]
-        if g is None:
-            g = self._rngs[i] = np.random.default_rng(stream_seed(None, self.source))
+        if not isinstance(g, np.random.Generator):
+            g = self._rngs[i] = np.random.default_rng(stream_seed(g, self.source))
         return g
 
     def _seed_streams(self, seed: int | list[int | None] | None, ids: NDArray[np.intp]) -> NDArray[np.intp]:
@@ -121,7 +123,7 @@ class VectorDisturbance(VectorWrapper):
         seeds = [seed + i for i in range(n)] if isinstance(seed, int | np.integer) else list(seed)
         reseeded = [i for i in ids.tolist() if seeds[i] is not None]
         for i in reseeded:
-            self._rngs[i] = np.random.default_rng(stream_seed(int(seeds[i]), self.source))
+            self._rngs[i] = int(seeds[i])
         return np.array(reseeded, dtype=np.intp)
 
     def set_wrench(self, force_world: Array, torque_body: Array | None = None) -> None:

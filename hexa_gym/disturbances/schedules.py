@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.disturbances.base import Array, Step, set_fields, zero_wrench
+from hexa_gym.disturbances.base import ZERO3, Array, Step, set_fields, zero_wrench
 from hexa_gym.validation import MAX_FORCE_N, as_real, check_finite, check_nonnegative
 
 DEFAULT_PERIOD_S = 4.0 * math.pi
@@ -166,8 +166,7 @@ class _TimeSchedule:
 
     def step(self, state: None, t: ArrayLike, true_state: Any = None) -> Step:
         """``(None, force, zero torque, {})`` at time ``t`` (s; shapes follow ``t``)."""
-        force = self.force(t)
-        return None, force, zero_wrench(t), {}
+        return None, self.force(t), ZERO3 if type(t) is float else zero_wrench(t), {}
 
 
 class _PeriodicWind(_TimeSchedule):
@@ -177,15 +176,19 @@ class _PeriodicWind(_TimeSchedule):
     start: float
     duration: float
     period: float
+    omega: float
+    """``w = 2 pi / period``, rad/s."""
 
     def __post_init__(self) -> None:
         start, duration = check_window(self.start, self.duration)
+        period = check_period(self.period)
         set_fields(
             self,
             amplitude=check_finite("amplitude", self.amplitude, "N", bound=MAX_FORCE_N),
             start=start,
             duration=duration,
-            period=check_period(self.period),
+            period=period,
+            omega=2.0 * math.pi / period,
         )
 
 
@@ -203,7 +206,7 @@ class WindShearModel(_PeriodicWind):
     def force(self, t: ArrayLike) -> Array:
         """Eq. 41 at ``t`` s, N (world)."""
         if type(t) is float:  # one vehicle's step: the checked fields are plain floats
-            return _periodic_at(t, self.amplitude, self.start, self.duration, 2.0 * math.pi / self.period, 0.0, True)
+            return _periodic_at(t, self.amplitude, self.start, self.duration, self.omega, 0.0, True)
         return wind_shear_force(t, self.amplitude, self.start, self.duration, self.period)
 
 
@@ -220,7 +223,7 @@ class WindBlowModel(_PeriodicWind):
     def force(self, t: ArrayLike) -> Array:
         """Eq. 42 at ``t`` s, N (world)."""
         if type(t) is float:  # one vehicle's step: the checked fields are plain floats
-            return _periodic_at(t, self.amplitude, self.start, self.duration, 2.0 * math.pi / self.period, 0.0, False)
+            return _periodic_at(t, self.amplitude, self.start, self.duration, self.omega, 0.0, False)
         return wind_blow_force(t, self.amplitude, self.start, self.duration, self.period)
 
 

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from hexa_gym.disturbances.base import Array, set_fields
 from hexa_gym.disturbances.sensing import SensingModel
-from hexa_gym.disturbances.wind import VehicleNormals
+from hexa_gym.disturbances.wind import StreamNormals, VehicleNormals
 from hexa_gym.validation import check_range
 
 DEFAULT_STD_X1 = (0.01, 0.01, 0.01, 0.005, 0.005, 0.005)
@@ -144,6 +144,8 @@ class SensorState:
     rng: Callable[[int], np.random.Generator]
     normals: VehicleNormals | None = None
     """The block reader of the vehicles' normals (n > 1 vehicles whose models have no uniform noise), else None."""
+    offsets_one: StreamNormals | None = None
+    """One vehicle whose model has random noise but no uniform noise: its offsets, a block of rows at a time."""
 
 
 @dataclass(frozen=True)
@@ -159,6 +161,8 @@ class SensorNoiseModel:
     bias: Array = field(init=False, repr=False, compare=False)
     draws: tuple[list[bool], list[bool]] = field(init=False, repr=False, compare=False)
     """Per model: whether it has random noise, and uniform noise (what a measurement draws)."""
+    every_step: bool = field(init=False, repr=False, compare=False)
+    """No delay and no rate: every step is a new measurement of the current state."""
 
     def __post_init__(self) -> None:
         models = tuple(self.models)
@@ -185,7 +189,7 @@ class SensorNoiseModel:
         )  # fmt: skip
         with_uniform = [bool(np.any(h)) for h in self.half]
         random = [u or bool(np.any(sd)) for u, sd in zip(with_uniform, self.std)]
-        set_fields(self, draws=(random, with_uniform))
+        set_fields(self, draws=(random, with_uniform), every_step=delay == 0 and first.rate_hz is None)
 
     @property
     def rate_hz(self) -> float | None:
@@ -197,9 +201,13 @@ class SensorNoiseModel:
         # n vehicles with normal noise only: the normals are read in blocks from each vehicle's stream (the same
         # values, call after call, without a Python call per vehicle and step)
         blocks = VehicleNormals(n, 12) if n > 1 and not any(self.draws[1]) else None
+        # one vehicle (observe_one) likewise, its offsets made a block at a time (bias + std * normal, elementwise)
+        offsets_one = None
+        if n == 1 and self.every_step and self.draws[0][0] and not self.draws[1][0]:
+            offsets_one = StreamNormals(12, lambda z: sensor_offset(self.std[0], self.half[0], self.bias[0], z))
         return SensorState(
             np.zeros((n, self.delay + 1, 12)), np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros((n, 12)),
-            np.zeros(n, dtype=np.int64), np.zeros((n, 12)), np.zeros(n), rng, blocks,
+            np.zeros(n, dtype=np.int64), np.zeros((n, 12)), np.zeros(n), rng, blocks, offsets_one,
         )  # fmt: skip
 
     def reset(self, state: SensorState, ids: NDArray[np.intp]) -> None:
@@ -236,8 +244,9 @@ class SensorNoiseModel:
         """:meth:`observe` for a state of one vehicle: the new true x1, x2 ``x`` (12,) -> ``(shown, offset,
         age_s)``. Without a delay or a rate every step is a new measurement of ``x``, taken here without the batch
         indexing (the state is not written: nothing reads it back); otherwise the one-vehicle batch is observed."""
-        if self.delay == 0 and self.rate_hz is None:
-            offset = self._offset_one(state.rng(0))
+        if self.every_step:
+            blocks = state.offsets_one
+            offset = self._offset_one(state.rng(0)) if blocks is None else blocks.take(state.rng(0))
             return x + offset, offset, 0.0
         self.observe(state, x[None], _ONE)
         return state.held[0].copy(), state.noise[0].copy(), float(state.age_s[0])

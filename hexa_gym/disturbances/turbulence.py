@@ -162,7 +162,9 @@ class DrydenGust:
         self._stationary = [_continuous_lyapunov(a, b @ b.T) for a, b, _ in self._filters]
         self._initial = _block_diag([_sqrt_psd(p) for p in self._stationary]).T  # x0 = normals @ this
         self._output = _block_diag([c for _, _, c in self._filters]).T  # (5, 3): unit outputs = x @ this
+        self._output_t = self._output.T  # C, the view the one-vehicle path multiplies by (made once)
         self._cache: dict[float, tuple[Array, Array]] = {}
+        self._by_dt: dict[float, tuple[Array, Array, Array, Array]] = {}  # dt as given -> its matrices and A_d, L_q
         self._x: Array = np.zeros(GUST_STATES)
 
     def stationary_std(self) -> Array:
@@ -172,6 +174,20 @@ class DrydenGust:
 
     def discrete(self, dt: float) -> tuple[Array, Array]:
         """``(A_d^T, L_q^T)``, (5, 5) each, of a step of ``dt`` s (Van Loan; ``dt`` rounded to 1e-12 s, cached)."""
+        return self._matrices(dt)[:2]
+
+    def _matrices(self, dt: float) -> tuple[Array, Array, Array, Array]:
+        """:meth:`discrete`'s ``(A_d^T, L_q^T)`` and their transposes (views), found by ``dt`` itself once seen
+        (a step's few distinct ``dt``; rounding each one again would cost more than the rest of the step)."""
+        hit = self._by_dt.get(dt)
+        if hit is None:
+            ad_t, lq_t = self._discretize(dt)
+            hit = (ad_t, lq_t, ad_t.T, lq_t.T)
+            if len(self._by_dt) < 1024:  # bounded: a run of ever new step sizes rounds each one
+                self._by_dt[dt] = hit
+        return hit
+
+    def _discretize(self, dt: float) -> tuple[Array, Array]:
         key = round(dt, 12)
         if key not in self._cache:
             ads, lqs = [], []
@@ -196,15 +212,15 @@ class DrydenGust:
 
     def advance(self, x: Array, dt: float, normals: Array) -> Array:
         """The filter states (..., 5) after ``dt`` s (> 0), driven by standard normals (..., 5)."""
-        ad_t, lq_t = self.discrete(dt)
+        ad_t, lq_t, ad, lq = self._matrices(dt)
         if x.ndim == 1:  # one vehicle: A_d x, the numbers of x A_d^T (and faster on a vector)
-            return ad_t.T.dot(x) + lq_t.T.dot(normals)
+            return ad.dot(x) + lq.dot(normals)
         return x.dot(ad_t) + normals.dot(lq_t)  # ndarray.dot: the numbers of @, faster on small arrays
 
     def gust(self, x: Array) -> Array:
         """Gust (u, v, w) in m/s, (..., 3), of the filter states (..., 5)."""
         if x.ndim == 1:  # C x, the numbers of x C^T
-            return self.sigma * self._output.T.dot(x)
+            return self.sigma * self._output_t.dot(x)
         return self.sigma * x.dot(self._output)
 
     def reset(self, rng: np.random.Generator) -> Array:

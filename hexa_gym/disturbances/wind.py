@@ -83,6 +83,33 @@ class VehicleNormals:
         return self._rows[self._all[ids], k]
 
 
+class StreamNormals:
+    """One vehicle's :class:`VehicleNormals`: the standard normals of one generator, ``width`` per row, drawn
+    ``block`` rows at a time.
+
+    ``take(rng)`` returns the next row: exactly what ``rng.standard_normal(width)`` would give call after call, so
+    nothing else may draw from ``rng`` meanwhile. A different generator (a reseed) drops the rows left of the old
+    one. ``transform``, an elementwise function of an array of rows (a sensor's offsets, say), is applied to each
+    block as it is drawn, so ``take`` returns the transformed rows.
+    """
+
+    def __init__(self, width: int, transform: Callable[[Array], Array] | None = None, block: int = NORMALS_BLOCK):
+        self._width, self._block, self._transform = width, block, transform
+        self._rng: np.random.Generator | None = None  # the generator the rows came from (kept: `is` tells a reseed)
+        self._rows = np.empty((0, width))
+        self._next = 0
+
+    def take(self, rng: np.random.Generator) -> Array:
+        """The next row, (width,) (a view of the block: copy it to keep it)."""
+        k = self._next
+        if k == len(self._rows) or rng is not self._rng:
+            rows = rng.standard_normal((self._block, self._width))
+            self._rows = rows if self._transform is None else self._transform(rows)
+            self._rng, k = rng, 0
+        self._next = k + 1
+        return self._rows[k]
+
+
 @dataclass
 class DrydenState:
     """The gust filters of one vehicle (shapes below) or of n (a leading axis of n)."""

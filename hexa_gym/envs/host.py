@@ -77,11 +77,10 @@ class WrenchRegistry:
         self._update()
 
     def _update(self) -> None:
-        total = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        for w in self._sources.values():  # in the order the sources were first set
-            a, b, c, d, e, f = total
-            total = (a + w[0], b + w[1], c + w[2], d + w[3], e + w[4], f + w[5])
-        self._sum_floats = total
+        fx = fy = fz = tx = ty = tz = 0.0
+        for a, b, c, d, e, f in self._sources.values():  # in the order the sources were first set
+            fx, fy, fz, tx, ty, tz = fx + a, fy + b, fz + c, tx + d, ty + e, tz + f
+        self._sum_floats = (fx, fy, fz, tx, ty, tz)
 
     @property
     def sources(self) -> dict[str, tuple[Array, Array]]:

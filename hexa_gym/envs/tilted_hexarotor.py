@@ -230,10 +230,17 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._require_open()
         if self._truth is None:
             pos, euler, vel, rates, omega_b, r = self._truth_raw
-            flat = np.array([*pos, *euler, *vel, *rates, *omega_b, *r])  # one read-only array; the fields view it
-            flat.flags.writeable = False
+            flat = np.array(pos + euler + vel + rates + omega_b + r)  # one read-only array (of tuples); fields view it
+            flat.setflags(write=False)
             self._truth = State(flat[0:3], flat[3:6], flat[6:9], flat[9:12], flat[12:15], flat[15:24].reshape(3, 3))
         return self._truth
+
+    @property
+    def true_velocity(self) -> Array:
+        """The velocity of :attr:`true_state`, m/s, world frame, (3,), a new array: for a wrapper that needs only it
+        (``DrydenWind``), without building the whole state."""
+        self._require_open()
+        return np.array(self._truth_raw[2])
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Array, dict[str, Any]]:

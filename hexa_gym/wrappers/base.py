@@ -92,15 +92,17 @@ def add_disturbance_info(
     return report(info, source, force, torque, detail)  # which copies them
 
 
-def _fresh_sum(vector: Array) -> Array:
-    return np.zeros(3) if vector is ZERO3 else ZERO3 + vector
+_FLOAT64 = np.dtype(np.float64)
 
 
 def owned(vector: ArrayLike) -> Array:
-    """A new float64 array of a force or torque for ``info`` (Gymnasium wants new info data at every call)."""
+    """A new float64 array of a force, a torque or any vector for ``info`` (Gymnasium wants new info data at every
+    call)."""
     if vector is ZERO3:
         return np.zeros(3)
-    return vector.copy() if type(vector) is np.ndarray and vector.dtype == np.float64 else np.array(vector, dtype=float)
+    if type(vector) is np.ndarray and vector.dtype is _FLOAT64:  # the usual case (any other dtype: np.array)
+        return vector.copy()
+    return np.array(vector, dtype=float)
 
 
 def report(info: dict[str, Any], source: str, force: Array, torque: Array, detail: dict[str, Any]) -> dict[str, Any]:
@@ -110,8 +112,11 @@ def report(info: dict[str, Any], source: str, force: Array, torque: Array, detai
     out = dict(info)
     made = out.get("disturbance")
     if made is None:  # a fresh sum (and 0.0 + -0.0 = 0.0, as a sum of every layer)
-        sums = {"force_world": _fresh_sum(force), "torque_body": _fresh_sum(torque)}
-        out["disturbance"] = {**sums, "sources": {source: entry}}
+        out["disturbance"] = {
+            "force_world": np.zeros(3) if force is ZERO3 else ZERO3 + force,
+            "torque_body": np.zeros(3) if torque is ZERO3 else ZERO3 + torque,
+            "sources": {source: entry},
+        }
     else:
         if force is not ZERO3:  # adding zeros changes no sum (but a -0.0 to 0.0)
             made["force_world"] = made["force_world"] + force

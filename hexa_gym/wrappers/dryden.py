@@ -11,9 +11,16 @@ from numpy.typing import ArrayLike
 
 from hexa_gym.disturbances.airframe import AREA_RULE, airframe_default
 from hexa_gym.disturbances.wind import DrydenWindModel
+from hexa_gym.protocol import State, has_member
 from hexa_gym.wrappers.base import Array, ModelWrapper, airframe_mass
 
 _DEFAULT = DrydenWindModel()
+
+
+class _Velocity:
+    """What the drag reads of the true state: its ``velocity`` (m/s, world), set before each step."""
+
+    velocity: Array
 
 
 class DrydenWind(ModelWrapper, gym.utils.RecordConstructorArgs):
@@ -92,6 +99,16 @@ class DrydenWind(ModelWrapper, gym.utils.RecordConstructorArgs):
             relative_to_body,
         )  # fmt: skip
         ModelWrapper.__init__(self, env, model, source)
+        # where the env offers true_velocity, the drag reads it instead of the whole true_state (as VectorDrydenWind)
+        self._velocity = _Velocity() if self.uses_state and has_member(self.base, "true_velocity") else None
+        if self._velocity is not None:
+            self.uses_state = False  # the step then gives no true_state: wrench reads the velocity
+
+    def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
+        if self._velocity is not None and self._ready:
+            self._velocity.velocity = self.base.true_velocity
+            state = self._velocity  # type: ignore[assignment]
+        return super().wrench(t, state)
 
     @property
     def area(self) -> Array:

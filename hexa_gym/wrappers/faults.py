@@ -9,7 +9,7 @@ import numpy as np
 
 from hexa_gym.disturbances.airframe import MotorFaultModel
 from hexa_gym.protocol import State
-from hexa_gym.wrappers.base import ZERO3, Array, DisturbanceWrapper
+from hexa_gym.wrappers.base import ZERO3, Array, DisturbanceWrapper, owned
 
 
 class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
@@ -86,8 +86,8 @@ class MotorFault(DisturbanceWrapper, gym.utils.RecordConstructorArgs):
     def detail(self) -> dict[str, Any]:
         """Fault state for ``info``."""
         return {
-            "active": self.active,
+            "active": bool(self.state.active),
             "rotor": self.rotor,
             "fraction": self.fraction,
-            "rotor_effectiveness": np.array(self.base.rotor_effectiveness, dtype=float),
+            "rotor_effectiveness": owned(self.base.rotor_effectiveness),
         }

@@ -73,10 +73,12 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
         self.model.check_airframe(self.base.true_params)
         self.true_params: Any = None
         self.factors: dict[str, Any] = {}
+        self._array_factors: list[str] = []
         self._shared_params = False
 
     def on_reset(self) -> dict[str, Any]:
         self.true_params, self.factors = self.model.draw(self.base.true_params, self.rng)
+        self._array_factors = [k for k, v in self.factors.items() if type(v) is np.ndarray]  # copied for each info
         # a frozen dataclass (HexarotorParams) is shared by every info: nobody can change it; other types are copied
         self._shared_params = (
             dataclasses.is_dataclass(self.true_params) and type(self.true_params).__dataclass_params__.frozen
@@ -87,7 +89,9 @@ class ParameterRandomization(DisturbanceWrapper, gym.utils.RecordConstructorArgs
     def detail(self) -> dict[str, Any]:
         """The episode's true params and factors, for ``info`` (fresh arrays at every call)."""
         params = self.true_params if self._shared_params else copy.copy(self.true_params)
-        factors = {k: v.copy() if type(v) is np.ndarray else v for k, v in self.factors.items()}
+        factors = dict(self.factors)
+        for k in self._array_factors:
+            factors[k] = factors[k].copy()
         return {"true_params": params, "factors": factors}
 
     def apply(self, t: float, state: Any) -> tuple[Array, Array, dict[str, Any]]:

@@ -49,7 +49,7 @@ class WrenchRegistry:
 
     def __init__(self) -> None:
         self._sources: dict[str, tuple[float, ...]] = {}  # per source: fx, fy, fz (world), tx, ty, tz (body)
-        self._sum_floats = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        self._sum_floats: tuple[float, ...] | None = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # None: to sum when read
 
     def set(
         self, source: str, force_world: ArrayLike = (0.0, 0.0, 0.0), torque_body: ArrayLike = (0.0, 0.0, 0.0)
@@ -60,13 +60,13 @@ class WrenchRegistry:
         f = vector_floats(f"force_world of {source!r}", force_world, "N")
         t = vector_floats(f"torque_body of {source!r}", torque_body, "N m")
         self._sources[source] = (*f, *t)
-        self._update()
+        self._sum_floats = None
 
     def set_checked(self, source: str, force_world: Array, torque_body: Array) -> None:
         """:meth:`set` without its checks, for a layer that checked what it computes from (a wrapper's model,
         every step): ``force_world`` and ``torque_body`` are finite float64 arrays of shape (3,)."""
         self._sources[source] = (*force_world.tolist(), *torque_body.tolist())
-        self._update()
+        self._sum_floats = None  # summed once when read, after all the sources of a step are set
 
     def clear(self, source: str | None = None) -> None:
         """Remove the wrench of ``source``, or of every source when ``source`` is None."""
@@ -74,13 +74,7 @@ class WrenchRegistry:
             self._sources.clear()
         else:
             self._sources.pop(source, None)
-        self._update()
-
-    def _update(self) -> None:
-        fx = fy = fz = tx = ty = tz = 0.0
-        for a, b, c, d, e, f in self._sources.values():  # in the order the sources were first set
-            fx, fy, fz, tx, ty, tz = fx + a, fy + b, fz + c, tx + d, ty + e, tz + f
-        self._sum_floats = (fx, fy, fz, tx, ty, tz)
+        self._sum_floats = None
 
     @property
     def sources(self) -> dict[str, tuple[Array, Array]]:
@@ -90,12 +84,17 @@ class WrenchRegistry:
     @property
     def total(self) -> tuple[Array, Array]:
         """Summed ``(force_world N, torque_body N m)``, new arrays of shape (3,) each."""
-        s = self._sum_floats
+        s = self.total_floats
         return np.array(s[:3]), np.array(s[3:])
 
     @property
     def total_floats(self) -> tuple[float, ...]:
         """The sum as 6 plain floats ``(fx, fy, fz)`` N (world) and ``(tx, ty, tz)`` N m (body), for step loops."""
+        if self._sum_floats is None:
+            fx = fy = fz = tx = ty = tz = 0.0
+            for a, b, c, d, e, f in self._sources.values():  # in the order the sources were first set
+                fx, fy, fz, tx, ty, tz = fx + a, fy + b, fz + c, tx + d, ty + e, tz + f
+            self._sum_floats = (fx, fy, fz, tx, ty, tz)
         return self._sum_floats
 
     def apply_pybullet(self, body: int, client: int = 0) -> None:
@@ -106,14 +105,15 @@ class WrenchRegistry:
         to the world frame with the base's current orientation. Nothing is applied when the
         sum is zero.
         """
-        if not any(self._sum_floats):
+        s = self.total_floats
+        if not any(s):
             return
         import pybullet as p  # the only engine code of the wrappers; imported on use
 
         pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=client)
         rotation = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
-        torque_world = rotation.dot(np.array(self._sum_floats[3:]))
-        p.applyExternalForce(body, -1, list(self._sum_floats[:3]), pos, p.WORLD_FRAME, physicsClientId=client)
+        torque_world = rotation.dot(np.array(s[3:]))
+        p.applyExternalForce(body, -1, list(s[:3]), pos, p.WORLD_FRAME, physicsClientId=client)
         p.applyExternalTorque(body, -1, torque_world.tolist(), p.WORLD_FRAME, physicsClientId=client)
 
 

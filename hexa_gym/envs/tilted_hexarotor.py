@@ -139,8 +139,8 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._engine_params: HexarotorParams | None = None
         self._apply_true_params(params)
         self._effectiveness = np.ones(n)
-        # the external wrenches summed, as plain floats: force_world (N), torque_body (N m)
-        self._ext = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        # the external wrenches summed, as plain floats: force_world (N), torque_body (N m); None: changed since
+        self._ext: tuple[float, ...] | None = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._time = 0.0
         self._steps = 0
         self._w: list[float] = [0.0] * n  # actual rotor speeds, rad/s
@@ -216,8 +216,13 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._effectiveness = v.copy()
         self._gain = (self._k_f * v).tolist()
 
-    def _external_wrench_changed(self) -> None:  # the sum as plain floats for the step loop
+    def _external_wrench_changed(self) -> None:  # summed when next read (after all the wrappers of a step set theirs)
+        self._ext = None
+
+    def _external_sum(self) -> tuple[float, ...]:
+        """The external wrenches summed, as plain floats for the step loop, kept in ``_ext`` until they change."""
         self._ext = self.external_wrenches.total_floats
+        return self._ext
 
     @property
     def true_state(self) -> State:
@@ -309,7 +314,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
 
         cid, body = self._client, self._body
         wrench = self._F.dot  # thrusts (N) -> body wrench (N, N m); the same numbers as F @ thrust, a little faster
-        ext = self._ext
+        ext = self._ext if self._ext is not None else self._external_sum()  # the wrappers' wrenches, set since
         pose = self._pose  # read at the end of the last step (or reset): the body has not moved since
         # the motor model of both engines (hexa_gym.model.motor): the exact first-order lag under the held command,
         # all sub-steps at once (the rotors do not depend on the body)
@@ -375,7 +380,7 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         return np.array(values), values
 
     def _info(self, crashed: bool, reason: str | None) -> dict[str, Any]:
-        ext = self._ext
+        ext = self._ext if self._ext is not None else self._external_sum()
         return step_info(
             self._time, np.array(ext[:3]), np.array(ext[3:]), np.array(self._w), np.array(self._last_cmd),
             np.array(self._thrust), self._saturated.copy(), self._n_clipped, crashed, reason,

@@ -11,9 +11,11 @@ from numpy.testing import assert_array_equal
 from hexa_gym.disturbances.sensing import SensingModel
 from hexa_gym.disturbances.sensor_noise import SensorNoiseModel
 from hexa_gym.disturbances.turbulence import DrydenGust, dryden_low_altitude
-from hexa_gym.disturbances.wind import StreamNormals
+from hexa_gym.disturbances.wind import DrydenWindModel, StreamNormals
 from hexa_gym.envs.tilted_hexarotor import TiltedHexarotorEnv
+from hexa_gym.protocol import State
 from hexa_gym.wrappers import DrydenWind, SensorNoise
+from hexa_gym.wrappers.base import stream_seed
 
 
 def test_stream_normals_are_the_per_call_draws_and_a_new_generator_drops_the_block() -> None:
@@ -99,3 +101,47 @@ def test_gust_matrices_found_by_dt_are_the_rounded_ones() -> None:
         assert_array_equal(lq_t, ref[1])
         for m, m_t in ((ad, ad_t), (lq, lq_t)):  # transposed views, as advance used to make them at each step
             assert np.shares_memory(m, m_t) and m.strides == m_t.T.strides
+
+
+@pytest.mark.parametrize("relative", [True, False])
+def test_dryden_one_vehicle_drag_on_floats_is_the_array_drag(relative: bool) -> None:
+    model = DrydenWindModel(w20=12.0, direction_deg=30.0, relative_to_body=relative)
+    one = model.init(np.random.default_rng(3))
+    g = np.random.default_rng(3)
+    batch = model.init(lambda i: g, 1)  # the same stream, through the array path
+    rng = np.random.default_rng(0)
+    for k in range(1, 150):
+        v = rng.normal(0.0, 3.0, 3)
+        truth = State(np.zeros(3), np.zeros(3), v, np.zeros(3), np.zeros(3), np.eye(3))
+        batched = State(
+            *(np.asarray(f)[None] for f in (truth.position, truth.euler, v)),
+            np.zeros((1, 3)),
+            np.zeros((1, 3)),
+            np.eye(3)[None],
+        )
+        one, force, torque, detail = model.step(one, k * 0.004, truth)
+        batch, force_b, torque_b, detail_b = model.step(batch, np.array([k * 0.004]), batched)
+        v_rel = detail["wind_world"] - v if relative else detail["wind_world"]
+        assert_array_equal(force, model.drag * np.abs(v_rel) * v_rel)  # the array formula, on this step's wind
+        assert_array_equal(force, force_b[0])
+        assert_array_equal(torque, torque_b[0])
+        assert_array_equal(detail["wind_world"], detail_b["wind_world"][0])
+
+
+def test_dryden_blocks_of_normals_follow_seeded_and_unseeded_resets() -> None:
+    env = DrydenWind(TiltedHexarotorEnv(duration=1e6), w20=10.0)
+    hover = np.full(6, env.unwrapped.params.hover_speed)
+    gusts, expected = [], []
+    for seed in (2, None, 9, None):  # 70 steps an episode: the resets fall mid-block
+        env.reset(seed=seed)
+        gusts += [env.step(hover)[4]["disturbance"]["sources"]["DrydenWind"]["gust_uvw"] for _ in range(70)]
+    # the same gusts from per-step draws of 5 normals (DrydenGust's own one-vehicle path)
+    gust, dt = env.model.gust, env.unwrapped.control_dt
+    for seed in (2, None, 9, None):
+        if seed is not None:
+            rng = np.random.default_rng(stream_seed(seed, "DrydenWind"))
+        gust.reset(rng)
+        for k in range(70):
+            expected.append(gust.output() if k == 0 else gust.step(dt, rng))
+    for a, b in zip(gusts, expected, strict=True):
+        assert_array_equal(a, b)

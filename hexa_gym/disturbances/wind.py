@@ -124,8 +124,8 @@ class DrydenState:
     """Mean wind plus gust in world axes, m/s, (3,)."""
     rng: Any
     """The generator (one vehicle), or ``rng(i)`` giving vehicle i's (n vehicles)."""
-    normals: VehicleNormals | None = None
-    """The block reader of the vehicles' normals (n vehicles only)."""
+    normals: VehicleNormals | StreamNormals | None = None
+    """The block reader of the normals: the vehicles' (n vehicles), or the generator's (one vehicle)."""
 
 
 @dataclass(frozen=True)
@@ -157,6 +157,8 @@ class DrydenWindModel:
     mean_world: Array = field(init=False, repr=False, compare=False)
     drag: Array = field(init=False, repr=False, compare=False)
     """:func:`drag_gain` of the airframe, N s^2/m^2 per world axis."""
+    drag_floats: tuple[float, float, float] = field(init=False, repr=False, compare=False)
+    """``drag`` as plain floats (one vehicle's step)."""
 
     def __post_init__(self) -> None:
         spec = dryden_low_altitude(self.altitude, self.w20)
@@ -183,18 +185,22 @@ class DrydenWindModel:
             gust=DrydenGust(spec["sigma"], spec["length"], v), axes=axes, mean_world=axes @ np.array([mean, 0.0, 0.0]),
             drag=drag_gain(cd, area, rho),
         )  # fmt: skip
+        set_fields(self, drag_floats=tuple(self.drag.tolist()))
 
     @property
     def uses_state(self) -> bool:
         """True when the drag is of ``wind - body velocity`` (the true velocity is needed)."""
         return bool(self.relative_to_body)
 
-    def init(self, rng: Any, n: int | None = None) -> DrydenState:
-        """Stationary gusts drawn from ``rng`` (5 normals per vehicle), the mean wind added."""
+    def init(self, rng: Any, n: int | None = None, normals: StreamNormals | None = None) -> DrydenState:
+        """Stationary gusts drawn from ``rng`` (5 normals per vehicle), the mean wind added. One vehicle reads its
+        normals a block at a time: ``normals``, the reader of the episode before, goes on with the block that it drew
+        from ``rng`` (a reset that keeps the stream; a new generator drops it), else a new reader starts."""
         if n is None:
-            x = self.gust.initial_state(rng.standard_normal(GUST_STATES))
+            normals = StreamNormals(GUST_STATES) if normals is None else normals
+            x = self.gust.initial_state(normals.take(rng))
             uvw = self.gust.gust(x)
-            return DrydenState(x, math.nan, uvw, self.mean_world + self.axes.dot(uvw), rng)
+            return DrydenState(x, math.nan, uvw, self.mean_world + self.axes.dot(uvw), rng, normals)
         state = DrydenState(np.zeros((n, GUST_STATES)), np.full(n, np.nan), np.zeros((n, 3)), np.zeros((n, 3)), rng)
         state.normals = VehicleNormals(n, GUST_STATES)
         return self.reset(state, np.arange(n))
@@ -211,11 +217,13 @@ class DrydenWindModel:
     def step(self, state: DrydenState, t: ArrayLike, true_state: State | None) -> Step:
         """Advance the gusts to ``t`` (the first step after a reset holds the reset draw; a vehicle whose time is
         NaN holds its gust and draws nothing) and return the drag."""
-        scalar = is_scalar(t)
+        scalar = type(t) is float or is_scalar(t)
         if scalar:
             if t > state.t_last:  # NaN compares False
-                state.x = self.gust.advance(state.x, t - state.t_last, state.rng.standard_normal(GUST_STATES))
-                state.gust_uvw = self.gust.gust(state.x)
+                gust = self.gust
+                normals = state.normals.take(state.rng)  # type: ignore[union-attr,call-arg]
+                state.x = gust.advance(state.x, t - state.t_last, normals)
+                state.gust_uvw = gust.gust(state.x)
                 state.wind_world = self.mean_world + self.axes.dot(state.gust_uvw)
             state.t_last = t
         else:
@@ -236,7 +244,12 @@ class DrydenWindModel:
                 state.gust_uvw[ids] = self.gust.gust(x)
             state.t_last = t
             state.wind_world = self.mean_world + state.gust_uvw.dot(self.axes.T)
+        detail = {"wind_world": state.wind_world.copy(), "gust_uvw": state.gust_uvw.copy()}
+        if scalar:  # one vehicle: the drag below on plain floats, the same numbers (numpy costs more on 3-vectors)
+            (wx, wy, wz), (gx, gy, gz) = state.wind_world.tolist(), self.drag_floats
+            if self.relative_to_body:
+                vx, vy, vz = np.asarray(true_state.velocity).tolist()  # type: ignore[union-attr]
+                wx, wy, wz = wx - vx, wy - vy, wz - vz
+            return state, np.array([gx * abs(wx) * wx, gy * abs(wy) * wy, gz * abs(wz) * wz]), ZERO3, detail
         v_rel = state.wind_world - true_state.velocity if self.relative_to_body else state.wind_world  # type: ignore[union-attr]
-        force = self.drag * np.abs(v_rel) * v_rel  # drag_force, its gain computed once
-        torque = ZERO3 if scalar else zero_wrench(t)
-        return state, force, torque, {"wind_world": state.wind_world.copy(), "gust_uvw": state.gust_uvw.copy()}
+        return state, self.drag * np.abs(v_rel) * v_rel, zero_wrench(t), detail  # drag_force, its gain computed once

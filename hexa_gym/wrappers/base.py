@@ -286,10 +286,14 @@ class ModelWrapper(WrenchWrapper):
         self._detail: dict[str, Any] = {}
 
     def on_reset(self) -> dict[str, Any]:
-        self.state = self.model.init(self.rng)
+        self.state = self.init_state()
         self._ready = True
         self._detail = self.reset_detail()
         return dict(self._detail)
+
+    def init_state(self) -> Any:
+        """The model's state of a fresh episode (after the inner reset): ``model.init(self.rng)``."""
+        return self.model.init(self.rng)
 
     def reset_detail(self) -> dict[str, Any]:
         """What the model reports after a reset (its detail at t = 0 without a step: none by default)."""

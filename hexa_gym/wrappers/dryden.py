@@ -10,7 +10,7 @@ import gymnasium as gym
 from numpy.typing import ArrayLike
 
 from hexa_gym.disturbances.airframe import AREA_RULE, airframe_default
-from hexa_gym.disturbances.wind import DrydenWindModel
+from hexa_gym.disturbances.wind import DrydenState, DrydenWindModel
 from hexa_gym.protocol import State, has_member
 from hexa_gym.wrappers.base import Array, ModelWrapper, airframe_mass
 
@@ -124,6 +124,10 @@ class DrydenWind(ModelWrapper, gym.utils.RecordConstructorArgs):
     def spec_values(self) -> dict[str, Any]:
         """:func:`~hexa_gym.disturbances.turbulence.dryden_low_altitude`'s intensities, length scales, mean wind."""
         return self.model.spec_values
+
+    def init_state(self) -> DrydenState:
+        # a reset without a seed goes on with the stream, so with the block of normals drawn from it
+        return self.model.init(self.rng, normals=None if self.state is None else self.state.normals)
 
     def reset_detail(self) -> dict[str, Any]:
         return {"wind_world": self.state.wind_world.copy(), "gust_uvw": self.state.gust_uvw.copy()}

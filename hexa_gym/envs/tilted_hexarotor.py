@@ -314,7 +314,9 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
 
         cid, body = self._client, self._body
         wrench = self._F.dot  # thrusts (N) -> body wrench (N, N m); the same numbers as F @ thrust, a little faster
-        ext = self._ext if self._ext is not None else self._external_sum()  # the wrappers' wrenches, set since
+        ext = self._ext
+        if ext is None:  # the wrappers set their wrenches since
+            ext = self._external_sum()
         pose = self._pose  # read at the end of the last step (or reset): the body has not moved since
         # the motor model of both engines (hexa_gym.model.motor): the exact first-order lag under the held command,
         # all sub-steps at once (the rotors do not depend on the body)
@@ -380,7 +382,9 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         return np.array(values), values
 
     def _info(self, crashed: bool, reason: str | None) -> dict[str, Any]:
-        ext = self._ext if self._ext is not None else self._external_sum()
+        ext = self._ext
+        if ext is None:
+            ext = self._external_sum()
         return step_info(
             self._time, np.array(ext[:3]), np.array(ext[3:]), np.array(self._w), np.array(self._last_cmd),
             np.array(self._thrust), self._saturated.copy(), self._n_clipped, crashed, reason,

@@ -139,8 +139,8 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._engine_params: HexarotorParams | None = None
         self._apply_true_params(params)
         self._effectiveness = np.ones(n)
-        # the external wrenches summed, as plain floats: force_world (N), torque_body (N m)
-        self._ext = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        # the external wrenches summed, as plain floats: force_world (N), torque_body (N m); None: changed since
+        self._ext: tuple[float, ...] | None = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._time = 0.0
         self._steps = 0
         self._w: list[float] = [0.0] * n  # actual rotor speeds, rad/s
@@ -216,8 +216,13 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._effectiveness = v.copy()
         self._gain = (self._k_f * v).tolist()
 
-    def _external_wrench_changed(self) -> None:  # the sum as plain floats for the step loop
+    def _external_wrench_changed(self) -> None:  # summed when next read (after all the wrappers of a step set theirs)
+        self._ext = None
+
+    def _external_sum(self) -> tuple[float, ...]:
+        """The external wrenches summed, as plain floats for the step loop, kept in ``_ext`` until they change."""
         self._ext = self.external_wrenches.total_floats
+        return self._ext
 
     @property
     def true_state(self) -> State:
@@ -230,10 +235,17 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         self._require_open()
         if self._truth is None:
             pos, euler, vel, rates, omega_b, r = self._truth_raw
-            flat = np.array([*pos, *euler, *vel, *rates, *omega_b, *r])  # one read-only array; the fields view it
-            flat.flags.writeable = False
+            flat = np.array(pos + euler + vel + rates + omega_b + r)  # one read-only array (of tuples); fields view it
+            flat.setflags(write=False)
             self._truth = State(flat[0:3], flat[3:6], flat[6:9], flat[9:12], flat[12:15], flat[15:24].reshape(3, 3))
         return self._truth
+
+    @property
+    def true_velocity(self) -> Array:
+        """The velocity of :attr:`true_state`, m/s, world frame, (3,), a new array: for a wrapper that needs only it
+        (``DrydenWind``), without building the whole state."""
+        self._require_open()
+        return np.array(self._truth_raw[2])
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Array, dict[str, Any]]:
@@ -303,6 +315,8 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
         cid, body = self._client, self._body
         wrench = self._F.dot  # thrusts (N) -> body wrench (N, N m); the same numbers as F @ thrust, a little faster
         ext = self._ext
+        if ext is None:  # the wrappers set their wrenches since
+            ext = self._external_sum()
         pose = self._pose  # read at the end of the last step (or reset): the body has not moved since
         # the motor model of both engines (hexa_gym.model.motor): the exact first-order lag under the held command,
         # all sub-steps at once (the rotors do not depend on the body)
@@ -369,6 +383,8 @@ class TiltedHexarotorEnv(ExternalWrenchMixin, gym.Env):
 
     def _info(self, crashed: bool, reason: str | None) -> dict[str, Any]:
         ext = self._ext
+        if ext is None:
+            ext = self._external_sum()
         return step_info(
             self._time, np.array(ext[:3]), np.array(ext[3:]), np.array(self._w), np.array(self._last_cmd),
             np.array(self._thrust), self._saturated.copy(), self._n_clipped, crashed, reason,

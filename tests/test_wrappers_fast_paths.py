@@ -104,7 +104,7 @@ def test_gust_matrices_found_by_dt_are_the_rounded_ones() -> None:
 
 
 @pytest.mark.parametrize("relative", [True, False])
-def test_dryden_one_vehicle_drag_on_floats_is_the_array_drag(relative: bool) -> None:
+def test_dryden_one_vehicle_drag_is_the_array_drag(relative: bool) -> None:
     model = DrydenWindModel(w20=12.0, direction_deg=30.0, relative_to_body=relative)
     one = model.init(np.random.default_rng(3))
     g = np.random.default_rng(3)

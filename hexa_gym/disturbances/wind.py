@@ -157,8 +157,6 @@ class DrydenWindModel:
     mean_world: Array = field(init=False, repr=False, compare=False)
     drag: Array = field(init=False, repr=False, compare=False)
     """:func:`drag_gain` of the airframe, N s^2/m^2 per world axis."""
-    drag_floats: tuple[float, float, float] = field(init=False, repr=False, compare=False)
-    """``drag`` as plain floats (one vehicle's step)."""
 
     def __post_init__(self) -> None:
         spec = dryden_low_altitude(self.altitude, self.w20)
@@ -185,7 +183,6 @@ class DrydenWindModel:
             gust=DrydenGust(spec["sigma"], spec["length"], v), axes=axes, mean_world=axes @ np.array([mean, 0.0, 0.0]),
             drag=drag_gain(cd, area, rho),
         )  # fmt: skip
-        set_fields(self, drag_floats=tuple(self.drag.tolist()))
 
     @property
     def uses_state(self) -> bool:
@@ -245,11 +242,6 @@ class DrydenWindModel:
             state.t_last = t
             state.wind_world = self.mean_world + state.gust_uvw.dot(self.axes.T)
         detail = {"wind_world": state.wind_world.copy(), "gust_uvw": state.gust_uvw.copy()}
-        if scalar:  # one vehicle: the drag below on plain floats, the same numbers (numpy costs more on 3-vectors)
-            (wx, wy, wz), (gx, gy, gz) = state.wind_world.tolist(), self.drag_floats
-            if self.relative_to_body:
-                vx, vy, vz = np.asarray(true_state.velocity).tolist()  # type: ignore[union-attr]
-                wx, wy, wz = wx - vx, wy - vy, wz - vz
-            return state, np.array([gx * abs(wx) * wx, gy * abs(wy) * wy, gz * abs(wz) * wz]), ZERO3, detail
         v_rel = state.wind_world - true_state.velocity if self.relative_to_body else state.wind_world  # type: ignore[union-attr]
-        return state, self.drag * np.abs(v_rel) * v_rel, zero_wrench(t), detail  # drag_force, its gain computed once
+        force = self.drag * np.abs(v_rel) * v_rel  # drag_force, its gain computed once
+        return state, force, ZERO3 if scalar else zero_wrench(t), detail

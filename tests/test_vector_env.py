@@ -318,3 +318,23 @@ def test_info_has_every_key_of_the_single_env_with_vector_masks():
     assert_allclose(info["external_force_world"], [[1.0, 0.0, 0.0]] * 2)
     assert_allclose(info["external_torque_body"], [[0.0, 0.0, 0.1]] * 2)
     assert info["saturated"].shape == (2, 6) and not info["saturated"].any()
+
+
+def test_rows_of_some_vehicles_set_their_wrench_and_the_step_applies_the_sum_of_every_source():
+    """A subset's rows (``env_ids``) are that source's whole wrench (zero elsewhere); the sources add up, what
+    ``external_wrench`` reads right after a set is what the next step applies, and a known force gives the known
+    acceleration on those vehicles only (free fall otherwise, the rotors stopped)."""
+    env = TiltedHexarotorVectorEnv(4, duration=1.0, initial_state={"position": (0.0, 0.0, 5.0)})
+    env.reset(seed=0)
+    ids = np.array([1, 3])
+    env.set_checked_external_wrench("a", np.array([[2.1, 0.0, 0.0], [0.0, 4.2, 0.0]]), np.zeros((2, 3)), env_ids=ids)
+    env.set_checked_external_wrench("b", np.array([2.1, 0.0, 0.0]), np.zeros(3), env_ids=np.array([1]))  # (3,): all
+    force, torque = env.external_wrench
+    assert_allclose(force, [[0, 0, 0], [4.2, 0, 0], [0, 0, 0], [0, 4.2, 0]], rtol=0, atol=1e-15)
+    assert_allclose(torque, 0.0, rtol=0, atol=0)
+    _, _, _, _, info = env.step(np.zeros((4, 6)))
+    assert_allclose(info["external_force_world"], force, rtol=0, atol=0)
+    acc = env.true_state.velocity / env.control_dt  # from rest over one control step
+    assert_allclose(acc[:, :2], force[:, :2] / P.mass, rtol=1e-9, atol=1e-12)
+    env.set_checked_external_wrench("a", np.zeros((2, 3)), np.zeros((2, 3)), env_ids=ids)  # replaces a's rows
+    assert_allclose(env.external_wrench[0], [[0, 0, 0], [2.1, 0, 0], [0, 0, 0], [0, 0, 0]], rtol=0, atol=0)

@@ -69,8 +69,9 @@ class BatchedProtocol:
             self._wrench_sources[source] = (np.ascontiguousarray(force_world.T), np.ascontiguousarray(torque_body.T))
             return None
         f, t = np.zeros((3, n)), np.zeros((3, n))
-        f[:, env_ids] = force_world.T
-        t[:, env_ids] = torque_body.T
+        k = len(env_ids)
+        f[:, env_ids] = np.broadcast_to(force_world, (k, 3)).T  # (k, 3) rows, or one (3,) for all of them
+        t[:, env_ids] = np.broadcast_to(torque_body, (k, 3)).T
         self._wrench_sources[source] = (f, t)
         return None
 

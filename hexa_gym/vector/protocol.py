@@ -69,9 +69,8 @@ class BatchedProtocol:
             self._wrench_sources[source] = (np.ascontiguousarray(force_world.T), np.ascontiguousarray(torque_body.T))
             return None
         f, t = np.zeros((3, n)), np.zeros((3, n))
-        k = len(env_ids)
-        f[:, env_ids] = np.broadcast_to(force_world, (k, 3)).T  # (k, 3) rows, or one (3,) for all of them
-        t[:, env_ids] = np.broadcast_to(torque_body, (k, 3)).T
+        f[:, env_ids] = force_world.T if force_world.ndim == 2 else force_world[:, None]  # (k, 3), or (3,) for all
+        t[:, env_ids] = torque_body.T if torque_body.ndim == 2 else torque_body[:, None]
         self._wrench_sources[source] = (f, t)
         return None
 

@@ -46,6 +46,8 @@ from hexa_gym.task.episodes import reset_seeds, vehicle_ids
 from hexa_gym.wrappers.base import unique_source
 from hexa_gym.wrappers.vector.base import Array, VectorDisturbance, add_vector_disturbance_info
 
+_NO_ROWS = np.zeros(0, dtype=np.intp)
+_NO_ROWS.flags.writeable = False
 _OPTIONAL = ("true_velocity", "control_dt", "observation_layout")
 """Members the view offers only where the env below has them (wrappers check for them statically)."""
 
@@ -110,6 +112,11 @@ class _SubsetView(VectorEnv):
     @property
     def just_reset(self) -> NDArray[np.bool_]:
         return np.asarray(self._base.just_reset, dtype=bool)[self._ids]
+
+    def reset_rows(self) -> NDArray[np.intp]:
+        """The subset's vehicles that the last call reset, as indices into the subset (most steps: none)."""
+        flags = np.asarray(self._base.just_reset, dtype=bool)
+        return np.flatnonzero(flags[self._ids]) if flags.any() else _NO_ROWS
 
     @property
     def sim_time(self) -> Array:
@@ -315,7 +322,7 @@ class VectorSubset(VectorWrapper):
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         d = self.disturbance
-        local = np.flatnonzero(self.view.just_reset)
+        local = self.view.reset_rows()
         seeds = reset_seeds(seed, self._n_all)
         d._seed_streams(None if seeds is None else [seeds[i] for i in self.env_ids.tolist()], local)
         d.pending[local] = False
@@ -328,7 +335,7 @@ class VectorSubset(VectorWrapper):
         d = self.disturbance
         d.apply()
         obs, reward, terminated, truncated, info = self.env.step(actions)
-        local = np.flatnonzero(self.view.just_reset)
+        local = self.view.reset_rows()
         if len(local):
             d.on_reset(local)
         d.pending = np.asarray(terminated | truncated, dtype=bool)[self.env_ids]

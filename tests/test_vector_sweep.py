@@ -13,9 +13,11 @@ from hexa_gym.evaluation import scenarios as scenario_table
 from hexa_gym.evaluation.report import engines_section
 from hexa_gym.evaluation.runner import Job, _timed
 from hexa_gym.evaluation.scenario import Scenario, WrapperSpec, vector_twin
-from hexa_gym.task.trajectories import Hover, SetPoint
+from hexa_gym.model.params import HexarotorParams
+from hexa_gym.task.observation import REF_POSE
+from hexa_gym.task.trajectories import Hover, Lemniscate, Reference, SetPoint, sample_times
 from hexa_gym.vector import TiltedHexarotorVectorEnv
-from hexa_gym.vector.tasks import FixedTaskVectorEnv
+from hexa_gym.vector.tasks import REFERENCE_BLOCK, FixedTaskVectorEnv
 from hexa_gym.wrappers import DrydenWind, MotorFault, SensorNoise, WindShear
 from hexa_gym.wrappers.vector import VectorDrydenWind, VectorSubset, VectorWindShear
 
@@ -167,6 +169,47 @@ def test_fixed_tasks_give_each_vehicle_its_own_start_and_reference():
         FixedTaskVectorEnv([Hover(), Hover((0.0, 0.0, 500.0))], "air", duration=1.0)
     with pytest.raises(ValueError, match="initial_states must be one spec or a sequence of 2"):
         FixedTaskVectorEnv([Hover(), Hover()], ["air"], duration=1.0)
+
+
+class _Circle:
+    """A task of one's own (no batched kernel): a 1 m circle at 1 m height, NaN from ``bad_after`` s on."""
+
+    def __init__(self, bad_after: float = float("inf")) -> None:
+        self.bad_after = bad_after
+
+    def sample(self, t: float) -> Reference:
+        pose = np.array([np.cos(t), np.sin(t), 1.0, 0.0, 0.0, 0.0])
+        if t > self.bad_after:
+            pose[0] = np.nan
+        return Reference(pose, np.array([-np.sin(t), np.cos(t), 0, 0, 0, 0.0]))
+
+
+def test_fixed_task_references_are_each_vehicles_sample_at_its_own_step_across_blocks_and_restarts():
+    """The references come in blocks of REFERENCE_BLOCK steps per task; every step, every vehicle's reference is
+    its task's at its own time, also when an autoreset puts one vehicle of a task far behind the others."""
+    lem = Lemniscate(origin=(0.0, 0.0, 1.0))
+    tasks = [lem, lem, _Circle(), SetPoint((0.5, 0.0, 1.0))]
+    env = FixedTaskVectorEnv(tasks, "air", duration=2.0, control_hz=250)
+    obs, _ = env.reset(seed=0)
+    hover = np.full((4, 6), HexarotorParams().hover_speed)
+    for k in range(REFERENCE_BLOCK + 40):
+        if k == 300:  # vehicle 1 restarts, 300 steps behind vehicle 0 on the same task
+            env.reset(options={"reset_mask": np.array([False, True, False, False])})
+            obs = env._obs.copy()
+        t = env._state.steps * env.control_dt
+        for i, task in enumerate(tasks):
+            assert_array_equal(obs[i, REF_POSE.start :], sample_times(task, t[i : i + 1])[0])
+        obs, *_ = env.step(hover)
+
+
+def test_a_task_that_turns_non_finite_raises_at_that_step_not_when_its_block_is_sampled():
+    env = FixedTaskVectorEnv([_Circle(bad_after=0.5), Hover()], "air", duration=2.0, control_hz=250)
+    env.reset(seed=0)
+    hover = np.full((2, 6), HexarotorParams().hover_speed)
+    for _ in range(125):  # t = 0.004 ... 0.5 s: finite (the block already holds the NaN rows beyond)
+        env.step(hover)
+    with pytest.raises(ValueError, match=r"task.sample\(0.504\) returned a Reference with NaN or inf in pose\[0\]"):
+        env.step(hover)
 
 
 def _run(scenario, policy, seed, rms, crashed=False, sat=0.0):

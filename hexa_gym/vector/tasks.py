@@ -109,7 +109,7 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
                 f"initial_states must be one spec or a sequence of {n} (one per task), got {initial_states!r:.200}"
             )
         self._fixed = list(zip(tasks, initial_states))
-        self._task_groups: Any = None  # (task ids, groups, task index): see _by_task
+        self._task_groups: Any = None  # (task ids, groups): see _by_task
         self._blocks: dict[int, tuple[Any, int, Array]] = {}  # id(task) -> (task, first step, references)
         self.idle = np.zeros(n, dtype=bool)
         super().__init__(n, duration=duration, task_sampler=self._vehicle_task, **kwargs)
@@ -119,23 +119,16 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
             except (TypeError, ValueError) as exc:
                 raise type(exc)(f"vehicle {i}: {exc}") from None
 
-    def _by_task(self) -> tuple[list[tuple[Trajectory, NDArray[np.intp], float]], NDArray[np.int64]]:
-        """``(task, its vehicles, the time its reference is constant from)`` per distinct task, and each
-        vehicle's index into that list (rebuilt when a vehicle's task changes)."""
+    def _by_task(self) -> list[tuple[Trajectory, NDArray[np.intp]]]:
+        """``(task, its vehicles)`` per distinct task (rebuilt when a vehicle's task changes)."""
         key = tuple(map(id, self.tasks))
         if self._task_groups is None or self._task_groups[0] != key:
             groups: dict[int, list[int]] = {}
             for i, task in enumerate(self.tasks):
                 groups.setdefault(id(task), []).append(i)
-            index = np.zeros(len(self.tasks), dtype=np.int64)
-            for k, ids in enumerate(groups.values()):
-                index[ids] = k
-            listed = [
-                (self.tasks[ids[0]], np.array(ids, dtype=np.intp), float(self._const_after_s[ids[0]]))
-                for ids in groups.values()
-            ]
-            self._task_groups = key, listed, index
-        return self._task_groups[1], self._task_groups[2]
+            listed = [(self.tasks[ids[0]], np.array(ids, dtype=np.intp)) for ids in groups.values()]
+            self._task_groups = key, listed
+        return self._task_groups[1]
 
     def _vehicle_task(self, rng: np.random.Generator) -> tuple[Trajectory, str | dict[str, Any]]:
         """The task sampler: the env calls it with vehicle ``i``'s own generator ``np_randoms[i]``."""
@@ -146,18 +139,23 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
         """Each vehicle's reference (N, 18) at its own time, read from its task's block of sampled steps."""
         steps = self._state.steps
         t = steps * self.control_dt
-        groups, _ = self._by_task()
         live = (t <= self._const_after_s + self.control_dt) & ~self.idle  # the others keep their last reference
-        for task, ids, _ in groups:
+        for task, ids in self._by_task():
             rows = ids[live[ids]]
             if len(rows):
                 self._refs[rows] = self._task_block(task, steps[rows])
         return self._refs
 
     def _task_block(self, task: Trajectory, steps: NDArray[np.int64]) -> Array:
-        """``task``'s references (len(steps), 18) at the control steps ``steps``: rows of a block of up to
-        :data:`REFERENCE_BLOCK` steps sampled at once (:func:`~hexa_gym.task.trajectories.sample_times`, one array
-        call for the built-in kinds), sampled again from the earliest step once a vehicle leaves it."""
+        """``task``'s references (len(steps), 18) at the control steps ``steps``.
+
+        A task with ``sample_many`` (the built-in kinds: one array call) is read from a block of up to
+        :data:`REFERENCE_BLOCK` steps sampled at once, sampled again from the earliest step once a vehicle leaves
+        it; any other task is sampled at each distinct step when a vehicle gets there (as the single env does,
+        so its errors come at that step)."""
+        if not callable(getattr(task, "sample_many", None)):
+            uniq, inverse = np.unique(steps, return_inverse=True)
+            return sample_times(task, uniq * self.control_dt)[inverse.reshape(-1)]
         held, k0, block = self._blocks.get(id(task), (None, 0, None))
         lo, hi = int(steps.min()), int(steps.max())
         if held is not task or lo < k0 or hi >= k0 + len(block):

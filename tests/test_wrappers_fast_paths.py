@@ -66,8 +66,8 @@ def test_sensor_noise_blocks_follow_seeded_and_unseeded_resets() -> None:
 def test_dryden_reads_true_velocity_with_the_numbers_of_true_state(relative: bool) -> None:
     fast = DrydenWind(TiltedHexarotorEnv(duration=1e6), w20=10.0, relative_to_body=relative)
     plain = DrydenWind(TiltedHexarotorEnv(duration=1e6), w20=10.0, relative_to_body=relative)
-    assert (fast._velocity is not None) == relative
-    plain._velocity, plain.uses_state = None, relative  # read the whole true_state, as before
+    assert fast._fast_velocity and fast.uses_state == relative  # relative: the drag reads true_velocity
+    plain._fast_velocity = False  # read the whole true_state, as before
     hover = np.full(6, fast.unwrapped.params.hover_speed)
     for env in (fast, plain):
         env.reset(seed=5)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -108,6 +108,13 @@ class StreamNormals:
             self._rng, k = rng, 0
         self._next = k + 1
         return self._rows[k]
+
+
+class TrueVelocity(NamedTuple):
+    """All :meth:`DrydenWindModel.step` reads of a true state: its ``velocity`` (m/s, world; (3,), or (N, 3) for N
+    vehicles). A shell builds it from an env's ``true_velocity`` instead of asking for the whole ``true_state``."""
+
+    velocity: Array
 
 
 @dataclass

@@ -210,7 +210,8 @@ class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
     :meth:`on_reset` (called after the inner ``reset``). ``apply`` returns the
     ``(force_world, torque_body)`` this wrapper set (zeros if it sets none) and a dict of
     detail for ``info["disturbance"]["sources"][self.source]``. A subclass that does not read
-    the true state sets ``uses_state = False`` and is given ``None`` (saves an engine query).
+    the true state sets ``uses_state = False`` and is given ``None`` (saves an engine query); one that reads only
+    part of it overrides :meth:`read_state`.
     Random draws come from :attr:`rng`; ``requires`` lists the protocol members used (default:
     all of them).
     """
@@ -230,6 +231,10 @@ class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
         """Change the world for the step starting at time ``t`` (s); see the class docstring."""
         raise NotImplementedError
 
+    def read_state(self) -> Any:
+        """What :meth:`apply` is given of the true state when ``uses_state``: ``base.true_state``."""
+        return self.base.true_state
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)
         self._seed_stream(seed)
@@ -238,7 +243,7 @@ class DisturbanceWrapper(DisturbanceMixin, gym.Wrapper):
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         base = self.base
-        force, torque, detail = self.apply(float(base.sim_time), base.true_state if self.uses_state else None)
+        force, torque, detail = self.apply(float(base.sim_time), self.read_state() if self.uses_state else None)
         obs, reward, terminated, truncated, info = self.env.step(action)
         return obs, reward, terminated, truncated, report(info, self.source, force, torque, detail)
 

@@ -10,17 +10,11 @@ import gymnasium as gym
 from numpy.typing import ArrayLike
 
 from hexa_gym.disturbances.airframe import AREA_RULE, airframe_default
-from hexa_gym.disturbances.wind import DrydenState, DrydenWindModel
-from hexa_gym.protocol import State, has_member
+from hexa_gym.disturbances.wind import DrydenState, DrydenWindModel, TrueVelocity
+from hexa_gym.protocol import has_member
 from hexa_gym.wrappers.base import Array, ModelWrapper, airframe_mass
 
 _DEFAULT = DrydenWindModel()
-
-
-class _Velocity:
-    """What the drag reads of the true state: its ``velocity`` (m/s, world), set before each step."""
-
-    velocity: Array
 
 
 class DrydenWind(ModelWrapper, gym.utils.RecordConstructorArgs):
@@ -99,16 +93,14 @@ class DrydenWind(ModelWrapper, gym.utils.RecordConstructorArgs):
             relative_to_body,
         )  # fmt: skip
         ModelWrapper.__init__(self, env, model, source)
-        # where the env offers true_velocity, the drag reads it instead of the whole true_state (as VectorDrydenWind)
-        self._velocity = _Velocity() if self.uses_state and has_member(self.base, "true_velocity") else None
-        if self._velocity is not None:
-            self.uses_state = False  # the step then gives no true_state: wrench reads the velocity
+        self._fast_velocity = has_member(self.base, "true_velocity")
 
-    def wrench(self, t: float, state: State | None) -> tuple[Array, Array]:
-        if self._velocity is not None and self._ready:
-            self._velocity.velocity = self.base.true_velocity
-            state = self._velocity  # type: ignore[assignment]
-        return super().wrench(t, state)
+    def read_state(self) -> Any:
+        # where the env offers true_velocity, the drag reads it instead of the whole true_state (as the vector twin);
+        # before the first reset nothing is read (the wrench is zero, and the env itself refuses the step)
+        if not self._fast_velocity:
+            return super().read_state()
+        return TrueVelocity(self.base.true_velocity) if self._ready else None
 
     @property
     def area(self) -> Array:

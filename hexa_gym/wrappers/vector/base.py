@@ -212,8 +212,12 @@ class VectorModelWrapper(VectorDisturbance):
         """The vehicles' times for ``model.step``, s (N,)."""
         return np.asarray(self.base.sim_time, dtype=float)
 
+    def read_state(self) -> Any:
+        """What ``model.step`` is given of the true states when the model reads them: ``base.true_state``."""
+        return self.base.true_state
+
     def apply(self) -> None:
-        true_state = self.base.true_state if self.model.uses_state else None
+        true_state = self.read_state() if self.model.uses_state else None
         self.state, force, torque, self._detail = self.model.step(self.state, self.times(), true_state)
         self.set_model_wrench(force, torque)
 

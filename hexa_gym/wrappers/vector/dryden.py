@@ -15,19 +15,12 @@ from gymnasium.vector import VectorEnv
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.disturbances.airframe import AREA_RULE, airframe_default
-from hexa_gym.disturbances.wind import DrydenWindModel
+from hexa_gym.disturbances.wind import DrydenWindModel, TrueVelocity
 from hexa_gym.protocol import has_member
 from hexa_gym.wrappers.base import airframe_mass
 from hexa_gym.wrappers.vector.base import Array, VectorModelWrapper
 
 _DEFAULT = DrydenWindModel()
-
-
-class _Velocity:
-    """A stand-in for ``true_state`` with only the velocity, (N, 3) m/s (read from ``true_velocity``)."""
-
-    def __init__(self, velocity: Array) -> None:
-        self.velocity = velocity
 
 
 class VectorDrydenWind(VectorModelWrapper):
@@ -69,12 +62,10 @@ class VectorDrydenWind(VectorModelWrapper):
         # a vehicle whose next step is its autoreset draws nothing (as a single env that is reset instead)
         return np.where(self.pending, np.nan, np.asarray(self.base.sim_time, dtype=float))
 
-    def apply(self) -> None:
-        if not (self.model.uses_state and self._fast_velocity):
-            return super().apply()
-        state: Any = _Velocity(np.asarray(self.base.true_velocity))
-        self.state, force, torque, self._detail = self.model.step(self.state, self.times(), state)
-        self.set_model_wrench(force, torque)
+    def read_state(self) -> Any:
+        if not self._fast_velocity:
+            return super().read_state()
+        return TrueVelocity(np.asarray(self.base.true_velocity))
 
     @property
     def gust_uvw(self) -> Array:

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym.model.allocation import allocation_matrix
-from hexa_gym.model.params import HexarotorParams
+from hexa_gym.model.params import HexarotorParams, hover_speed
 
 Array = NDArray[np.float64]
 
@@ -189,8 +189,9 @@ def envelope(
     c, n_rot, g = conds, nominal.n_rotors, nominal.g
     mass = nominal.mass * c.mass_factor
     k_f = nominal.k_f * c.k_f_factor
-    hover = np.sqrt(mass * g / (n_rot * np.cos(np.radians(c.alpha_deg))) / k_f)
-    valid = hover < nominal.omega_max  # the params refuse the others (their rotors cannot lift them)
+    # the params refuse the others (their rotors cannot lift them): their own hover speed, airframe by airframe
+    hover = [hover_speed(m, g, n_rot, a, k) for m, a, k in zip(mass.tolist(), c.alpha_deg.tolist(), k_f.tolist())]
+    valid = np.array(hover) < nominal.omega_max
     alphas, which = np.unique(c.alpha_deg, return_inverse=True)
     rows = [_held_rows(n_rot, nominal.arm_length, float(a), nominal.sigma) for a in alphas.tolist()]
     pinv = np.stack([r[0] for r in rows])[which]  # (N, n, 5)

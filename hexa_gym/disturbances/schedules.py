@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hexa_gym.disturbances.base import ZERO3, Array, Step, set_fields, zero_wrench
+from hexa_gym.disturbances.base import Array, Step, set_fields, zero_wrench
 from hexa_gym.validation import MAX_FORCE_N, as_real, check_finite, check_nonnegative
 
 DEFAULT_PERIOD_S = 4.0 * math.pi
@@ -166,7 +166,7 @@ class _TimeSchedule:
 
     def step(self, state: None, t: ArrayLike, true_state: Any = None) -> Step:
         """``(None, force, zero torque, {})`` at time ``t`` (s; shapes follow ``t``)."""
-        return None, self.force(t), ZERO3 if type(t) is float else zero_wrench(t), {}
+        return None, self.force(t), zero_wrench(t), {}
 
 
 class _PeriodicWind(_TimeSchedule):

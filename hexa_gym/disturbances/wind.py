@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.disturbances.base import ZERO3, Array, Step, is_scalar, set_fields, zero_wrench
+from hexa_gym.disturbances.base import Array, Step, is_scalar, set_fields, zero_wrench
 from hexa_gym.disturbances.turbulence import GUST_STATES, KNOT, DrydenGust, dryden_low_altitude
 from hexa_gym.validation import as_real, check_flag, check_range, check_vector3
 
@@ -221,7 +221,7 @@ class DrydenWindModel:
     def step(self, state: DrydenState, t: ArrayLike, true_state: State | None) -> Step:
         """Advance the gusts to ``t`` (the first step after a reset holds the reset draw; a vehicle whose time is
         NaN holds its gust and draws nothing) and return the drag."""
-        scalar = type(t) is float or is_scalar(t)
+        scalar = is_scalar(t)
         if scalar:
             if t > state.t_last:  # NaN compares False
                 gust = self.gust
@@ -251,4 +251,4 @@ class DrydenWindModel:
         detail = {"wind_world": state.wind_world.copy(), "gust_uvw": state.gust_uvw.copy()}
         v_rel = state.wind_world - true_state.velocity if self.relative_to_body else state.wind_world  # type: ignore[union-attr]
         force = self.drag * np.abs(v_rel) * v_rel  # drag_force, its gain computed once
-        return state, force, ZERO3 if scalar else zero_wrench(t), detail
+        return state, force, zero_wrench(t), detail

@@ -30,12 +30,14 @@ from hexa_gym.task.observation import OBS_SIZE, POSITION, REF_POSE  # noqa: E402
 @pytest.mark.parametrize(
     "argv, flag",
     [
-        (["--timesteps", "100"], "--timesteps"),  # below one rollout (32 x 128)
-        (["--timesteps", "500", "--n-envs", "16"], "--timesteps"),  # below 32 x 16 = 512
+        (["--timesteps", "100"], "--timesteps"),  # below one rollout (16 x 512)
+        (["--timesteps", "200", "--n-envs", "16"], "--timesteps"),  # below 16 x 16 = 256
         (["--n-envs", "0"], "--n-envs"),
         (["--policy", "end_to_end", "--engine", "pybullet"], "--policy"),
         (["--batch-size", "0"], "--batch-size"),
         (["--n-epochs", "0"], "--n-epochs"),
+        (["--n-steps", "0"], "--n-steps"),
+        (["--timesteps", "1000", "--n-envs", "16", "--n-steps", "64"], "--timesteps"),  # below 64 x 16 = 1024
     ],
     ids=[
         "timesteps-below-rollout",
@@ -44,6 +46,8 @@ from hexa_gym.task.observation import OBS_SIZE, POSITION, REF_POSE  # noqa: E402
         "end-to-end-on-pybullet",
         "batch-size-zero",
         "epochs-zero",
+        "n-steps-zero",
+        "timesteps-below-rollout-of-64-steps",
     ],
 )
 def test_bad_flags_exit_2_naming_the_flag(argv, flag, capsys, tmp_path):
@@ -54,8 +58,16 @@ def test_bad_flags_exit_2_naming_the_flag(argv, flag, capsys, tmp_path):
 
 
 def test_train_rejects_timesteps_below_one_rollout(tmp_path):
-    with pytest.raises(ValueError, match=r"timesteps must be at least one rollout \(32 steps x 4 envs = 128\)"):
-        training.train(timesteps=127, n_envs=4, out=tmp_path, progress_bar=False)
+    with pytest.raises(ValueError, match=r"timesteps must be at least one rollout \(16 steps x 4 envs = 64\)"):
+        training.train(timesteps=63, n_envs=4, out=tmp_path, progress_bar=False)
+
+
+def test_train_rollout_length_sets_the_rollout(tmp_path):
+    with pytest.raises(ValueError, match=r"timesteps must be at least one rollout \(8 steps x 4 envs = 32\)"):
+        training.train(timesteps=31, n_envs=4, n_steps=8, out=tmp_path, progress_bar=False)
+    with pytest.raises(ValueError, match="n_steps must be an integer >= 1"):
+        training.train(timesteps=1000, n_envs=4, n_steps=0, out=tmp_path, progress_bar=False)
+    assert training.rollout_size("vector", 4, n_steps=8) == 32
 
 
 def test_unit_actions_map_the_box_in_array_form():

@@ -55,7 +55,7 @@ def parser(prog: str | None = None) -> argparse.ArgumentParser:
         "--n-envs",
         type=int,
         default=None,
-        help="vehicles (vector, default 128; end-to-end 256) or processes (pybullet, 2)",
+        help="vehicles (vector, default 512; end-to-end 256) or processes (pybullet, 2)",
     )
     p.add_argument(
         "--base", default="pd", choices=["pd", "smc", "adrc"], help="residual's base controller (default pd)"
@@ -69,6 +69,7 @@ def parser(prog: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--lr", type=float, default=None, help="initial learning rate (default: PPO_SETTINGS)")
     p.add_argument("--batch-size", type=int, default=None, help="PPO minibatch (default: PPO_SETTINGS)")
     p.add_argument("--n-epochs", type=int, default=None, help="PPO epochs per rollout (default: PPO_SETTINGS)")
+    p.add_argument("--n-steps", type=int, default=None, help="PPO rollout length per env (default: PPO_SETTINGS)")
     p.add_argument("--ent-coef", type=float, default=0.0, help="PPO entropy coefficient (default 0)")
     p.add_argument(
         "--eval-episodes", type=int, default=None,
@@ -139,17 +140,17 @@ def main(
         p.error(f"--n-envs must be at least 1, got {args.n_envs}")
     if args.eval_episodes is not None and args.eval_episodes < 0:
         p.error(f"--eval-episodes must be at least 0, got {args.eval_episodes}")
-    for flag, value in (("--batch-size", args.batch_size), ("--n-epochs", args.n_epochs)):
+    for flag, value in (("--batch-size", args.batch_size), ("--n-epochs", args.n_epochs), ("--n-steps", args.n_steps)):
         if value is not None and value < 1:
             p.error(f"{flag} must be at least 1, got {value}")
     if args.eval_every is not None and args.eval_every < 1:
         p.error(f"--eval-every must be at least 1, got {args.eval_every}")
     if kind == "end_to_end" and args.engine != "vector":
         p.error("--policy end_to_end trains on --engine vector only")
-    one_rollout = rollout_size(args.engine, args.n_envs, kind)
+    one_rollout = rollout_size(args.engine, args.n_envs, kind, args.n_steps)
     if timesteps < one_rollout and not args.evaluate:
         p.error(
-            f"--timesteps must be at least one rollout ({ppo_settings(args.engine, kind)['n_steps']} steps x "
+            f"--timesteps must be at least one rollout ({args.n_steps or ppo_settings(args.engine, kind)['n_steps']} steps x "
             f"{args.n_envs or 'the default'} envs = {one_rollout}), got {timesteps}"
         )
     if args.tune is not None:
@@ -208,6 +209,7 @@ def main(
         ent_coef=args.ent_coef,
         batch_size=args.batch_size,
         n_epochs=args.n_epochs,
+        n_steps=args.n_steps,
         eval_episodes=args.eval_episodes,
         eval_every=args.eval_every,
     )

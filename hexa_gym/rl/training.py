@@ -156,17 +156,18 @@ def env_factory(seed: int, config: ResidualConfig | None, base_name: str) -> Cal
 
 
 PPO_SETTINGS: dict[str, dict[str, Any]] = {
-    "vector": {"n_steps": 32, "batch_size": 2048, "n_epochs": 5, "learning_rate": 1e-3},
+    "vector": {"n_steps": 16, "batch_size": 2048, "n_epochs": 3, "learning_rate": 1e-3},
     "pybullet": {"n_steps": 1024, "batch_size": 256, "n_epochs": 10, "learning_rate": 3e-4},
 }
 """Rollout length per env, minibatch, epochs and initial learning rate (decaying linearly to 0) per engine.
 
 The vector engine's are chosen by measurement (docs/rl.md, "Training at the engine's speed"): what sets the
-residual's quality at 3M steps is the number of PPO iterations (rollouts), not the gradient steps, so the residual
-trains on 128 vehicles x 32 steps = 4096 samples per rollout (732 iterations in 3M), 2 minibatches of 2048, 5 epochs:
-10 gradient steps per rollout."""
+residual's quality at 3M steps is the number of PPO iterations (rollouts), not the gradient steps, and what sets
+its time is the number of array steps (fewer vehicles cost more per vehicle) and the epochs. So the residual trains
+on 512 vehicles x 16 steps = 8192 samples per rollout (366 iterations in 3M), 4 minibatches of 2048, 3 epochs: 12
+gradient steps per rollout."""
 
-DEFAULT_N_ENVS = {"vector": 128, "pybullet": 2}
+DEFAULT_N_ENVS = {"vector": 512, "pybullet": 2}
 
 END_TO_END_PPO: dict[str, Any] = {
     "n_envs": 256, "n_steps": 32, "batch_size": 2048, "n_epochs": 5, "learning_rate": 1e-3, "log_std_init": -1.5,
@@ -214,10 +215,11 @@ def ppo_settings(engine: str, kind: str = "residual") -> dict[str, Any]:
     return dict(PPO_SETTINGS[engine], n_envs=DEFAULT_N_ENVS[engine], log_std_init=LOG_STD_INIT)
 
 
-def rollout_size(engine: str, n_envs: int | None = None, kind: str = "residual") -> int:
-    """RL steps in one PPO rollout: ``n_steps`` of :func:`ppo_settings` times the number of envs."""
+def rollout_size(engine: str, n_envs: int | None = None, kind: str = "residual", n_steps: int | None = None) -> int:
+    """RL steps in one PPO rollout: ``n_steps`` (default that of :func:`ppo_settings`) times the number of envs."""
     ppo = ppo_settings(engine, kind)
-    return int(ppo["n_steps"]) * int(ppo["n_envs"] if n_envs is None else n_envs)
+    steps = ppo["n_steps"] if n_steps is None else n_steps
+    return int(steps) * int(ppo["n_envs"] if n_envs is None else n_envs)
 
 
 def default_base(kind: str) -> str:
@@ -256,19 +258,20 @@ def train(
     ent_coef: float = 0.0,
     batch_size: int | None = None,
     n_epochs: int | None = None,
+    n_steps: int | None = None,
     on_validation: Callable[[dict[str, float]], None] | None = None,
 ) -> tuple[Any, dict[str, Any]]:
     """Train a residual (``kind="residual"``) or the end-to-end policy (``"end_to_end"``) with PPO; write
     TensorBoard logs, checkpoints, the selected model and its record.
 
-    ``engine``: ``"vector"`` (default: ``n_envs`` vehicles, default 128, 256 end-to-end, in this process) or ``"pybullet"``
+    ``engine``: ``"vector"`` (default: ``n_envs`` vehicles, default 512, 256 end-to-end, in this process) or ``"pybullet"``
     (``n_envs`` processes, default 2, ``vec="subproc"``). Every ``eval_every`` steps (:data:`VALIDATION_EVERY`) the
     policy is validated on ``eval_episodes`` episodes of the same engine (seeds from :data:`VALIDATION_SEED`, the
     same episodes every time; default 64 on the vector engine, 10 on PyBullet) and the best one is kept: on the
     vector engine by the validation score of :class:`VectorValidation` (RMS position error, crashes penalised),
     on PyBullet by mean return (SB3's ``EvalCallback``). The learning rate (default that of :func:`ppo_settings`)
-    decays linearly to zero; ``batch_size`` and ``n_epochs`` (default those of :func:`ppo_settings`) set PPO's minibatch
-    and epochs. ``on_validation(result)`` is called after each vector-engine validation with its record (the Ray Tune
+    decays linearly to zero; ``batch_size``, ``n_epochs`` and ``n_steps`` (default those of :func:`ppo_settings`) set
+    PPO's minibatch, epochs and rollout length per env. ``on_validation(result)`` is called after each vector-engine validation with its record (the Ray Tune
     search reports it). ``timesteps`` must hold at least one rollout (:func:`rollout_size`). Returns
     ``(model, record)``; the selected model is saved as ``out/<stem>.zip`` (:func:`checkpoint_stem`) with its
     ``.json`` record beside it (loadable by :meth:`ResidualPolicy.load` or :meth:`EndToEndPolicy.load`); the last
@@ -295,7 +298,12 @@ def train(
     n_envs = default_envs if n_envs is None else n_envs
     if not (isinstance(n_envs, int) and not isinstance(n_envs, bool) and n_envs >= 1):
         raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
-    one_rollout = rollout_size(engine, n_envs, kind)
+    for name, value in (("batch_size", batch_size), ("n_epochs", n_epochs), ("n_steps", n_steps)):
+        if value is not None:
+            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+            ppo[name] = value
+    one_rollout = int(ppo["n_steps"]) * n_envs
     if not (isinstance(timesteps, int) and timesteps >= one_rollout):
         raise ValueError(
             f"timesteps must be at least one rollout ({ppo['n_steps']} steps x {n_envs} envs = "
@@ -307,11 +315,6 @@ def train(
     config = config or (END_TO_END_CONFIG if kind == "end_to_end" else TRAINING_CONFIG)
     if learning_rate is not None:
         ppo["learning_rate"] = float(learning_rate)
-    for name, value in (("batch_size", batch_size), ("n_epochs", n_epochs)):
-        if value is not None:
-            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-            ppo[name] = value
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)

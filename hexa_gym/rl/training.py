@@ -303,7 +303,7 @@ def train(
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
                 raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
             ppo[name] = value
-    one_rollout = int(ppo["n_steps"]) * n_envs
+    one_rollout = rollout_size(engine, n_envs, kind, ppo["n_steps"])
     if not (isinstance(timesteps, int) and timesteps >= one_rollout):
         raise ValueError(
             f"timesteps must be at least one rollout ({ppo['n_steps']} steps x {n_envs} envs = "

@@ -267,7 +267,8 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         the vehicles ``ids`` only, (30, len(ids)), when given."""
         s = self._state
         cols: Any = slice(None) if ids is None else ids
-        phi, theta, psi = euler_from_matrix(matrix_from_quaternion(s.quaternion[:, cols]))  # s.rotation()
+        # s.rotation() of those columns only
+        phi, theta, psi = euler_from_matrix(matrix_from_quaternion(s.quaternion[:, cols]))
         obs = np.empty((layout.OBS_SIZE, self.num_envs if ids is None else len(ids)))
         obs[layout.POSITION] = s.position[:, cols]
         obs[layout.EULER] = phi, theta, psi

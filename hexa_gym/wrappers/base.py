@@ -96,6 +96,12 @@ def add_disturbance_info(
 _FLOAT64 = np.dtype(np.float64)
 
 
+def _fresh_sum(vector: Array) -> Array:
+    """The first term of a step's summed force or torque, a new array (and 0.0 + -0.0 = 0.0, as a sum of every
+    layer gives)."""
+    return np.zeros(3) if vector is ZERO3 else ZERO3 + vector
+
+
 def owned(vector: ArrayLike) -> Array:
     """A new float64 array of a force, a torque or any vector for ``info`` (Gymnasium wants new info data at every
     call)."""
@@ -112,10 +118,10 @@ def report(info: dict[str, Any], source: str, force: Array, torque: Array, detai
     entry = {"force_world": owned(force), "torque_body": owned(torque), **detail}
     out = dict(info)
     made = out.get("disturbance")
-    if made is None:  # a fresh sum (and 0.0 + -0.0 = 0.0, as a sum of every layer)
+    if made is None:  # a fresh sum
         out["disturbance"] = {
-            "force_world": np.zeros(3) if force is ZERO3 else ZERO3 + force,
-            "torque_body": np.zeros(3) if torque is ZERO3 else ZERO3 + torque,
+            "force_world": _fresh_sum(force),
+            "torque_body": _fresh_sum(torque),
             "sources": {source: entry},
         }
     else:

@@ -33,8 +33,6 @@ from hexa_gym.rl.config import DEFAULT_RESIDUAL_SCALE, ResidualConfig
 
 METRIC = "val_score_m"
 
-KINDS = ("end_to_end", "residual")
-
 DEFAULT_BUDGET: dict[str, dict[str, int]] = {
     "end_to_end": {"timesteps": 1_000_000, "eval_every": 250_000, "n_envs": 256, "val_episodes": 32},
     "residual": {"timesteps": 1_000_000, "eval_every": 250_000, "n_envs": 128, "val_episodes": 32},
@@ -138,7 +136,7 @@ def tune_policy(
     from ray.tune.search.basic_variant import BasicVariantGenerator
 
     from hexa_gym.evaluation.ray_backend import ray_session
-    from hexa_gym.rl.training import checkpoint_stem, default_base
+    from hexa_gym.rl.training import KINDS, checkpoint_stem, default_base
 
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")

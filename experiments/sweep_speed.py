@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import sys
 import time
@@ -62,7 +63,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"[sweep_speed] {len(jobs)} runs on the vector engine; before: {_load()}", file=sys.stderr)
     t0, c0 = time.perf_counter(), _cpu_s()
     outcomes = run_jobs(jobs, workers=args.workers)
-    wall, cpu = time.perf_counter() - t0, _cpu_s() - c0
+    wall = time.perf_counter() - t0
+    for child in multiprocessing.active_children():  # the workers exit after their last result: reap them, so that
+        child.join()  # their CPU time is counted
+    cpu = _cpu_s() - c0
     entries = [entry for entry, _, _ in outcomes]
     errors = [e for e in entries if e.get("error")]
     print(

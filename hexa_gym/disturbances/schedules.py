@@ -77,6 +77,25 @@ def _periodic_at(
     return np.array([amplitude * cx, amplitude * cy, 0.0])
 
 
+def _periodic_batch(
+    t: ArrayLike, amplitude: ArrayLike, start: ArrayLike, duration: ArrayLike, w: float, phase: ArrayLike, square: bool
+) -> Array:
+    """Eq. 41 (``square``) or eq. 42 for arrays of times (the array path of :func:`wind_shear_force` and
+    :func:`wind_blow_force`). While no time is in its window (most steps of a case) the result is zeros, given
+    without the trigonometry."""
+    on = active_window(t, start, duration)
+    ax, ay = _axes(amplitude, t)
+    if not np.any(on):
+        plain = type(amplitude) is float and type(phase) is float  # a model's checked fields: the shape is the times'
+        shape = np.shape(on)
+        return np.zeros((shape if plain else np.broadcast_shapes(shape, np.shape(ax), np.shape(phase))) + (3,))
+    arg = w * np.asarray(t, dtype=float) + phase
+    cx, cy = np.cos(arg), np.sin(arg)
+    if square:
+        cx, cy = np.sign(cx), np.sign(cy)
+    return _planar(ax * cx, ay * cy, on)
+
+
 def wind_shear_force(
     t: ArrayLike,
     amplitude: ArrayLike = 0.5,
@@ -98,9 +117,7 @@ def wind_shear_force(
     w = 2.0 * math.pi / period
     if _scalars(t, amplitude, start, duration, phase):
         return _periodic_at(t, amplitude, start, duration, w, phase, square=True)  # type: ignore[arg-type]
-    arg = w * np.asarray(t, dtype=float) + phase
-    ax, ay = _axes(amplitude, t)
-    return _planar(ax * np.sign(np.cos(arg)), ay * np.sign(np.sin(arg)), active_window(t, start, duration))
+    return _periodic_batch(t, amplitude, start, duration, w, phase, square=True)
 
 
 def wind_blow_force(
@@ -120,9 +137,7 @@ def wind_blow_force(
     w = 2.0 * math.pi / period
     if _scalars(t, amplitude, start, duration, phase):
         return _periodic_at(t, amplitude, start, duration, w, phase, square=False)  # type: ignore[arg-type]
-    arg = w * np.asarray(t, dtype=float) + phase
-    ax, ay = _axes(amplitude, t)
-    return _planar(ax * np.cos(arg), ay * np.sin(arg), active_window(t, start, duration))
+    return _periodic_batch(t, amplitude, start, duration, w, phase, square=False)
 
 
 def payload_force(t: ArrayLike, start: ArrayLike, duration: ArrayLike = 12.0, force_z: ArrayLike = -5.0) -> Array:

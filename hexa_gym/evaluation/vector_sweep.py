@@ -434,7 +434,9 @@ def _run_parallel(
     except BaseException:
         stop_pool(ex)
         raise
-    ex.shutdown(wait=True)
+    # every result is in: the workers exit on their own, and their interpreters' teardown (about a second with torch
+    # and numba loaded) need not hold up the caller (the pool's thread joins them, at the latest at exit)
+    ex.shutdown(wait=False)
     return results
 
 

@@ -111,7 +111,7 @@ def process_map(fn: Callable[[Any], Any], items: list[Any], workers: int) -> Ite
     except BaseException:
         stop_pool(ex)
         raise
-    ex.shutdown(wait=True)
+    ex.shutdown(wait=False)  # every result is in: the workers' teardown need not hold up the caller
 
 
 def stop_pool(ex: ProcessPoolExecutor) -> None:

@@ -155,9 +155,9 @@ class ResidualPolicy:
             raise ValueError(f"corrupt residual checkpoint metadata {meta_path}: {exc}") from exc
         cls._check_interface(zip_path, metadata, env)
         try:
-            from stable_baselines3 import PPO
+            from hexa_gym.rl.loading import load_ppo
 
-            model = PPO.load(str(zip_path), device="cpu")
+            model = load_ppo(str(zip_path))
         except Exception as exc:  # SB3 raises zipfile/pickle/torch errors for a bad file
             raise ValueError(f"corrupt residual checkpoint {zip_path}: {type(exc).__name__}: {exc}") from exc
         if getattr(model.action_space, "shape", None) != (6,):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -338,3 +340,35 @@ def test_rows_of_some_vehicles_set_their_wrench_and_the_step_applies_the_sum_of_
     assert_allclose(acc[:, :2], force[:, :2] / P.mass, rtol=1e-9, atol=1e-12)
     env.set_checked_external_wrench("a", np.zeros((2, 3)), np.zeros((2, 3)), env_ids=ids)  # replaces a's rows
     assert_allclose(env.external_wrench[0], [[0, 0, 0], [2.1, 0, 0], [0, 0, 0], [0, 0, 0]], rtol=0, atol=0)
+
+
+class _GoesNaN:
+    """A task with ``sample_many`` whose reference is NaN in z from ``t_bad`` on (a user's broken trajectory)."""
+
+    def __init__(self, t_bad: float) -> None:
+        self.t_bad = t_bad
+
+    def sample(self, t: float):
+        from hexa_gym.task.trajectories import Reference
+
+        z = math.nan if t >= self.t_bad else 1.0
+        return Reference(np.array([0.0, 0.0, z, 0.0, 0.0, 0.0]), np.zeros(6), np.zeros(6))
+
+    def sample_many(self, t):
+        out = np.zeros((len(t), 18))
+        out[:, 2] = np.where(np.asarray(t) >= self.t_bad, math.nan, 1.0)
+        return out
+
+
+def test_a_fixed_task_that_turns_non_finite_mid_flight_stops_at_that_step_naming_it():
+    from hexa_gym.task.trajectories import Hover
+    from hexa_gym.vector.tasks import FixedTaskVectorEnv
+
+    env = FixedTaskVectorEnv([Hover(), _GoesNaN(0.1), Hover()], "air", duration=1.0)
+    env.reset(seed=0)
+    hover = np.full((3, 6), env.params.hover_speed)
+    for _ in range(24):  # up to t = 0.096 s: finite
+        obs, *_ = env.step(hover)
+    assert np.isfinite(obs).all()
+    with pytest.raises(ValueError, match=r"pose\[2\]"):
+        env.step(hover)  # t = 0.1 s

@@ -110,7 +110,8 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
             )
         self._fixed = list(zip(tasks, initial_states))
         self._task_groups: Any = None  # (task ids, groups): see _by_task
-        self._blocks: dict[int, tuple[Any, int, Array]] = {}  # id(task) -> (task, first step, references)
+        # id(task) -> (task, first step, its references, the index of their first non-finite row, or their length)
+        self._blocks: dict[int, tuple[Any, int, Array, int]] = {}
         self.idle = np.zeros(n, dtype=bool)
         super().__init__(n, duration=duration, task_sampler=self._vehicle_task, **kwargs)
         for i, (task, spec) in enumerate(self._fixed):
@@ -119,16 +120,16 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
             except (TypeError, ValueError) as exc:
                 raise type(exc)(f"vehicle {i}: {exc}") from None
 
-    def _by_task(self) -> list[tuple[Trajectory, NDArray[np.intp]]]:
-        """``(task, its vehicles)`` per distinct task (rebuilt when a vehicle's task changes)."""
+    def _by_task(self) -> tuple[list[Trajectory], NDArray[np.intp]]:
+        """The distinct tasks, and each vehicle's index among them (N,) (rebuilt when a vehicle's task changes)."""
         key = tuple(map(id, self.tasks))
         if self._task_groups is None or self._task_groups[0] != key:
-            groups: dict[int, list[int]] = {}
-            for i, task in enumerate(self.tasks):
-                groups.setdefault(id(task), []).append(i)
-            listed = [(self.tasks[ids[0]], np.array(ids, dtype=np.intp)) for ids in groups.values()]
-            self._task_groups = key, listed
-        return self._task_groups[1]
+            index: dict[int, int] = {}
+            for task in self.tasks:
+                index.setdefault(id(task), len(index))
+            distinct = list({id(task): task for task in self.tasks}.values())
+            self._task_groups = key, distinct, np.array([index[id(task)] for task in self.tasks], dtype=np.intp)
+        return self._task_groups[1], self._task_groups[2]
 
     def _vehicle_task(self, rng: np.random.Generator) -> tuple[Trajectory, str | dict[str, Any]]:
         """The task sampler: the env calls it with vehicle ``i``'s own generator ``np_randoms[i]``."""
@@ -140,10 +141,14 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
         steps = self._state.steps
         t = steps * self.control_dt
         live = (t <= self._const_after_s + self.control_dt) & ~self.idle  # the others keep their last reference
-        for task, ids in self._by_task():
-            rows = ids[live[ids]]
-            if len(rows):
-                self._refs[rows] = self._task_block(task, steps[rows])
+        tasks, task_of = self._by_task()
+        rows = np.flatnonzero(live)
+        if len(rows) == 0:
+            return self._refs
+        of_rows = task_of[rows]
+        for k in np.unique(of_rows).tolist():  # only the tasks with a vehicle to sample (most hold a set point)
+            mine = rows[of_rows == k]
+            self._refs[mine] = self._task_block(tasks[k], steps[mine])
         return self._refs
 
     def _task_block(self, task: Trajectory, steps: NDArray[np.int64]) -> Array:
@@ -156,15 +161,18 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
         if not callable(getattr(task, "sample_many", None)):
             uniq, inverse = np.unique(steps, return_inverse=True)
             return sample_times(task, uniq * self.control_dt)[inverse.reshape(-1)]
-        held, k0, block = self._blocks.get(id(task), (None, 0, None))
+        held, k0, block, first_bad = self._blocks.get(id(task), (None, 0, None, 0))
         lo, hi = int(steps.min()), int(steps.max())
         if held is not task or lo < k0 or hi >= k0 + len(block):
             if hi - lo >= REFERENCE_BLOCK:  # vehicles far apart on one task (autoresets): each at its own time
                 return self._checked(task, sample_times(task, steps * self.control_dt), steps)
             k0, end = lo, min(lo + REFERENCE_BLOCK, self._max_steps + 1)
             block = sample_times(task, np.arange(k0, max(end, hi + 1)) * self.control_dt)
-            self._blocks[id(task)] = task, k0, block
-        return self._checked(task, block[steps - k0], steps)
+            finite = np.isfinite(block).all(axis=1)
+            first_bad = len(block) if finite.all() else int(np.argmin(finite))  # the block's first non-finite row
+            self._blocks[id(task)] = task, k0, block, first_bad
+        refs = block[steps - k0]
+        return refs if hi < k0 + first_bad else self._checked(task, refs, steps)
 
     def _checked(self, task: Trajectory, refs: Array, steps: NDArray[np.int64]) -> Array:
         """``refs`` if finite, else the single env's error for the first vehicle whose reference is not."""

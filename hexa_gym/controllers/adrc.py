@@ -24,6 +24,7 @@ from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, _V
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, resolve_feedback
 from hexa_gym.controllers.observers import SMESO, LinearESO
 from hexa_gym.controllers.stability import worst_spectral_radius
+from hexa_gym.model.kinematics import stack_components
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 from hexa_gym.task.observation import EULER, REF_ACC, X1, X2
 
@@ -338,9 +339,9 @@ class ADRCPolicy(ClassicalPolicy):
         a = self._law(o, observer.estimates[2].reshape(n, 6).T, active, ARRAY_OPS)
         batch.steps += 1
         attitude = self._attitude(o)
-        batch.last_wrench = np.stack(self._wrench(a, attitude), axis=1)
+        batch.last_wrench = stack_components(self._wrench(a, attitude))
         action, batch.last_achieved = self._allocate(batch.last_wrench)
-        batch.last_bu = np.stack(self._accel(batch.last_achieved.T, attitude), axis=1)
+        batch.last_bu = stack_components(self._accel(batch.last_achieved.T, attitude))
         batch.last_eta = obs[:, EULER].copy()
         return action
 

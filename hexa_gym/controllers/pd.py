@@ -20,6 +20,7 @@ from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, resolve_feedback
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.model.dynamics import delta_1_components
+from hexa_gym.model.kinematics import stack_components
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 from hexa_gym.task.observation import EULER_RATES, REF_ACC
 
@@ -120,7 +121,7 @@ class PDPolicy(ClassicalPolicy):
         o = obs.T  # o[k]: entry k of every env, shape (n,)
         attitude = self._attitude(o)
         u = self._wrench(self._law(o, attitude[1], ARRAY_OPS), attitude)
-        batch.last_wrench = np.stack(u, axis=1)
+        batch.last_wrench = stack_components(u)
         action, batch.last_achieved = self._allocate(batch.last_wrench)
         return action
 

@@ -22,6 +22,7 @@ from hexa_gym import validation
 from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, resolve_params
 from hexa_gym.controllers.gains import CHANNELS, SMCGains
 from hexa_gym.controllers.stability import worst_spectral_radius
+from hexa_gym.model.kinematics import stack_components
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 from hexa_gym.task.observation import REF_ACC
 
@@ -233,8 +234,8 @@ class SMCPolicy(ClassicalPolicy):
         o = obs.T
         a, s = self._law(o, ARRAY_OPS)
         u = self._wrench(a, self._attitude(o))
-        batch.last_surface = np.stack(s, axis=1)
-        batch.last_wrench = np.stack(u, axis=1)
+        batch.last_surface = stack_components(s)
+        batch.last_wrench = stack_components(u)
         action, batch.last_achieved = self._allocate(batch.last_wrench)
         return action
 

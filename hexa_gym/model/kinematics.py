@@ -18,6 +18,7 @@ caller that needs ``R_b`` and ``Omega`` of one attitude (a controller step) eval
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -67,6 +68,12 @@ class _ArrayOps:
 def ops(x: object) -> type[_ScalarOps] | type[_ArrayOps]:
     """The function set for ``x``: ``math`` for a plain float, numpy for an array."""
     return _ScalarOps if isinstance(x, (float, int)) else _ArrayOps
+
+
+def stack_components(parts: Sequence[Array]) -> Array:
+    """The k components (n,) a component kernel returns for a batch, as the rows of one (n, k) array: the numbers of
+    ``np.stack(parts, axis=1)``, with fewer numpy calls (a batched policy's step makes several)."""
+    return np.array(parts).T.copy()
 
 
 def rot_x(angle: float) -> Array:

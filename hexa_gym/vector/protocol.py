@@ -11,7 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hexa_gym.model.kinematics import euler_from_matrix, euler_rates_from_body_components
+from hexa_gym.model.kinematics import euler_from_matrix, euler_rates_from_body_components, stack_components
 from hexa_gym.model.params import HexarotorParams
 from hexa_gym.protocol import State
 from hexa_gym.task.episodes import vehicle_ids
@@ -118,11 +118,11 @@ class BatchedProtocol:
         rates = euler_rates_from_body_components(phi, theta, *s.omega_body)
         return State(
             position=s.position.T.copy(),
-            euler=np.stack([phi, theta, psi], axis=1),
+            euler=stack_components((phi, theta, psi)),
             velocity=s.velocity.T.copy(),
-            euler_rates=np.stack(rates, axis=1),
+            euler_rates=stack_components(rates),
             angular_velocity_body=s.omega_body.T.copy(),
-            rotation=np.stack(r, axis=1).reshape(self.num_envs, 3, 3),
+            rotation=stack_components(r).reshape(self.num_envs, 3, 3),
         )
 
     @property

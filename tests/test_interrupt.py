@@ -89,3 +89,32 @@ def test_staging_of_a_live_process_is_kept(tmp_path) -> None:
         p.mkdir()
     assert remove_stale_staging(tmp_path / "out") == []
     assert live.is_dir() and mine.is_dir()
+
+
+def test_ctrl_c_stops_a_vector_sweep_that_flies_one_batch_here_and_one_in_a_worker(tmp_path) -> None:
+    """The 1 kHz batch flies in the main process and the 250 Hz one in a worker: SIGINT stops both at once."""
+    out = tmp_path / "out"
+    cmd = [sys.executable, str(ROOT / "experiments" / "compare.py"), "--engine", "vector", "--scenarios",
+           "paper_wind_shear", "--policies", "pd", "adrc_paper_gains", "--seeds", "0", "--workers", "2",
+           "--no-progress", "--out", str(out)]  # fmt: skip
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    for line in proc.stderr:
+        if "runs:" in line:
+            break
+    deadline = time.monotonic() + 60.0
+    while not psutil.Process(proc.pid).children() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(2.0)  # both batches are flying (55 s of flight at 1 kHz: far from done)
+    workers = psutil.Process(proc.pid).children(recursive=True)
+    assert workers, "the sweep started no worker process"
+    t0 = time.monotonic()
+    os.kill(proc.pid, signal.SIGINT)
+    rc = proc.wait(timeout=30)
+    rest = proc.stderr.read()
+    assert rc == 130, rest
+    assert time.monotonic() - t0 < 10.0
+    gone, alive = psutil.wait_procs(workers, timeout=5)
+    assert not alive, f"workers still running: {alive}"
+    assert not list(tmp_path.glob(".out.partial-*"))
+    assert not out.exists()

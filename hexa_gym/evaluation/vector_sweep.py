@@ -386,10 +386,18 @@ def _worker_batch(k: int, batch: list[Job], control_hz: int) -> list[tuple[dict[
     return run_batch(batch, control_hz, report)
 
 
+def _steps(members: list[int], control_hz: int, jobs: list[Job]) -> int:
+    """Control steps a batch flies: its longest run's (the Python cost of a batch goes with its steps)."""
+    return max(episode_steps(jobs[i].scenario_spec.duration_s, control_hz) for i in members)
+
+
 def _run_parallel(
     batches: list[tuple[list[int], int]], jobs: list[Job], lanes: int, progress: Callable[[float], None] | None
 ) -> dict[int, tuple[dict[str, Any], RunLog, float]]:
-    """The batches on ``lanes`` spawned processes (Ctrl-C or an error here terminates them at once)."""
+    """The batches on ``lanes`` processes: the batch with the most control steps (the one likely to end last) flies
+    here, the others on ``lanes - 1`` spawned workers (Ctrl-C or an error here terminates them at once).
+
+    Flying the longest batch here spares it a worker's start and the transfer of its logs back."""
     import multiprocessing as mp
     import os
     import queue as queue_module
@@ -398,41 +406,58 @@ def _run_parallel(
 
     from hexa_gym.evaluation.workers import stop_pool, worker_environment
 
+    here = max(range(len(batches)), key=lambda k: _steps(*batches[k], jobs))
     ctx = mp.get_context("spawn")
     channel = ctx.Queue()
-    ex = ProcessPoolExecutor(lanes, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(), channel))
+    ex = ProcessPoolExecutor(lanes - 1, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(), channel))
     results: dict[int, tuple[dict[str, Any], RunLog, float]] = {}
     flown = [0.0] * len(batches)
     reported = 0.0
+
+    def collect(timeout: float) -> None:
+        """Take in what the workers have done (within ``timeout`` s) and report the progress of every batch."""
+        nonlocal pending, reported
+        done, pending = wait(pending, timeout=timeout, return_when=FIRST_COMPLETED) if pending else (set(), pending)
+        while True:
+            try:
+                k, cost = channel.get_nowait()
+            except queue_module.Empty:
+                break
+            flown[k] = max(flown[k], cost)
+        for fut in done:
+            k = futures[fut]
+            members = batches[k][0]
+            try:
+                outcomes = fut.result()
+            except BrokenProcessPool as exc:  # the worker died: its runs are error runs, the sweep goes on
+                logs = [error_log(f"{type(exc).__name__}: {exc}") for _ in members]
+                outcomes = [(run_entry(jobs[i], log, {}), log, float("nan")) for i, log in zip(members, logs)]
+            for i, outcome in zip(members, outcomes):
+                results[i] = outcome
+            flown[k] = sum(jobs[i].cost() for i in members)
+        if progress is not None and sum(flown) > reported:
+            reported = sum(flown)
+            progress(reported)
+
+    def flying_here(cost: float) -> None:
+        flown[here] = cost
+        collect(0.0)
+
     try:
         with worker_environment():  # the workers start at the first submits
             futures = {
                 ex.submit(_worker_batch, k, [jobs[i] for i in members], hz): k
                 for k, (members, hz) in enumerate(batches)
+                if k != here
             }
         pending = set(futures)
+        members, hz = batches[here]
+        for i, outcome in zip(members, run_batch([jobs[i] for i in members], hz, flying_here)):
+            results[i] = outcome
+        flown[here] = sum(jobs[i].cost() for i in members)
         while pending:
-            done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
-            while True:
-                try:
-                    k, cost = channel.get_nowait()
-                except queue_module.Empty:
-                    break
-                flown[k] = max(flown[k], cost)
-            for fut in done:
-                k = futures[fut]
-                members = batches[k][0]
-                try:
-                    outcomes = fut.result()
-                except BrokenProcessPool as exc:  # the worker died: its runs are error runs, the sweep goes on
-                    logs = [error_log(f"{type(exc).__name__}: {exc}") for _ in members]
-                    outcomes = [(run_entry(jobs[i], log, {}), log, float("nan")) for i, log in zip(members, logs)]
-                for i, outcome in zip(members, outcomes):
-                    results[i] = outcome
-                flown[k] = sum(jobs[i].cost() for i in members)
-            if progress is not None and sum(flown) > reported:
-                reported = sum(flown)
-                progress(reported)
+            collect(0.25)
+        collect(0.0)
     except BaseException:
         stop_pool(ex)
         raise
@@ -449,9 +474,9 @@ def run_jobs(
     :func:`hexa_gym.evaluation.runner._timed` returns them for the PyBullet engine.
 
     The jobs of all policies at one control rate fly as one batch (the module doc). With several batches, they
-    run on ``workers`` spawned processes (default: 2, or the CPU count if lower; 1: all here, one after the
-    other), provided a fresh process knows every scenario and policy by name (built in, or an entry point);
-    otherwise here. ``progress(cost_done)`` is called as the batches go, with the cost (:meth:`Job.cost` units,
+    run on ``workers`` processes (default: 2, or the CPU count if lower; 1: all here, one after the other): the
+    batch with the most control steps here, the others on ``workers - 1`` spawned ones, provided a fresh process
+    knows every scenario and policy by name (built in, or an entry point); otherwise all here. ``progress(cost_done)`` is called as the batches go, with the cost (:meth:`Job.cost` units,
     cumulative) flown so far: each run counts the share of its cost that its flown steps are of its steps. ``ValueError`` naming the scenario and the wrapper if a scenario's
     wrapper has no vector twin, before anything runs. Ctrl-C (``KeyboardInterrupt``) stops it at once (the
     workers are terminated) and propagates; nothing is written.

@@ -109,7 +109,7 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
                 f"initial_states must be one spec or a sequence of {n} (one per task), got {initial_states!r:.200}"
             )
         self._fixed = list(zip(tasks, initial_states))
-        self._task_groups: Any = None  # (task ids, groups): see _by_task
+        self._task_groups: Any = None  # (the tasks' ids, the distinct tasks, each vehicle's index): see _by_task
         # id(task) -> (task, first step, its references, the index of their first non-finite row, or their length)
         self._blocks: dict[int, tuple[Any, int, Array, int]] = {}
         self.idle = np.zeros(n, dtype=bool)
@@ -124,10 +124,12 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
         """The distinct tasks, and each vehicle's index among them (N,) (rebuilt when a vehicle's task changes)."""
         key = tuple(map(id, self.tasks))
         if self._task_groups is None or self._task_groups[0] != key:
-            index: dict[int, int] = {}
+            index: dict[int, int] = {}  # id(task) -> its index among the distinct tasks, in order of first use
+            distinct: list[Trajectory] = []
             for task in self.tasks:
-                index.setdefault(id(task), len(index))
-            distinct = list({id(task): task for task in self.tasks}.values())
+                if id(task) not in index:
+                    index[id(task)] = len(distinct)
+                    distinct.append(task)
             self._task_groups = key, distinct, np.array([index[id(task)] for task in self.tasks], dtype=np.intp)
         return self._task_groups[1], self._task_groups[2]
 

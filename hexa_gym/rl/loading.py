@@ -51,11 +51,14 @@ class DeferredAdam:
 def load_ppo(path: str) -> Any:
     """``stable_baselines3.PPO.load(path, device="cpu")``, with a :class:`DeferredAdam` for a policy trained with
     Adam (any other optimizer is built as saved)."""
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.save_util import load_from_zip_file
+    import zipfile
 
-    data, _, _ = load_from_zip_file(path, load_data=True, device="cpu")
-    kwargs = dict((data or {}).get("policy_kwargs") or {})
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.save_util import json_to_data
+
+    with zipfile.ZipFile(path) as archive:  # the saved policy kwargs only (PPO.load reads the parameters)
+        data = json_to_data(archive.read("data").decode()) if "data" in archive.namelist() else {}
+    kwargs = dict(data.get("policy_kwargs") or {})
     if kwargs.get("optimizer_class", th.optim.Adam) is not th.optim.Adam:
         return PPO.load(path, device="cpu")
     kwargs["optimizer_class"] = DeferredAdam

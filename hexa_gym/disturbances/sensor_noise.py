@@ -159,10 +159,8 @@ class SensorNoiseModel:
     std: Array = field(init=False, repr=False, compare=False)
     half: Array = field(init=False, repr=False, compare=False)
     bias: Array = field(init=False, repr=False, compare=False)
-    draws: tuple[list[bool], list[bool]] = field(init=False, repr=False, compare=False)
-    """Per model: whether it has random noise, and uniform noise (what a measurement draws)."""
-    random: NDArray[np.bool_] = field(init=False, repr=False, compare=False)
-    """``draws[0]`` as an array, per model (what :meth:`offsets` indexes by vehicle)."""
+    draws: tuple[NDArray[np.bool_], NDArray[np.bool_]] = field(init=False, repr=False, compare=False)
+    """Per model: whether it has random noise, and uniform noise (what a measurement draws), bool arrays."""
     every_step: bool = field(init=False, repr=False, compare=False)
     """No delay and no rate: every step is a new measurement of the current state."""
 
@@ -192,7 +190,7 @@ class SensorNoiseModel:
         with_uniform = [bool(np.any(h)) for h in self.half]
         random = [u or bool(np.any(sd)) for u, sd in zip(with_uniform, self.std)]
         set_fields(
-            self, draws=(random, with_uniform), random=np.array(random), every_step=delay == 0 and first.rate_hz is None
+            self, draws=(np.array(random), np.array(with_uniform)), every_step=delay == 0 and first.rate_hz is None
         )
 
     @property
@@ -227,7 +225,7 @@ class SensorNoiseModel:
         uniform = None
         random, with_uniform = self.draws
         if state.normals is not None:  # no uniform noise: the normals of the vehicles with random noise, in blocks
-            drawn = self.random[k]  # per vehicle, or the one model's flag
+            drawn = random[k]  # per vehicle, or the one model's flag
             if drawn.all():
                 normal = state.normals.take(ids, state.rng)
             elif drawn.any():

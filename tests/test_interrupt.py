@@ -22,16 +22,19 @@ ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.skipif(sys.platform != "linux", reason="process groups and prctl are Linux features here")
 
 
-def _start(out: Path) -> subprocess.Popen:
-    cmd = [sys.executable, str(ROOT / "experiments" / "compare.py"), "--quick", "--scenarios", "paper_wind_shear",
-           "--policies", "pd", "--seeds", *map(str, range(6)), "--workers", "2", "--no-progress", "--out", str(out)]  # fmt: skip
+def _start(out: Path, *args: str, workers: int = 2) -> subprocess.Popen:
+    """``compare.py`` with ``args`` (default: a PyBullet sweep on two workers), once it has started ``workers``
+    worker processes."""
+    args = args or ("--quick", "--scenarios", "paper_wind_shear", "--policies", "pd", "--seeds", *map(str, range(6)))
+    cmd = [sys.executable, str(ROOT / "experiments" / "compare.py"), *args, "--workers", "2", "--no-progress",
+           "--out", str(out)]  # fmt: skip
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.Popen(cmd, cwd=out.parent, env=env, stderr=subprocess.PIPE, text=True, start_new_session=True)
     for line in proc.stderr:  # the sweep has started once it announces its runs
         if "runs:" in line:
             break
     deadline = time.monotonic() + 60.0
-    while len(psutil.Process(proc.pid).children()) < 2 and time.monotonic() < deadline:
+    while len(psutil.Process(proc.pid).children()) < workers and time.monotonic() < deadline:
         time.sleep(0.1)
     time.sleep(0.5)
     return proc
@@ -94,18 +97,9 @@ def test_staging_of_a_live_process_is_kept(tmp_path) -> None:
 def test_ctrl_c_stops_a_vector_sweep_that_flies_one_batch_here_and_one_in_a_worker(tmp_path) -> None:
     """The 1 kHz batch flies in the main process and the 250 Hz one in a worker: SIGINT stops both at once."""
     out = tmp_path / "out"
-    cmd = [sys.executable, str(ROOT / "experiments" / "compare.py"), "--engine", "vector", "--scenarios",
-           "paper_wind_shear", "--policies", "pd", "adrc_paper_gains", "--seeds", "0", "--workers", "2",
-           "--no-progress", "--out", str(out)]  # fmt: skip
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    for line in proc.stderr:
-        if "runs:" in line:
-            break
-    deadline = time.monotonic() + 60.0
-    while not psutil.Process(proc.pid).children() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    time.sleep(2.0)  # both batches are flying (55 s of flight at 1 kHz: far from done)
+    proc = _start(out, "--engine", "vector", "--scenarios", "paper_wind_shear", "--policies", "pd",
+                  "adrc_paper_gains", "--seeds", "0", workers=1)  # fmt: skip
+    time.sleep(1.5)  # both batches are flying (55 s of flight at 1 kHz: far from done)
     workers = psutil.Process(proc.pid).children(recursive=True)
     assert workers, "the sweep started no worker process"
     t0 = time.monotonic()

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from hexa_gym.evaluation import engines, vector_plan, vector_sweep
+from hexa_gym.evaluation import engines, vector_batch, vector_plan, vector_sweep
 from hexa_gym.evaluation import scenarios as scenario_table
 from hexa_gym.evaluation.report import engines_section
 from hexa_gym.evaluation.runner import Job, _timed
@@ -258,7 +258,7 @@ def test_ctrl_c_stops_the_batch_and_propagates(tmp_path):
     job = Job("paper_smc_comparison", "pd", 0, 0.15, str(tmp_path / "logs"))
     with pytest.raises(KeyboardInterrupt):
         vector_sweep.run_jobs([job], progress=interrupt)
-    assert calls == [pytest.approx(job.cost() * vector_sweep.CHUNK_STEPS / 750)]
+    assert calls == [pytest.approx(job.cost() * vector_batch.CHUNK_STEPS / 750)]
     assert not (tmp_path / "logs").exists()
 
 

@@ -3,7 +3,7 @@
 The vehicles of a batch are the jobs of one control rate (vehicle ``i`` is job ``i``); :func:`plan_layers` turns the
 scenarios' wrappers into batched layers, each on the vehicles that have it, and :func:`plan_groups`,
 :func:`merge_groups` and :func:`stack_groups` decide which vehicles share one batched policy (built by
-:func:`build_group` on a single env, as the PyBullet engine builds it). :mod:`hexa_gym.evaluation.vector_sweep`
+:func:`build_group` on a single env, as the PyBullet engine builds it). :mod:`hexa_gym.evaluation.vector_batch`
 flies the result.
 """
 

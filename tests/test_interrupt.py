@@ -28,7 +28,9 @@ def _start(out: Path, *args: str, workers: int = 2) -> subprocess.Popen:
     args = args or ("--quick", "--scenarios", "paper_wind_shear", "--policies", "pd", "--seeds", *map(str, range(6)))
     cmd = [sys.executable, str(ROOT / "experiments" / "compare.py"), *args, "--workers", "2", "--no-progress",
            "--out", str(out)]  # fmt: skip
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    spool = out.parent / "tmp"  # the sweep's temporary files (the vector workers' logs) go here
+    spool.mkdir(exist_ok=True)
+    env = dict(os.environ, PYTHONPATH=str(ROOT), TMPDIR=str(spool))
     proc = subprocess.Popen(cmd, cwd=out.parent, env=env, stderr=subprocess.PIPE, text=True, start_new_session=True)
     for line in proc.stderr:  # the sweep has started once it announces its runs
         if "runs:" in line:
@@ -112,3 +114,4 @@ def test_ctrl_c_stops_a_vector_sweep_that_flies_one_batch_here_and_one_in_a_work
     assert not alive, f"workers still running: {alive}"
     assert not list(tmp_path.glob(".out.partial-*"))
     assert not out.exists()
+    assert not list((tmp_path / "tmp").glob("hexa_gym-sweep-*")), "the workers' log files were left behind"

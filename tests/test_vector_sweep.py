@@ -10,6 +10,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 from hexa_gym.evaluation import engines, vector_batch, vector_plan, vector_sweep
 from hexa_gym.evaluation import scenarios as scenario_table
+from hexa_gym.evaluation.metrics import RunLog
 from hexa_gym.evaluation.report import engines_section
 from hexa_gym.evaluation.runner import Job, _timed
 from hexa_gym.evaluation.scenario import Scenario, WrapperSpec, vector_twin
@@ -273,3 +274,27 @@ def test_batches_on_two_processes_give_what_one_gives(tmp_path):
     for (e1, l1, _), (e2, l2, _) in zip(parallel, serial):
         assert e1 == e2
         assert_array_equal(l1.x1, l2.x1)
+
+
+def test_a_workers_logs_come_back_through_its_file_bit_for_bit(tmp_path):
+    """The logs a worker writes (``_spool_logs``) read back as they were, every array and field, and the file goes."""
+    rng = np.random.default_rng(0)
+    logs = []
+    for n in (5, 0, 3):
+        arrays = {key: rng.standard_normal((n,) if key == "t" else (n, 3 if key in ("force_world", "torque_body") else 6))
+                  for key in RunLog._ARRAYS if key != "saturated"}  # fmt: skip
+        logs.append(RunLog(**arrays, saturated=rng.random(n) < 0.5, mass_nominal=2.1, crashed=n == 3,
+                           crash_time_s=0.2 if n == 3 else None, crash_reason="tilt" if n == 3 else None))  # fmt: skip
+    outcomes = [({"run": k}, log, 0.5 * k) for k, log in enumerate(logs)]
+    path = tmp_path / "batch-0.npy"
+    light = vector_sweep._spool_logs(outcomes, path)
+    assert all(len(log) == 0 for _, log, _ in light)  # what goes through the pipe holds no rows
+    back = vector_sweep._unspool_logs(light, path)
+    assert not path.exists()
+    for (e1, l1, s1), (e2, l2, s2) in zip(outcomes, back, strict=True):
+        assert (e1, s1) == (e2, s2)
+        for key in RunLog._ARRAYS:
+            assert getattr(l2, key).dtype == getattr(l1, key).dtype
+            assert_array_equal(getattr(l2, key), getattr(l1, key))
+        assert (l2.crashed, l2.crash_time_s, l2.crash_reason, l2.mass_nominal) == (
+            l1.crashed, l1.crash_time_s, l1.crash_reason, l1.mass_nominal)  # fmt: skip

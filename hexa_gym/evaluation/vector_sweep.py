@@ -10,7 +10,11 @@ the most control steps flies in the calling process and the others in spawned wo
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from hexa_gym.evaluation.metrics import RunLog
 from hexa_gym.evaluation.registry import POLICIES
@@ -52,11 +56,46 @@ def _worker_init(parent_pid: int, queue: Any) -> None:
     _PROGRESS_QUEUE = queue
 
 
-def _worker_batch(k: int, batch: list[Job], control_hz: int) -> list[tuple[dict[str, Any], RunLog, float]]:
+def _worker_batch(k: int, batch: list[Job], control_hz: int, spool: str) -> list[tuple[dict[str, Any], RunLog, float]]:
+    """Fly ``batch`` in a worker; its logs' arrays go to a file in ``spool`` (:func:`_spool_logs`), the rest back."""
+
     def report(cost: float) -> None:
         _PROGRESS_QUEUE.put((k, cost))
 
-    return run_batch(batch, control_hz, report)
+    return _spool_logs(run_batch(batch, control_hz, report), Path(spool) / f"batch-{k}.npy")
+
+
+_NO_ROWS = np.empty(0)
+
+
+def _spool_logs(
+    outcomes: list[tuple[dict[str, Any], RunLog, float]], path: Path
+) -> list[tuple[dict[str, Any], RunLog, float]]:
+    """Write the arrays of every log of ``outcomes`` to ``path`` (``np.save`` after ``np.save``, in order) and return
+    the outcomes with those arrays left out; :func:`_unspool_logs` puts them back.
+
+    A batch's logs are hundreds of MB (the 250 Hz batch of the default sweep: 504 MB). Sent back through the
+    pool's pipe, they arrive 64 KB at a time, and the parent's thread that reads them takes the GIL from the batch
+    flying there for every piece: 10.5 s from the worker's end to the result, with that batch slowed meanwhile.
+    Through a file, they are read in one call per array."""
+    with open(path, "wb") as f:
+        for _, log, _ in outcomes:
+            for key in RunLog._ARRAYS:
+                np.save(f, getattr(log, key), allow_pickle=False)
+    return [(entry, replace(log, **dict.fromkeys(RunLog._ARRAYS, _NO_ROWS)), s) for entry, log, s in outcomes]
+
+
+def _unspool_logs(
+    outcomes: list[tuple[dict[str, Any], RunLog, float]], path: Path
+) -> list[tuple[dict[str, Any], RunLog, float]]:
+    """The outcomes of :func:`_spool_logs` with their logs' arrays read back from ``path`` (then removed)."""
+    with open(path, "rb") as f:
+        out = [
+            (entry, replace(log, **{key: np.load(f, allow_pickle=False) for key in RunLog._ARRAYS}), s)
+            for entry, log, s in outcomes
+        ]
+    path.unlink()
+    return out
 
 
 def _steps(members: list[int], control_hz: int, jobs: list[Job]) -> int:
@@ -74,6 +113,8 @@ def _run_parallel(
     import multiprocessing as mp
     import os
     import queue as queue_module
+    import shutil
+    import tempfile
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
@@ -101,7 +142,7 @@ def _run_parallel(
             k = futures[fut]
             members = batches[k][0]
             try:
-                outcomes = fut.result()
+                outcomes = _unspool_logs(fut.result(), Path(spool) / f"batch-{k}.npy")
             except BrokenProcessPool as exc:  # the worker died: its runs are error runs, the sweep goes on
                 logs = [error_log(f"{type(exc).__name__}: {exc}") for _ in members]
                 outcomes = [(run_entry(jobs[i], log, {}), log, float("nan")) for i, log in zip(members, logs)]
@@ -116,10 +157,11 @@ def _run_parallel(
         flown[here] = cost
         collect(0.0)
 
+    spool = tempfile.mkdtemp(prefix="hexa_gym-sweep-")  # the workers' logs (removed in the end, Ctrl-C included)
     try:
         with worker_environment():  # the workers start at the first submits
             futures = {
-                ex.submit(_worker_batch, k, [jobs[i] for i in members], hz): k
+                ex.submit(_worker_batch, k, [jobs[i] for i in members], hz, spool): k
                 for k, (members, hz) in enumerate(batches)
                 if k != here
             }
@@ -134,6 +176,8 @@ def _run_parallel(
     except BaseException:
         stop_pool(ex)
         raise
+    finally:
+        shutil.rmtree(spool, ignore_errors=True)
     # every result is in: the workers exit on their own, and their interpreters' teardown (about a second with torch
     # and numba loaded) need not hold up the caller (the pool's thread joins them, at the latest at exit)
     ex.shutdown(wait=False)

@@ -59,6 +59,27 @@ class PerVehicleTaskVectorEnv(TiltedHexarotorVectorEnv):
         return self.task_sampler
 
 
+class _HeldBlocks:
+    """The blocks :meth:`FixedTaskVectorEnv._task_block` holds, one per distinct task, side by side: a step whose
+    vehicles all read rows of them is one gather for every task (the per-task reads cost more than the rest of
+    the step's reference). ``rows[k, j]`` is task ``k``'s reference at step ``k0[k] + j``, for ``j < usable[k]``
+    (its block's rows before the first non-finite one; 0: none held)."""
+
+    def __init__(self, n_tasks: int) -> None:
+        self.rows = np.zeros((n_tasks, REFERENCE_BLOCK, 18))
+        self.k0 = np.zeros(n_tasks, dtype=np.int64)
+        self.usable = np.zeros(n_tasks, dtype=np.int64)
+        self._of: list[Any] = [None] * n_tasks  # the block each slot copies
+
+    def keep(self, k: int, task: Trajectory, held: tuple[Any, int, Array, int] | None) -> None:
+        """Copy into slot ``k`` the block that ``task`` holds now (``_blocks``' entry), if it is a new one."""
+        if held is None or held[0] is not task or held[2] is self._of[k]:
+            return
+        _, k0, block, first_bad = held
+        self.rows[k, : len(block)] = block
+        self.k0[k], self.usable[k], self._of[k] = k0, min(len(block), first_bad), block
+
+
 class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
     """N vehicles, vehicle ``i`` flying ``tasks[i]`` from ``initial_states[i]`` at every one of its resets.
 
@@ -109,7 +130,7 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
                 f"initial_states must be one spec or a sequence of {n} (one per task), got {initial_states!r:.200}"
             )
         self._fixed = list(zip(tasks, initial_states))
-        self._task_groups: Any = None  # (the tasks' ids, the distinct tasks, each vehicle's index): see _by_task
+        self._task_groups: Any = None  # (the tasks' ids, the distinct tasks, each vehicle's index, their held blocks)
         # id(task) -> (task, first step, its references, the index of their first non-finite row, or their length)
         self._blocks: dict[int, tuple[Any, int, Array, int]] = {}
         self.idle = np.zeros(n, dtype=bool)
@@ -120,8 +141,9 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
             except (TypeError, ValueError) as exc:
                 raise type(exc)(f"vehicle {i}: {exc}") from None
 
-    def _by_task(self) -> tuple[list[Trajectory], NDArray[np.intp]]:
-        """The distinct tasks, and each vehicle's index among them (N,) (rebuilt when a vehicle's task changes)."""
+    def _by_task(self) -> tuple[list[Trajectory], NDArray[np.intp], _HeldBlocks]:
+        """The distinct tasks, each vehicle's index among them (N,), and their held blocks (rebuilt, with no block
+        held, when a vehicle's task changes)."""
         key = tuple(map(id, self.tasks))
         if self._task_groups is None or self._task_groups[0] != key:
             index: dict[int, int] = {}  # id(task) -> its index among the distinct tasks, in order of first use
@@ -130,8 +152,9 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
                 if id(task) not in index:
                     index[id(task)] = len(distinct)
                     distinct.append(task)
-            self._task_groups = key, distinct, np.array([index[id(task)] for task in self.tasks], dtype=np.intp)
-        return self._task_groups[1], self._task_groups[2]
+            task_of = np.array([index[id(task)] for task in self.tasks], dtype=np.intp)
+            self._task_groups = key, distinct, task_of, _HeldBlocks(len(distinct))
+        return self._task_groups[1], self._task_groups[2], self._task_groups[3]
 
     def _vehicle_task(self, rng: np.random.Generator) -> tuple[Trajectory, str | dict[str, Any]]:
         """The task sampler: the env calls it with vehicle ``i``'s own generator ``np_randoms[i]``."""
@@ -143,14 +166,19 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
         steps = self._state.steps
         t = steps * self.control_dt
         live = (t <= self._const_after_s + self.control_dt) & ~self.idle  # the others keep their last reference
-        tasks, task_of = self._by_task()
+        tasks, task_of, held = self._by_task()
         rows = np.flatnonzero(live)
         if len(rows) == 0:
             return self._refs
         of_rows = task_of[rows]
+        at = steps[rows] - held.k0[of_rows]  # each vehicle's row in the block its task holds
+        if at.min() >= 0 and (at < held.usable[of_rows]).all():  # the usual step: every row is held and finite
+            self._refs[rows] = held.rows[of_rows, at]
+            return self._refs
         for k in np.unique(of_rows).tolist():  # only the tasks with a vehicle to sample (most hold a set point)
             mine = rows[of_rows == k]
             self._refs[mine] = self._task_block(tasks[k], steps[mine])
+            held.keep(k, tasks[k], self._blocks.get(id(tasks[k])))
         return self._refs
 
     def _task_block(self, task: Trajectory, steps: NDArray[np.int64]) -> Array:

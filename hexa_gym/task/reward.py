@@ -77,27 +77,33 @@ def tracking_reward(
         Subtract ``weights.crash`` (the step that terminates the episode); a bool array for a batch.
 
     One formula for one env (plain floats, the PyBullet env's hot path) and a batch (arrays,
-    :mod:`hexa_gym.vector`); ``hover_speed`` may be an (N,) array. The norms do not overflow the squares
-    (``hypot``).
+    :mod:`hexa_gym.vector`, where each error is one operation on the rows of ``obs``); ``hover_speed`` may be an
+    (N,) array. The norms do not overflow the squares (``hypot``).
     """
-    x, y, z, phi, theta, psi = obs[X1]
-    vx, vy, vz = obs[VELOCITY]
-    rx, ry, rz, rphi, rtheta, rpsi = obs[REF_POSE]
-    rvx, rvy, rvz = obs[REF_VEL][:3]
-    if isinstance(x, float):  # one vehicle: plain floats
-        norm = math.hypot
+    if isinstance(obs[0], float):  # one vehicle: plain floats
+        x, y, z, phi, theta, psi = obs[X1]
+        rx, ry, rz, rphi, rtheta, rpsi = obs[REF_POSE]
+        vx, vy, vz = obs[VELOCITY]
+        rvx, rvy, rvz = obs[REF_VEL][:3]
+        hypot, wrap = math.hypot, wrap_angle  # the one wrap, (-pi, pi]: plain floats through math
+        position = hypot(rx - x, ry - y, rz - z)
+        attitude = hypot(wrap(rphi - phi), wrap(rtheta - theta), wrap(rpsi - psi))
+        velocity = hypot(rvx - vx, rvy - vy, rvz - vz)
         effort = sum([((w - hover_speed) / omega_max) ** 2 for w in speeds]) / len(speeds)
-    else:  # a batch: (N,) rows
-        norm = _hypot3
+    else:  # a batch: (k, N) rows, each difference and the wrap one array operation (the same numbers per entry)
+        e = obs[REF_POSE] - obs[X1]
+        e_eta = wrap_angle(e[3:])
+        e_v = obs[REF_VEL][:3] - obs[VELOCITY]
+        position = _hypot3(e[0], e[1], e[2])
+        attitude = _hypot3(e_eta[0], e_eta[1], e_eta[2])
+        velocity = _hypot3(e_v[0], e_v[1], e_v[2])
         u = (speeds - hover_speed) / omega_max
         effort = (u * u).sum(axis=0) / len(u)
-    wrap = wrap_angle  # the one wrap, (-pi, pi]: a plain-float fast path for one env, np.mod for a batch
-    attitude = norm(wrap(rphi - phi), wrap(rtheta - theta), wrap(rpsi - psi))
     r = (
         weights.alive
-        - weights.position * norm(rx - x, ry - y, rz - z)
+        - weights.position * position
         - weights.attitude * attitude
-        - weights.velocity * norm(rvx - vx, rvy - vy, rvz - vz)
+        - weights.velocity * velocity
         - weights.effort * effort
     )
     return r - weights.crash * crashed

@@ -260,9 +260,11 @@ class ADRCPolicy(ClassicalPolicy):
     def _law(self, o: Any, x3: Any, active: Any, ops: Any) -> list[Any]:
         """Eq. 29 on observation columns: ``kp x1~ + kd x2~ + x2d_dot - active x3_hat`` (floats or arrays)."""
         e1, e2 = self._errors(o, ops)
-        kp, kd = self._kp_l, self._kd_l
-        ref_acc = o[REF_ACC]
-        return [kp[i] * e1[i] + kd[i] * e2[i] + ref_acc[i] - active * x3[i] for i in range(6)]
+
+        def eq29(kp: Any, e1: Any, kd: Any, e2: Any, ref_acc: Any, x3: Any) -> Any:
+            return kp * e1 + kd * e2 + ref_acc - active * x3
+
+        return ops.rows(eq29, ops.gains(self._kp_l), e1, ops.gains(self._kd_l), e2, o[REF_ACC], x3)
 
     def _act(self, obs: Array, memory: _ADRCMemory) -> Array:
         observer = memory.observer

@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import copy
 import math
+import operator
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, Literal
 
 import numpy as np
@@ -80,6 +81,16 @@ class _Ops:
     wrap = staticmethod(wrap_angle)  # (-pi, pi], plain floats through math
 
     @staticmethod
+    def rows(law: Callable[..., Any], *rows: Any) -> list[Any]:
+        """``law`` applied to each component: to the ``i``-th entries of ``rows`` (sequences of floats), for each ``i``."""
+        return list(map(law, *rows))
+
+    @staticmethod
+    def gains(values: Any) -> Any:
+        """A law's per-component gains as :meth:`rows` takes them (floats as given)."""
+        return values
+
+    @staticmethod
     def clip1(v: float) -> float:
         return -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
 
@@ -92,6 +103,17 @@ class _ArrayOps:
     """The same functions for a batch (numpy arrays of shape (n_envs,))."""
 
     wrap = staticmethod(wrap_angle)
+
+    @staticmethod
+    def rows(law: Callable[..., Any], *rows: Any) -> Any:
+        """``law`` applied once to the stacked components (arrays (k, n) or (k, 1)): the numbers of applying it to
+        each component, entry by entry, in one array operation per term instead of ``k``."""
+        return law(*rows)
+
+    @staticmethod
+    def gains(values: Any) -> Array:
+        """Per-component gains (k floats, or k arrays (n,) of a stacked policy) as rows (k, 1) or (k, n)."""
+        return np.array(values, dtype=float).reshape(len(values), -1)
 
     @staticmethod
     def clip1(v: Array) -> Array:
@@ -373,12 +395,11 @@ class ClassicalPolicy(ABC):
 
     @staticmethod
     def _errors(o: Any, ops: Any = SCALAR_OPS) -> tuple[list[Any], list[Any]]:
-        """``x1~ = x1d - x1`` (angles wrapped to (-pi, pi]) and ``x2~ = x2d - x2`` from observation columns ``o``."""
-        e1 = [ref - x for ref, x in zip(o[REF_POSE], o[X1])]
-        for i in (3, 4, 5):
-            e1[i] = ops.wrap(e1[i])
-        e2 = [ref - x for ref, x in zip(o[REF_VEL], o[X2])]
-        return e1, e2
+        """``x1~ = x1d - x1`` (angles wrapped to (-pi, pi]) and ``x2~ = x2d - x2`` from observation columns ``o``
+        (6 floats each, or for a batch (6, n) rows)."""
+        e1 = ops.rows(operator.sub, o[REF_POSE], o[X1])
+        e1[3:] = ops.rows(ops.wrap, e1[3:])
+        return e1, ops.rows(operator.sub, o[REF_VEL], o[X2])
 
     def _allocate(self, u: list[float] | Array) -> tuple[Array, Array]:
         """Action and the wrench the rotors actually give (eqs. 38-39, saturation-aware).

@@ -105,8 +105,12 @@ class PDPolicy(ClassicalPolicy):
         Euler sines and cosines of the observed attitude (:meth:`_attitude`)."""
         e1, e2 = self._errors(o, ops)
         d1 = delta_1_components(sc, *o[EULER_RATES], self._mass, self._inertia_l, self._g)
-        kp, kd, ref_acc = self._kp_l, self._kd_l, o[REF_ACC]
-        return [kp[i] * e1[i] + kd[i] * e2[i] + ref_acc[i] - d1[i] for i in range(6)]
+
+        def law(kp: Any, e1: Any, kd: Any, e2: Any, ref_acc: Any) -> Any:
+            return kp * e1 + kd * e2 + ref_acc
+
+        v = ops.rows(law, ops.gains(self._kp_l), e1, ops.gains(self._kd_l), e2, o[REF_ACC])
+        return [v[i] - d1[i] for i in range(6)]  # delta_1: 3 floats (gravity) and 3 rows
 
     def _act(self, obs: Array, memory: _PDMemory) -> Array:
         o = obs.tolist()

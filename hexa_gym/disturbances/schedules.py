@@ -85,7 +85,7 @@ def _periodic_batch(
     without the trigonometry."""
     on = active_window(t, start, duration)
     ax, ay = _axes(amplitude, t)
-    if not np.any(on):
+    if not np.asarray(on).any():  # the array's own method: a third of np.any's cost on a few vehicles
         plain = type(amplitude) is float and type(phase) is float  # a model's checked fields: the shape is the times'
         shape = np.shape(on)
         return np.zeros((shape if plain else np.broadcast_shapes(shape, np.shape(ax), np.shape(phase))) + (3,))

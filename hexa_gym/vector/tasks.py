@@ -60,24 +60,23 @@ class PerVehicleTaskVectorEnv(TiltedHexarotorVectorEnv):
 
 
 class _HeldBlocks:
-    """The blocks :meth:`FixedTaskVectorEnv._task_block` holds, one per distinct task, side by side: a step whose
-    vehicles all read rows of them is one gather for every task (the per-task reads cost more than the rest of
-    the step's reference). ``rows[k, j]`` is task ``k``'s reference at step ``k0[k] + j``, for ``j < usable[k]``
-    (its block's rows before the first non-finite one; 0: none held)."""
+    """The block of sampled references each distinct task holds (:meth:`FixedTaskVectorEnv._task_block`), side by
+    side, so that a step whose vehicles all read rows of them is one gather for every task (the per-task reads cost
+    more than the rest of the step's reference). ``rows[k, j]`` is task ``k``'s reference at step ``k0[k] + j``
+    for ``j < length[k]`` (0: none held); ``usable[k]`` is the index of its first non-finite row, or ``length[k]``."""
 
     def __init__(self, n_tasks: int) -> None:
         self.rows = np.zeros((n_tasks, REFERENCE_BLOCK, 18))
         self.k0 = np.zeros(n_tasks, dtype=np.int64)
+        self.length = np.zeros(n_tasks, dtype=np.int64)
         self.usable = np.zeros(n_tasks, dtype=np.int64)
-        self._of: list[Any] = [None] * n_tasks  # the block each slot copies
 
-    def keep(self, k: int, task: Trajectory, held: tuple[Any, int, Array, int] | None) -> None:
-        """Copy into slot ``k`` the block that ``task`` holds now (``_blocks``' entry), if it is a new one."""
-        if held is None or held[0] is not task or held[2] is self._of[k]:
-            return
-        _, k0, block, first_bad = held
+    def hold(self, k: int, k0: int, block: Array) -> None:
+        """Task ``k`` now holds ``block`` (at most :data:`REFERENCE_BLOCK` rows), its references from step ``k0``."""
+        finite = np.isfinite(block).all(axis=1)
         self.rows[k, : len(block)] = block
-        self.k0[k], self.usable[k], self._of[k] = k0, min(len(block), first_bad), block
+        self.k0[k], self.length[k] = k0, len(block)
+        self.usable[k] = len(block) if finite.all() else int(np.argmin(finite))
 
 
 class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
@@ -131,8 +130,6 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
             )
         self._fixed = list(zip(tasks, initial_states))
         self._task_groups: Any = None  # (the tasks' ids, the distinct tasks, each vehicle's index, their held blocks)
-        # id(task) -> (task, first step, its references, the index of their first non-finite row, or their length)
-        self._blocks: dict[int, tuple[Any, int, Array, int]] = {}
         self.idle = np.zeros(n, dtype=bool)
         super().__init__(n, duration=duration, task_sampler=self._vehicle_task, **kwargs)
         for i, (task, spec) in enumerate(self._fixed):
@@ -177,12 +174,12 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
             return self._refs
         for k in np.unique(of_rows).tolist():  # only the tasks with a vehicle to sample (most hold a set point)
             mine = rows[of_rows == k]
-            self._refs[mine] = self._task_block(tasks[k], steps[mine])
-            held.keep(k, tasks[k], self._blocks.get(id(tasks[k])))
+            self._refs[mine] = self._task_block(tasks[k], steps[mine], held, k)
         return self._refs
 
-    def _task_block(self, task: Trajectory, steps: NDArray[np.int64]) -> Array:
-        """``task``'s references (len(steps), 18) at the control steps ``steps``.
+    def _task_block(self, task: Trajectory, steps: NDArray[np.int64], held: _HeldBlocks, k: int) -> Array:
+        """``task``'s references (len(steps), 18) at the control steps ``steps`` (``task`` is distinct task ``k``,
+        whose block ``held`` keeps).
 
         A task with ``sample_many`` (the built-in kinds: one array call) is read from a block of up to
         :data:`REFERENCE_BLOCK` steps sampled at once, sampled again from the earliest step once a vehicle leaves
@@ -191,18 +188,15 @@ class FixedTaskVectorEnv(TiltedHexarotorVectorEnv):
         if not callable(getattr(task, "sample_many", None)):
             uniq, inverse = np.unique(steps, return_inverse=True)
             return sample_times(task, uniq * self.control_dt)[inverse.reshape(-1)]
-        held, k0, block, first_bad = self._blocks.get(id(task), (None, 0, None, 0))
         lo, hi = int(steps.min()), int(steps.max())
-        if held is not task or lo < k0 or hi >= k0 + len(block):
+        if lo < held.k0[k] or hi >= held.k0[k] + held.length[k]:
             if hi - lo >= REFERENCE_BLOCK:  # vehicles far apart on one task (autoresets): each at its own time
                 return self._checked(task, sample_times(task, steps * self.control_dt), steps)
-            k0, end = lo, min(lo + REFERENCE_BLOCK, self._max_steps + 1)
-            block = sample_times(task, np.arange(k0, max(end, hi + 1)) * self.control_dt)
-            finite = np.isfinite(block).all(axis=1)
-            first_bad = len(block) if finite.all() else int(np.argmin(finite))  # the block's first non-finite row
-            self._blocks[id(task)] = task, k0, block, first_bad
-        refs = block[steps - k0]
-        return refs if hi < k0 + first_bad else self._checked(task, refs, steps)
+            end = min(lo + REFERENCE_BLOCK, self._max_steps + 1)  # hi - lo < REFERENCE_BLOCK: the block fits
+            held.hold(k, lo, sample_times(task, np.arange(lo, max(end, hi + 1)) * self.control_dt))
+        k0 = int(held.k0[k])
+        refs = held.rows[k, steps - k0]
+        return refs if hi < k0 + held.usable[k] else self._checked(task, refs, steps)
 
     def _checked(self, task: Trajectory, refs: Array, steps: NDArray[np.int64]) -> Array:
         """``refs`` if finite, else the single env's error for the first vehicle whose reference is not."""

@@ -62,10 +62,15 @@ def _worker_batch(k: int, batch: list[Job], control_hz: int, spool: str) -> list
     def report(cost: float) -> None:
         _PROGRESS_QUEUE.put((k, cost))
 
-    return _spool_logs(run_batch(batch, control_hz, report), Path(spool) / f"batch-{k}.npy")
+    return _spool_logs(run_batch(batch, control_hz, report), _spool_file(spool, k))
 
 
 _NO_ROWS = np.empty(0)
+
+
+def _spool_file(spool: str, k: int) -> Path:
+    """The file in the folder ``spool`` through which batch ``k``'s worker hands its logs back."""
+    return Path(spool) / f"batch-{k}.npy"
 
 
 def _spool_logs(
@@ -142,7 +147,7 @@ def _run_parallel(
             k = futures[fut]
             members = batches[k][0]
             try:
-                outcomes = _unspool_logs(fut.result(), Path(spool) / f"batch-{k}.npy")
+                outcomes = _unspool_logs(fut.result(), _spool_file(spool, k))
             except BrokenProcessPool as exc:  # the worker died: its runs are error runs, the sweep goes on
                 logs = [error_log(f"{type(exc).__name__}: {exc}") for _ in members]
                 outcomes = [(run_entry(jobs[i], log, {}), log, float("nan")) for i, log in zip(members, logs)]

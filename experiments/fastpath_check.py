@@ -25,7 +25,7 @@ import gymnasium as gym
 import numpy as np
 
 import hexa_gym  # noqa: F401  (registers the env id)
-from hexa_gym.controllers import ADRCPolicy, PDPolicy, SMCPolicy, base, observers, policy_io
+from hexa_gym.controllers import ADRCPolicy, PDPolicy, SMCPolicy, base, law_ops, observers, policy_io
 from hexa_gym.model import allocation, dynamics, kinematics, motor
 from hexa_gym.model.allocation import Allocator
 from hexa_gym.task.trajectories import SetPoint
@@ -120,7 +120,7 @@ def patched(targets: list[tuple[object, str, object]]) -> Iterator[None]:
 
 
 def _wrap_targets(fn: Callable) -> list[tuple[object, str, object]]:
-    return [(kinematics, "wrap_angle", fn), (base._Ops, "wrap", staticmethod(fn)), (observers, "wrap_angle", fn)]
+    return [(kinematics, "wrap_angle", fn), (law_ops._Ops, "wrap", staticmethod(fn)), (observers, "wrap_angle", fn)]
 
 
 PATHS: dict[str, tuple[str, str, list[tuple[object, str, object]]]] = {

@@ -20,8 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexa_gym import validation
-from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, _View
+from hexa_gym.controllers.base import ClassicalPolicy, _View
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, resolve_feedback
+from hexa_gym.controllers.law_ops import ARRAY_OPS, SCALAR_OPS
 from hexa_gym.controllers.observers import SMESO, LinearESO
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.model.kinematics import stack_components

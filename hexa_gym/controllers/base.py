@@ -11,7 +11,7 @@ env axis, so a batch costs array operations, not a Python loop over envs.
 
 **One formula for both.** The laws are written once, on "columns": ``o[k]`` is observation entry
 ``k``, a float for one env (a list of floats) or an array of shape (n_envs,) (rows of ``obs.T``).
-Only ``+ - * /``, the functions of :class:`_Ops` (``math`` for floats, numpy for arrays) and the component
+Only ``+ - * /``, the functions of :mod:`hexa_gym.controllers.law_ops` (``math`` for floats, numpy for arrays) and the component
 kernels of :mod:`hexa_gym.model.kinematics` and :mod:`hexa_gym.model.dynamics` (``R_b``, ``B2``, ``B2^-1``, ``delta_1``)
 appear in them, so the same lines serve a single env (fast scalar Python) and a batch.
 """
@@ -22,17 +22,18 @@ import copy
 import math
 import operator
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hexa_gym import validation
+from hexa_gym.controllers.law_ops import SCALAR_OPS
 from hexa_gym.controllers.policy_io import list_memory, observation_batch, renew_memory
 from hexa_gym.model.allocation import Allocator
 from hexa_gym.model.dynamics import acceleration_from_wrench, wrench_from_acceleration
-from hexa_gym.model.kinematics import euler_sincos, matrix_from_sincos, wrap_angle
+from hexa_gym.model.kinematics import euler_sincos, matrix_from_sincos
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 from hexa_gym.task.observation import EULER, REF_POSE, REF_VEL, X1, X2
 
@@ -73,56 +74,6 @@ def control_period(control_hz: Any, control_dt: Any) -> float:
             f"[{lo:g}, {hi:g}] s), got {control_hz!r}"
         )
     return 1.0 / hz
-
-
-class _Ops:
-    """The few functions the laws use, for one env (floats, ``math``)."""
-
-    wrap = staticmethod(wrap_angle)  # (-pi, pi], plain floats through math
-
-    @staticmethod
-    def rows(law: Callable[..., Any], *rows: Any) -> list[Any]:
-        """``law`` applied to each component: to the ``i``-th entries of ``rows`` (sequences of floats), for each ``i``."""
-        return list(map(law, *rows))
-
-    @staticmethod
-    def gains(values: Any) -> Any:
-        """A law's per-component gains as :meth:`rows` takes them (floats as given)."""
-        return values
-
-    @staticmethod
-    def clip1(v: float) -> float:
-        return -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
-
-    @staticmethod
-    def sign(v: float) -> float:
-        return float((v > 0.0) - (v < 0.0))
-
-
-class _ArrayOps:
-    """The same functions for a batch (numpy arrays of shape (n_envs,))."""
-
-    wrap = staticmethod(wrap_angle)
-
-    @staticmethod
-    def rows(law: Callable[..., Any], *rows: Any) -> Any:
-        """``law`` applied once to the stacked components (arrays (k, n) or (k, 1)): the numbers of applying it to
-        each component, entry by entry, in one array operation per term instead of ``k``."""
-        return law(*rows)
-
-    @staticmethod
-    def gains(values: Any) -> Array:
-        """Per-component gains (k floats, or k arrays (n,) of a stacked policy) as rows (k, 1) or (k, n)."""
-        return np.array(values, dtype=float).reshape(len(values), -1)
-
-    @staticmethod
-    def clip1(v: Array) -> Array:
-        return np.clip(v, -1.0, 1.0)
-
-    sign = staticmethod(np.sign)
-
-
-SCALAR_OPS, ARRAY_OPS = _Ops(), _ArrayOps()
 
 
 class ClassicalPolicy(ABC):

@@ -16,8 +16,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy
+from hexa_gym.controllers.base import ClassicalPolicy
 from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, resolve_feedback
+from hexa_gym.controllers.law_ops import ARRAY_OPS, SCALAR_OPS
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.model.dynamics import delta_1_components
 from hexa_gym.model.kinematics import stack_components

@@ -19,8 +19,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexa_gym import validation
-from hexa_gym.controllers.base import ARRAY_OPS, SCALAR_OPS, ClassicalPolicy, resolve_params
+from hexa_gym.controllers.base import ClassicalPolicy, resolve_params
 from hexa_gym.controllers.gains import CHANNELS, SMCGains
+from hexa_gym.controllers.law_ops import ARRAY_OPS, SCALAR_OPS
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.model.kinematics import stack_components
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams

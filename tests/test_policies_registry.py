@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import ast
 import pathlib
+import subprocess
+import sys
 from importlib import metadata
 from types import SimpleNamespace
 
@@ -203,19 +205,30 @@ def test_the_rl_policy_comes_through_the_declared_entry_point():
 
 
 def test_rl_residual_skip_message_when_sb3_is_missing(monkeypatch):
-    import builtins
+    import importlib.util
 
-    real_import = builtins.__import__
+    real_find_spec = importlib.util.find_spec
 
     def no_sb3(name, *args, **kwargs):
-        if name == "stable_baselines3" or name.startswith("stable_baselines3."):
-            raise ImportError("No module named 'stable_baselines3'")
-        return real_import(name, *args, **kwargs)
+        return None if name == "stable_baselines3" else real_find_spec(name, *args, **kwargs)
 
-    monkeypatch.setattr(builtins, "__import__", no_sb3)
+    monkeypatch.setattr(importlib.util, "find_spec", no_sb3)
     assert check_available("rl_residual") == (
         "rl_residual skipped: stable-baselines3 is not installed (No module named 'stable_baselines3')"
     )
+    monkeypatch.setitem(sys.modules, "torch", None)  # torch set to None: find_spec raises ValueError
+    monkeypatch.setattr(importlib.util, "find_spec", real_find_spec)
+    assert check_available("rl_policy").startswith("rl_policy skipped: torch is not installed (")
+
+
+def test_checking_the_rl_policies_imports_neither_torch_nor_stable_baselines3():
+    code = (
+        "import sys; from hexa_gym.evaluation.registry import check_available; "
+        "check_available('rl_residual'); check_available('rl_policy'); "
+        "print(sorted(m for m in ('torch', 'stable_baselines3') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
 
 
 def test_evaluation_never_imports_rl():

@@ -7,6 +7,7 @@ no torch or stable-baselines3 import: the checkpoint is loaded when a run builds
 
 from __future__ import annotations
 
+import importlib.util
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -20,10 +21,15 @@ def _unavailable(name: str, checkpoint: Path) -> str | None:
     for path in (checkpoint, checkpoint.with_suffix(".json")):
         if not path.is_file():
             return f"{name} skipped: checkpoint file not found: {path}"
-    try:
-        import stable_baselines3  # noqa: F401
-    except ImportError as exc:
-        return f"{name} skipped: stable-baselines3 is not installed ({exc})"
+    # find_spec, not an import: importing stable-baselines3 imports torch (1.1 s), which a sweep's process that
+    # flies no RL policy never needs; a broken install is still reported, as PolicyUnavailable when loading
+    for module, package in (("stable_baselines3", "stable-baselines3"), ("torch", "torch")):
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError) as exc:  # ValueError: a module set to None in sys.modules
+            return f"{name} skipped: {package} is not installed ({exc})"
+        if not found:
+            return f"{name} skipped: {package} is not installed (No module named '{module}')"
     return None
 
 

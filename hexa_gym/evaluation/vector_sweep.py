@@ -120,7 +120,7 @@ def _run_parallel(
     import queue as queue_module
     import shutil
     import tempfile
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, ThreadPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
     from hexa_gym.evaluation.workers import stop_pool, worker_environment
@@ -130,6 +130,10 @@ def _run_parallel(
     channel = ctx.Queue()
     ex = ProcessPoolExecutor(lanes - 1, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(), channel))
     results: dict[int, tuple[dict[str, Any], RunLog, float]] = {}
+    # a worker's logs are read back on this thread while the batch here flies on: np.load reads with the GIL
+    # released, on the core the finished worker left free (0.4-0.5 s for the 250 Hz batch's 504 MB)
+    reader = ThreadPoolExecutor(1, thread_name_prefix="hexa_gym-unspool")
+    reading: dict[int, Future[list[tuple[dict[str, Any], RunLog, float]]]] = {}
     flown = [0.0] * len(batches)
     reported = 0.0
 
@@ -147,12 +151,11 @@ def _run_parallel(
             k = futures[fut]
             members = batches[k][0]
             try:
-                outcomes = _unspool_logs(fut.result(), _spool_file(spool, k))
+                reading[k] = reader.submit(_unspool_logs, fut.result(), _spool_file(spool, k))
             except BrokenProcessPool as exc:  # the worker died: its runs are error runs, the sweep goes on
                 logs = [error_log(f"{type(exc).__name__}: {exc}") for _ in members]
                 outcomes = [(run_entry(jobs[i], log, {}), log, float("nan")) for i, log in zip(members, logs)]
-            for i, outcome in zip(members, outcomes):
-                results[i] = outcome
+                results.update(zip(members, outcomes))
             flown[k] = sum(jobs[i].cost() for i in members)
         if progress is not None and sum(flown) > reported:
             reported = sum(flown)
@@ -178,10 +181,13 @@ def _run_parallel(
         while pending:
             collect(0.25)
         collect(0.0)
+        for k, read in reading.items():
+            results.update(zip(batches[k][0], read.result()))
     except BaseException:
         stop_pool(ex)
         raise
     finally:
+        reader.shutdown(wait=True, cancel_futures=True)  # a read under way ends before its file is removed
         shutil.rmtree(spool, ignore_errors=True)
     # every result is in: the workers exit on their own, and their interpreters' teardown (about a second with torch
     # and numba loaded) need not hold up the caller (the pool's thread joins them, at the latest at exit)

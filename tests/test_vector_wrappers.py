@@ -56,6 +56,29 @@ def test_schedules_follow_each_vehicles_own_time():
     VectorPayload(envs, start=10.0).reset(seed=0)
 
 
+def test_a_schedule_off_on_every_vehicle_keeps_its_zeros_without_evaluating_them(monkeypatch):
+    """Eq. 42 on 0.1-0.2 s with vehicle 1 reset 10 steps behind: the force set each step is the formula at each
+    vehicle's own time, inside the window, entering it and leaving it; the model is evaluated only on steps where
+    some vehicle is in the window, and once after (its zeros), not on the other quiet steps."""
+    from hexa_gym.disturbances.schedules import WindBlowModel, wind_blow_force
+
+    envs = TiltedHexarotorVectorEnv(2, duration=10.0)
+    wrapped = VectorWindBlow(envs, start=0.1, duration=0.1)
+    calls = []
+    real_step = WindBlowModel.step
+    monkeypatch.setattr(WindBlowModel, "step", lambda self, *a: calls.append(a[1].copy()) or real_step(self, *a))
+    wrapped.reset(seed=0)
+    for k in range(80):
+        if k == 10:
+            envs._state.steps[1] = 0  # as if vehicle 1 had just been reset
+        t = envs.sim_time.copy()
+        wrapped.step(hover(2))
+        assert_allclose(envs.external_wrench[0], wind_blow_force(t, 0.5, 0.1, 0.1), rtol=0, atol=0)
+    in_window = [bool(((0.1 <= t) & (t <= 0.2)).any()) for t in calls]
+    assert sum(in_window) == 36  # steps k = 25-60: vehicle 0 in the window on 25-50, vehicle 1 on 35-60
+    assert len(calls) == 36 + 2  # the first step (quiet: zeros set) and the first quiet step after the window
+
+
 def test_parameter_randomization_draws_what_a_single_env_with_seed_s_plus_i_draws():
     vector = VectorParameterRandomization(TiltedHexarotorVectorEnv(3), mass=0.2, inertia=0.3)
     vector.reset(seed=5)

@@ -167,6 +167,8 @@ class _TimeSchedule:
     """``init`` / ``step`` of a force of time alone (no state, no draws): the force at the step's start time."""
 
     uses_state: ClassVar[bool] = False
+    start: float
+    duration: float
 
     def force(self, t: ArrayLike) -> Array:
         raise NotImplementedError
@@ -182,6 +184,12 @@ class _TimeSchedule:
     def step(self, state: None, t: ArrayLike, true_state: Any = None) -> Step:
         """``(None, force, zero torque, {})`` at time ``t`` (s; shapes follow ``t``)."""
         return None, self.force(t), zero_wrench(t), {}
+
+    def quiet(self, t: Array) -> bool:
+        """Whether :meth:`step` gives a zero wrench at every time of ``t`` (s, an array, one per vehicle): none is
+        in the window ``start <= t <= start + duration`` (a NaN time is in none). The vector shell then keeps the
+        zero wrench it set at the last quiet step instead of setting it again."""
+        return not ((self.start <= t) & (t <= self.start + self.duration)).any()  # active_window's test
 
 
 class _PeriodicWind(_TimeSchedule):

@@ -204,6 +204,8 @@ class VectorModelWrapper(VectorDisturbance):
         super().__init__(env, source)
         self.state = model.init(self.rng, len(self.pending))
         self._detail: dict[str, Any] = {}
+        self._quiet = getattr(model, "quiet", None)  # a schedule's test for a zero wrench on every vehicle
+        self._zero_set = False  # whether the wrench set last is a quiet step's zeros
 
     def on_reset(self, ids: NDArray[np.intp]) -> None:
         self.state = self.model.reset(self.state, ids)
@@ -217,9 +219,14 @@ class VectorModelWrapper(VectorDisturbance):
         return self.base.true_state
 
     def apply(self) -> None:
+        t = self.times()
+        quiet = self._quiet is not None and self._quiet(t)
+        if quiet and self._zero_set:  # a schedule off on every vehicle, its zeros set already: they stand
+            return  # (most steps of a case; 22 to 6 us on 4 vehicles)
         true_state = self.read_state() if self.model.uses_state else None
-        self.state, force, torque, self._detail = self.model.step(self.state, self.times(), true_state)
+        self.state, force, torque, self._detail = self.model.step(self.state, t, true_state)
         self.set_model_wrench(force, torque)
+        self._zero_set = quiet
 
     def detail(self) -> dict[str, Any]:
         return self._detail

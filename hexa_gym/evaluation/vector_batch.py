@@ -120,6 +120,13 @@ def _policy_saturated(policy: Any, n: int) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------------------------- flying a batch
+def _rows(vehicles: list[int]) -> slice | np.ndarray:
+    """A group's rows of the batch's arrays: a slice where they are consecutive (as :func:`run_batch` numbers
+    them; a view instead of a gather at each of the group's reads and writes of a step), else their indices."""
+    first, last = vehicles[0], vehicles[-1]
+    return slice(first, last + 1) if vehicles == list(range(first, last + 1)) else np.array(vehicles)
+
+
 def _truth_tap(env: Any) -> Any:
     """A vector wrapper right around the engine that keeps its own (noise-free) observation of the last step."""
     from gymnasium.vector import VectorWrapper
@@ -229,23 +236,23 @@ def _fly_batch(jobs: list[Job], groups: list[Group], control_hz: int, progress: 
     actions = np.zeros((n, nominal.n_rotors))
     estimate = np.full((n, 6), np.nan)
     policy_sat = np.zeros(n, dtype=bool)
-    members = [(g, np.array(g.vehicles), _estimate_source(g.policy)) for g in groups]
+    members = [(g, _rows(g.vehicles), len(g.vehicles), _estimate_source(g.policy)) for g in groups]
     step = 0
     try:
         obs, info = chain.reset(seed=[int(job.seed) for job in jobs])
-        for g, _, _ in members:
+        for g, *_ in members:
             if hasattr(g.policy, "reset"):
                 g.policy.reset()
         start = True
         while active.any():
-            for g, ids, src in members:
+            for g, ids, k, src in members:
                 if not (start or active[ids].any()):  # its runs have ended: their last actions stand
                     continue
                 a, _ = g.policy.predict(obs[ids], episode_start=start, deterministic=True)
-                actions[ids] = np.asarray(a, dtype=float).reshape(len(ids), -1)
-                est = _estimates(g.policy, len(ids), src)
+                actions[ids] = np.asarray(a, dtype=float).reshape(k, -1)
+                est = _estimates(g.policy, k, src)
                 estimate[ids] = np.nan if est is None else est
-                policy_sat[ids] = _policy_saturated(g.policy, len(ids))
+                policy_sat[ids] = _policy_saturated(g.policy, k)
             start = False
             obs, _, terminated, truncated, info = chain.step(actions)
             step += 1

@@ -9,11 +9,34 @@ numba, and the engine then uses numpy.
 
 from __future__ import annotations
 
+import math
+import types
+
 import numba
 import numpy as np
+from numba.extending import overload, register_jitable
 
 from hexa_gym.model import dynamics, kinematics, motor
 from hexa_gym.vector import kernels
+
+# The attitude kernels pick their functions by the argument's type (kinematics.ops: math for a float, numpy for an
+# array). Compiled, they get math's functions and the scalar clip and floor, and the kernels they call are compiled
+# with them: a vehicle's loop computes, operation for operation, what the single env computes with floats.
+_SCALAR_OPS = types.ModuleType("hexa_gym.vector._numba.scalar_ops")
+for _name in ("sin", "cos", "atan2", "asin", "sqrt"):
+    setattr(_SCALAR_OPS, _name, getattr(math, _name))
+_SCALAR_OPS.clip = numba.njit(kinematics._ScalarOps.clip)
+_SCALAR_OPS.floor_abs = numba.njit(kinematics._ScalarOps.floor_abs)
+
+
+@overload(kinematics.ops)
+def _ops(x):  # type: ignore[no-untyped-def]
+    return lambda x: _SCALAR_OPS
+
+
+for _kernel in (kinematics.omega_solve, kinematics._sincos_phi_theta, kinematics.matrix_from_quaternion,
+                kinematics.euler_from_matrix, kinematics.euler_rates_from_body_components):  # fmt: skip
+    register_jitable(_kernel)
 
 _lag = numba.njit(motor.first_order_lag, cache=True)
 _thrust = numba.njit(motor.rotor_thrust, cache=True)
@@ -65,3 +88,17 @@ def control_step_loop(
                 quat[k, i] = q[k]
             if pos[2, i] < clearance:
                 _ground(pos, vel, omega, i, clearance)
+
+
+@numba.njit(cache=True)
+def attitude_rows(quat, omega, obs, euler_row, rates_row):  # noqa: ANN001
+    """In place, for every vehicle i: the Euler angles (rad) of ``quat[:, i]`` into ``obs[euler_row:euler_row + 3,
+    i]`` and their rates (rad/s) from the body rates ``omega[:, i]`` into ``obs[rates_row:rates_row + 3, i]``
+    (:func:`~hexa_gym.model.kinematics.euler_from_matrix` of :func:`~hexa_gym.model.kinematics.matrix_from_quaternion`,
+    :func:`~hexa_gym.model.kinematics.euler_rates_from_body_components`, on floats)."""
+    for i in range(quat.shape[1]):
+        r = kinematics.matrix_from_quaternion((quat[0, i], quat[1, i], quat[2, i], quat[3, i]))
+        phi, theta, psi = kinematics.euler_from_matrix(r)
+        rates = kinematics.euler_rates_from_body_components(phi, theta, omega[0, i], omega[1, i], omega[2, i])
+        obs[euler_row, i], obs[euler_row + 1, i], obs[euler_row + 2, i] = phi, theta, psi
+        obs[rates_row, i], obs[rates_row + 1, i], obs[rates_row + 2, i] = rates

@@ -30,7 +30,7 @@ from hexa_gym.task.settings import CLOSED, DEFAULT_BOUNDS, EnvSettings, nominal_
 from hexa_gym.task.termination import NUMERICAL, REASONS, crash_codes, crash_flags
 from hexa_gym.task.trajectories import Trajectory
 from hexa_gym.validation import integer
-from hexa_gym.vector.engine import HAVE_NUMBA, BatchModel, BatchState, control_step
+from hexa_gym.vector.engine import HAVE_NUMBA, BatchModel, BatchState, _numba, control_step
 from hexa_gym.vector.params import BatchParams, allocation_matrices
 from hexa_gym.vector.protocol import BatchedProtocol
 
@@ -267,13 +267,15 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
         the vehicles ``ids`` only, (30, len(ids)), when given."""
         s = self._state
         cols: Any = slice(None) if ids is None else ids
-        # s.rotation() of those columns only
-        phi, theta, psi = euler_from_matrix(matrix_from_quaternion(s.quaternion[:, cols]))
         obs = np.empty((layout.OBS_SIZE, self.num_envs if ids is None else len(ids)))
         obs[layout.POSITION] = s.position[:, cols]
-        obs[layout.EULER] = phi, theta, psi
         obs[layout.VELOCITY] = s.velocity[:, cols]
-        obs[layout.EULER_RATES] = euler_rates_from_body_components(phi, theta, *s.omega_body[:, cols])
+        if ids is None and self.engine == "numba":  # the same kernels, compiled: the single env's float arithmetic
+            _numba.attitude_rows(s.quaternion, s.omega_body, obs, layout.EULER.start, layout.EULER_RATES.start)
+        else:  # s.rotation() of those columns only
+            phi, theta, psi = euler_from_matrix(matrix_from_quaternion(s.quaternion[:, cols]))
+            obs[layout.EULER] = phi, theta, psi
+            obs[layout.EULER_RATES] = euler_rates_from_body_components(phi, theta, *s.omega_body[:, cols])
         ref = self._reference()
         obs[layout.REF_POSE.start :] = ref[:, None] if ref.ndim == 1 else ref[cols].T
         return obs

@@ -66,6 +66,32 @@ def test_a_batch_equals_one_policy_per_env(cls) -> None:
         assert_allclose(batch.disturbance_estimate, singles[0].disturbance_estimate, rtol=1e-9, atol=1e-9)
 
 
+@pytest.mark.parametrize("cls", [ADRCPolicy, SMCPolicy, PDPolicy], ids=lambda c: c.__name__)
+def test_the_compiled_wrench_rows_give_the_numpy_batch_to_the_bit(cls, monkeypatch) -> None:
+    """Where numba is installed, a batch's wrench (and ADRC's acceleration of the achieved wrench) come from
+    compiled loops over the same kernels: the actions, wrenches and estimates equal the numpy path's to the bit,
+    saturated steps included (a large reference jump)."""
+    pytest.importorskip("numba")
+    from hexa_gym.controllers import base
+
+    seq = _obs_sequence(6, 80, seed=3)
+    seq[40:, :, 12] += 3.0  # the reference x jumps 3 m: the rotors saturate
+    runs = []
+    for compiled in (base._numba, None):
+        monkeypatch.setattr(base, "_numba", compiled)
+        policy = cls(observer_on_after_s=0.1) if cls is ADRCPolicy else cls()
+        actions, wrenches, cut = [], [], 0
+        for j in range(80):
+            actions.append(policy.predict(seq[j], episode_start=np.full(6, j == 0))[0])
+            wrenches.append(policy._batch.last_wrench.copy())
+            cut += int(np.abs(policy._batch.last_wrench - policy._batch.last_achieved).max() > 1e-6)
+        extra = policy._batch.observer.estimates.copy() if cls is ADRCPolicy else policy._batch.last_achieved
+        runs.append((np.array(actions), np.array(wrenches), np.array(extra)))
+        assert cut > 0  # some steps asked for a wrench the rotors could not give
+    for got, numpy_path in zip(*runs):
+        assert np.array_equal(got, numpy_path)
+
+
 def test_batch_and_single_bad_episode_start() -> None:
     policy = PDPolicy()
     with pytest.raises(ValueError, match="episode_start must be a bool"):

@@ -25,7 +25,6 @@ from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, ObserverGains, r
 from hexa_gym.controllers.law_ops import ARRAY_OPS, SCALAR_OPS
 from hexa_gym.controllers.observers import SMESO, LinearESO
 from hexa_gym.controllers.stability import worst_spectral_radius
-from hexa_gym.model.kinematics import stack_components
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 from hexa_gym.task.observation import EULER, REF_ACC, X1, X2
 
@@ -341,10 +340,9 @@ class ADRCPolicy(ClassicalPolicy):
         active = (batch.steps >= self._on_after_steps).astype(float)
         a = self._law(o, observer.estimates[2].reshape(n, 6).T, active, ARRAY_OPS)
         batch.steps += 1
-        attitude = self._attitude(o)
-        batch.last_wrench = stack_components(self._wrench(a, attitude))
+        batch.last_wrench = self._wrench_rows(a, o)
         action, batch.last_achieved = self._allocate(batch.last_wrench)
-        batch.last_bu = stack_components(self._accel(batch.last_achieved.T, attitude))
+        batch.last_bu = self._accel_rows(batch.last_achieved, o)
         batch.last_eta = obs[:, EULER].copy()
         return action
 

@@ -33,9 +33,14 @@ from hexa_gym.controllers.law_ops import SCALAR_OPS
 from hexa_gym.controllers.policy_io import list_memory, observation_batch, renew_memory
 from hexa_gym.model.allocation import Allocator
 from hexa_gym.model.dynamics import acceleration_from_wrench, wrench_from_acceleration
-from hexa_gym.model.kinematics import euler_sincos, matrix_from_sincos
+from hexa_gym.model.kinematics import euler_sincos, matrix_from_sincos, stack_components
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
 from hexa_gym.task.observation import EULER, REF_POSE, REF_VEL, X1, X2
+
+try:  # the batch step's wrench and acceleration in compiled loops over the same kernels (pip install numba)
+    from hexa_gym.controllers import _numba
+except ImportError:  # pragma: no cover - depends on the environment
+    _numba = None  # type: ignore[assignment]
 
 Array = NDArray[np.float64]
 
@@ -343,6 +348,21 @@ class ClassicalPolicy(ABC):
     def _accel(self, u: Any, attitude: tuple[Any, ...]) -> tuple[Any, ...]:
         """``B2(eta) u`` in m/s^2 and rad/s^2 with the nominal params (:func:`hexa_gym.model.dynamics.acceleration_from_wrench`)."""
         return acceleration_from_wrench(attitude[0], attitude[1], u, self._mass, self._inertia_l)
+
+    def _wrench_rows(self, a: Any, o: Array) -> Array:
+        """:meth:`_wrench` for a batch, (n, 6): the law's accelerations ``a`` (6 rows (n,)) at the attitudes of the
+        observation columns ``o`` (30, n). Where numba is installed, one compiled loop over the same kernels (the
+        same numbers to the bit, about 25 numpy calls fewer)."""
+        if _numba is not None:
+            return _numba.wrench_rows(o[EULER], np.asarray(a, dtype=float), self._mass, *self._inertia_l)
+        return stack_components(self._wrench(a, self._attitude(o)))
+
+    def _accel_rows(self, u: Array, o: Array) -> Array:
+        """:meth:`_accel` for a batch, (n, 6): the wrenches ``u`` (n, 6) at the attitudes of ``o`` (30, n)
+        (compiled as :meth:`_wrench_rows`)."""
+        if _numba is not None:
+            return _numba.acceleration_rows(o[EULER], u, self._mass, *self._inertia_l)
+        return stack_components(self._accel(u.T, self._attitude(o)))
 
     @staticmethod
     def _errors(o: Any, ops: Any = SCALAR_OPS) -> tuple[list[Any], list[Any]]:

@@ -21,9 +21,9 @@ from hexa_gym.controllers.gains import CHANNELS, FeedbackGains, resolve_feedback
 from hexa_gym.controllers.law_ops import ARRAY_OPS, SCALAR_OPS
 from hexa_gym.controllers.stability import worst_spectral_radius
 from hexa_gym.model.dynamics import delta_1_components
-from hexa_gym.model.kinematics import stack_components
+from hexa_gym.model.kinematics import euler_sincos
 from hexa_gym.model.params import DEFAULT_CONTROL_HZ, HexarotorParams
-from hexa_gym.task.observation import EULER_RATES, REF_ACC
+from hexa_gym.task.observation import EULER, EULER_RATES, REF_ACC
 
 Array = NDArray[np.float64]
 
@@ -124,9 +124,7 @@ class PDPolicy(ClassicalPolicy):
 
     def _act_batch(self, obs: Array, batch: _PDBatch) -> Array:
         o = obs.T  # o[k]: entry k of every env, shape (n,)
-        attitude = self._attitude(o)
-        u = self._wrench(self._law(o, attitude[1], ARRAY_OPS), attitude)
-        batch.last_wrench = stack_components(u)
+        batch.last_wrench = self._wrench_rows(self._law(o, euler_sincos(*o[EULER]), ARRAY_OPS), o)
         action, batch.last_achieved = self._allocate(batch.last_wrench)
         return action
 

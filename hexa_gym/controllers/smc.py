@@ -234,9 +234,8 @@ class SMCPolicy(ClassicalPolicy):
     def _act_batch(self, obs: Array, batch: _SMCBatch) -> Array:
         o = obs.T
         a, s = self._law(o, ARRAY_OPS)
-        u = self._wrench(a, self._attitude(o))
         batch.last_surface = stack_components(s)
-        batch.last_wrench = stack_components(u)
+        batch.last_wrench = self._wrench_rows(a, o)
         action, batch.last_achieved = self._allocate(batch.last_wrench)
         return action
 

@@ -9,34 +9,16 @@ numba, and the engine then uses numpy.
 
 from __future__ import annotations
 
-import math
-import types
-
 import numba
 import numpy as np
-from numba.extending import overload, register_jitable
 
-from hexa_gym.model import dynamics, kinematics, motor
+from hexa_gym.model import (
+    _numba_kernels,  # noqa: F401  (the kinematics kernels, callable from the loops here)
+    dynamics,
+    kinematics,
+    motor,
+)
 from hexa_gym.vector import kernels
-
-# The attitude kernels pick their functions by the argument's type (kinematics.ops: math for a float, numpy for an
-# array). Compiled, they get math's functions and the scalar clip and floor, and the kernels they call are compiled
-# with them: a vehicle's loop computes, operation for operation, what the single env computes with floats.
-_SCALAR_OPS = types.ModuleType("hexa_gym.vector._numba.scalar_ops")
-for _name in ("sin", "cos", "atan2", "asin", "sqrt"):
-    setattr(_SCALAR_OPS, _name, getattr(math, _name))
-_SCALAR_OPS.clip = numba.njit(kinematics._ScalarOps.clip)
-_SCALAR_OPS.floor_abs = numba.njit(kinematics._ScalarOps.floor_abs)
-
-
-@overload(kinematics.ops)
-def _ops(x):  # type: ignore[no-untyped-def]
-    return lambda x: _SCALAR_OPS
-
-
-for _kernel in (kinematics.omega_solve, kinematics._sincos_phi_theta, kinematics.matrix_from_quaternion,
-                kinematics.euler_from_matrix, kinematics.euler_rates_from_body_components):  # fmt: skip
-    register_jitable(_kernel)
 
 _lag = numba.njit(motor.first_order_lag, cache=True)
 _thrust = numba.njit(motor.rotor_thrust, cache=True)

@@ -1,0 +1,42 @@
+"""The component kernels of :mod:`hexa_gym.model.kinematics` and :mod:`hexa_gym.model.dynamics`, callable from
+numba-compiled loops (optional: importing this module fails without numba).
+
+A kernel picks its functions by its argument's type (:func:`~hexa_gym.model.kinematics.ops`: ``math`` for a float,
+numpy for an array). In compiled code :func:`~hexa_gym.model.kinematics.ops` resolves to ``math``'s functions and
+the scalar ``clip`` and floor, and each kernel listed here is compiled where a loop calls it
+(``numba.extending.register_jitable``): a loop over vehicles computes, operation for operation, what the single env
+and ``predict`` compute with floats. Nothing is written a second time; the loops that use this are
+:mod:`hexa_gym.vector._numba` and :mod:`hexa_gym.controllers._numba`.
+"""
+
+from __future__ import annotations
+
+import math
+import types
+
+import numba
+from numba.extending import overload, register_jitable
+
+from hexa_gym.model import dynamics, kinematics
+
+_SCALAR_OPS = types.ModuleType("hexa_gym.model._numba_kernels.scalar_ops")
+for _name in ("sin", "cos", "atan2", "asin", "sqrt"):
+    setattr(_SCALAR_OPS, _name, getattr(math, _name))
+_SCALAR_OPS.clip = numba.njit(kinematics._ScalarOps.clip)  # type: ignore[attr-defined]
+_SCALAR_OPS.floor_abs = numba.njit(kinematics._ScalarOps.floor_abs)  # type: ignore[attr-defined]
+
+
+@overload(kinematics.ops)
+def _ops(x):  # type: ignore[no-untyped-def]
+    return lambda x: _SCALAR_OPS
+
+
+KERNELS = (
+    kinematics.euler_sincos, kinematics.matrix_from_sincos, kinematics.omega_times, kinematics.omega_solve,
+    kinematics._sincos_phi_theta, kinematics.rotate, kinematics.rotate_back, kinematics.matrix_from_quaternion,
+    kinematics.euler_from_matrix, kinematics.euler_rates_from_body_components, dynamics.wrench_from_acceleration,
+    dynamics.acceleration_from_wrench,
+)  # fmt: skip
+"""The kernels compiled where a loop calls them."""
+for _kernel in KERNELS:
+    register_jitable(_kernel)

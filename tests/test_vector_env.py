@@ -226,6 +226,20 @@ def test_numba_observation_is_the_single_envs_float_arithmetic():
     assert_allclose(numpy_envs._observe(), obs, rtol=1e-13, atol=1e-15)
 
 
+def test_an_env_whose_rewards_nobody_reads_returns_zeros_and_flies_the_same():
+    runs = []
+    for compute in (True, False):
+        envs = TiltedHexarotorVectorEnv(3, duration=0.2, initial_state="air")
+        envs.compute_rewards = compute
+        envs.reset(seed=1)
+        rng = np.random.default_rng(2)
+        steps = [envs.step(P.hover_speed + rng.uniform(-40, 40, (3, 6)))[:4] for _ in range(60)]  # autoresets too
+        runs.append([np.array([step[k] for step in steps]) for k in range(4)])
+    (obs, rewards, term, trunc), (obs_off, rewards_off, term_off, trunc_off) = runs
+    assert np.array_equal(obs, obs_off) and np.array_equal(term, term_off) and np.array_equal(trunc, trunc_off)
+    assert np.all(rewards_off == 0.0) and np.count_nonzero(rewards) > 100  # the tracking reward on (almost) every step
+
+
 def test_task_sampler_gives_each_vehicle_its_own_task_start_and_reference():
     """The public hook: vehicle i draws (task, start) from np_randoms[i] at each of its resets. A set point at
     height z_i drawn per vehicle is the reference of that vehicle only; a start 0.2 m below it is where it begins;

@@ -215,6 +215,7 @@ def _fly_batch(jobs: list[Job], groups: list[Group], control_hz: int, progress: 
             physics_hz=PHYSICS_HZ,
             control_hz=control_hz,
         )
+        env.compute_rewards = False  # the runs' logs and metrics do not read them
         tap = _truth_tap(env)
         chain: Any = tap
         subsets = []  # (the layer, its vehicles): paused once all its runs have ended

@@ -71,6 +71,9 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
     observation_layout = HEXA_GYM_LAYOUT  # where x1, x2 are in each vehicle's observation (for VectorSensorNoise)
+    compute_rewards = True
+    """Set it False on an env whose rewards nobody reads (an evaluation): ``step`` then returns zeros for them
+    without evaluating :func:`~hexa_gym.task.reward.tracking_reward` (about 20 us a step for 29 vehicles)."""
 
     def __init__(
         self,
@@ -246,7 +249,10 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
             codes[~finite] = NUMERICAL
             o[:, ~finite] = self._obs[~finite].T
         terminated = codes > 0
-        reward = tracking_reward(o, s.rotor_speeds, self._hover_speed, self._omega_max, self.reward_weights, terminated)
+        if self.compute_rewards:
+            reward = tracking_reward(o, s.rotor_speeds, self._hover_speed, self._omega_max, self.reward_weights, terminated)
+        else:
+            reward = np.zeros(self.num_envs)
         truncated = ~terminated & (s.steps >= self._max_steps)
         obs = o.T.copy()  # (N, 30)
         if any_done:

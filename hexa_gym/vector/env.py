@@ -250,7 +250,9 @@ class TiltedHexarotorVectorEnv(VehicleTasks, BatchedProtocol, VectorEnv):
             o[:, ~finite] = self._obs[~finite].T
         terminated = codes > 0
         if self.compute_rewards:
-            reward = tracking_reward(o, s.rotor_speeds, self._hover_speed, self._omega_max, self.reward_weights, terminated)
+            reward = tracking_reward(
+                o, s.rotor_speeds, self._hover_speed, self._omega_max, self.reward_weights, terminated
+            )
         else:
             reward = np.zeros(self.num_envs)
         truncated = ~terminated & (s.steps >= self._max_steps)

@@ -73,6 +73,22 @@ def test_features_and_action_identical_single_and_batch():
         np.testing.assert_allclose(w1, alloc.speeds_to_wrench(base[i]) + [*body_force, *residual[i, 3:]], atol=1e-9)
 
 
+def test_a_batchs_world_to_body_rotation_is_the_same_in_the_compiled_loop(monkeypatch):
+    """Where numba is installed, world_to_body of a batch (N, 3) is one compiled loop over the same kernels: the
+    numpy path's numbers to the bit (and R_b^T of eq. 16 as a matrix, to rounding)."""
+    pytest.importorskip("numba")
+    from hexa_gym.rl import features
+
+    rng = np.random.default_rng(7)
+    force = rng.normal(size=(40, 3))
+    obs = rng.normal(size=(40, 30))  # the angles as a strided view of observation rows, as the policies pass them
+    compiled = world_to_body(force, obs[:, EULER])
+    monkeypatch.setattr(features, "_compiled", None)
+    assert np.array_equal(compiled, world_to_body(force, obs[:, EULER]))
+    for i in range(40):
+        np.testing.assert_allclose(compiled[i], rotation_matrix(obs[i, EULER]).T @ force[i], rtol=1e-12, atol=1e-14)
+
+
 def test_wind_payload_force_one_formula_single_and_batch():
     rng = np.random.default_rng(0)
     episodes = [WindPayloadEpisode.draw(rng, 1.0, 6.0, 1.0, 8.0) for _ in range(4)]

@@ -23,6 +23,11 @@ from hexa_gym.model.kinematics import matrix_from_euler, rotate_back, wrap_angle
 from hexa_gym.rl.config import ResidualConfig
 from hexa_gym.task.observation import EULER, EULER_RATES, OBS_SIZE, POSITION, REF_ACC, REF_POSE, REF_VEL, VELOCITY
 
+try:  # a batch's rotation in one compiled loop over the same kernels (pip install numba)
+    from hexa_gym.model import _numba_kernels as _compiled
+except ImportError:  # pragma: no cover - depends on the environment
+    _compiled = None  # type: ignore[assignment]
+
 if TYPE_CHECKING:
     from hexa_gym.model.allocation import Allocator
 
@@ -95,6 +100,8 @@ def world_to_body(force: ArrayLike, euler: ArrayLike) -> Array:
     """``R_b(eta)^T f``: world vectors (3,) or (N, 3) in body axes, for Euler angles (3,) or (N, 3) in rad."""
     f = np.asarray(force, dtype=np.float64)
     e = np.asarray(euler, dtype=np.float64)
+    if _compiled is not None and f.ndim == 2 and e.shape == f.shape and f.shape[1] == 3:  # the same kernels, one loop
+        return _compiled.rotate_back_rows(e, f)
     r = matrix_from_euler(e[..., 0], e[..., 1], e[..., 2])
     return np.stack(rotate_back(r, f[..., 0], f[..., 1], f[..., 2]), axis=-1)
 

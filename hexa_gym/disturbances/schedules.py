@@ -30,8 +30,12 @@ def active_window(t: ArrayLike, start: ArrayLike, duration: ArrayLike) -> Any:
     bool array of the broadcast shape (e.g. one window per vehicle: ``t``, ``start`` and ``duration`` of shape (N,))."""
     if _scalars(t, start, duration):
         return bool(start <= t <= start + duration)
-    tt = np.asarray(t, dtype=float)
-    return (start <= tt) & (tt <= np.add(start, duration))
+    return _in_window(np.asarray(t, dtype=float), start, duration)
+
+
+def _in_window(t: Array, start: ArrayLike, duration: ArrayLike) -> Array:
+    """:func:`active_window` for an array of times (no scalar check: the vector shell's per-step test)."""
+    return (start <= t) & (t <= np.add(start, duration))
 
 
 def _sign(x: float) -> float:
@@ -189,7 +193,7 @@ class _TimeSchedule:
         """Whether :meth:`step` gives a zero wrench at every time of ``t`` (s, an array, one per vehicle): none is
         in the window ``start <= t <= start + duration`` (a NaN time is in none). The vector shell then keeps the
         zero wrench it set at the last quiet step instead of setting it again."""
-        return not ((self.start <= t) & (t <= self.start + self.duration)).any()  # active_window's test
+        return not _in_window(t, self.start, self.duration).any()
 
 
 class _PeriodicWind(_TimeSchedule):

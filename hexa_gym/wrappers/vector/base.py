@@ -222,7 +222,7 @@ class VectorModelWrapper(VectorDisturbance):
         t = self.times()
         quiet = self._quiet is not None and self._quiet(t)
         if quiet and self._zero_set:  # a schedule off on every vehicle, its zeros set already: they stand
-            return  # (most steps of a case; 22 to 6 us on 4 vehicles)
+            return  # (most steps of a case; about 20 to 8 us on 4 vehicles)
         true_state = self.read_state() if self.model.uses_state else None
         self.state, force, torque, self._detail = self.model.step(self.state, t, true_state)
         self.set_model_wrench(force, torque)
